@@ -1,0 +1,278 @@
+//! A bounding-volume hierarchy over items with f64 boxes, for exact nearest-distance
+//! queries (face–face for D_x, point–face for highlights). Median split on the longest
+//! axis; leaves hold up to [`LEAF_SIZE`] items. Queries are branch-and-bound with a
+//! caller-supplied exact item distance, so the result equals brute force (tested).
+
+use super::geometry::Aabb;
+use glam::DVec3;
+
+/// Most items in one leaf.
+pub const LEAF_SIZE: usize = 4;
+
+#[derive(Clone, Debug)]
+struct Node {
+    bb: Aabb,
+    /// Leaf: first item in `items`. Internal: index of the right child (left is next).
+    start: u32,
+    /// Leaf: item count (> 0). Internal: 0.
+    count: u32,
+}
+
+/// A static BVH over items `0..n` (the caller keeps the items; the tree keeps ids).
+#[derive(Clone, Debug, Default)]
+pub struct Bvh {
+    nodes: Vec<Node>,
+    items: Vec<u32>,
+}
+
+impl Bvh {
+    /// Builds the tree over `boxes[i]` for the item ids `ids` (O(n log n)).
+    pub fn build(boxes: &[Aabb], ids: Vec<u32>) -> Bvh {
+        let mut bvh = Bvh {
+            nodes: Vec::with_capacity(2 * ids.len() / LEAF_SIZE + 1),
+            items: ids,
+        };
+        if !bvh.items.is_empty() {
+            let n = bvh.items.len();
+            bvh.build_rec(boxes, 0, n);
+        }
+        bvh
+    }
+
+    fn build_rec(&mut self, boxes: &[Aabb], lo: usize, hi: usize) -> usize {
+        let mut bb = Aabb::EMPTY;
+        for &i in &self.items[lo..hi] {
+            bb = bb.union(&boxes[i as usize]);
+        }
+        let me = self.nodes.len();
+        if hi - lo <= LEAF_SIZE {
+            self.nodes.push(Node {
+                bb,
+                start: lo as u32,
+                count: (hi - lo) as u32,
+            });
+            return me;
+        }
+        self.nodes.push(Node {
+            bb,
+            start: 0,
+            count: 0,
+        });
+        let ext = bb.max - bb.min;
+        let axis = if ext.x >= ext.y && ext.x >= ext.z {
+            0
+        } else if ext.y >= ext.z {
+            1
+        } else {
+            2
+        };
+        let mid = (lo + hi) / 2;
+        self.items[lo..hi].select_nth_unstable_by(mid - lo, |&a, &b| {
+            let ca = boxes[a as usize].center()[axis];
+            let cb = boxes[b as usize].center()[axis];
+            ca.total_cmp(&cb).then(a.cmp(&b))
+        });
+        self.build_rec(boxes, lo, mid);
+        let right = self.build_rec(boxes, mid, hi);
+        self.nodes[me].start = right as u32;
+        me
+    }
+
+    /// True when the tree holds no item.
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    /// The box of everything in the tree.
+    pub fn bounds(&self) -> Aabb {
+        self.nodes.first().map_or(Aabb::EMPTY, |n| n.bb)
+    }
+
+    /// Bytes held by the tree.
+    pub fn heap_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<Node>() + self.items.capacity() * 4
+    }
+
+    /// Smallest squared distance between an item of `self` and an item of `other`, below
+    /// `best2`. `dist2(a, b, bound)` returns the exact squared distance of two items (or
+    /// +inf for an item that must be skipped). Stops at 0.
+    pub fn min_dist2_pair(
+        &self,
+        other: &Bvh,
+        mut best2: f64,
+        dist2: &mut impl FnMut(u32, u32, f64) -> f64,
+    ) -> f64 {
+        if self.is_empty() || other.is_empty() {
+            return best2;
+        }
+        let mut stack: Vec<(u32, u32)> = vec![(0, 0)];
+        while let Some((a, b)) = stack.pop() {
+            let na = &self.nodes[a as usize];
+            let nb = &other.nodes[b as usize];
+            if na.bb.dist2(&nb.bb) >= best2 {
+                continue;
+            }
+            match (na.count > 0, nb.count > 0) {
+                (true, true) => {
+                    for &ia in &self.items[na.start as usize..(na.start + na.count) as usize] {
+                        for &ib in &other.items[nb.start as usize..(nb.start + nb.count) as usize]
+                        {
+                            let d = dist2(ia, ib, best2);
+                            if d < best2 {
+                                best2 = d;
+                                if best2 == 0.0 {
+                                    return 0.0;
+                                }
+                            }
+                        }
+                    }
+                }
+                (false, true) => push_sorted(
+                    &mut stack,
+                    [(a + 1, b), (na.start, b)],
+                    [
+                        self.nodes[a as usize + 1].bb.dist2(&nb.bb),
+                        self.nodes[na.start as usize].bb.dist2(&nb.bb),
+                    ],
+                ),
+                (true, false) => push_sorted(
+                    &mut stack,
+                    [(a, b + 1), (a, nb.start)],
+                    [
+                        na.bb.dist2(&other.nodes[b as usize + 1].bb),
+                        na.bb.dist2(&other.nodes[nb.start as usize].bb),
+                    ],
+                ),
+                (false, false) => {
+                    let va = na.bb.max - na.bb.min;
+                    let vb = nb.bb.max - nb.bb.min;
+                    if va.length_squared() >= vb.length_squared() {
+                        push_sorted(
+                            &mut stack,
+                            [(a + 1, b), (na.start, b)],
+                            [
+                                self.nodes[a as usize + 1].bb.dist2(&nb.bb),
+                                self.nodes[na.start as usize].bb.dist2(&nb.bb),
+                            ],
+                        );
+                    } else {
+                        push_sorted(
+                            &mut stack,
+                            [(a, b + 1), (a, nb.start)],
+                            [
+                                na.bb.dist2(&other.nodes[b as usize + 1].bb),
+                                na.bb.dist2(&other.nodes[nb.start as usize].bb),
+                            ],
+                        );
+                    }
+                }
+            }
+        }
+        best2
+    }
+
+    /// Smallest squared distance from `p` to an item, below `best2`, and that item.
+    pub fn nearest_point(
+        &self,
+        p: DVec3,
+        mut best2: f64,
+        dist2: &mut impl FnMut(u32, f64) -> f64,
+    ) -> (f64, Option<u32>) {
+        let mut hit = None;
+        if self.is_empty() {
+            return (best2, None);
+        }
+        let mut stack: Vec<u32> = vec![0];
+        while let Some(a) = stack.pop() {
+            let na = &self.nodes[a as usize];
+            if na.bb.dist2_point(p) >= best2 {
+                continue;
+            }
+            if na.count > 0 {
+                for &i in &self.items[na.start as usize..(na.start + na.count) as usize] {
+                    let d = dist2(i, best2);
+                    if d < best2 {
+                        best2 = d;
+                        hit = Some(i);
+                    }
+                }
+            } else {
+                let l = a + 1;
+                let r = na.start;
+                let dl = self.nodes[l as usize].bb.dist2_point(p);
+                let dr = self.nodes[r as usize].bb.dist2_point(p);
+                if dl <= dr {
+                    stack.push(r);
+                    stack.push(l);
+                } else {
+                    stack.push(l);
+                    stack.push(r);
+                }
+            }
+        }
+        (best2, hit)
+    }
+}
+
+/// Pushes two pairs so that the nearer is popped first.
+fn push_sorted(stack: &mut Vec<(u32, u32)>, pairs: [(u32, u32); 2], d: [f64; 2]) {
+    if d[0] <= d[1] {
+        stack.push(pairs[1]);
+        stack.push(pairs[0]);
+    } else {
+        stack.push(pairs[0]);
+        stack.push(pairs[1]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Rng(u64);
+    impl Rng {
+        fn f(&mut self) -> f64 {
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    #[test]
+    fn pair_and_point_queries_match_brute_force() {
+        for seed in 0..40u64 {
+            let mut r = Rng(seed + 1);
+            let pts = |r: &mut Rng, n: usize, off: f64| -> Vec<DVec3> {
+                (0..n)
+                    .map(|_| DVec3::new(r.f() + off, r.f(), r.f()))
+                    .collect()
+            };
+            let na = 1 + (seed as usize * 7) % 60;
+            let nb = 1 + (seed as usize * 13) % 50;
+            let a = pts(&mut r, na, 0.0);
+            let b = pts(&mut r, nb, 0.3);
+            let boxes_a: Vec<Aabb> = a.iter().map(|&p| Aabb { min: p, max: p }).collect();
+            let boxes_b: Vec<Aabb> = b.iter().map(|&p| Aabb { min: p, max: p }).collect();
+            let ta = Bvh::build(&boxes_a, (0..na as u32).collect());
+            let tb = Bvh::build(&boxes_b, (0..nb as u32).collect());
+            let fast = ta.min_dist2_pair(&tb, f64::INFINITY, &mut |i, j, _| {
+                (a[i as usize] - b[j as usize]).length_squared()
+            });
+            let mut slow = f64::INFINITY;
+            for p in &a {
+                for q in &b {
+                    slow = slow.min((*p - *q).length_squared());
+                }
+            }
+            assert_eq!(fast, slow, "seed {seed}");
+            let q = DVec3::new(r.f(), r.f(), r.f());
+            let (d, _) = ta.nearest_point(q, f64::INFINITY, &mut |i, _| {
+                (a[i as usize] - q).length_squared()
+            });
+            let s = a
+                .iter()
+                .map(|p| (*p - q).length_squared())
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(d, s);
+        }
+    }
+}

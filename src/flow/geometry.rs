@@ -1,0 +1,323 @@
+//! Exact geometry in normalized f64 space (SPEC §4): polygon vector areas and exact
+//! minimum distances between triangles.
+//!
+//! Triangle–triangle distance: 0 when an edge of either triangle crosses the other,
+//! otherwise the minimum of the 6 vertex–triangle and 9 edge–edge distances (the minimum
+//! of two disjoint triangles is always attained by one of those pairs).
+
+use glam::DVec3;
+
+/// An axis-aligned box in f64.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    /// Smallest corner.
+    pub min: DVec3,
+    /// Largest corner.
+    pub max: DVec3,
+}
+
+impl Default for Aabb {
+    fn default() -> Self {
+        Aabb::EMPTY
+    }
+}
+
+impl Aabb {
+    /// The empty box (inverted), the identity of [`Aabb::union`].
+    pub const EMPTY: Aabb = Aabb {
+        min: DVec3::splat(f64::INFINITY),
+        max: DVec3::splat(f64::NEG_INFINITY),
+    };
+
+    /// The box of a set of points.
+    pub fn from_points(points: impl IntoIterator<Item = DVec3>) -> Aabb {
+        let mut b = Aabb::EMPTY;
+        for p in points {
+            b.grow(p);
+        }
+        b
+    }
+
+    /// True when the box holds no point.
+    pub fn is_empty(&self) -> bool {
+        self.min.x > self.max.x
+    }
+
+    /// Extends the box to hold `p`.
+    pub fn grow(&mut self, p: DVec3) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+
+    /// The smallest box holding both.
+    pub fn union(&self, o: &Aabb) -> Aabb {
+        Aabb {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
+    }
+
+    /// Squared distance between two boxes (0 when they overlap; +inf when either is empty).
+    pub fn dist2(&self, o: &Aabb) -> f64 {
+        if self.is_empty() || o.is_empty() {
+            return f64::INFINITY;
+        }
+        let gap = (o.min - self.max).max(self.min - o.max).max(DVec3::ZERO);
+        gap.length_squared()
+    }
+
+    /// Squared distance from a point to the box.
+    pub fn dist2_point(&self, p: DVec3) -> f64 {
+        if self.is_empty() {
+            return f64::INFINITY;
+        }
+        let gap = (self.min - p).max(p - self.max).max(DVec3::ZERO);
+        gap.length_squared()
+    }
+
+    /// Centre of the box.
+    pub fn center(&self) -> DVec3 {
+        (self.min + self.max) * 0.5
+    }
+}
+
+/// Vector area of a polygon: `0.5 * |Σ v_k × v_{k+1}|` (SPEC §4).
+pub fn polygon_area(points: &[DVec3]) -> f64 {
+    let mut s = DVec3::ZERO;
+    for k in 0..points.len() {
+        let a = points[k];
+        let b = points[(k + 1) % points.len()];
+        s += a.cross(b);
+    }
+    0.5 * s.length()
+}
+
+/// A triangle as three points.
+pub type Tri = [DVec3; 3];
+
+/// Squared distance from `p` to the segment `a`–`b` (a point segment when `a == b`).
+pub fn point_segment_dist2(p: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let ab = b - a;
+    let l2 = ab.length_squared();
+    let t = if l2 > 0.0 {
+        ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * t - p).length_squared()
+}
+
+/// Squared distance from `p` to triangle `t` (degenerate triangles fall back to their edges).
+pub fn point_triangle_dist2(p: DVec3, t: &Tri) -> f64 {
+    let [a, b, c] = *t;
+    let ab = b - a;
+    let ac = c - a;
+    let n = ab.cross(ac);
+    if n.length_squared() == 0.0 {
+        return point_segment_dist2(p, a, b)
+            .min(point_segment_dist2(p, b, c))
+            .min(point_segment_dist2(p, c, a));
+    }
+    // Ericson, Real-Time Collision Detection, 5.1.5 (Voronoi regions).
+    let ap = p - a;
+    let d1 = ab.dot(ap);
+    let d2 = ac.dot(ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.length_squared();
+    }
+    let bp = p - b;
+    let d3 = ab.dot(bp);
+    let d4 = ac.dot(bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.length_squared();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (a + ab * v - p).length_squared();
+    }
+    let cp = p - c;
+    let d5 = ab.dot(cp);
+    let d6 = ac.dot(cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.length_squared();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (a + ac * w - p).length_squared();
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (b + (c - b) * w - p).length_squared();
+    }
+    let denom = va + vb + vc;
+    if denom == 0.0 || !denom.is_finite() {
+        return point_segment_dist2(p, a, b)
+            .min(point_segment_dist2(p, b, c))
+            .min(point_segment_dist2(p, c, a));
+    }
+    // Interior: distance to the plane.
+    let d = n.dot(ap);
+    d * d / n.length_squared()
+}
+
+/// Squared distance between segments `p1`–`q1` and `p2`–`q2` (Ericson 5.1.9).
+pub fn segment_segment_dist2(p1: DVec3, q1: DVec3, p2: DVec3, q2: DVec3) -> f64 {
+    let d1 = q1 - p1;
+    let d2 = q2 - p2;
+    let r = p1 - p2;
+    let a = d1.length_squared();
+    let e = d2.length_squared();
+    let f = d2.dot(r);
+    let (s, t);
+    if a == 0.0 && e == 0.0 {
+        return r.length_squared();
+    }
+    if a == 0.0 {
+        s = 0.0;
+        t = (f / e).clamp(0.0, 1.0);
+    } else {
+        let c = d1.dot(r);
+        if e == 0.0 {
+            t = 0.0;
+            s = (-c / a).clamp(0.0, 1.0);
+        } else {
+            let b = d1.dot(d2);
+            let denom = a * e - b * b;
+            let mut s0 = if denom > 0.0 {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t0 = (b * s0 + f) / e;
+            if t0 < 0.0 {
+                t0 = 0.0;
+                s0 = (-c / a).clamp(0.0, 1.0);
+            } else if t0 > 1.0 {
+                t0 = 1.0;
+                s0 = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            s = s0;
+            t = t0;
+        }
+    }
+    let c1 = p1 + d1 * s;
+    let c2 = p2 + d2 * t;
+    let d = (c1 - c2).length_squared();
+    // The clamped closed form can miss the true minimum by rounding on near-parallel
+    // segments; the endpoint distances bound it from above and are always valid.
+    d.min(point_segment_dist2(p1, p2, q2))
+        .min(point_segment_dist2(q1, p2, q2))
+        .min(point_segment_dist2(p2, p1, q1))
+        .min(point_segment_dist2(q2, p1, q1))
+}
+
+/// True when segment `p`–`q` crosses triangle `t` transversally (coplanar contact is
+/// left to the distance terms, which are 0 there).
+pub fn segment_crosses_triangle(p: DVec3, q: DVec3, t: &Tri) -> bool {
+    let [a, b, c] = *t;
+    let n = (b - a).cross(c - a);
+    if n.length_squared() == 0.0 {
+        return false;
+    }
+    let dp = n.dot(p - a);
+    let dq = n.dot(q - a);
+    if (dp > 0.0 && dq > 0.0) || (dp < 0.0 && dq < 0.0) || (dp == 0.0 && dq == 0.0) {
+        return false;
+    }
+    let pq = q - p;
+    let pa = a - p;
+    let pb = b - p;
+    let pc = c - p;
+    let u = pq.dot(pc.cross(pb));
+    let v = pq.dot(pa.cross(pc));
+    let w = pq.dot(pb.cross(pa));
+    (u >= 0.0 && v >= 0.0 && w >= 0.0) || (u <= 0.0 && v <= 0.0 && w <= 0.0)
+}
+
+/// Squared exact minimum distance between two triangles (0 when they touch or intersect).
+pub fn triangle_triangle_dist2(s: &Tri, t: &Tri) -> f64 {
+    for k in 0..3 {
+        let (p, q) = (s[k], s[(k + 1) % 3]);
+        if segment_crosses_triangle(p, q, t) {
+            return 0.0;
+        }
+        let (p, q) = (t[k], t[(k + 1) % 3]);
+        if segment_crosses_triangle(p, q, s) {
+            return 0.0;
+        }
+    }
+    let mut best = f64::INFINITY;
+    for k in 0..3 {
+        best = best.min(point_triangle_dist2(s[k], t));
+        best = best.min(point_triangle_dist2(t[k], s));
+    }
+    for i in 0..3 {
+        for j in 0..3 {
+            best = best.min(segment_segment_dist2(
+                s[i],
+                s[(i + 1) % 3],
+                t[j],
+                t[(j + 1) % 3],
+            ));
+        }
+    }
+    best
+}
+
+/// Fan triangulation of a polygon from its first vertex (SPEC §4), as index triples into
+/// the polygon.
+pub fn fan(len: usize) -> impl Iterator<Item = [usize; 3]> {
+    (1..len.saturating_sub(1)).map(|k| [0, k, k + 1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tri(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> Tri {
+        [DVec3::from(a), DVec3::from(b), DVec3::from(c)]
+    }
+
+    #[test]
+    fn unit_square_area() {
+        let sq = [
+            DVec3::new(0., 0., 0.),
+            DVec3::new(1., 0., 0.),
+            DVec3::new(1., 1., 0.),
+            DVec3::new(0., 1., 0.),
+        ];
+        assert_eq!(polygon_area(&sq), 1.0);
+        let rot = [sq[2], sq[3], sq[0], sq[1]];
+        assert_eq!(polygon_area(&rot), 1.0);
+    }
+
+    #[test]
+    fn parallel_triangles_distance() {
+        let a = tri([0., 0., 0.], [1., 0., 0.], [0., 1., 0.]);
+        let b = tri([0., 0., 2.], [1., 0., 2.], [0., 1., 2.]);
+        assert_eq!(triangle_triangle_dist2(&a, &b), 4.0);
+    }
+
+    #[test]
+    fn crossing_triangles_touch() {
+        let a = tri([0., 0., 0.], [2., 0., 0.], [0., 2., 0.]);
+        let b = tri([0.5, 0.5, -1.], [0.5, 0.5, 1.], [3., 3., 0.5]);
+        assert_eq!(triangle_triangle_dist2(&a, &b), 0.0);
+    }
+
+    #[test]
+    fn edge_edge_case() {
+        let a = tri([0., 0., 0.], [1., 0., 0.], [0., -1., 0.]);
+        let b = tri([0.5, 1., -1.], [0.5, 1., 1.], [0.5, 3., 0.]);
+        assert!((triangle_triangle_dist2(&a, &b) - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn degenerate_triangle_point() {
+        let t = tri([0., 0., 0.], [1., 0., 0.], [2., 0., 0.]);
+        assert_eq!(point_triangle_dist2(DVec3::new(1., 1., 0.), &t), 1.0);
+    }
+}

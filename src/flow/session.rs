@@ -1,0 +1,532 @@
+//! Snapshots → faces, instances and mesh deltas (SPEC §1–§3), built one snapshot at a
+//! time so that no more than two snapshots are ever held.
+//!
+//! Storage is compact: one shared vertex table (positions deduplicated by their f32 bits),
+//! one face table (each distinct face key once, as u32 vertex ids in canonical rotation),
+//! and per-instance u32 columns. A face key equals another iff their vertex id sequences
+//! are equal, because vertex ids are in bijection with position bit patterns.
+
+use super::error::FlowError;
+use super::geometry::{polygon_area, Aabb, Tri};
+use glam::DVec3;
+use hashbrown::HashTable;
+use rustc_hash::{FxBuildHasher, FxHashMap};
+use std::hash::BuildHasher;
+
+/// "No such id" in u32 columns.
+pub const NONE: u32 = u32::MAX;
+
+/// One snapshot as a reader hands it over: polygons over local positions.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PolyMesh {
+    /// Vertex positions as parsed.
+    pub positions: Vec<[f32; 3]>,
+    /// Number of corners of each face, in file order.
+    pub face_sizes: Vec<u32>,
+    /// Corner indices into `positions`, face after face.
+    pub indices: Vec<u32>,
+}
+
+impl PolyMesh {
+    /// Appends a face given by local indices.
+    pub fn push_face(&mut self, idx: &[u32]) {
+        self.face_sizes.push(idx.len() as u32);
+        self.indices.extend_from_slice(idx);
+    }
+}
+
+/// One brush stroke from a sidecar (SPEC §1), in the snapshot's own space.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Stroke {
+    /// Brush name as recorded (draw, smooth, crease, grab, …; unknown names are kept).
+    pub brush: String,
+    /// Brush radius in the snapshot's units, when recorded.
+    pub radius: Option<f64>,
+    /// Stroke path points.
+    pub points: Vec<[f64; 3]>,
+}
+
+/// The edit that produced a snapshot, from its JSON sidecar.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Annotation {
+    /// The tool or operator name.
+    pub tool: Option<String>,
+    /// Brush strokes.
+    pub strokes: Vec<Stroke>,
+}
+
+/// What importing one snapshot found.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct SnapshotReport {
+    /// The entry or file name.
+    pub name: String,
+    /// Faces kept.
+    pub faces: usize,
+    /// Faces dropped for having fewer than 3 distinct positions.
+    pub dropped_degenerate: usize,
+    /// Anything else worth telling the user.
+    pub warnings: Vec<String>,
+    /// The sidecar, when there was one.
+    #[serde(skip)]
+    pub annotation: Option<Annotation>,
+}
+
+/// Builds a [`Session`] snapshot by snapshot.
+#[derive(Default)]
+pub struct SessionBuilder {
+    hasher: FxBuildHasher,
+    vert_map: FxHashMap<[u32; 3], u32>,
+    verts: Vec<[f32; 3]>,
+    face_table: HashTable<u32>,
+    face_start: Vec<u32>,
+    face_verts: Vec<u32>,
+    prev_faces: Vec<u32>,
+    count: Vec<u32>,
+    fifo_head: Vec<u32>,
+    fifo_tail: Vec<u32>,
+    inst_next: Vec<u32>,
+    inst_face: Vec<u32>,
+    inst_add: Vec<u32>,
+    inst_del: Vec<u32>,
+    add_start: Vec<u32>,
+    add: Vec<u32>,
+    del_start: Vec<u32>,
+    del: Vec<u32>,
+    reports: Vec<SnapshotReport>,
+    local: Vec<u32>,
+    cur_faces: Vec<u32>,
+    scratch: Vec<u32>,
+}
+
+fn bits(p: [f32; 3]) -> [u32; 3] {
+    [p[0].to_bits(), p[1].to_bits(), p[2].to_bits()]
+}
+
+impl SessionBuilder {
+    /// A builder with no snapshot yet.
+    pub fn new() -> Self {
+        let mut b = Self::default();
+        b.face_start.push(0);
+        b.add_start.push(0);
+        b.del_start.push(0);
+        b
+    }
+
+    /// Number of snapshots pushed so far.
+    pub fn len(&self) -> usize {
+        self.reports.len()
+    }
+
+    /// True before the first snapshot.
+    pub fn is_empty(&self) -> bool {
+        self.reports.is_empty()
+    }
+
+    /// Adds the next snapshot `S_i`: interns its faces and records delta `i`.
+    pub fn push(
+        &mut self,
+        name: &str,
+        mesh: &PolyMesh,
+        annotation: Option<Annotation>,
+    ) -> Result<&SnapshotReport, FlowError> {
+        let total: usize = mesh.face_sizes.iter().map(|&s| s as usize).sum();
+        if total != mesh.indices.len() {
+            return Err(FlowError::Malformed {
+                snapshot: name.to_string(),
+                what: format!(
+                    "face sizes add up to {total} corners but {} indices were given",
+                    mesh.indices.len()
+                ),
+            });
+        }
+        for (v, p) in mesh.positions.iter().enumerate() {
+            if !p.iter().all(|c| c.is_finite()) {
+                return Err(FlowError::NonFinite {
+                    snapshot: name.to_string(),
+                    vertex: v,
+                });
+            }
+        }
+        self.local.clear();
+        self.local.resize(mesh.positions.len(), NONE);
+        self.cur_faces.clear();
+        let mut report = SnapshotReport {
+            name: name.to_string(),
+            annotation,
+            ..Default::default()
+        };
+        let mut at = 0usize;
+        for (fi, &size) in mesh.face_sizes.iter().enumerate() {
+            let idx = &mesh.indices[at..at + size as usize];
+            at += size as usize;
+            if let Some(&bad) = idx.iter().find(|&&i| i as usize >= mesh.positions.len()) {
+                return Err(FlowError::IndexOutOfRange {
+                    snapshot: name.to_string(),
+                    face: fi,
+                    index: bad as usize,
+                    vertices: mesh.positions.len(),
+                });
+            }
+            // Fewer than 3 distinct positions: dropped (SPEC §1).
+            let mut distinct = 0;
+            for (k, &i) in idx.iter().enumerate() {
+                let pi = bits(mesh.positions[i as usize]);
+                if idx[..k]
+                    .iter()
+                    .all(|&j| bits(mesh.positions[j as usize]) != pi)
+                {
+                    distinct += 1;
+                    if distinct >= 3 {
+                        break;
+                    }
+                }
+            }
+            if distinct < 3 {
+                report.dropped_degenerate += 1;
+                continue;
+            }
+            self.scratch.clear();
+            for &i in idx {
+                let g = self.global_vertex(mesh, i);
+                self.scratch.push(g);
+            }
+            let f = self.intern_face();
+            self.cur_faces.push(f);
+        }
+        report.faces = self.cur_faces.len();
+        self.record_delta();
+        self.reports.push(report);
+        Ok(self.reports.last().expect("just pushed"))
+    }
+
+    /// Adds a warning to the last snapshot's report.
+    pub fn warn_last(&mut self, warning: String) {
+        if let Some(r) = self.reports.last_mut() {
+            r.warnings.push(warning);
+        }
+    }
+
+    fn global_vertex(&mut self, mesh: &PolyMesh, i: u32) -> u32 {
+        let slot = self.local[i as usize];
+        if slot != NONE {
+            return slot;
+        }
+        let p = mesh.positions[i as usize];
+        let next = self.verts.len() as u32;
+        let g = *self.vert_map.entry(bits(p)).or_insert(next);
+        if g == next {
+            self.verts.push(p);
+        }
+        self.local[i as usize] = g;
+        g
+    }
+
+    /// Rotates `scratch` to its canonical rotation and returns its face id.
+    fn intern_face(&mut self) -> u32 {
+        let m = self.scratch.len();
+        let verts = &self.verts;
+        let key = |v: u32| bits(verts[v as usize]);
+        let mut best = 0usize;
+        for r in 1..m {
+            // Compare rotation r with rotation best as whole sequences.
+            for k in 0..m {
+                let a = key(self.scratch[(r + k) % m]);
+                let b = key(self.scratch[(best + k) % m]);
+                if a != b {
+                    if a < b {
+                        best = r;
+                    }
+                    break;
+                }
+            }
+        }
+        self.scratch.rotate_left(best);
+        let seq = &self.scratch;
+        let hash = self.hasher.hash_one(seq.as_slice());
+        let (fs, fv) = (&self.face_start, &self.face_verts);
+        let slice_of = |f: u32| &fv[fs[f as usize] as usize..fs[f as usize + 1] as usize];
+        if let Some(&f) = self.face_table.find(hash, |&f| slice_of(f) == seq.as_slice()) {
+            return f;
+        }
+        let f = (self.face_start.len() - 1) as u32;
+        self.face_verts.extend_from_slice(seq);
+        self.face_start.push(self.face_verts.len() as u32);
+        let (hasher, fs, fv) = (&self.hasher, &self.face_start, &self.face_verts);
+        self.face_table.insert_unique(hash, f, |&g| {
+            hasher.hash_one(&fv[fs[g as usize] as usize..fs[g as usize + 1] as usize])
+        });
+        self.count.push(0);
+        self.fifo_head.push(NONE);
+        self.fifo_tail.push(NONE);
+        f
+    }
+
+    /// Multiset difference of `prev_faces` and `cur_faces` on keys (SPEC §3).
+    fn record_delta(&mut self) {
+        let delta = (self.add_start.len() - 1) as u32;
+        for &f in &self.prev_faces {
+            self.count[f as usize] += 1;
+        }
+        for &f in &self.cur_faces {
+            let c = &mut self.count[f as usize];
+            if *c > 0 {
+                *c -= 1;
+            } else {
+                // Added: a new instance, youngest of its key.
+                let inst = self.inst_face.len() as u32;
+                self.inst_face.push(f);
+                self.inst_add.push(delta);
+                self.inst_del.push(NONE);
+                self.inst_next.push(NONE);
+                let tail = self.fifo_tail[f as usize];
+                if tail == NONE {
+                    self.fifo_head[f as usize] = inst;
+                } else {
+                    self.inst_next[tail as usize] = inst;
+                }
+                self.fifo_tail[f as usize] = inst;
+                self.add.push(inst);
+            }
+        }
+        for &f in &self.prev_faces {
+            let c = &mut self.count[f as usize];
+            if *c > 0 {
+                *c -= 1;
+                // Deleted: the oldest live instance of the key.
+                let inst = self.fifo_head[f as usize];
+                let next = self.inst_next[inst as usize];
+                self.fifo_head[f as usize] = next;
+                if next == NONE {
+                    self.fifo_tail[f as usize] = NONE;
+                }
+                self.inst_del[inst as usize] = delta;
+                self.del.push(inst);
+            }
+        }
+        self.add_start.push(self.add.len() as u32);
+        self.del_start.push(self.del.len() as u32);
+        std::mem::swap(&mut self.prev_faces, &mut self.cur_faces);
+    }
+
+    /// Normalizes (SPEC §2) and returns the session. Errors when no snapshot was pushed.
+    pub fn finish(self) -> Result<Session, FlowError> {
+        if self.reports.is_empty() {
+            return Err(FlowError::NoSnapshots);
+        }
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in &self.verts {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k] as f64);
+                hi[k] = hi[k].max(p[k] as f64);
+            }
+        }
+        let (min, extent) = if self.verts.is_empty() {
+            (DVec3::ZERO, 1.0)
+        } else {
+            let ext = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
+            (DVec3::from(lo), if ext > 0.0 { ext } else { 1.0 })
+        };
+        let positions: Vec<DVec3> = self
+            .verts
+            .iter()
+            .map(|p| (DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) - min) / extent)
+            .collect();
+        let n_faces = self.face_start.len() - 1;
+        let mut face_area = Vec::with_capacity(n_faces);
+        let mut pts = Vec::new();
+        for f in 0..n_faces {
+            pts.clear();
+            let (a, b) = (self.face_start[f] as usize, self.face_start[f + 1] as usize);
+            pts.extend(self.face_verts[a..b].iter().map(|&v| positions[v as usize]));
+            face_area.push(polygon_area(&pts));
+        }
+        Ok(Session {
+            raw_positions: self.verts,
+            positions,
+            normalize_min: min,
+            normalize_extent: extent,
+            face_start: self.face_start,
+            face_verts: self.face_verts,
+            face_area,
+            inst_face: self.inst_face,
+            inst_add: self.inst_add,
+            inst_del: self.inst_del,
+            add_start: self.add_start,
+            add: self.add,
+            del_start: self.del_start,
+            del: self.del,
+            snapshots: self.reports,
+        })
+    }
+}
+
+/// A session: its snapshots as faces, instances and deltas. Immutable once built.
+#[derive(Clone, Debug)]
+pub struct Session {
+    raw_positions: Vec<[f32; 3]>,
+    positions: Vec<DVec3>,
+    normalize_min: DVec3,
+    normalize_extent: f64,
+    face_start: Vec<u32>,
+    face_verts: Vec<u32>,
+    face_area: Vec<f64>,
+    inst_face: Vec<u32>,
+    inst_add: Vec<u32>,
+    inst_del: Vec<u32>,
+    add_start: Vec<u32>,
+    add: Vec<u32>,
+    del_start: Vec<u32>,
+    del: Vec<u32>,
+    /// One import report per snapshot, in order.
+    pub snapshots: Vec<SnapshotReport>,
+}
+
+impl Session {
+    /// Number of deltas, `n + 1`.
+    pub fn num_deltas(&self) -> usize {
+        self.add_start.len() - 1
+    }
+
+    /// Number of face instances ever created.
+    pub fn num_instances(&self) -> usize {
+        self.inst_face.len()
+    }
+
+    /// Number of distinct face keys.
+    pub fn num_faces(&self) -> usize {
+        self.face_start.len() - 1
+    }
+
+    /// Number of distinct vertex positions.
+    pub fn num_vertices(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Instances added by delta `d`, in the snapshot's face order.
+    pub fn added(&self, d: usize) -> &[u32] {
+        &self.add[self.add_start[d] as usize..self.add_start[d + 1] as usize]
+    }
+
+    /// Instances deleted by delta `d`.
+    pub fn deleted(&self, d: usize) -> &[u32] {
+        &self.del[self.del_start[d] as usize..self.del_start[d + 1] as usize]
+    }
+
+    /// The face key of an instance.
+    pub fn face_of(&self, inst: u32) -> u32 {
+        self.inst_face[inst as usize]
+    }
+
+    /// The delta that added an instance.
+    pub fn adder(&self, inst: u32) -> u32 {
+        self.inst_add[inst as usize]
+    }
+
+    /// The delta that deleted an instance, or [`NONE`].
+    pub fn deleter(&self, inst: u32) -> u32 {
+        self.inst_del[inst as usize]
+    }
+
+    /// Vertex ids of a face, in canonical rotation.
+    pub fn face_vertices(&self, f: u32) -> &[u32] {
+        &self.face_verts[self.face_start[f as usize] as usize..self.face_start[f as usize + 1] as usize]
+    }
+
+    /// Normalized position of a vertex.
+    pub fn position(&self, v: u32) -> DVec3 {
+        self.positions[v as usize]
+    }
+
+    /// All normalized positions.
+    pub fn positions(&self) -> &[DVec3] {
+        &self.positions
+    }
+
+    /// The position of a vertex as parsed.
+    pub fn raw_position(&self, v: u32) -> [f32; 3] {
+        self.raw_positions[v as usize]
+    }
+
+    /// Maps a raw position into normalized space.
+    pub fn normalize(&self, p: DVec3) -> DVec3 {
+        (p - self.normalize_min) / self.normalize_extent
+    }
+
+    /// The similarity of SPEC §2 as (min corner, max extent).
+    pub fn normalization(&self) -> (DVec3, f64) {
+        (self.normalize_min, self.normalize_extent)
+    }
+
+    /// Vector area of a face in normalized space.
+    pub fn face_area(&self, f: u32) -> f64 {
+        self.face_area[f as usize]
+    }
+
+    /// The fan triangles of a face in normalized space.
+    pub fn face_triangles(&self, f: u32) -> impl Iterator<Item = Tri> + '_ {
+        let v = self.face_vertices(f);
+        (1..v.len() - 1).map(move |k| {
+            [
+                self.positions[v[0] as usize],
+                self.positions[v[k] as usize],
+                self.positions[v[k + 1] as usize],
+            ]
+        })
+    }
+
+    /// The box of a face in normalized space.
+    pub fn face_box(&self, f: u32) -> Aabb {
+        Aabb::from_points(self.face_vertices(f).iter().map(|&v| self.positions[v as usize]))
+    }
+
+    /// Exact squared distance between two faces (min over their fan triangles).
+    pub fn face_dist2(&self, f: u32, g: u32, bound2: f64) -> f64 {
+        let mut best = f64::INFINITY;
+        for s in self.face_triangles(f) {
+            let bs = Aabb::from_points(s);
+            for t in self.face_triangles(g) {
+                if bs.dist2(&Aabb::from_points(t)) >= bound2.min(best) {
+                    continue;
+                }
+                let d = super::geometry::triangle_triangle_dist2(&s, &t);
+                if d < best {
+                    best = d;
+                    if best == 0.0 {
+                        return 0.0;
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Multiset of face ids live after applying deltas `0..=i` (slow; for tests and
+    /// checks). Sorted.
+    pub fn replay_faces(&self, i: usize) -> Vec<u32> {
+        let mut out: Vec<u32> = (0..self.num_instances() as u32)
+            .filter(|&x| {
+                (self.adder(x) as usize) <= i
+                    && (self.deleter(x) == NONE || self.deleter(x) as usize > i)
+            })
+            .map(|x| self.face_of(x))
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
+    /// Approximate bytes held by the session's tables.
+    pub fn heap_bytes(&self) -> usize {
+        self.raw_positions.capacity() * 12
+            + self.positions.capacity() * 24
+            + (self.face_start.capacity()
+                + self.face_verts.capacity()
+                + self.inst_face.capacity()
+                + self.inst_add.capacity()
+                + self.inst_del.capacity()
+                + self.add.capacity()
+                + self.del.capacity())
+                * 4
+            + self.face_area.capacity() * 8
+    }
+}

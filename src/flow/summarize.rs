@@ -1,0 +1,562 @@
+//! Greedy contraction (SPEC §6–§7), fast.
+//!
+//! Per step the cost of every live edge is `w0·St + w1·Dt + w2·Sx + w3·Dx` with the
+//! current `avg`; everything but `avg` is cached per edge and refreshed only when an
+//! endpoint changes. `Dx` is evaluated lazily: an edge first enters the step's heap with
+//! a lower bound (0 across spatial edges, where it is exact; otherwise the distance of the
+//! two nodes' bounding boxes), and its exact value is computed only when it reaches the
+//! top. Costs are monotone in `Dx` (weights are ≥ 0), so the first exact, contractible edge
+//! popped is the true minimum, ties broken as SPEC §7 says. `flow::reference` is the slow
+//! twin that recomputes everything from scratch; tests compare them merge for merge.
+
+use super::area::{size_balance, AreaSum};
+use super::bvh::Bvh;
+use super::control::{Control, Phase};
+use super::depgraph::{DepGraph, EdgeKind};
+use super::error::FlowError;
+use super::geometry::Aabb;
+use super::session::{Session, NONE};
+use rustc_hash::FxHashMap;
+use std::cmp::{Ordering, Reverse};
+use std::collections::BinaryHeap;
+
+/// The four cost weights `(w0, w1, w2, w3)` for `(St, Dt, Sx, Dx)`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Weights(pub [f64; 4]);
+
+impl Default for Weights {
+    fn default() -> Self {
+        Weights([2.0, 1.0, 4.0, 14.0])
+    }
+}
+
+impl Weights {
+    /// Checks that every weight is finite and ≥ 0.
+    pub fn validate(&self) -> Result<(), FlowError> {
+        if self.0.iter().all(|w| w.is_finite() && *w >= 0.0) {
+            Ok(())
+        } else {
+            Err(FlowError::BadWeights(self.0.to_vec()))
+        }
+    }
+
+    /// The cost of SPEC §6 from its four terms, evaluated in the order written there.
+    pub fn cost(&self, terms: [f64; 4]) -> f64 {
+        self.0[0] * terms[0] + self.0[1] * terms[1] + self.0[2] * terms[2] + self.0[3] * terms[3]
+    }
+}
+
+/// One contraction (SPEC §7.5).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Merge {
+    /// The node the other depends on, or the one with the smaller `min Δt`.
+    pub first: u32,
+    /// The other node.
+    pub second: u32,
+    /// The cost.
+    pub cost: f64,
+    /// `[St, Dt, Sx, Dx]`, unweighted.
+    pub terms: [f64; 4],
+}
+
+/// `St` and `Dt` for node sizes and the gap `min |a − b|`, with the current `avg`.
+pub fn time_terms(n_deltas: usize, live: usize, size_a: usize, size_b: usize, gap: u32) -> (f64, f64) {
+    let avg = n_deltas as f64 / live as f64;
+    let st = (size_a + size_b) as f64 / avg;
+    let dt = (gap as f64 - 1.0) / avg;
+    (st, dt)
+}
+
+/// `min |a − b|` over two sorted, disjoint index lists.
+pub fn min_gap(a: &[u32], b: &[u32]) -> u32 {
+    let (small, large) = if a.len() <= b.len() { (a, b) } else { (b, a) };
+    let mut best = u32::MAX;
+    for &x in small {
+        let k = large.partition_point(|&y| y < x);
+        if k < large.len() {
+            best = best.min(large[k] - x);
+        }
+        if k > 0 {
+            best = best.min(x - large[k - 1]);
+        }
+        if best == 1 {
+            break;
+        }
+    }
+    best
+}
+
+#[derive(Clone, Copy, Default)]
+struct Dep {
+    count: u64,
+    area: AreaSum,
+}
+
+#[derive(Default)]
+struct Node {
+    alive: bool,
+    members: Vec<u32>,
+    plus: u64,
+    minus: u64,
+    plus_area: AreaSum,
+    minus_area: AreaSum,
+    /// Nodes that delete instances this node added.
+    dep_out: FxHashMap<u32, Dep>,
+    /// Nodes whose added instances this node deletes.
+    dep_in: FxHashMap<u32, Dep>,
+    /// Neighbour → edge slot.
+    adj: FxHashMap<u32, u32>,
+    bounds: Aabb,
+}
+
+#[derive(Clone, Copy)]
+struct EdgeSlot {
+    alive: bool,
+    a: u32,
+    b: u32,
+    spatial: bool,
+    first: u32,
+    second: u32,
+    gap: u32,
+    sx: f64,
+    dx: f64,
+    dx_exact: bool,
+}
+
+#[derive(PartialEq)]
+struct Key {
+    cost: f64,
+    tie: (u32, u32),
+    slot: u32,
+}
+impl Eq for Key {}
+impl PartialOrd for Key {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Key {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.cost
+            .total_cmp(&o.cost)
+            .then(self.tie.cmp(&o.tie))
+            .then(self.slot.cmp(&o.slot))
+    }
+}
+
+/// Lazily built per-delta BVHs over each delta's `Δx` faces, for exact `Dx`.
+struct DxIndex {
+    trees: Vec<Option<Bvh>>,
+    bytes: usize,
+}
+
+impl DxIndex {
+    fn tree(&mut self, s: &Session, d: u32) -> &Bvh {
+        let slot = &mut self.trees[d as usize];
+        if slot.is_none() {
+            let items: Vec<u32> = s.added(d as usize).iter().chain(s.deleted(d as usize)).copied().collect();
+            let boxes: Vec<Aabb> = items.iter().map(|&i| s.face_box(s.face_of(i))).collect();
+            let t = Bvh::build(&boxes, (0..items.len() as u32).collect());
+            self.bytes += t.heap_bytes();
+            *slot = Some(t);
+        }
+        slot.as_ref().expect("built above")
+    }
+}
+
+/// Greedy contraction state.
+pub struct Summarizer<'s> {
+    session: &'s Session,
+    weights: Weights,
+    nodes: Vec<Node>,
+    edges: Vec<EdgeSlot>,
+    owner: Vec<u32>,
+    live: usize,
+    dx: DxIndex,
+    delta_bounds: Vec<Aabb>,
+    stamp: Vec<u32>,
+    gen: u32,
+    /// Number of exact `Dx` evaluations (for benchmarks).
+    pub dx_evaluations: u64,
+}
+
+impl<'s> Summarizer<'s> {
+    /// Prepares the contraction of `graph`'s nodes.
+    pub fn new(session: &'s Session, graph: &DepGraph, weights: Weights) -> Result<Self, FlowError> {
+        weights.validate()?;
+        let n = graph.len();
+        let mut nodes: Vec<Node> = (0..n)
+            .map(|d| {
+                let st = &graph.stats[d];
+                Node {
+                    alive: true,
+                    members: vec![d as u32],
+                    plus: st.added,
+                    minus: st.deleted,
+                    plus_area: st.added_area,
+                    minus_area: st.deleted_area,
+                    bounds: st.bounds,
+                    ..Default::default()
+                }
+            })
+            .collect();
+        for d in &graph.dependences {
+            let dep = Dep {
+                count: d.count,
+                area: d.area,
+            };
+            nodes[d.from as usize].dep_out.insert(d.to, dep);
+            nodes[d.to as usize].dep_in.insert(d.from, dep);
+        }
+        let mut me = Summarizer {
+            session,
+            weights,
+            nodes,
+            edges: Vec::with_capacity(graph.edges.len()),
+            owner: (0..n as u32).collect(),
+            live: n,
+            dx: DxIndex {
+                trees: vec![None; n],
+                bytes: 0,
+            },
+            delta_bounds: graph.stats.iter().map(|s| s.bounds).collect(),
+            stamp: vec![0; n],
+            gen: 0,
+            dx_evaluations: 0,
+        };
+        for e in &graph.edges {
+            let slot = me.edges.len() as u32;
+            me.edges.push(EdgeSlot {
+                alive: true,
+                a: e.from,
+                b: e.to,
+                spatial: e.kind == EdgeKind::Spatial,
+                first: e.from,
+                second: e.to,
+                gap: 1,
+                sx: 0.0,
+                dx: 0.0,
+                dx_exact: false,
+            });
+            me.nodes[e.from as usize].adj.insert(e.to, slot);
+            me.nodes[e.to as usize].adj.insert(e.from, slot);
+            me.refresh(slot);
+        }
+        Ok(me)
+    }
+
+    /// Bytes held by the lazily built `Dx` trees.
+    pub fn index_bytes(&self) -> usize {
+        self.dx.bytes
+    }
+
+    /// Recomputes the cached, avg-independent parts of an edge.
+    fn refresh(&mut self, slot: u32) {
+        let e = self.edges[slot as usize];
+        let (x, z) = (&self.nodes[e.a as usize], &self.nodes[e.b as usize]);
+        let xz = x.dep_out.get(&e.b).copied();
+        let zx = x.dep_in.get(&e.b).copied();
+        let (first, second) = match (xz, zx) {
+            (Some(_), _) => (e.a, e.b),
+            (None, Some(_)) => (e.b, e.a),
+            (None, None) => (e.a.min(e.b), e.a.max(e.b)),
+        };
+        let spatial = xz.is_some() || zx.is_some();
+        let c = xz.unwrap_or_default();
+        let c2 = zx.unwrap_or_default();
+        let cancelled = c.area + c2.area;
+        let plus = x.plus_area + z.plus_area - cancelled;
+        let minus = x.minus_area + z.minus_area - cancelled;
+        let sx = size_balance(plus, minus);
+        let gap = min_gap(&x.members, &z.members);
+        let empty = x.plus + x.minus == 0 || z.plus + z.minus == 0;
+        let (dx, dx_exact) = if spatial || empty {
+            (0.0, true)
+        } else {
+            (x.bounds.dist2(&z.bounds).sqrt(), false)
+        };
+        self.edges[slot as usize] = EdgeSlot {
+            alive: true,
+            a: e.a,
+            b: e.b,
+            spatial,
+            first,
+            second,
+            gap,
+            sx,
+            dx,
+            dx_exact,
+        };
+    }
+
+    fn terms(&self, e: &EdgeSlot) -> [f64; 4] {
+        let n1 = self.nodes.len();
+        let (st, dt) = time_terms(
+            n1,
+            self.live,
+            self.nodes[e.a as usize].members.len(),
+            self.nodes[e.b as usize].members.len(),
+            e.gap,
+        );
+        [st, dt, e.sx, e.dx]
+    }
+
+    /// Exact `Dx` between two nodes with no dependence between them.
+    fn exact_dx(&mut self, a: u32, b: u32) -> f64 {
+        self.dx_evaluations += 1;
+        let s = self.session;
+        let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+        let (small, big) = if na.plus + na.minus <= nb.plus + nb.minus { (a, b) } else { (b, a) };
+        // Live Δx faces of the smaller node.
+        let owner = &self.owner;
+        let mut faces: Vec<u32> = Vec::new();
+        for &d in &self.nodes[small as usize].members {
+            for &i in s.added(d as usize) {
+                let del = s.deleter(i);
+                if del == NONE || owner[del as usize] != small {
+                    faces.push(s.face_of(i));
+                }
+            }
+            for &i in s.deleted(d as usize) {
+                if owner[s.adder(i) as usize] != small {
+                    faces.push(s.face_of(i));
+                }
+            }
+        }
+        let boxes: Vec<Aabb> = faces.iter().map(|&f| s.face_box(f)).collect();
+        let small_box = boxes.iter().fold(Aabb::EMPTY, |acc, b| acc.union(b));
+        let tree = Bvh::build(&boxes, (0..faces.len() as u32).collect());
+        let mut best2 = f64::INFINITY;
+        let members = self.nodes[big as usize].members.clone();
+        for d in members {
+            // The delta box bounds its live faces.
+            if self.delta_bounds[d as usize].dist2(&small_box) >= best2 {
+                continue;
+            }
+            self.dx.tree(s, d);
+            let n_add = s.added(d as usize).len() as u32;
+            let owner = &self.owner;
+            let t = self.dx.trees[d as usize].as_ref().expect("built above");
+            best2 = tree.min_dist2_pair(t, best2, &mut |i, j, bound| {
+                let (inst, alive) = if j < n_add {
+                    let inst = s.added(d as usize)[j as usize];
+                    let del = s.deleter(inst);
+                    (inst, del == NONE || owner[del as usize] != big)
+                } else {
+                    let inst = s.deleted(d as usize)[(j - n_add) as usize];
+                    (inst, owner[s.adder(inst) as usize] != big)
+                };
+                if !alive {
+                    return f64::INFINITY;
+                }
+                s.face_dist2(faces[i as usize], s.face_of(inst), bound)
+            });
+            if best2 == 0.0 {
+                break;
+            }
+        }
+        if best2.is_finite() {
+            best2.sqrt()
+        } else {
+            0.0
+        }
+    }
+
+    /// True when no spatial path joins the edge's nodes other than the edge itself.
+    fn contractible(&mut self, slot: u32) -> bool {
+        let e = self.edges[slot as usize];
+        if e.spatial {
+            !self.spatial_path(e.first, e.second, slot)
+        } else {
+            !self.spatial_path(e.a, e.b, slot) && !self.spatial_path(e.b, e.a, slot)
+        }
+    }
+
+    /// Is there a directed spatial path `from → … → to` avoiding edge `skip`?
+    fn spatial_path(&mut self, from: u32, to: u32, skip: u32) -> bool {
+        self.gen = self.gen.wrapping_add(1);
+        if self.gen == 0 {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.gen = 1;
+        }
+        let mut stack = vec![from];
+        self.stamp[from as usize] = self.gen;
+        while let Some(x) = stack.pop() {
+            for (&y, &slot) in &self.nodes[x as usize].adj {
+                if slot == skip {
+                    continue;
+                }
+                let e = &self.edges[slot as usize];
+                if !e.spatial || e.first != x {
+                    continue;
+                }
+                if y == to {
+                    return true;
+                }
+                if self.stamp[y as usize] != self.gen {
+                    self.stamp[y as usize] = self.gen;
+                    stack.push(y);
+                }
+            }
+        }
+        false
+    }
+
+    /// Runs the contraction to one node and returns the merges in order.
+    pub fn run(mut self, control: &mut Control<'_>) -> Result<Vec<Merge>, FlowError> {
+        let total = self.nodes.len().saturating_sub(1) as u64;
+        let mut merges = Vec::with_capacity(total as usize);
+        let mut heap: BinaryHeap<Reverse<Key>> = BinaryHeap::new();
+        while self.live > 1 {
+            if merges.len() % 16 == 0 {
+                control.report(Phase::Summarizing, merges.len() as u64, total)?;
+            } else {
+                control.check()?;
+            }
+            let mut items: Vec<Reverse<Key>> = std::mem::take(&mut heap).into_vec();
+            items.clear();
+            for (slot, e) in self.edges.iter().enumerate() {
+                if !e.alive {
+                    continue;
+                }
+                let cost = self.weights.cost(self.terms(e));
+                items.push(Reverse(Key {
+                    cost,
+                    tie: (e.first, e.second),
+                    slot: slot as u32,
+                }));
+            }
+            heap = BinaryHeap::from(items);
+            let mut chosen = None;
+            while let Some(Reverse(k)) = heap.pop() {
+                let e = self.edges[k.slot as usize];
+                if self.live > 2 && (e.a == 0 || e.b == 0) {
+                    continue;
+                }
+                if !e.dx_exact {
+                    let dx = self.exact_dx(e.a, e.b);
+                    let es = &mut self.edges[k.slot as usize];
+                    es.dx = dx;
+                    es.dx_exact = true;
+                    let cost = self.weights.cost(self.terms(&self.edges[k.slot as usize]));
+                    heap.push(Reverse(Key { cost, ..k }));
+                    if self.dx_evaluations % 64 == 0 {
+                        control.check()?;
+                    }
+                    continue;
+                }
+                if !self.contractible(k.slot) {
+                    continue;
+                }
+                chosen = Some((k.slot, k.cost));
+                break;
+            }
+            let Some((slot, cost)) = chosen else {
+                return Err(FlowError::Malformed {
+                    snapshot: "(summary)".into(),
+                    what: "no contractible edge is left; please report this session".into(),
+                });
+            };
+            let e = self.edges[slot as usize];
+            merges.push(Merge {
+                first: e.first,
+                second: e.second,
+                cost,
+                terms: self.terms(&e),
+            });
+            self.contract(slot);
+        }
+        control.report(Phase::Summarizing, total, total)?;
+        Ok(merges)
+    }
+
+    /// Contracts an edge: the node with the larger name is absorbed by the other.
+    fn contract(&mut self, slot: u32) {
+        let e = self.edges[slot as usize];
+        let keep = e.a.min(e.b);
+        let gone = e.a.max(e.b);
+        self.edges[slot as usize].alive = false;
+        let mut g = std::mem::take(&mut self.nodes[gone as usize]);
+        g.adj.remove(&keep);
+        self.nodes[keep as usize].adj.remove(&gone);
+        // Cancelled instances between the two.
+        let c1 = self.nodes[keep as usize].dep_out.remove(&gone).unwrap_or_default();
+        let c2 = self.nodes[keep as usize].dep_in.remove(&gone).unwrap_or_default();
+        g.dep_out.remove(&keep);
+        g.dep_in.remove(&keep);
+        let c_count = c1.count + c2.count;
+        let c_area = c1.area + c2.area;
+        // Dependences of `gone` move to `keep`.
+        for (z, d) in g.dep_out.drain() {
+            let zn = &mut self.nodes[z as usize];
+            zn.dep_in.remove(&gone);
+            let e = zn.dep_in.entry(keep).or_default();
+            e.count += d.count;
+            e.area += d.area;
+            let k = self.nodes[keep as usize].dep_out.entry(z).or_default();
+            k.count += d.count;
+            k.area += d.area;
+        }
+        for (z, d) in g.dep_in.drain() {
+            let zn = &mut self.nodes[z as usize];
+            zn.dep_out.remove(&gone);
+            let e = zn.dep_out.entry(keep).or_default();
+            e.count += d.count;
+            e.area += d.area;
+            let k = self.nodes[keep as usize].dep_in.entry(z).or_default();
+            k.count += d.count;
+            k.area += d.area;
+        }
+        // Edges of `gone` move to `keep`.
+        for (z, s) in g.adj.drain() {
+            self.nodes[z as usize].adj.remove(&gone);
+            if self.nodes[keep as usize].adj.contains_key(&z) {
+                self.edges[s as usize].alive = false;
+            } else {
+                let es = &mut self.edges[s as usize];
+                es.a = keep.min(z);
+                es.b = keep.max(z);
+                self.nodes[keep as usize].adj.insert(z, s);
+                self.nodes[z as usize].adj.insert(keep, s);
+            }
+        }
+        for &d in &g.members {
+            self.owner[d as usize] = keep;
+        }
+        let k = &mut self.nodes[keep as usize];
+        let mut merged = Vec::with_capacity(k.members.len() + g.members.len());
+        let (mut i, mut j) = (0, 0);
+        while i < k.members.len() || j < g.members.len() {
+            if j == g.members.len() || (i < k.members.len() && k.members[i] < g.members[j]) {
+                merged.push(k.members[i]);
+                i += 1;
+            } else {
+                merged.push(g.members[j]);
+                j += 1;
+            }
+        }
+        k.members = merged;
+        k.plus = k.plus + g.plus - c_count;
+        k.minus = k.minus + g.minus - c_count;
+        k.plus_area = k.plus_area + g.plus_area - c_area;
+        k.minus_area = k.minus_area + g.minus_area - c_area;
+        k.bounds = k.bounds.union(&g.bounds);
+        self.live -= 1;
+        let slots: Vec<u32> = self.nodes[keep as usize].adj.values().copied().collect();
+        for s in slots {
+            self.refresh(s);
+        }
+        // Keep `stamp`/`gen` sized; nothing else to do for `gone`.
+        self.nodes[gone as usize].alive = false;
+    }
+}
+
+/// Summarizes a session with the given weights: builds the depgraph and contracts it.
+pub fn summarize(
+    session: &Session,
+    graph: &DepGraph,
+    weights: Weights,
+    control: &mut Control<'_>,
+) -> Result<Vec<Merge>, FlowError> {
+    Summarizer::new(session, graph, weights)?.run(control)
+}

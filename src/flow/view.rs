@@ -1,0 +1,142 @@
+//! Queries for viewers (SPEC §8–§9): what a level's step adds and deletes, the live mesh
+//! after a step, and per-vertex highlight magnitudes.
+
+use super::bvh::Bvh;
+use super::geometry::{point_triangle_dist2, Aabb};
+use super::levels::Levels;
+use super::session::{Session, NONE};
+use glam::DVec3;
+
+/// Replay positions of every instance in the finest order, for O(1) membership tests.
+#[derive(Clone, Debug)]
+pub struct ReplayIndex {
+    /// Position of the adding delta in the finest order.
+    pub pos_add: Vec<u32>,
+    /// Position of the deleting delta, or `NONE`.
+    pub pos_del: Vec<u32>,
+}
+
+impl ReplayIndex {
+    /// Builds the index (O(instances)).
+    pub fn new(session: &Session, levels: &Levels) -> ReplayIndex {
+        let mut pos_of = vec![0u32; levels.order().len()];
+        for (p, &d) in levels.order().iter().enumerate() {
+            pos_of[d as usize] = p as u32;
+        }
+        let n = session.num_instances();
+        let mut pos_add = Vec::with_capacity(n);
+        let mut pos_del = Vec::with_capacity(n);
+        for i in 0..n as u32 {
+            pos_add.push(pos_of[session.adder(i) as usize]);
+            let d = session.deleter(i);
+            pos_del.push(if d == NONE { NONE } else { pos_of[d as usize] });
+        }
+        ReplayIndex { pos_add, pos_del }
+    }
+
+    /// Instances live after replaying the first `prefix` deltas of the finest order.
+    pub fn live_after(&self, prefix: u32) -> Vec<u32> {
+        (0..self.pos_add.len() as u32)
+            .filter(|&i| self.pos_add[i as usize] < prefix && self.pos_del[i as usize] >= prefix)
+            .collect()
+    }
+}
+
+/// A summarized step's merged delta: instances it adds and deletes (cancelled pairs gone).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepDelta {
+    /// Added instances.
+    pub added: Vec<u32>,
+    /// Deleted instances.
+    pub deleted: Vec<u32>,
+}
+
+/// The merged delta of a tree node (a run of the finest order).
+pub fn step_delta(session: &Session, levels: &Levels, index: &ReplayIndex, node: u32) -> StepDelta {
+    let t = levels.node(node);
+    let mut out = StepDelta::default();
+    for &d in levels.deltas(node) {
+        for &i in session.added(d as usize) {
+            let pd = index.pos_del[i as usize];
+            if pd == NONE || pd >= t.hi {
+                out.added.push(i);
+            }
+        }
+        for &i in session.deleted(d as usize) {
+            if index.pos_add[i as usize] < t.lo {
+                out.deleted.push(i);
+            }
+        }
+    }
+    out
+}
+
+/// Highlight of one added face corner (SPEC §9).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Mark {
+    /// The step deleted nothing: the face is simply added (green).
+    Added,
+    /// Signed distance to the deleted surface (positive outside), in normalized units.
+    Moved(f64),
+}
+
+/// Per-corner marks for the added faces of a step, in `delta.added` order, corners in key
+/// order. Exact nearest distances through a BVH over the deleted faces.
+pub fn highlight(session: &Session, delta: &StepDelta) -> Vec<Vec<Mark>> {
+    if delta.deleted.is_empty() {
+        return delta
+            .added
+            .iter()
+            .map(|&i| vec![Mark::Added; session.face_vertices(session.face_of(i)).len()])
+            .collect();
+    }
+    let faces: Vec<u32> = delta.deleted.iter().map(|&i| session.face_of(i)).collect();
+    let boxes: Vec<Aabb> = faces.iter().map(|&f| session.face_box(f)).collect();
+    let tree = Bvh::build(&boxes, (0..faces.len() as u32).collect());
+    let normals: Vec<DVec3> = faces.iter().map(|&f| newell_normal(session, f)).collect();
+    delta
+        .added
+        .iter()
+        .map(|&i| {
+            session
+                .face_vertices(session.face_of(i))
+                .iter()
+                .map(|&v| {
+                    let p = session.position(v);
+                    let (d2, hit) = tree.nearest_point(p, f64::INFINITY, &mut |k, _| {
+                        session
+                            .face_triangles(faces[k as usize])
+                            .map(|t| point_triangle_dist2(p, &t))
+                            .fold(f64::INFINITY, f64::min)
+                    });
+                    let d = d2.sqrt();
+                    let sign = match hit {
+                        Some(k) => {
+                            let f = faces[k as usize];
+                            let v0 = session.position(session.face_vertices(f)[0]);
+                            if normals[k as usize].dot(p - v0) < 0.0 {
+                                -1.0
+                            } else {
+                                1.0
+                            }
+                        }
+                        None => 1.0,
+                    };
+                    Mark::Moved(sign * d)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The (unnormalized) Newell normal of a face.
+pub fn newell_normal(session: &Session, f: u32) -> DVec3 {
+    let v = session.face_vertices(f);
+    let mut n = DVec3::ZERO;
+    for k in 0..v.len() {
+        let a = session.position(v[k]);
+        let b = session.position(v[(k + 1) % v.len()]);
+        n += a.cross(b);
+    }
+    n
+}

@@ -1,0 +1,106 @@
+//! Bytes ↔ sessions: archives and folders ([`archive`]), one reader per mesh format,
+//! sidecars, and the summary file. Knows nothing of the UI.
+
+pub mod archive;
+pub mod error;
+pub mod gltf;
+pub mod natural;
+pub mod obj;
+pub mod ply;
+pub mod sidecar;
+pub mod stl;
+pub mod summary_json;
+
+pub use archive::{classify, EntryKind, Limits, MeshFormat, Source};
+pub use error::ImportError;
+
+use crate::flow::{Control, Phase, PolyMesh, Session, SessionBuilder};
+
+/// What reading a source found besides the snapshots.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct ImportSummary {
+    /// Entries that are not meshes or sidecars (skipped).
+    pub skipped: Vec<String>,
+    /// Sidecars without a snapshot of the same name.
+    pub orphan_sidecars: Vec<String>,
+    /// Bytes read (inflated).
+    pub bytes_read: u64,
+}
+
+/// Parses one mesh entry by its format.
+pub fn read_mesh(
+    source: &mut Source,
+    entry: &str,
+    format: MeshFormat,
+    bytes: &[u8],
+) -> Result<PolyMesh, ImportError> {
+    match format {
+        MeshFormat::Obj => obj::read_obj(entry, bytes),
+        MeshFormat::Stl => stl::read_stl(entry, bytes),
+        MeshFormat::Ply => ply::read_ply(entry, bytes),
+        MeshFormat::Gltf | MeshFormat::Glb => gltf::read_gltf(entry, bytes, &mut |p| source.read(p)),
+    }
+}
+
+/// Reads every snapshot of `source` in natural order and diffs them into a session,
+/// holding at most one parsed snapshot (plus the previous one's face list) at a time.
+pub fn read_session(
+    source: &mut Source,
+    control: &mut Control<'_>,
+) -> Result<(Session, ImportSummary), ImportError> {
+    let entries: Vec<String> = source.entries().to_vec();
+    let mut summary = ImportSummary::default();
+    let meshes: Vec<(String, MeshFormat)> = entries
+        .iter()
+        .filter_map(|e| match classify(e) {
+            EntryKind::Mesh(f) => Some((e.clone(), f)),
+            _ => None,
+        })
+        .collect();
+    for e in &entries {
+        match classify(e) {
+            EntryKind::Other => summary.skipped.push(e.clone()),
+            EntryKind::Sidecar => {
+                let has_mesh = meshes.iter().any(|(m, _)| archive::sidecar_path(m) == *e);
+                if !has_mesh {
+                    summary.orphan_sidecars.push(e.clone());
+                }
+            }
+            _ => {}
+        }
+    }
+    if meshes.is_empty() {
+        return Err(ImportError::Flow(crate::flow::FlowError::NoSnapshots));
+    }
+    let mut builder = SessionBuilder::new();
+    let total = meshes.len() as u64;
+    let mut bytes_read = 0u64;
+    for (k, (entry, format)) in meshes.iter().enumerate() {
+        control.report(Phase::Reading, k as u64, total)?;
+        let bytes = source.read(entry)?;
+        bytes_read += bytes.len() as u64;
+        let mesh = read_mesh(source, entry, *format, &bytes)?;
+        drop(bytes);
+        let side = archive::sidecar_path(entry);
+        let mut warning = None;
+        let annotation = if source.contains(&side) {
+            let b = source.read(&side)?;
+            match sidecar::read_sidecar(&side, &b) {
+                Ok(a) => Some(a),
+                Err(w) => {
+                    warning = Some(w);
+                    None
+                }
+            }
+        } else {
+            None
+        };
+        builder.push(entry, &mesh, annotation)?;
+        if let Some(w) = warning {
+            builder.warn_last(w);
+        }
+    }
+    control.report(Phase::Reading, total, total)?;
+    summary.bytes_read = bytes_read;
+    Ok((builder.finish()?, summary))
+}
