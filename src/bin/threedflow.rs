@@ -1,1 +1,195 @@
-fn main(){}
+//! `threedflow`: the command-line shell over the engine (summarize, info, synth).
+
+#[cfg(not(target_arch = "wasm32"))]
+mod cli {
+    use clap::{Parser, Subcommand};
+    use std::io::IsTerminal;
+    use std::path::PathBuf;
+    use threedflow::flow::{Control, Phase, Progress, Summary, Weights};
+    use threedflow::io::{read_session, summary_json, Limits, Source};
+
+    #[derive(Parser)]
+    #[command(name = "threedflow", version, about = "Summarize a recorded 3D-modelling session (3DFlow)")]
+    struct Cli {
+        #[command(subcommand)]
+        cmd: Cmd,
+    }
+
+    #[derive(clap::Args)]
+    struct Input {
+        /// A .zip of snapshots or a folder of them.
+        session: PathBuf,
+        /// Most MiB the archive may inflate to in all (zip-bomb guard).
+        #[arg(long, default_value_t = 8192)]
+        max_inflated_mib: u64,
+    }
+
+    #[derive(Subcommand)]
+    enum Cmd {
+        /// Summarize a session and write summary.json (SPEC §10).
+        Summarize {
+            #[command(flatten)]
+            input: Input,
+            /// Output file.
+            #[arg(short, long, default_value = "summary.json")]
+            output: PathBuf,
+            /// Cost weights w0,w1,w2,w3 for St,Dt,Sx,Dx.
+            #[arg(long, default_value = "2,1,4,14", value_parser = parse_weights)]
+            weights: Weights,
+        },
+        /// Read and diff a session without summarizing: import report and per-delta counts.
+        Info {
+            #[command(flatten)]
+            input: Input,
+        },
+        /// Write a seeded synthetic session as a zip of OBJ + JSON sidecars.
+        Synth {
+            /// Output zip.
+            #[arg(short, long)]
+            output: PathBuf,
+            /// Seed.
+            #[arg(long, default_value_t = 1)]
+            seed: u64,
+            /// Base grid resolution.
+            #[arg(long, default_value_t = 24)]
+            grid: usize,
+            /// Number of edits.
+            #[arg(long, default_value_t = 40)]
+            edits: usize,
+            /// Sculpting only (else every edit kind).
+            #[arg(long)]
+            sculpt: bool,
+        },
+    }
+
+    fn parse_weights(s: &str) -> Result<Weights, String> {
+        let v: Vec<f64> = s
+            .split(',')
+            .map(|t| t.trim().parse::<f64>().map_err(|_| format!("'{t}' is not a number")))
+            .collect::<Result<_, _>>()?;
+        let w: [f64; 4] = v
+            .clone()
+            .try_into()
+            .map_err(|_| format!("give four weights like 2,1,4,14 (got {})", v.len()))?;
+        let w = Weights(w);
+        w.validate().map_err(|e| e.to_string())?;
+        Ok(w)
+    }
+
+    fn open(input: &Input) -> Result<Source, String> {
+        let limits = Limits {
+            total_bytes: input.max_inflated_mib << 20,
+            ..Limits::default()
+        };
+        let limits = Limits {
+            entry_bytes: limits.entry_bytes.min(limits.total_bytes),
+            ..limits
+        };
+        Source::open(&input.session)
+            .map(|s| s.with_limits(limits))
+            .map_err(|e| e.to_string())
+    }
+
+    fn control(bar: &Option<indicatif::ProgressBar>) -> Control<'_> {
+        Control::new(
+            move |p: Progress| {
+                if let Some(b) = bar {
+                    b.set_message(p.phase.label());
+                    b.set_length(p.total.max(1));
+                    b.set_position(p.done);
+                }
+            },
+            None,
+        )
+    }
+
+    fn bar() -> Option<indicatif::ProgressBar> {
+        if !std::io::stderr().is_terminal() {
+            return None;
+        }
+        let b = indicatif::ProgressBar::new(1);
+        if let Ok(style) = indicatif::ProgressStyle::with_template("{msg:30} [{bar:40}] {pos}/{len} {eta}") {
+            b.set_style(style.progress_chars("=> "));
+        }
+        Some(b)
+    }
+
+    pub fn main() -> Result<(), String> {
+        let cli = Cli::parse();
+        match cli.cmd {
+            Cmd::Summarize { input, output, weights } => {
+                let mut src = open(&input)?;
+                let pb = bar();
+                let t0 = std::time::Instant::now();
+                let (session, _) = read_session(&mut src, &mut control(&pb)).map_err(|e| e.to_string())?;
+                let t1 = t0.elapsed();
+                let summary = Summary::compute(&session, weights, &mut control(&pb)).map_err(|e| e.to_string())?;
+                if let Some(b) = &pb {
+                    b.finish_and_clear();
+                }
+                let json = summary_json::to_json(&session, &summary);
+                std::fs::write(&output, json).map_err(|e| format!("{}: {e}", output.display()))?;
+                eprintln!(
+                    "{} snapshots, {} merges: read+diff {:.2} s, summarize {:.2} s; wrote {}",
+                    session.num_deltas(),
+                    summary.merges.len(),
+                    t1.as_secs_f64(),
+                    (t0.elapsed() - t1).as_secs_f64(),
+                    output.display()
+                );
+                let _ = Phase::Reading;
+            }
+            Cmd::Info { input } => {
+                let mut src = open(&input)?;
+                let pb = bar();
+                let (session, import) = read_session(&mut src, &mut control(&pb)).map_err(|e| e.to_string())?;
+                if let Some(b) = &pb {
+                    b.finish_and_clear();
+                }
+                println!("{}: {} snapshots, {} distinct faces, {} face instances, {} vertices",
+                    src.name(), session.num_deltas(), session.num_faces(), session.num_instances(), session.num_vertices());
+                println!("{:>5}  {:<40} {:>9} {:>9} {:>9} {:>9}  tool", "delta", "snapshot", "faces", "dropped", "added", "deleted");
+                for (i, r) in session.snapshots.iter().enumerate() {
+                    let tool = r.annotation.as_ref().and_then(|a| a.tool.clone()).unwrap_or_default();
+                    println!("{:>5}  {:<40} {:>9} {:>9} {:>9} {:>9}  {}", i, r.name, r.faces, r.dropped_degenerate,
+                        session.added(i).len(), session.deleted(i).len(), tool);
+                    for w in &r.warnings {
+                        println!("       warning: {w}");
+                    }
+                }
+                for s in &import.skipped {
+                    println!("skipped (not a mesh or sidecar): {s}");
+                }
+                for s in &import.orphan_sidecars {
+                    println!("skipped (sidecar without a snapshot): {s}");
+                }
+            }
+            Cmd::Synth { output, seed, grid, edits, sculpt } => {
+                use threedflow::synth::{write_zip, Generator, SynthConfig};
+                let cfg = if sculpt {
+                    SynthConfig::sculpt(seed, grid, edits, grid * grid / 20 + 1)
+                } else {
+                    SynthConfig::mixed(seed, grid, edits)
+                };
+                let f = std::fs::File::create(&output).map_err(|e| format!("{}: {e}", output.display()))?;
+                write_zip(Generator::new(cfg), std::io::BufWriter::new(f)).map_err(|e| format!("{}: {e}", output.display()))?;
+                eprintln!("wrote {}", output.display());
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn main() -> std::process::ExitCode {
+    match cli::main() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+#[cfg(target_arch = "wasm32")]
+fn main() {}
