@@ -145,7 +145,7 @@ pub struct Generator {
     cfg: SynthConfig,
     rng: Rng,
     state: State,
-    history: Vec<State>,
+    history: Vec<PolyMesh>,
     step: usize,
 }
 
@@ -190,8 +190,15 @@ impl Generator {
     fn sculpt(&mut self, path: &[[f32; 2]], strength: f32) {
         let r = self.cfg.radius;
         let used = self.used_vertices();
+        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+        for q in path {
+            for k in 0..2 {
+                lo[k] = lo[k].min(q[k] - r);
+                hi[k] = hi[k].max(q[k] + r);
+            }
+        }
         for (v, p) in self.state.positions.iter_mut().enumerate() {
-            if !used[v] {
+            if !used[v] || p[0] < lo[0] || p[0] > hi[0] || p[1] < lo[1] || p[1] > hi[1] {
                 continue;
             }
             let mut d2 = f32::INFINITY;
@@ -300,7 +307,11 @@ impl Generator {
             ann.tool = Some("start".into());
         } else {
             let edit = self.pick();
-            let edit = if edit == Edit::Undo && self.history.len() < 2 { Edit::Sculpt } else { edit };
+            let edit = if edit == Edit::Undo && self.history.len() < 2 {
+                Edit::Sculpt
+            } else {
+                edit
+            };
             match edit {
                 Edit::Sculpt | Edit::Dyntopo => {
                     let path = self.stroke_path();
@@ -331,18 +342,28 @@ impl Generator {
                 Edit::Undo => {
                     let back = 1 + self.rng.below(self.history.len().min(3) - 1);
                     let at = self.history.len() - 1 - back;
-                    self.state = self.history[at].clone();
+                    let m = &self.history[at];
+                    let mut faces = Vec::with_capacity(m.face_sizes.len());
+                    let mut k = 0;
+                    for &n in &m.face_sizes {
+                        faces.push(m.indices[k..k + n as usize].to_vec());
+                        k += n as usize;
+                    }
+                    self.state = State { positions: m.positions.clone(), faces };
                     ann.tool = Some("ed.undo".into());
                 }
                 Edit::NoOp => ann.tool = Some("object.shade_smooth".into()),
             }
         }
-        self.history.push(self.state.clone());
-        if self.history.len() > 4 {
-            self.history.remove(0);
+        let mesh = self.state.mesh();
+        if self.cfg.mix.iter().any(|m| m.0 == Edit::Undo) {
+            if self.history.len() >= 4 {
+                self.history.remove(0);
+            }
+            self.history.push(mesh.clone());
         }
         self.step += 1;
-        Some((name, self.state.mesh(), Some(ann)))
+        Some((name, mesh, Some(ann)))
     }
 }
 

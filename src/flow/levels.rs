@@ -131,9 +131,6 @@ impl Levels {
         while k >= 50 {
             v.push(k);
             k = k.div_ceil(2);
-            if k == 50 {
-                break;
-            }
         }
         v.sort_unstable();
         v.dedup();

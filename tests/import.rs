@@ -1,0 +1,291 @@
+//! Readers and archives: every format, and every kind of bad input gives a clear error
+//! naming the entry (and line, for text formats), never a panic.
+
+mod common;
+use base64::Engine;
+use std::io::Write;
+use threedflow::flow::{Control, Summary, Weights};
+use threedflow::io::{read_session, ImportError, Limits, Source};
+
+fn zip_of(entries: &[(&str, &[u8])]) -> Vec<u8> {
+    let mut buf = std::io::Cursor::new(Vec::new());
+    {
+        let mut z = zip::ZipWriter::new(&mut buf);
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated);
+        for (name, bytes) in entries {
+            z.start_file(*name, opts).expect("zip");
+            z.write_all(bytes).expect("zip");
+        }
+        z.finish().expect("zip");
+    }
+    buf.into_inner()
+}
+
+fn read_zip(bytes: Vec<u8>) -> Result<threedflow::flow::Session, ImportError> {
+    let mut src = Source::zip_bytes("test.zip", bytes)?;
+    read_session(&mut src, &mut Control::quiet()).map(|(s, _)| s)
+}
+
+const QUAD: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+const QUAD_UP: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0.5\nv 0 1 0\nf 1 2 3 4\n";
+
+#[test]
+fn obj_polygons_negative_indices_and_groups() {
+    let obj = "o a\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf -4 -3 -2 -1\ng b\nv 2 0 0\nv 3 0 0\nv 3 1 0\nf 5 6 7\n";
+    let s = read_zip(zip_of(&[("s/0.obj", obj.as_bytes())])).expect("session");
+    assert_eq!(s.snapshots[0].faces, 2);
+    let sizes: Vec<usize> = s.added(0).iter().map(|&i| s.face_vertices(s.face_of(i)).len()).collect();
+    assert_eq!(sizes, [4, 3]);
+}
+
+#[test]
+fn natural_order_hidden_and_macosx_ignored_non_mesh_reported() {
+    let bytes = zip_of(&[
+        ("s/10.obj", QUAD.as_bytes()),
+        ("s/2.obj", QUAD_UP.as_bytes()),
+        ("__MACOSX/s/._2.obj", b"junk"),
+        ("s/.hidden.obj", b"junk"),
+        ("s/readme.txt", b"hello"),
+        ("s/2.json", br#"{"tool":"sculpt.draw","strokes":[{"brush":"draw","radius":0.1,"points":[[0,0,0],[1,1,1]]}]}"#),
+    ]);
+    let mut src = Source::zip_bytes("t.zip", bytes).expect("zip");
+    let (s, import) = read_session(&mut src, &mut Control::quiet()).expect("session");
+    let names: Vec<&str> = s.snapshots.iter().map(|r| r.name.as_str()).collect();
+    assert_eq!(names, ["s/2.obj", "s/10.obj"]);
+    assert_eq!(import.skipped, ["s/readme.txt"]);
+    let ann = s.snapshots[0].annotation.as_ref().expect("sidecar");
+    assert_eq!(ann.tool.as_deref(), Some("sculpt.draw"));
+    assert_eq!(ann.strokes[0].points.len(), 2);
+}
+
+#[test]
+fn broken_sidecar_is_a_warning_with_its_line() {
+    let bytes = zip_of(&[("0.obj", QUAD.as_bytes()), ("0.json", b"{\n\"tool\": ,\n}")]);
+    let s = read_zip(bytes).expect("session still reads");
+    let w = &s.snapshots[0].warnings;
+    assert!(w[0].contains("0.json, line 2"), "{w:?}");
+}
+
+#[test]
+fn zero_snapshots_is_an_error() {
+    let e = read_zip(zip_of(&[("notes.txt", b"x")])).expect_err("no meshes");
+    assert!(e.to_string().contains("no mesh snapshots"), "{e}");
+}
+
+#[test]
+fn one_snapshot_is_a_one_step_summary() {
+    let s = read_zip(zip_of(&[("0.obj", QUAD.as_bytes())])).expect("session");
+    let sum = Summary::compute(&s, Weights::default(), &mut Control::quiet()).expect("summary");
+    assert!(sum.merges.is_empty());
+    assert_eq!(sum.levels.order(), &[0]);
+    assert_eq!(sum.levels.level(1).len(), 1);
+    let json = threedflow::io::summary_json::to_json(&s, &sum);
+    assert!(json.contains("\"order\": [\n    0\n  ]"), "{json}");
+}
+
+#[test]
+fn corrupt_and_truncated_zips() {
+    let e = read_zip(b"PK\x03\x04 this is not really a zip".to_vec()).expect_err("corrupt");
+    assert!(e.to_string().starts_with("test.zip: not a readable zip archive"), "{e}");
+    let good = zip_of(&[("0.obj", QUAD.as_bytes()), ("1.obj", QUAD_UP.as_bytes())]);
+    for cut in [good.len() / 3, good.len() / 2, good.len() - 10] {
+        let e = read_zip(good[..cut].to_vec()).expect_err("truncated");
+        assert!(e.to_string().contains("zip"), "{e}");
+    }
+    // A damaged entry body (bit flip inside the compressed data): CRC or inflate error.
+    let mut bad = good.clone();
+    bad[40] ^= 0xff;
+    match read_zip(bad) {
+        Err(e) => assert!(e.to_string().contains("0.obj") || e.to_string().contains("zip"), "{e}"),
+        Ok(s) => panic!("damaged entry read as {} snapshots", s.num_deltas()),
+    }
+}
+
+#[test]
+fn zip_bomb_is_stopped_with_a_clear_message() {
+    let zeros = vec![b' '; 8 << 20];
+    let bytes = zip_of(&[("0.obj", &zeros)]);
+    assert!(bytes.len() < 100_000);
+    let mut src = Source::zip_bytes("bomb.zip", bytes)
+        .expect("zip")
+        .with_limits(Limits { entry_bytes: 1 << 20, total_bytes: 4 << 20 });
+    let e = read_session(&mut src, &mut Control::quiet()).map(|_| ()).expect_err("bomb");
+    let m = e.to_string();
+    assert!(m.starts_with("0.obj: inflates to more than 1 MiB") && m.contains("zip bomb"), "{m}");
+}
+
+#[test]
+fn non_finite_coordinates_name_entry_and_line() {
+    for bad in ["nan", "inf", "-inf"] {
+        let obj = format!("v 0 0 0\nv 1 0 0\nv 1 {bad} 0\nf 1 2 3\n");
+        let e = read_zip(zip_of(&[("a/0.obj", obj.as_bytes())])).expect_err("nan");
+        assert_eq!(e.to_string(), "a/0.obj, line 3: vertex has a NaN or infinite coordinate; fix or re-export the mesh");
+    }
+}
+
+#[test]
+fn out_of_range_indices_name_entry_and_line() {
+    let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\nf 1 2 9\n";
+    let e = read_zip(zip_of(&[("0.obj", obj.as_bytes())])).expect_err("range");
+    let m = e.to_string();
+    assert!(m.starts_with("0.obj, line 5: face index 9 is out of range"), "{m}");
+    let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n3 0 1 7\n";
+    let e = read_zip(zip_of(&[("0.ply", ply.as_bytes())])).expect_err("range");
+    assert!(e.to_string().contains("0.ply: face 0 refers to vertex 7"), "{e}");
+}
+
+#[test]
+fn unparsable_text_names_entry_and_line() {
+    let obj = "# ok\nv 0 0 0\nv 1 zero 0\nv 1 1 0\nf 1 2 3\n";
+    let e = read_zip(zip_of(&[("s/0003.obj", obj.as_bytes())])).expect_err("parse");
+    assert!(e.to_string().starts_with("s/0003.obj, line 3: vertex line 'v 1 zero 0'"), "{e}");
+    let stl = "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 oops 0\nvertex 1 1 0\nendloop\nendfacet\nendsolid x\n";
+    let e = read_zip(zip_of(&[("0.stl", stl.as_bytes())])).expect_err("parse");
+    assert!(e.to_string().starts_with("0.stl, line 5"), "{e}");
+}
+
+fn stl_binary(tris: &[[[f32; 3]; 3]]) -> Vec<u8> {
+    let mut v = vec![0u8; 80];
+    v.extend((tris.len() as u32).to_le_bytes());
+    for t in tris {
+        v.extend([0f32; 3].iter().flat_map(|x| x.to_le_bytes()));
+        for p in t {
+            v.extend(p.iter().flat_map(|x| x.to_le_bytes()));
+        }
+        v.extend([0u8; 2]);
+    }
+    v
+}
+
+fn ply_binary() -> Vec<u8> {
+    let mut v = b"ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar uint vertex_indices\nend_header\n".to_vec();
+    for p in [[0f32, 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]] {
+        v.extend(p.iter().flat_map(|x| x.to_le_bytes()));
+    }
+    v.push(4);
+    for i in 0u32..4 {
+        v.extend(i.to_le_bytes());
+    }
+    v
+}
+
+fn gltf_triangle(translate_x: f32) -> String {
+    let mut bin = Vec::new();
+    for p in [[0f32, 0., 0.], [1., 0., 0.], [0., 1., 0.]] {
+        bin.extend(p.iter().flat_map(|x| x.to_le_bytes()));
+    }
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&bin);
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],
+        "nodes":[{{"translation":[{translate_x},0,0],"children":[1]}},{{"mesh":0,"scale":[2,2,2]}}],
+        "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}],
+        "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}],
+        "bufferViews":[{{"buffer":0,"byteLength":36}}],
+        "buffers":[{{"byteLength":36,"uri":"data:application/octet-stream;base64,{b64}"}}]}}"#
+    )
+}
+
+fn glb_of(json: &str) -> Vec<u8> {
+    // Move the data URI buffer into a BIN chunk.
+    let v: serde_json::Value = serde_json::from_str(json).expect("json");
+    let uri = v["buffers"][0]["uri"].as_str().expect("uri").to_string();
+    let bin = base64::engine::general_purpose::STANDARD
+        .decode(uri.split_once(";base64,").expect("b64").1)
+        .expect("b64");
+    let mut v = v;
+    v["buffers"][0] = serde_json::json!({"byteLength": 36});
+    let mut js = serde_json::to_vec(&v).expect("json");
+    while js.len() % 4 != 0 {
+        js.push(b' ');
+    }
+    let mut out = Vec::new();
+    let total = 12 + 8 + js.len() + 8 + bin.len();
+    out.extend(b"glTF");
+    out.extend(2u32.to_le_bytes());
+    out.extend((total as u32).to_le_bytes());
+    out.extend((js.len() as u32).to_le_bytes());
+    out.extend(b"JSON");
+    out.extend(&js);
+    out.extend((bin.len() as u32).to_le_bytes());
+    out.extend(b"BIN\0");
+    out.extend(&bin);
+    out
+}
+
+#[test]
+fn mixed_formats_in_one_zip() {
+    let stl_ascii = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 1 1 0\nendloop\nendfacet\nendsolid t\n";
+    let stl_bin = stl_binary(&[[[0., 0., 0.], [1., 0., 0.], [1., 1., 1.]]]);
+    let ply_ascii = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n2 0 0\n2 2 0\n3 0 1 2\n";
+    let gltf = gltf_triangle(5.0);
+    let glb = glb_of(&gltf_triangle(7.0));
+    let bytes = zip_of(&[
+        ("m/1.obj", QUAD.as_bytes()),
+        ("m/2.stl", stl_ascii.as_bytes()),
+        ("m/3.stl", &stl_bin),
+        ("m/4.ply", ply_ascii.as_bytes()),
+        ("m/5.ply", &ply_binary()),
+        ("m/6.gltf", gltf.as_bytes()),
+        ("m/7.glb", &glb),
+    ]);
+    let s = read_zip(bytes).expect("session");
+    let faces: Vec<usize> = s.snapshots.iter().map(|r| r.faces).collect();
+    assert_eq!(faces, [1, 1, 1, 1, 1, 1, 1]);
+    // glTF node transforms: translate(5) * scale(2) puts (1,0,0) at (7,0,0).
+    let f = s.face_of(s.added(5)[0]);
+    let xs: Vec<f32> = s.face_vertices(f).iter().map(|&v| s.raw_position(v)[0]).collect();
+    assert!(xs.contains(&7.0) && xs.contains(&5.0), "{xs:?}");
+    let f = s.face_of(s.added(6)[0]);
+    let xs: Vec<f32> = s.face_vertices(f).iter().map(|&v| s.raw_position(v)[0]).collect();
+    assert!(xs.contains(&9.0), "{xs:?}");
+    let sum = Summary::compute(&s, Weights::default(), &mut Control::quiet()).expect("summary");
+    assert_eq!(sum.merges.len(), 6);
+}
+
+#[test]
+fn degenerate_faces_are_dropped_and_counted() {
+    let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 0 0\nf 1 2 3\nf 1 2 1\nf 1 4 2\n";
+    let s = read_zip(zip_of(&[("0.obj", obj.as_bytes())])).expect("session");
+    assert_eq!(s.snapshots[0].faces, 1);
+    assert_eq!(s.snapshots[0].dropped_degenerate, 2);
+}
+
+#[test]
+fn folder_source_reads_like_a_zip() {
+    let dir = std::env::temp_dir().join(format!("threedflow-test-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("sub")).expect("mkdir");
+    std::fs::write(dir.join("sub/10.obj"), QUAD).expect("write");
+    std::fs::write(dir.join("sub/9.obj"), QUAD_UP).expect("write");
+    std::fs::write(dir.join(".DS_Store"), "x").expect("write");
+    let mut src = Source::open(&dir).expect("dir");
+    let (s, _) = read_session(&mut src, &mut Control::quiet()).expect("session");
+    let names: Vec<&str> = s.snapshots.iter().map(|r| r.name.as_str()).collect();
+    assert_eq!(names, ["sub/9.obj", "sub/10.obj"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+mod no_panic {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// Arbitrary bytes under every extension: an error or a session, never a panic.
+        #[test]
+        fn garbage_never_panics(bytes in proptest::collection::vec(any::<u8>(), 0..600), ext in 0usize..6) {
+            let name = ["0.obj", "0.stl", "0.ply", "0.gltf", "0.glb", "0.json"][ext];
+            let _ = read_zip(zip_of(&[(name, &bytes)]));
+            let _ = read_zip(bytes.clone());
+        }
+
+        /// Mutated valid OBJ text (the most common input): never a panic.
+        #[test]
+        fn mutated_obj_never_panics(pos in 0usize..60, byte in any::<u8>()) {
+            let mut obj = QUAD_UP.as_bytes().to_vec();
+            let p = pos % obj.len();
+            obj[p] = byte;
+            let _ = read_zip(zip_of(&[("0.obj", QUAD.as_bytes()), ("1.obj", &obj)]));
+        }
+    }
+}
