@@ -29,10 +29,26 @@ struct Scale {
 }
 
 const SCALES: [Scale; 4] = [
-    Scale { name: "monster", deltas: 797, added: 1_390_000 },
-    Scale { name: "ogre", deltas: 1459, added: 1_660_000 },
-    Scale { name: "alien", deltas: 2118, added: 6_090_000 },
-    Scale { name: "elf", deltas: 4125, added: 4_790_000 },
+    Scale {
+        name: "monster",
+        deltas: 797,
+        added: 1_390_000,
+    },
+    Scale {
+        name: "ogre",
+        deltas: 1459,
+        added: 1_660_000,
+    },
+    Scale {
+        name: "alien",
+        deltas: 2118,
+        added: 6_090_000,
+    },
+    Scale {
+        name: "elf",
+        deltas: 4125,
+        added: 4_790_000,
+    },
 ];
 
 fn summarize_scale(sc: &Scale) {
@@ -40,17 +56,21 @@ fn summarize_scale(sc: &Scale) {
     let per_edit = (sc.added - grid * grid) / (sc.deltas - 1);
     let t0 = Instant::now();
     let mut b = SessionBuilder::new();
-    for (name, mesh, ann) in Generator::new(SynthConfig::sculpt(42, grid, sc.deltas - 1, per_edit)) {
+    for (name, mesh, ann) in Generator::new(SynthConfig::sculpt(42, grid, sc.deltas - 1, per_edit))
+    {
         b.push(&name, &mesh, ann).expect("valid");
     }
     let session = b.finish().expect("session");
     let build = t0.elapsed().as_secs_f64();
-    let added: usize = (0..session.num_deltas()).map(|d| session.added(d).len()).sum();
+    let added: usize = (0..session.num_deltas())
+        .map(|d| session.added(d).len())
+        .sum();
     reset_peak();
     let t1 = Instant::now();
     let graph = DepGraph::build(&session, &mut Control::quiet()).expect("graph");
     let tg = t1.elapsed().as_secs_f64();
-    let s = threedflow::flow::summarize::Summarizer::new(&session, &graph, Weights::default()).expect("ok");
+    let s = threedflow::flow::summarize::Summarizer::new(&session, &graph, Weights::default())
+        .expect("ok");
     let merges = s.run(&mut Control::quiet()).expect("merges");
     let total = t1.elapsed().as_secs_f64();
     println!(
@@ -103,7 +123,8 @@ fn ingest() {
     // Read + diff.
     let t1 = Instant::now();
     let mut src = threedflow::io::Source::zip_bytes("ingest.zip", bytes.clone()).expect("zip");
-    let (session, _) = threedflow::io::read_session(&mut src, &mut Control::quiet()).expect("session");
+    let (session, _) =
+        threedflow::io::read_session(&mut src, &mut Control::quiet()).expect("session");
     let t_read = t1.elapsed().as_secs_f64();
     println!(
         "ingest/obj  {} snapshots x {} faces, {:.0} MiB zipped, {:.0} MiB inflated | inflate {:.2} s  read+diff {:.2} s  ratio {:.2}",
@@ -119,7 +140,10 @@ fn ingest() {
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
     let want = |n: &str| args.is_empty() || args.iter().any(|a| n.contains(a.as_str()));
     for sc in &SCALES {
         if want(&format!("summarize/{}", sc.name)) {

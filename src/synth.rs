@@ -15,7 +15,9 @@ pub struct Rng(u64);
 impl Rng {
     /// Seeded generator.
     pub fn new(seed: u64) -> Rng {
-        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(0x2545_F491_4F6C_DD1D))
+        Rng(seed
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .wrapping_add(0x2545_F491_4F6C_DD1D))
     }
     /// Next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
@@ -239,14 +241,23 @@ impl Generator {
                 let key = (a.min(b), a.max(b));
                 *mids.entry(key).or_insert_with(|| {
                     let (p, q) = (st.positions[key.0 as usize], st.positions[key.1 as usize]);
-                    st.positions.push([(p[0] + q[0]) * 0.5, (p[1] + q[1]) * 0.5, (p[2] + q[2]) * 0.5]);
+                    st.positions.push([
+                        (p[0] + q[0]) * 0.5,
+                        (p[1] + q[1]) * 0.5,
+                        (p[2] + q[2]) * 0.5,
+                    ]);
                     (st.positions.len() - 1) as u32
                 })
             };
-            let m: Vec<u32> = (0..4).map(|k| mid(f[k], f[(k + 1) % 4], &mut self.state)).collect();
-            let p = f.iter().map(|&v| self.state.positions[v as usize]).fold([0.0f32; 3], |a, b| {
-                [a[0] + b[0] * 0.25, a[1] + b[1] * 0.25, a[2] + b[2] * 0.25]
-            });
+            let m: Vec<u32> = (0..4)
+                .map(|k| mid(f[k], f[(k + 1) % 4], &mut self.state))
+                .collect();
+            let p = f
+                .iter()
+                .map(|&v| self.state.positions[v as usize])
+                .fold([0.0f32; 3], |a, b| {
+                    [a[0] + b[0] * 0.25, a[1] + b[1] * 0.25, a[2] + b[2] * 0.25]
+                });
             self.state.positions.push(p);
             let ctr = (self.state.positions.len() - 1) as u32;
             out.push(vec![f[0], m[0], ctr, m[3]]);
@@ -260,14 +271,21 @@ impl Generator {
     fn extrude(&mut self, inset: bool) {
         let k = self.rng.below(self.state.faces.len());
         let f = self.state.faces[k].clone();
-        let ps: Vec<[f32; 3]> = f.iter().map(|&v| self.state.positions[v as usize]).collect();
+        let ps: Vec<[f32; 3]> = f
+            .iter()
+            .map(|&v| self.state.positions[v as usize])
+            .collect();
         let cen = centroid(&self.state.positions, &f);
         let h = 0.02 + 0.05 * self.rng.f32();
         let cap: Vec<u32> = ps
             .iter()
             .map(|p| {
                 let q = if inset {
-                    [p[0] + (cen[0] - p[0]) * 0.3, p[1] + (cen[1] - p[1]) * 0.3, p[2] + (cen[2] - p[2]) * 0.3]
+                    [
+                        p[0] + (cen[0] - p[0]) * 0.3,
+                        p[1] + (cen[1] - p[1]) * 0.3,
+                        p[2] + (cen[2] - p[2]) * 0.3,
+                    ]
                 } else {
                     [p[0], p[1], p[2] + h]
                 };
@@ -289,9 +307,18 @@ impl Generator {
         let base = self.state.positions.len() as u32;
         for k in 0..8u32 {
             let (dx, dy, dz) = ((k & 1) as f32, ((k >> 1) & 1) as f32, ((k >> 2) & 1) as f32);
-            self.state.positions.push([x + dx * s, y + dy * s, 0.3 + dz * s]);
+            self.state
+                .positions
+                .push([x + dx * s, y + dy * s, 0.3 + dz * s]);
         }
-        for q in [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]] {
+        for q in [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ] {
             self.state.faces.push(q.iter().map(|&i| base + i).collect());
         }
     }
@@ -320,11 +347,21 @@ impl Generator {
                     }
                     let strength = (self.rng.f32() - 0.3) * 0.1;
                     self.sculpt(&path, strength);
-                    ann.tool = Some(if edit == Edit::Dyntopo { "sculpt.dyntopo" } else { "sculpt.brush_stroke" }.into());
+                    ann.tool = Some(
+                        if edit == Edit::Dyntopo {
+                            "sculpt.dyntopo"
+                        } else {
+                            "sculpt.brush_stroke"
+                        }
+                        .into(),
+                    );
                     ann.strokes.push(Stroke {
                         brush: "draw".into(),
                         radius: Some(self.cfg.radius as f64),
-                        points: path.iter().map(|p| [p[0] as f64, p[1] as f64, 0.0]).collect(),
+                        points: path
+                            .iter()
+                            .map(|p| [p[0] as f64, p[1] as f64, 0.0])
+                            .collect(),
                     });
                 }
                 Edit::Extrude => {
@@ -349,7 +386,10 @@ impl Generator {
                         faces.push(m.indices[k..k + n as usize].to_vec());
                         k += n as usize;
                     }
-                    self.state = State { positions: m.positions.clone(), faces };
+                    self.state = State {
+                        positions: m.positions.clone(),
+                        faces,
+                    };
                     ann.tool = Some("ed.undo".into());
                 }
                 Edit::NoOp => ann.tool = Some("object.shade_smooth".into()),

@@ -50,7 +50,12 @@ fn keys_of(m: &PolyMesh) -> Vec<Vec<[u32; 3]>> {
 fn session_keys(s: &Session, faces: &[u32]) -> Vec<Vec<[u32; 3]>> {
     let mut out: Vec<Vec<[u32; 3]>> = faces
         .iter()
-        .map(|&f| s.face_vertices(f).iter().map(|&v| s.raw_position(v).map(f32::to_bits)).collect())
+        .map(|&f| {
+            s.face_vertices(f)
+                .iter()
+                .map(|&v| s.raw_position(v).map(f32::to_bits))
+                .collect()
+        })
         .collect();
     out.sort();
     out
@@ -102,16 +107,31 @@ fn fast_matches_reference_on_120_seeded_sessions() {
         let edits = 3 + (seed as usize * 7) % 12;
         let (_, s) = synth(seed, grid, edits);
         let w = weights[seed as usize % weights.len()];
-        let fast = threedflow::flow::Summary::compute(&s, w, &mut threedflow::flow::Control::quiet())
-            .expect("summary");
+        let fast =
+            threedflow::flow::Summary::compute(&s, w, &mut threedflow::flow::Control::quiet())
+                .expect("summary");
         assert_eq!(fast.graph.edges, initial_edges(&s), "seed {seed}: edges");
         let slow = summarize_reference(&s, w);
         assert_eq!(fast.merges.len(), slow.len());
         for (k, (a, b)) in fast.merges.iter().zip(&slow).enumerate() {
-            assert_eq!((a.first, a.second), (b.first, b.second), "seed {seed} merge {k}");
-            assert_eq!(a.cost.to_bits(), b.cost.to_bits(), "seed {seed} merge {k}: cost {} vs {}", a.cost, b.cost);
+            assert_eq!(
+                (a.first, a.second),
+                (b.first, b.second),
+                "seed {seed} merge {k}"
+            );
+            assert_eq!(
+                a.cost.to_bits(),
+                b.cost.to_bits(),
+                "seed {seed} merge {k}: cost {} vs {}",
+                a.cost,
+                b.cost
+            );
             for t in 0..4 {
-                assert_eq!(a.terms[t].to_bits(), b.terms[t].to_bits(), "seed {seed} merge {k} term {t}");
+                assert_eq!(
+                    a.terms[t].to_bits(),
+                    b.terms[t].to_bits(),
+                    "seed {seed} merge {k} term {t}"
+                );
             }
         }
     }
@@ -146,7 +166,11 @@ fn undo_and_noop_deltas() {
     assert_eq!(s.deleted(2), s.added(1));
     assert_eq!(s.added(2).len(), 1);
     assert_ne!(s.added(2), s.added(0), "undo creates a new instance");
-    assert_eq!(s.face_of(s.added(2)[0]), s.face_of(s.added(0)[0]), "of the same face");
+    assert_eq!(
+        s.face_of(s.added(2)[0]),
+        s.face_of(s.added(0)[0]),
+        "of the same face"
+    );
     assert!(s.added(3).is_empty() && s.deleted(3).is_empty());
     let mut counts = BTreeMap::new();
     for i in 0..s.num_instances() as u32 {

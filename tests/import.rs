@@ -35,7 +35,11 @@ fn obj_polygons_negative_indices_and_groups() {
     let obj = "o a\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf -4 -3 -2 -1\ng b\nv 2 0 0\nv 3 0 0\nv 3 1 0\nf 5 6 7\n";
     let s = read_zip(zip_of(&[("s/0.obj", obj.as_bytes())])).expect("session");
     assert_eq!(s.snapshots[0].faces, 2);
-    let sizes: Vec<usize> = s.added(0).iter().map(|&i| s.face_vertices(s.face_of(i)).len()).collect();
+    let sizes: Vec<usize> = s
+        .added(0)
+        .iter()
+        .map(|&i| s.face_vertices(s.face_of(i)).len())
+        .collect();
     assert_eq!(sizes, [4, 3]);
 }
 
@@ -87,7 +91,11 @@ fn one_snapshot_is_a_one_step_summary() {
 #[test]
 fn corrupt_and_truncated_zips() {
     let e = read_zip(b"PK\x03\x04 this is not really a zip".to_vec()).expect_err("corrupt");
-    assert!(e.to_string().starts_with("test.zip: not a readable zip archive"), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("test.zip: not a readable zip archive"),
+        "{e}"
+    );
     let good = zip_of(&[("0.obj", QUAD.as_bytes()), ("1.obj", QUAD_UP.as_bytes())]);
     for cut in [good.len() / 3, good.len() / 2, good.len() - 10] {
         let e = read_zip(good[..cut].to_vec()).expect_err("truncated");
@@ -97,7 +105,10 @@ fn corrupt_and_truncated_zips() {
     let mut bad = good.clone();
     bad[40] ^= 0xff;
     match read_zip(bad) {
-        Err(e) => assert!(e.to_string().contains("0.obj") || e.to_string().contains("zip"), "{e}"),
+        Err(e) => assert!(
+            e.to_string().contains("0.obj") || e.to_string().contains("zip"),
+            "{e}"
+        ),
         Ok(s) => panic!("damaged entry read as {} snapshots", s.num_deltas()),
     }
 }
@@ -109,10 +120,18 @@ fn zip_bomb_is_stopped_with_a_clear_message() {
     assert!(bytes.len() < 100_000);
     let mut src = Source::zip_bytes("bomb.zip", bytes)
         .expect("zip")
-        .with_limits(Limits { entry_bytes: 1 << 20, total_bytes: 4 << 20 });
-    let e = read_session(&mut src, &mut Control::quiet()).map(|_| ()).expect_err("bomb");
+        .with_limits(Limits {
+            entry_bytes: 1 << 20,
+            total_bytes: 4 << 20,
+        });
+    let e = read_session(&mut src, &mut Control::quiet())
+        .map(|_| ())
+        .expect_err("bomb");
     let m = e.to_string();
-    assert!(m.starts_with("0.obj: inflates to more than 1 MiB") && m.contains("zip bomb"), "{m}");
+    assert!(
+        m.starts_with("0.obj: inflates to more than 1 MiB") && m.contains("zip bomb"),
+        "{m}"
+    );
 }
 
 #[test]
@@ -120,7 +139,10 @@ fn non_finite_coordinates_name_entry_and_line() {
     for bad in ["nan", "inf", "-inf"] {
         let obj = format!("v 0 0 0\nv 1 0 0\nv 1 {bad} 0\nf 1 2 3\n");
         let e = read_zip(zip_of(&[("a/0.obj", obj.as_bytes())])).expect_err("nan");
-        assert_eq!(e.to_string(), "a/0.obj, line 3: vertex has a NaN or infinite coordinate; fix or re-export the mesh");
+        assert_eq!(
+            e.to_string(),
+            "a/0.obj, line 3: vertex has a NaN or infinite coordinate; fix or re-export the mesh"
+        );
     }
 }
 
@@ -129,17 +151,27 @@ fn out_of_range_indices_name_entry_and_line() {
     let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\nf 1 2 9\n";
     let e = read_zip(zip_of(&[("0.obj", obj.as_bytes())])).expect_err("range");
     let m = e.to_string();
-    assert!(m.starts_with("0.obj, line 5: face index 9 is out of range"), "{m}");
+    assert!(
+        m.starts_with("0.obj, line 5: face index 9 is out of range"),
+        "{m}"
+    );
     let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n3 0 1 7\n";
     let e = read_zip(zip_of(&[("0.ply", ply.as_bytes())])).expect_err("range");
-    assert!(e.to_string().contains("0.ply: face 0 refers to vertex 7"), "{e}");
+    assert!(
+        e.to_string().contains("0.ply: face 0 refers to vertex 7"),
+        "{e}"
+    );
 }
 
 #[test]
 fn unparsable_text_names_entry_and_line() {
     let obj = "# ok\nv 0 0 0\nv 1 zero 0\nv 1 1 0\nf 1 2 3\n";
     let e = read_zip(zip_of(&[("s/0003.obj", obj.as_bytes())])).expect_err("parse");
-    assert!(e.to_string().starts_with("s/0003.obj, line 3: vertex line 'v 1 zero 0'"), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("s/0003.obj, line 3: vertex line 'v 1 zero 0'"),
+        "{e}"
+    );
     let stl = "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 oops 0\nvertex 1 1 0\nendloop\nendfacet\nendsolid x\n";
     let e = read_zip(zip_of(&[("0.stl", stl.as_bytes())])).expect_err("parse");
     assert!(e.to_string().starts_with("0.stl, line 5"), "{e}");
@@ -234,10 +266,18 @@ fn mixed_formats_in_one_zip() {
     assert_eq!(faces, [1, 1, 1, 1, 1, 1, 1]);
     // glTF node transforms: translate(5) * scale(2) puts (1,0,0) at (7,0,0).
     let f = s.face_of(s.added(5)[0]);
-    let xs: Vec<f32> = s.face_vertices(f).iter().map(|&v| s.raw_position(v)[0]).collect();
+    let xs: Vec<f32> = s
+        .face_vertices(f)
+        .iter()
+        .map(|&v| s.raw_position(v)[0])
+        .collect();
     assert!(xs.contains(&7.0) && xs.contains(&5.0), "{xs:?}");
     let f = s.face_of(s.added(6)[0]);
-    let xs: Vec<f32> = s.face_vertices(f).iter().map(|&v| s.raw_position(v)[0]).collect();
+    let xs: Vec<f32> = s
+        .face_vertices(f)
+        .iter()
+        .map(|&v| s.raw_position(v)[0])
+        .collect();
     assert!(xs.contains(&9.0), "{xs:?}");
     let sum = Summary::compute(&s, Weights::default(), &mut Control::quiet()).expect("summary");
     assert_eq!(sum.merges.len(), 6);

@@ -2,9 +2,9 @@
 
 mod common;
 use common::*;
+use threedflow::flow::area::{size_balance, AreaSum};
 use threedflow::flow::levels::Levels;
 use threedflow::flow::summarize::{min_gap, time_terms};
-use threedflow::flow::area::{size_balance, AreaSum};
 use threedflow::flow::view::{step_delta, ReplayIndex};
 use threedflow::flow::{EdgeKind, PolyMesh};
 
@@ -20,7 +20,12 @@ fn soup(faces: &[Vec<[f32; 3]>]) -> PolyMesh {
 }
 
 fn quad(x0: f32, x1: f32, y0: f32, y1: f32, z: [f32; 4]) -> Vec<[f32; 3]> {
-    vec![[x0, y0, z[0]], [x1, y0, z[1]], [x1, y1, z[2]], [x0, y1, z[3]]]
+    vec![
+        [x0, y0, z[0]],
+        [x1, y0, z[1]],
+        [x1, y1, z[2]],
+        [x0, y1, z[3]],
+    ]
 }
 
 /// Fig. 2: a chain of extrusions on one component.
@@ -31,12 +36,30 @@ fn fig2_chain_of_extrusions() {
     let cube = |s: f32| -> Faces {
         let c = |x: f32, y: f32, z: f32| [x * s, y * s, z * s];
         vec![
-            ("bottom".into(), vec![c(0., 0., 0.), c(0., 1., 0.), c(1., 1., 0.), c(1., 0., 0.)]),
-            ("top".into(), vec![c(0., 0., 1.), c(1., 0., 1.), c(1., 1., 1.), c(0., 1., 1.)]),
-            ("front".into(), vec![c(0., 0., 0.), c(1., 0., 0.), c(1., 0., 1.), c(0., 0., 1.)]),
-            ("back".into(), vec![c(0., 1., 0.), c(0., 1., 1.), c(1., 1., 1.), c(1., 1., 0.)]),
-            ("left".into(), vec![c(0., 0., 0.), c(0., 0., 1.), c(0., 1., 1.), c(0., 1., 0.)]),
-            ("right".into(), vec![c(1., 0., 0.), c(1., 1., 0.), c(1., 1., 1.), c(1., 0., 1.)]),
+            (
+                "bottom".into(),
+                vec![c(0., 0., 0.), c(0., 1., 0.), c(1., 1., 0.), c(1., 0., 0.)],
+            ),
+            (
+                "top".into(),
+                vec![c(0., 0., 1.), c(1., 0., 1.), c(1., 1., 1.), c(0., 1., 1.)],
+            ),
+            (
+                "front".into(),
+                vec![c(0., 0., 0.), c(1., 0., 0.), c(1., 0., 1.), c(0., 0., 1.)],
+            ),
+            (
+                "back".into(),
+                vec![c(0., 1., 0.), c(0., 1., 1.), c(1., 1., 1.), c(1., 1., 0.)],
+            ),
+            (
+                "left".into(),
+                vec![c(0., 0., 0.), c(0., 0., 1.), c(0., 1., 1.), c(0., 1., 0.)],
+            ),
+            (
+                "right".into(),
+                vec![c(1., 0., 0.), c(1., 1., 0.), c(1., 1., 1.), c(1., 0., 1.)],
+            ),
         ]
     };
     let extrude = |faces: &mut Faces, name: &str, tag: &str| {
@@ -51,7 +74,10 @@ fn fig2_chain_of_extrusions() {
             n[2] += (a[0] - b[0]) * (a[1] + b[1]);
         }
         let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-        let cap: Vec<[f32; 3]> = f.iter().map(|p| [p[0] + n[0] / l, p[1] + n[1] / l, p[2] + n[2] / l]).collect();
+        let cap: Vec<[f32; 3]> = f
+            .iter()
+            .map(|p| [p[0] + n[0] / l, p[1] + n[1] / l, p[2] + n[2] / l])
+            .collect();
         for i in 0..4 {
             let j = (i + 1) % 4;
             faces.push((format!("{tag}.side{i}"), vec![f[i], f[j], cap[j], cap[i]]));
@@ -77,7 +103,12 @@ fn fig2_chain_of_extrusions() {
         assert_eq!((s.added(d).len(), s.deleted(d).len()), (5, 1), "delta {d}");
     }
     let sum = summarize(&s);
-    let edges: Vec<(u32, u32, EdgeKind)> = sum.graph.edges.iter().map(|e| (e.from, e.to, e.kind)).collect();
+    let edges: Vec<(u32, u32, EdgeKind)> = sum
+        .graph
+        .edges
+        .iter()
+        .map(|e| (e.from, e.to, e.kind))
+        .collect();
     assert_eq!(
         edges,
         [
@@ -97,7 +128,10 @@ fn fig2_chain_of_extrusions() {
     assert_eq!(d.added.len(), s.snapshots[4].faces);
     let last = s.replay_faces(4);
     for k in 1..=5 {
-        assert_eq!(replay_level(&s, &sum, &sum.levels.level(k)).expect("valid"), last);
+        assert_eq!(
+            replay_level(&s, &sum, &sum.levels.level(k)).expect("valid"),
+            last
+        );
     }
 }
 
@@ -107,7 +141,14 @@ fn fig2_chain_of_extrusions() {
 fn fig3_interrupting_edit_joins_its_region() {
     // Two 6×6 grids far apart; edits raise one vertex each.
     let mut edits: Vec<(usize, usize, usize)> = vec![(0, 1, 1), (0, 2, 2), (0, 3, 3), (0, 2, 3)];
-    edits.extend([(1, 1, 1), (1, 2, 1), (0, 4, 4), (1, 3, 1), (1, 3, 2), (1, 4, 2)]);
+    edits.extend([
+        (1, 1, 1),
+        (1, 2, 1),
+        (0, 4, 4),
+        (1, 3, 1),
+        (1, 3, 2),
+        (1, 4, 2),
+    ]);
     let n = 6usize;
     let mut z = vec![vec![vec![0.0f32; n + 1]; n + 1]; 2];
     let mut snaps = Vec::new();
@@ -123,7 +164,13 @@ fn fig3_interrupting_edit_joins_its_region() {
                 for j in 0..n {
                     let (a, b) = (i as f32 / n as f32, (i + 1) as f32 / n as f32);
                     let (c, d) = (j as f32 / n as f32, (j + 1) as f32 / n as f32);
-                    faces.push(quad(x0 + a, x0 + b, c, d, [zg[i][j], zg[i + 1][j], zg[i + 1][j + 1], zg[i][j + 1]]));
+                    faces.push(quad(
+                        x0 + a,
+                        x0 + b,
+                        c,
+                        d,
+                        [zg[i][j], zg[i + 1][j], zg[i + 1][j + 1], zg[i][j + 1]],
+                    ));
                 }
             }
         }
@@ -141,7 +188,10 @@ fn fig3_interrupting_edit_joins_its_region() {
             d
         })
         .collect();
-    assert_eq!(groups, vec![vec![0], vec![1, 2, 3, 4, 7], vec![5, 6, 8, 9, 10]]);
+    assert_eq!(
+        groups,
+        vec![vec![0], vec![1, 2, 3, 4, 7], vec![5, 6, 8, 9, 10]]
+    );
 }
 
 #[test]
@@ -174,7 +224,11 @@ fn size_balance_by_hand() {
 fn dx_and_held_out_by_hand() {
     let a = |z: f32| quad(0.0, 1.0, 0.0, 1.0, [0.0, 0.0, z, 0.0]);
     let b = |z: f32| quad(3.0, 4.0, 0.0, 1.0, [0.0, z, 0.0, 0.0]);
-    let snaps = [soup(&[a(0.0), b(0.0)]), soup(&[a(0.5), b(0.0)]), soup(&[a(0.5), b(0.5)])];
+    let snaps = [
+        soup(&[a(0.0), b(0.0)]),
+        soup(&[a(0.5), b(0.0)]),
+        soup(&[a(0.5), b(0.5)]),
+    ];
     let s = session_of(&snaps);
     let sum = summarize(&s);
     // Edges 0→1, 0→2 spatial, 1–2 temporal. With 3 nodes, edges touching 0 are held out.
@@ -187,7 +241,8 @@ fn dx_and_held_out_by_hand() {
     // Sx: both quads' new areas against their old ones (old area = 1/16 each).
     let ext = 4.0f64;
     let old = 2.0 / (ext * ext);
-    let plus = (s.face_area(s.face_of(s.added(1)[0])) + s.face_area(s.face_of(s.added(2)[0]))) as f64;
+    let plus =
+        (s.face_area(s.face_of(s.added(1)[0])) + s.face_area(s.face_of(s.added(2)[0]))) as f64;
     assert!((m.terms[2] - (plus - old).abs() / plus.max(old)).abs() < 1e-12);
     assert_eq!((sum.merges[1].first, sum.merges[1].second), (0, 1));
 }
@@ -202,16 +257,23 @@ fn ties_go_to_the_smaller_pair() {
         let mut snaps = vec![soup(&xs.iter().map(|&x| q(x, 0.0)).collect::<Vec<_>>())];
         for &k in &order {
             zs[k] = 0.5;
-            snaps.push(soup(&xs.iter().zip(zs).map(|(&x, z)| q(x, z)).collect::<Vec<_>>()));
+            snaps.push(soup(
+                &xs.iter().zip(zs).map(|(&x, z)| q(x, z)).collect::<Vec<_>>(),
+            ));
         }
         let s = session_of(&snaps);
         let sum = summarize(&s);
-        let costs: Vec<u64> = threedflow::flow::reference::summarize_reference(&s, Default::default())
-            .iter()
-            .map(|m| m.cost.to_bits())
-            .collect();
+        let costs: Vec<u64> =
+            threedflow::flow::reference::summarize_reference(&s, Default::default())
+                .iter()
+                .map(|m| m.cost.to_bits())
+                .collect();
         assert_eq!(costs.len(), 3);
-        assert_eq!((sum.merges[0].first, sum.merges[0].second), (1, 2), "order {order:?}");
+        assert_eq!(
+            (sum.merges[0].first, sum.merges[0].second),
+            (1, 2),
+            "order {order:?}"
+        );
     }
 }
 

@@ -34,7 +34,8 @@ fn real_sessions_summarize_and_replay() {
         let sum = Summary::compute(&s, Weights::default(), &mut Control::quiet()).expect("summary");
         let last = s.replay_faces(s.num_deltas() - 1);
         for k in 1..=sum.levels.num_levels() {
-            let end = replay_level(&s, &sum, &sum.levels.level(k)).unwrap_or_else(|e| panic!("{name} level {k}: {e}"));
+            let end = replay_level(&s, &sum, &sum.levels.level(k))
+                .unwrap_or_else(|e| panic!("{name} level {k}: {e}"));
             assert_eq!(end, last, "{name} level {k}");
         }
     }

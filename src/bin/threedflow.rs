@@ -9,7 +9,11 @@ mod cli {
     use threedflow::io::{read_session, summary_json, Limits, Source};
 
     #[derive(Parser)]
-    #[command(name = "threedflow", version, about = "Summarize a recorded 3D-modelling session (3DFlow)")]
+    #[command(
+        name = "threedflow",
+        version,
+        about = "Summarize a recorded 3D-modelling session (3DFlow)"
+    )]
     struct Cli {
         #[command(subcommand)]
         cmd: Cmd,
@@ -65,7 +69,11 @@ mod cli {
     fn parse_weights(s: &str) -> Result<Weights, String> {
         let v: Vec<f64> = s
             .split(',')
-            .map(|t| t.trim().parse::<f64>().map_err(|_| format!("'{t}' is not a number")))
+            .map(|t| {
+                t.trim()
+                    .parse::<f64>()
+                    .map_err(|_| format!("'{t}' is not a number"))
+            })
             .collect::<Result<_, _>>()?;
         let w: [f64; 4] = v
             .clone()
@@ -108,7 +116,9 @@ mod cli {
             return None;
         }
         let b = indicatif::ProgressBar::new(1);
-        if let Ok(style) = indicatif::ProgressStyle::with_template("{msg:30} [{bar:40}] {pos}/{len} {eta}") {
+        if let Ok(style) =
+            indicatif::ProgressStyle::with_template("{msg:30} [{bar:40}] {pos}/{len} {eta}")
+        {
             b.set_style(style.progress_chars("=> "));
         }
         Some(b)
@@ -117,13 +127,19 @@ mod cli {
     pub fn main() -> Result<(), String> {
         let cli = Cli::parse();
         match cli.cmd {
-            Cmd::Summarize { input, output, weights } => {
+            Cmd::Summarize {
+                input,
+                output,
+                weights,
+            } => {
                 let mut src = open(&input)?;
                 let pb = bar();
                 let t0 = std::time::Instant::now();
-                let (session, _) = read_session(&mut src, &mut control(&pb)).map_err(|e| e.to_string())?;
+                let (session, _) =
+                    read_session(&mut src, &mut control(&pb)).map_err(|e| e.to_string())?;
                 let t1 = t0.elapsed();
-                let summary = Summary::compute(&session, weights, &mut control(&pb)).map_err(|e| e.to_string())?;
+                let summary = Summary::compute(&session, weights, &mut control(&pb))
+                    .map_err(|e| e.to_string())?;
                 if let Some(b) = &pb {
                     b.finish_and_clear();
                 }
@@ -142,17 +158,39 @@ mod cli {
             Cmd::Info { input } => {
                 let mut src = open(&input)?;
                 let pb = bar();
-                let (session, import) = read_session(&mut src, &mut control(&pb)).map_err(|e| e.to_string())?;
+                let (session, import) =
+                    read_session(&mut src, &mut control(&pb)).map_err(|e| e.to_string())?;
                 if let Some(b) = &pb {
                     b.finish_and_clear();
                 }
-                println!("{}: {} snapshots, {} distinct faces, {} face instances, {} vertices",
-                    src.name(), session.num_deltas(), session.num_faces(), session.num_instances(), session.num_vertices());
-                println!("{:>5}  {:<40} {:>9} {:>9} {:>9} {:>9}  tool", "delta", "snapshot", "faces", "dropped", "added", "deleted");
+                println!(
+                    "{}: {} snapshots, {} distinct faces, {} face instances, {} vertices",
+                    src.name(),
+                    session.num_deltas(),
+                    session.num_faces(),
+                    session.num_instances(),
+                    session.num_vertices()
+                );
+                println!(
+                    "{:>5}  {:<40} {:>9} {:>9} {:>9} {:>9}  tool",
+                    "delta", "snapshot", "faces", "dropped", "added", "deleted"
+                );
                 for (i, r) in session.snapshots.iter().enumerate() {
-                    let tool = r.annotation.as_ref().and_then(|a| a.tool.clone()).unwrap_or_default();
-                    println!("{:>5}  {:<40} {:>9} {:>9} {:>9} {:>9}  {}", i, r.name, r.faces, r.dropped_degenerate,
-                        session.added(i).len(), session.deleted(i).len(), tool);
+                    let tool = r
+                        .annotation
+                        .as_ref()
+                        .and_then(|a| a.tool.clone())
+                        .unwrap_or_default();
+                    println!(
+                        "{:>5}  {:<40} {:>9} {:>9} {:>9} {:>9}  {}",
+                        i,
+                        r.name,
+                        r.faces,
+                        r.dropped_degenerate,
+                        session.added(i).len(),
+                        session.deleted(i).len(),
+                        tool
+                    );
                     for w in &r.warnings {
                         println!("       warning: {w}");
                     }
@@ -164,15 +202,23 @@ mod cli {
                     println!("skipped (sidecar without a snapshot): {s}");
                 }
             }
-            Cmd::Synth { output, seed, grid, edits, sculpt } => {
+            Cmd::Synth {
+                output,
+                seed,
+                grid,
+                edits,
+                sculpt,
+            } => {
                 use threedflow::synth::{write_zip, Generator, SynthConfig};
                 let cfg = if sculpt {
                     SynthConfig::sculpt(seed, grid, edits, grid * grid / 20 + 1)
                 } else {
                     SynthConfig::mixed(seed, grid, edits)
                 };
-                let f = std::fs::File::create(&output).map_err(|e| format!("{}: {e}", output.display()))?;
-                write_zip(Generator::new(cfg), std::io::BufWriter::new(f)).map_err(|e| format!("{}: {e}", output.display()))?;
+                let f = std::fs::File::create(&output)
+                    .map_err(|e| format!("{}: {e}", output.display()))?;
+                write_zip(Generator::new(cfg), std::io::BufWriter::new(f))
+                    .map_err(|e| format!("{}: {e}", output.display()))?;
                 eprintln!("wrote {}", output.display());
             }
         }

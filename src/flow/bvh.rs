@@ -115,8 +115,7 @@ impl Bvh {
             match (na.count > 0, nb.count > 0) {
                 (true, true) => {
                     for &ia in &self.items[na.start as usize..(na.start + na.count) as usize] {
-                        for &ib in &other.items[nb.start as usize..(nb.start + nb.count) as usize]
-                        {
+                        for &ib in &other.items[nb.start as usize..(nb.start + nb.count) as usize] {
                             let d = dist2(ia, ib, best2);
                             if d < best2 {
                                 best2 = d;
@@ -232,7 +231,10 @@ mod tests {
     struct Rng(u64);
     impl Rng {
         fn f(&mut self) -> f64 {
-            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (self.0 >> 11) as f64 / (1u64 << 53) as f64
         }
     }

@@ -144,7 +144,11 @@ impl DepGraph {
 /// topological order. For each `j`, its direct predecessors are visited from the latest
 /// down; one already among the ancestors gathered so far is reachable by a longer path
 /// and its edge is dropped.
-fn reduce(n: usize, deps: &[Dependence], control: &mut Control<'_>) -> Result<Vec<Edge>, FlowError> {
+fn reduce(
+    n: usize,
+    deps: &[Dependence],
+    control: &mut Control<'_>,
+) -> Result<Vec<Edge>, FlowError> {
     let words = n.div_ceil(64);
     let mut anc: Vec<u64> = vec![0; n * words];
     let mut preds: Vec<Vec<u32>> = vec![Vec::new(); n];

@@ -7,7 +7,9 @@ pub enum FlowError {
     #[error("no mesh snapshots found: add .obj, .gltf, .glb, .ply or .stl files to the archive or folder")]
     NoSnapshots,
     /// A coordinate was NaN or infinite.
-    #[error("{snapshot}: vertex {vertex} has a NaN or infinite coordinate; fix or re-export the mesh")]
+    #[error(
+        "{snapshot}: vertex {vertex} has a NaN or infinite coordinate; fix or re-export the mesh"
+    )]
     NonFinite {
         /// Snapshot name.
         snapshot: String,

@@ -145,8 +145,17 @@ pub fn summarize_reference(session: &Session, weights: Weights) -> Vec<Merge> {
                 .chain(nb.plus.intersection(&na.minus))
                 .copied()
                 .collect();
-            let plus = area(session, na.plus.union(&nb.plus).filter(|i| !c.contains(i)).copied());
-            let minus = area(session, na.minus.union(&nb.minus).filter(|i| !c.contains(i)).copied());
+            let plus = area(
+                session,
+                na.plus.union(&nb.plus).filter(|i| !c.contains(i)).copied(),
+            );
+            let minus = area(
+                session,
+                na.minus
+                    .union(&nb.minus)
+                    .filter(|i| !c.contains(i))
+                    .copied(),
+            );
             let sx = size_balance(plus, minus);
             let xa: Vec<u32> = na.plus.union(&na.minus).copied().collect();
             let xb: Vec<u32> = nb.plus.union(&nb.minus).copied().collect();
@@ -156,7 +165,11 @@ pub fn summarize_reference(session: &Session, weights: Weights) -> Vec<Merge> {
                 let mut m = f64::INFINITY;
                 for &i in &xa {
                     for &j in &xb {
-                        m = m.min(session.face_dist2(session.face_of(i), session.face_of(j), f64::INFINITY));
+                        m = m.min(session.face_dist2(
+                            session.face_of(i),
+                            session.face_of(j),
+                            f64::INFINITY,
+                        ));
                     }
                 }
                 m.sqrt()
@@ -194,8 +207,18 @@ pub fn summarize_reference(session: &Session, weights: Weights) -> Vec<Merge> {
             .copied()
             .collect();
         k.dt.extend(g.dt);
-        k.plus = k.plus.union(&g.plus).filter(|i| !c.contains(i)).copied().collect();
-        k.minus = k.minus.union(&g.minus).filter(|i| !c.contains(i)).copied().collect();
+        k.plus = k
+            .plus
+            .union(&g.plus)
+            .filter(|i| !c.contains(i))
+            .copied()
+            .collect();
+        k.minus = k
+            .minus
+            .union(&g.minus)
+            .filter(|i| !c.contains(i))
+            .copied()
+            .collect();
         edges = edges
             .iter()
             .map(|&(a, b)| {

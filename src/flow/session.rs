@@ -245,7 +245,10 @@ impl SessionBuilder {
         let hash = self.hasher.hash_one(seq.as_slice());
         let (fs, fv) = (&self.face_start, &self.face_verts);
         let slice_of = |f: u32| &fv[fs[f as usize] as usize..fs[f as usize + 1] as usize];
-        if let Some(&f) = self.face_table.find(hash, |&f| slice_of(f) == seq.as_slice()) {
+        if let Some(&f) = self
+            .face_table
+            .find(hash, |&f| slice_of(f) == seq.as_slice())
+        {
             return f;
         }
         let f = (self.face_start.len() - 1) as u32;
@@ -430,7 +433,8 @@ impl Session {
 
     /// Vertex ids of a face, in canonical rotation.
     pub fn face_vertices(&self, f: u32) -> &[u32] {
-        &self.face_verts[self.face_start[f as usize] as usize..self.face_start[f as usize + 1] as usize]
+        &self.face_verts
+            [self.face_start[f as usize] as usize..self.face_start[f as usize + 1] as usize]
     }
 
     /// Normalized position of a vertex.
@@ -477,7 +481,11 @@ impl Session {
 
     /// The box of a face in normalized space.
     pub fn face_box(&self, f: u32) -> Aabb {
-        Aabb::from_points(self.face_vertices(f).iter().map(|&v| self.positions[v as usize]))
+        Aabb::from_points(
+            self.face_vertices(f)
+                .iter()
+                .map(|&v| self.positions[v as usize]),
+        )
     }
 
     /// Exact squared distance between two faces (min over their fan triangles).

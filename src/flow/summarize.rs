@@ -60,7 +60,13 @@ pub struct Merge {
 }
 
 /// `St` and `Dt` for node sizes and the gap `min |a − b|`, with the current `avg`.
-pub fn time_terms(n_deltas: usize, live: usize, size_a: usize, size_b: usize, gap: u32) -> (f64, f64) {
+pub fn time_terms(
+    n_deltas: usize,
+    live: usize,
+    size_a: usize,
+    size_b: usize,
+    gap: u32,
+) -> (f64, f64) {
     let avg = n_deltas as f64 / live as f64;
     let st = (size_a + size_b) as f64 / avg;
     let dt = (gap as f64 - 1.0) / avg;
@@ -154,7 +160,12 @@ impl DxIndex {
     fn tree(&mut self, s: &Session, d: u32) -> &Bvh {
         let slot = &mut self.trees[d as usize];
         if slot.is_none() {
-            let items: Vec<u32> = s.added(d as usize).iter().chain(s.deleted(d as usize)).copied().collect();
+            let items: Vec<u32> = s
+                .added(d as usize)
+                .iter()
+                .chain(s.deleted(d as usize))
+                .copied()
+                .collect();
             let boxes: Vec<Aabb> = items.iter().map(|&i| s.face_box(s.face_of(i))).collect();
             let t = Bvh::build(&boxes, (0..items.len() as u32).collect());
             self.bytes += t.heap_bytes();
@@ -182,7 +193,11 @@ pub struct Summarizer<'s> {
 
 impl<'s> Summarizer<'s> {
     /// Prepares the contraction of `graph`'s nodes.
-    pub fn new(session: &'s Session, graph: &DepGraph, weights: Weights) -> Result<Self, FlowError> {
+    pub fn new(
+        session: &'s Session,
+        graph: &DepGraph,
+        weights: Weights,
+    ) -> Result<Self, FlowError> {
         weights.validate()?;
         let n = graph.len();
         let mut nodes: Vec<Node> = (0..n)
@@ -306,7 +321,11 @@ impl<'s> Summarizer<'s> {
         self.dx_evaluations += 1;
         let s = self.session;
         let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
-        let (small, big) = if na.plus + na.minus <= nb.plus + nb.minus { (a, b) } else { (b, a) };
+        let (small, big) = if na.plus + na.minus <= nb.plus + nb.minus {
+            (a, b)
+        } else {
+            (b, a)
+        };
         // Live Δx faces of the smaller node.
         let owner = &self.owner;
         let mut faces: Vec<u32> = Vec::new();
@@ -480,8 +499,14 @@ impl<'s> Summarizer<'s> {
         g.adj.remove(&keep);
         self.nodes[keep as usize].adj.remove(&gone);
         // Cancelled instances between the two.
-        let c1 = self.nodes[keep as usize].dep_out.remove(&gone).unwrap_or_default();
-        let c2 = self.nodes[keep as usize].dep_in.remove(&gone).unwrap_or_default();
+        let c1 = self.nodes[keep as usize]
+            .dep_out
+            .remove(&gone)
+            .unwrap_or_default();
+        let c2 = self.nodes[keep as usize]
+            .dep_in
+            .remove(&gone)
+            .unwrap_or_default();
         g.dep_out.remove(&keep);
         g.dep_in.remove(&keep);
         let c_count = c1.count + c2.count;

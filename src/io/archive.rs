@@ -37,7 +37,11 @@ pub enum MeshFormat {
 
 /// Classifies an entry path.
 pub fn classify(path: &str) -> EntryKind {
-    if path.ends_with('/') || path.split('/').any(|c| c == "__MACOSX" || c.starts_with('.')) {
+    if path.ends_with('/')
+        || path
+            .split('/')
+            .any(|c| c == "__MACOSX" || c.starts_with('.'))
+    {
         return EntryKind::Ignored;
     }
     let ext = path.rsplit_once('.').map(|(_, e)| e.to_ascii_lowercase());
@@ -138,8 +142,10 @@ impl Source {
 
     /// Loose files, e.g. several snapshots dropped at once.
     pub fn files(name: &str, files: Vec<(String, Vec<u8>)>) -> Source {
-        let mut files: Vec<(String, Vec<u8>)> =
-            files.into_iter().map(|(n, b)| (normalize_name(&n), b)).collect();
+        let mut files: Vec<(String, Vec<u8>)> = files
+            .into_iter()
+            .map(|(n, b)| (normalize_name(&n), b))
+            .collect();
         files.sort_by(|a, b| natural_cmp(&a.0, &b.0));
         let entries = files.iter().map(|(n, _)| n.clone()).collect();
         Source {
@@ -198,7 +204,10 @@ impl Source {
             path: path.display().to_string(),
             detail: format!("{e}; give a .zip file or a folder of snapshots"),
         })?;
-        Source::zip(&path.display().to_string(), Box::new(std::io::BufReader::new(f)))
+        Source::zip(
+            &path.display().to_string(),
+            Box::new(std::io::BufReader::new(f)),
+        )
     }
 
     /// Sets the inflation caps.
@@ -244,9 +253,9 @@ impl Source {
         };
         let bytes = match &mut self.backing {
             Backing::Zip(z) => {
-                let idx = z.index_for_name(entry).or_else(|| {
-                    z.index_for_name(&format!("./{entry}"))
-                });
+                let idx = z
+                    .index_for_name(entry)
+                    .or_else(|| z.index_for_name(&format!("./{entry}")));
                 let Some(idx) = idx else {
                     return Err(ImportError::Entry {
                         entry: entry.to_string(),
@@ -271,10 +280,12 @@ impl Source {
                     detail: e.to_string(),
                 })?;
                 let mut out = Vec::new();
-                f.take(cap + 1).read_to_end(&mut out).map_err(|e| ImportError::Io {
-                    path: p.display().to_string(),
-                    detail: e.to_string(),
-                })?;
+                f.take(cap + 1)
+                    .read_to_end(&mut out)
+                    .map_err(|e| ImportError::Io {
+                        path: p.display().to_string(),
+                        detail: e.to_string(),
+                    })?;
                 out
             }
             Backing::Files(files) => match files.iter().find(|(n, _)| n == entry) {

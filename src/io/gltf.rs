@@ -28,9 +28,14 @@ pub fn read_gltf(
                     })?;
                     base64::engine::general_purpose::STANDARD
                         .decode(b64)
-                        .map_err(|e| ImportError::parse(entry, None, format!("bad base64 buffer ({e})")))?
+                        .map_err(|e| {
+                            ImportError::parse(entry, None, format!("bad base64 buffer ({e})"))
+                        })?
                 } else {
-                    let dir = entry.rsplit_once('/').map(|(d, _)| format!("{d}/")).unwrap_or_default();
+                    let dir = entry
+                        .rsplit_once('/')
+                        .map(|(d, _)| format!("{d}/"))
+                        .unwrap_or_default();
                     sibling(&format!("{dir}{uri}"))?
                 }
             }
@@ -39,7 +44,12 @@ pub fn read_gltf(
             return Err(ImportError::parse(
                 entry,
                 None,
-                format!("buffer {} is shorter than declared ({} < {} bytes)", b.index(), data.len(), b.length()),
+                format!(
+                    "buffer {} is shorter than declared ({} < {} bytes)",
+                    b.index(),
+                    data.len(),
+                    b.length()
+                ),
             ));
         }
         buffers.push(data);
@@ -50,13 +60,16 @@ pub fn read_gltf(
         .or_else(|| g.document.scenes().next())
         .ok_or_else(|| ImportError::parse(entry, None, "the glTF file has no scene"))?;
     let mut mesh = PolyMesh::default();
-    let mut stack: Vec<(gltf::Node<'_>, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+    let mut stack: Vec<(gltf::Node<'_>, Mat4)> =
+        scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
     while let Some((node, parent)) = stack.pop() {
         let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
         if let Some(m) = node.mesh() {
             for prim in m.primitives() {
                 let reader = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
-                let Some(pos) = reader.read_positions() else { continue };
+                let Some(pos) = reader.read_positions() else {
+                    continue;
+                };
                 let base = mesh.positions.len() as u32;
                 let count = pos.len() as u32;
                 for p in pos {
@@ -71,14 +84,19 @@ pub fn read_gltf(
                     return Err(ImportError::parse(
                         entry,
                         None,
-                        format!("mesh {} index {bad} is out of range ({count} vertices)", m.index()),
+                        format!(
+                            "mesh {} index {bad} is out of range ({count} vertices)",
+                            m.index()
+                        ),
                     ));
                 }
                 let tri = |a: u32, b: u32, c: u32, mesh: &mut PolyMesh| {
                     mesh.push_face(&[base + a, base + b, base + c])
                 };
                 match prim.mode() {
-                    Mode::Triangles => idx.chunks_exact(3).for_each(|t| tri(t[0], t[1], t[2], &mut mesh)),
+                    Mode::Triangles => idx
+                        .chunks_exact(3)
+                        .for_each(|t| tri(t[0], t[1], t[2], &mut mesh)),
                     Mode::TriangleStrip => {
                         for k in 2..idx.len() {
                             if k % 2 == 0 {

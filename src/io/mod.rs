@@ -38,7 +38,9 @@ pub fn read_mesh(
         MeshFormat::Obj => obj::read_obj(entry, bytes),
         MeshFormat::Stl => stl::read_stl(entry, bytes),
         MeshFormat::Ply => ply::read_ply(entry, bytes),
-        MeshFormat::Gltf | MeshFormat::Glb => gltf::read_gltf(entry, bytes, &mut |p| source.read(p)),
+        MeshFormat::Gltf | MeshFormat::Glb => {
+            gltf::read_gltf(entry, bytes, &mut |p| source.read(p))
+        }
     }
 }
 

@@ -15,10 +15,9 @@ pub fn read_obj(entry: &str, bytes: &[u8]) -> Result<PolyMesh, ImportError> {
         ..Default::default()
     };
     let mut reader = std::io::BufReader::new(bytes);
-    let (models, _) = tobj::load_obj_buf(&mut reader, &opts, |_| {
-        Err(tobj::LoadError::GenericFailure)
-    })
-    .map_err(|e| locate(entry, bytes, e))?;
+    let (models, _) =
+        tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::GenericFailure))
+            .map_err(|e| locate(entry, bytes, e))?;
     let mut mesh = PolyMesh::default();
     for m in &models {
         let base = mesh.positions.len() as u32;
@@ -40,7 +39,8 @@ pub fn read_obj(entry: &str, bytes: &[u8]) -> Result<PolyMesh, ImportError> {
             for &a in &m.mesh.face_arities {
                 let a = a as usize;
                 mesh.face_sizes.push(a as u32);
-                mesh.indices.extend(idx[at..at + a].iter().map(|&i| i + base));
+                mesh.indices
+                    .extend(idx[at..at + a].iter().map(|&i| i + base));
                 at += a;
             }
         }
@@ -53,7 +53,9 @@ fn text(bytes: &[u8]) -> std::borrow::Cow<'_, str> {
 }
 
 fn parse_floats(rest: &str) -> Option<Vec<f32>> {
-    rest.split_whitespace().map(|t| t.parse::<f32>().ok()).collect()
+    rest.split_whitespace()
+        .map(|t| t.parse::<f32>().ok())
+        .collect()
 }
 
 fn locate_non_finite(entry: &str, bytes: &[u8]) -> ImportError {

@@ -37,12 +37,17 @@ pub fn read_ply(entry: &str, bytes: &[u8]) -> Result<PolyMesh, ImportError> {
     let parser = Parser::<DefaultElement>::new();
     let mut cur = std::io::Cursor::new(bytes);
     let ply = parser.read_ply(&mut cur).map_err(|e| {
-        ImportError::parse(entry, None, format!("not a valid PLY file ({e}); re-export it"))
+        ImportError::parse(
+            entry,
+            None,
+            format!("not a valid PLY file ({e}); re-export it"),
+        )
     })?;
     let mut mesh = PolyMesh::default();
-    let verts = ply.payload.get("vertex").ok_or_else(|| {
-        ImportError::parse(entry, None, "PLY file has no 'vertex' element")
-    })?;
+    let verts = ply
+        .payload
+        .get("vertex")
+        .ok_or_else(|| ImportError::parse(entry, None, "PLY file has no 'vertex' element"))?;
     for (k, v) in verts.iter().enumerate() {
         let get = |n: &str| v.get(n).and_then(scalar);
         match (get("x"), get("y"), get("z")) {

@@ -8,7 +8,10 @@ use serde_json::Value;
 /// Parses a sidecar; `Err` carries a warning for the import report.
 pub fn read_sidecar(entry: &str, bytes: &[u8]) -> Result<Annotation, String> {
     let v: Value = serde_json::from_slice(bytes).map_err(|e| {
-        format!("{entry}, line {}: sidecar is not valid JSON ({e}); its annotation is ignored", e.line())
+        format!(
+            "{entry}, line {}: sidecar is not valid JSON ({e}); its annotation is ignored",
+            e.line()
+        )
     })?;
     let tool = v
         .get("tool")
@@ -31,12 +34,20 @@ pub fn read_sidecar(entry: &str, bytes: &[u8]) -> Result<Annotation, String> {
                     pts.iter()
                         .filter_map(|p| {
                             let a = p.as_array()?;
-                            Some([a.first()?.as_f64()?, a.get(1)?.as_f64()?, a.get(2)?.as_f64()?])
+                            Some([
+                                a.first()?.as_f64()?,
+                                a.get(1)?.as_f64()?,
+                                a.get(2)?.as_f64()?,
+                            ])
                         })
                         .collect()
                 })
                 .unwrap_or_default();
-            strokes.push(Stroke { brush, radius, points });
+            strokes.push(Stroke {
+                brush,
+                radius,
+                points,
+            });
         }
     }
     Ok(Annotation { tool, strokes })

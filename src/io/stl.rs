@@ -8,7 +8,11 @@ pub fn read_stl(entry: &str, bytes: &[u8]) -> Result<PolyMesh, ImportError> {
     let mut cur = std::io::Cursor::new(bytes);
     let m = stl_io::read_stl(&mut cur).map_err(|e| {
         let line = ascii_error_line(bytes);
-        ImportError::parse(entry, line, format!("not a valid STL file ({e}); re-export it"))
+        ImportError::parse(
+            entry,
+            line,
+            format!("not a valid STL file ({e}); re-export it"),
+        )
     })?;
     let mut mesh = PolyMesh {
         positions: m.vertices.iter().map(|v| [v[0], v[1], v[2]]).collect(),

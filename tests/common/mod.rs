@@ -7,7 +7,8 @@ use threedflow::flow::{Control, PolyMesh, Session, SessionBuilder, Summary, Weig
 pub fn session_of(snaps: &[PolyMesh]) -> Session {
     let mut b = SessionBuilder::new();
     for (i, m) in snaps.iter().enumerate() {
-        b.push(&format!("{i:04}.obj"), m, None).expect("valid snapshot");
+        b.push(&format!("{i:04}.obj"), m, None)
+            .expect("valid snapshot");
     }
     b.finish().expect("non-empty")
 }
@@ -19,7 +20,14 @@ pub fn summarize(s: &Session) -> Summary {
 
 /// SPEC §11: two 4×4 grids, six edits raising one vertex each.
 pub fn spec_example() -> Vec<PolyMesh> {
-    let raise = [(0usize, 1usize, 1usize), (0, 2, 1), (1, 1, 1), (0, 2, 2), (1, 2, 1), (1, 2, 2)];
+    let raise = [
+        (0usize, 1usize, 1usize),
+        (0, 2, 1),
+        (1, 1, 1),
+        (0, 2, 2),
+        (1, 2, 1),
+        (1, 2, 2),
+    ];
     let mut z = [[[0.0f32; 5]; 5]; 2];
     let mut out = Vec::new();
     for step in 0..=raise.len() {
@@ -33,7 +41,8 @@ pub fn spec_example() -> Vec<PolyMesh> {
             let base = m.positions.len() as u32;
             for i in 0..5 {
                 for j in 0..5 {
-                    m.positions.push([x0 + i as f32 / 4.0, j as f32 / 4.0, z[g][i][j]]);
+                    m.positions
+                        .push([x0 + i as f32 / 4.0, j as f32 / 4.0, z[g][i][j]]);
                 }
             }
             let id = |i: u32, j: u32| base + i * 5 + j;

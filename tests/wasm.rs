@@ -1,0 +1,59 @@
+//! The same engine results on native and wasm32: these tests run on both targets
+//! (`cargo test --target wasm32-unknown-unknown --test wasm` runs them under Node.js with
+//! wasm-bindgen-test-runner) and compare against the same golden digests.
+
+mod common;
+use common::*;
+use threedflow::flow::{Control, Summary, Weights};
+use threedflow::synth::{Generator, SynthConfig};
+
+macro_rules! both_targets {
+    ($(#[$m:meta])* fn $name:ident() $body:block) => {
+        $(#[$m])*
+        #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+        #[cfg_attr(not(target_arch = "wasm32"), test)]
+        fn $name() $body
+    };
+}
+
+/// FNV-1a, 64-bit: a digest of the summary file.
+fn fnv(s: &str) -> u64 {
+    s.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
+    })
+}
+
+fn digest(seed: u64, grid: usize, edits: usize) -> u64 {
+    let snaps: Vec<_> = Generator::new(SynthConfig::mixed(seed, grid, edits))
+        .map(|(_, m, _)| m)
+        .collect();
+    let s = session_of(&snaps);
+    let sum = Summary::compute(&s, Weights::default(), &mut Control::quiet()).expect("summary");
+    fnv(&threedflow::io::summary_json::to_json(&s, &sum))
+}
+
+/// Golden digests of summary.json for seeded sessions, identical on every target.
+const GOLDEN: [(u64, usize, usize, u64); 3] = [
+    (1, 6, 20, 0x2ab8_1d7a_c069_0e27),
+    (2, 8, 30, 0xae5f_31b8_58c1_de4d),
+    (3, 10, 40, 0x8fa2_3133_3d4a_f4ce),
+];
+
+both_targets! {
+    fn spec_example_on_this_target() {
+        let s = session_of(&spec_example());
+        let sum = summarize(&s);
+        assert_eq!(sum.levels.order(), &[0, 1, 2, 4, 3, 5, 6]);
+        let costs: Vec<String> = sum.merges.iter().map(|m| format!("{:.3}", m.cost)).collect();
+        assert_eq!(costs, ["4.835", "4.561", "6.089", "5.089", "14.107", "8.000"]);
+    }
+}
+
+both_targets! {
+    fn summaries_match_golden_digests() {
+        for (seed, grid, edits, want) in GOLDEN {
+            let got = digest(seed, grid, edits);
+            assert_eq!(got, want, "seed {seed}: digest {got:#x}");
+        }
+    }
+}
