@@ -156,8 +156,10 @@ fn summary_json_is_deterministic() {
 #[test]
 fn undo_and_noop_deltas() {
     let grid = |z: f32| {
-        let mut m = PolyMesh::default();
-        m.positions = vec![[0., 0., 0.], [1., 0., 0.], [1., 1., z], [0., 1., 0.]];
+        let mut m = PolyMesh {
+            positions: vec![[0., 0., 0.], [1., 0., 0.], [1., 1., z], [0., 1., 0.]],
+            ..Default::default()
+        };
         m.push_face(&[0, 1, 2, 3]);
         m
     };

@@ -228,7 +228,7 @@ fn glb_of(json: &str) -> Vec<u8> {
     let mut v = v;
     v["buffers"][0] = serde_json::json!({"byteLength": 36});
     let mut js = serde_json::to_vec(&v).expect("json");
-    while js.len() % 4 != 0 {
+    while !js.len().is_multiple_of(4) {
         js.push(b' ');
     }
     let mut out = Vec::new();

@@ -241,8 +241,7 @@ fn dx_and_held_out_by_hand() {
     // Sx: both quads' new areas against their old ones (old area = 1/16 each).
     let ext = 4.0f64;
     let old = 2.0 / (ext * ext);
-    let plus =
-        (s.face_area(s.face_of(s.added(1)[0])) + s.face_area(s.face_of(s.added(2)[0]))) as f64;
+    let plus = s.face_area(s.face_of(s.added(1)[0])) + s.face_area(s.face_of(s.added(2)[0]));
     assert!((m.terms[2] - (plus - old).abs() / plus.max(old)).abs() < 1e-12);
     assert_eq!((sum.merges[1].first, sum.merges[1].second), (0, 1));
 }

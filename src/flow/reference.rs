@@ -8,6 +8,9 @@ use super::session::{Session, NONE};
 use super::summarize::{time_terms, Merge, Weights};
 use std::collections::{BTreeMap, BTreeSet};
 
+/// A candidate's sort key: cost, then the tie-break pair.
+type Candidate = (f64, (u32, u32));
+
 struct RefNode {
     dt: BTreeSet<u32>,
     plus: BTreeSet<u32>,
@@ -107,7 +110,7 @@ pub fn summarize_reference(session: &Session, weights: Weights) -> Vec<Merge> {
                 adj.entry(b).or_default().insert(a);
             }
         }
-        let mut best: Option<((f64, (u32, u32)), Merge)> = None;
+        let mut best: Option<(Candidate, Merge)> = None;
         for &(a, b) in &edges {
             if live > 2 && (a == 0 || b == 0) {
                 continue;

@@ -459,7 +459,7 @@ impl<'s> Summarizer<'s> {
                     es.dx_exact = true;
                     let cost = self.weights.cost(self.terms(&self.edges[k.slot as usize]));
                     heap.push(Reverse(Key { cost, ..k }));
-                    if self.dx_evaluations % 64 == 0 {
+                    if self.dx_evaluations.is_multiple_of(64) {
                         control.check()?;
                     }
                     continue;

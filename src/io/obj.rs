@@ -12,7 +12,6 @@ pub fn read_obj(entry: &str, bytes: &[u8]) -> Result<PolyMesh, ImportError> {
         triangulate: false,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let mut reader = std::io::BufReader::new(bytes);
     let (models, _) =

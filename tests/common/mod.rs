@@ -1,5 +1,5 @@
 //! Helpers shared by the integration tests.
-#![allow(dead_code)]
+#![allow(dead_code, clippy::needless_range_loop)]
 
 use threedflow::flow::{Control, PolyMesh, Session, SessionBuilder, Summary, Weights};
 
