@@ -5,9 +5,9 @@
 //! Peak memory is the process's VmHWM, reset before each case via /proc/self/clear_refs.
 
 use std::io::{Read, Write};
-use std::time::Instant;
 use threedflow::flow::{Control, DepGraph, PolyMesh, SessionBuilder, Weights};
 use threedflow::synth::{write_obj, Generator, SynthConfig};
+use web_time::Instant;
 
 fn reset_peak() {
     let _ = std::fs::write("/proc/self/clear_refs", "5");

@@ -3,8 +3,13 @@
 //!
 //! - [`flow`]: the algorithm of SPEC.md, pure Rust (no I/O, no UI, no web).
 //! - [`io`]: bytes ↔ sessions: archives and folders, mesh readers, sidecars, summary.json.
+//! - [`render`]: the mesh to draw for a step and the camera; wgpu pipelines on the web.
+//! - [`app`]: the viewer state; the egui page on the web.
 //! - [`synth`]: seeded synthetic sessions for tests and benchmarks.
 
+pub mod app;
 pub mod flow;
 pub mod io;
+pub mod render;
 pub mod synth;
+pub mod worker;

@@ -180,3 +180,16 @@ fn undo_and_noop_deltas() {
     }
     assert_eq!(counts.values().copied().max(), Some(2));
 }
+
+/// The worker → page session buffer round-trips, and gives the same summary.
+#[test]
+fn session_bin_round_trips() {
+    let (_, s) = synth(11, 5, 15);
+    let bytes = threedflow::io::session_bin::encode(&s);
+    let t = threedflow::io::session_bin::decode(&bytes).expect("decode");
+    assert_eq!(s.to_parts(), t.to_parts());
+    assert_eq!(summarize(&s).merges, summarize(&t).merges);
+    for cut in [0, 3, 8, bytes.len() / 2, bytes.len() - 1] {
+        assert!(threedflow::io::session_bin::decode(&bytes[..cut]).is_err());
+    }
+}

@@ -134,7 +134,7 @@ mod cli {
             } => {
                 let mut src = open(&input)?;
                 let pb = bar();
-                let t0 = std::time::Instant::now();
+                let t0 = web_time::Instant::now();
                 let (session, _) =
                     read_session(&mut src, &mut control(&pb)).map_err(|e| e.to_string())?;
                 let t1 = t0.elapsed();

@@ -7,6 +7,7 @@ pub mod gltf;
 pub mod natural;
 pub mod obj;
 pub mod ply;
+pub mod session_bin;
 pub mod sidecar;
 pub mod stl;
 pub mod summary_json;

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Runs every test: lints, native tests, the engine tests on wasm32, and (once the web app
+# is built) the browser tests. Installs what is missing first. Used by .ci/run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+step() { printf '\n=== %s\n' "$*" >&2; }
+
+step "tools"
+bash scripts/install-tools.sh
+
+step "format"
+cargo fmt --all -- --check
+
+step "clippy (native and wasm32)"
+cargo clippy --release --all-targets -- -D warnings
+cargo clippy --release --target wasm32-unknown-unknown --lib -- -D warnings
+
+step "native tests"
+cargo test --release
+
+step "engine tests on wasm32 (Node.js, wasm-bindgen-test-runner)"
+cargo test --release --target wasm32-unknown-unknown --test wasm
+
+if [ -x scripts/browser-test.sh ]; then
+  step "web app in headless Chromium"
+  bash scripts/browser-test.sh
+fi
+step "all tests passed"

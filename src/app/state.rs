@@ -1,0 +1,250 @@
+//! The viewer's state and the commands that change it, without any UI: the timeline rows
+//! (levels offered, highest summary on top), the selection, playback. The egui layer
+//! reads this state and pushes [`Command`]s; [`ViewState::apply`] is the one place that
+//! changes it, and is tested without a window.
+
+use crate::flow::Levels;
+use std::collections::HashMap;
+
+/// Something the user asked for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Command {
+    /// Select step `step` of timeline row `row`.
+    Select {
+        /// Row (0 = top = coarsest).
+        row: usize,
+        /// Step within the row.
+        step: usize,
+    },
+    /// Move the selection by this many steps within its row (clamped).
+    StepBy(i64),
+    /// Move to a finer (+) or coarser (−) row, keeping the same moment in the summary.
+    LevelBy(i64),
+    /// Offer every level (false) or the default subset (true).
+    SetSimplify(bool),
+    /// Start or stop playback.
+    TogglePlay,
+    /// Playback speed in steps per second.
+    SetSpeed(f64),
+    /// Time passed (seconds), for playback.
+    Tick(f64),
+    /// First step of the row.
+    Home,
+    /// Last step of the row.
+    End,
+}
+
+/// Timeline rows, selection and playback.
+#[derive(Clone, Debug)]
+pub struct ViewState {
+    /// Level `k` shown on each row, ascending (row 0 = level 1).
+    pub rows: Vec<usize>,
+    /// Selected row.
+    pub row: usize,
+    /// Selected step within the row.
+    pub step: usize,
+    /// Offer only the default levels.
+    pub simplify: bool,
+    /// Playing.
+    pub playing: bool,
+    /// Steps per second.
+    pub speed: f64,
+    play_accum: f64,
+    cache: HashMap<usize, Vec<u32>>,
+}
+
+impl ViewState {
+    /// A fresh state for `levels`, selecting the last step of the finest default row
+    /// below 20 steps (a useful first overview).
+    pub fn new(levels: &Levels, simplify: bool) -> ViewState {
+        let mut v = ViewState {
+            rows: Vec::new(),
+            row: 0,
+            step: 0,
+            simplify,
+            playing: false,
+            speed: 4.0,
+            play_accum: 0.0,
+            cache: HashMap::new(),
+        };
+        v.set_rows(levels);
+        v.row = v.rows.iter().rposition(|&k| k <= 8).unwrap_or(0);
+        v.step = v.row_len(levels, v.row).saturating_sub(1);
+        v
+    }
+
+    fn set_rows(&mut self, levels: &Levels) {
+        let n = levels.num_levels();
+        self.rows = if self.simplify {
+            Levels::default_levels(n)
+        } else {
+            (1..=n).collect()
+        };
+    }
+
+    /// The tree nodes of a row, in replay order (cached).
+    pub fn row_nodes(&mut self, levels: &Levels, row: usize) -> &[u32] {
+        let k = self.rows.get(row).copied().unwrap_or(1);
+        if self.cache.len() > 512 && !self.cache.contains_key(&k) {
+            self.cache.clear();
+        }
+        self.cache.entry(k).or_insert_with(|| levels.level(k))
+    }
+
+    /// Number of steps on a row (= its level).
+    pub fn row_len(&self, _levels: &Levels, row: usize) -> usize {
+        self.rows.get(row).copied().unwrap_or(1)
+    }
+
+    /// The selected tree node.
+    pub fn selected(&mut self, levels: &Levels) -> u32 {
+        let (row, step) = (self.row, self.step);
+        let nodes = self.row_nodes(levels, row);
+        nodes[step.min(nodes.len() - 1)]
+    }
+
+    /// The row showing level `k`, if offered.
+    pub fn row_of_level(&self, k: usize) -> Option<usize> {
+        self.rows.iter().position(|&r| r == k)
+    }
+
+    /// Applies a command.
+    pub fn apply(&mut self, levels: &Levels, cmd: Command) {
+        match cmd {
+            Command::Select { row, step } => {
+                self.row = row.min(self.rows.len() - 1);
+                self.step = step.min(self.row_len(levels, self.row) - 1);
+            }
+            Command::StepBy(d) => {
+                let len = self.row_len(levels, self.row) as i64;
+                self.step = (self.step as i64 + d).clamp(0, len - 1) as usize;
+            }
+            Command::Home => self.step = 0,
+            Command::End => self.step = self.row_len(levels, self.row) - 1,
+            Command::LevelBy(d) => {
+                let at = levels.node(self.selected(levels)).lo;
+                let row = (self.row as i64 + d).clamp(0, self.rows.len() as i64 - 1) as usize;
+                self.move_to_row(levels, row, at);
+            }
+            Command::SetSimplify(s) => {
+                if s != self.simplify {
+                    let k = self.rows[self.row];
+                    let at = levels.node(self.selected(levels)).lo;
+                    self.simplify = s;
+                    self.set_rows(levels);
+                    // The same level if still offered, else the nearest finer one.
+                    let row = self
+                        .rows
+                        .iter()
+                        .position(|&r| r >= k)
+                        .unwrap_or(self.rows.len() - 1);
+                    self.move_to_row(levels, row, at);
+                }
+            }
+            Command::TogglePlay => {
+                self.playing = !self.playing;
+                self.play_accum = 0.0;
+                if self.playing && self.step + 1 >= self.row_len(levels, self.row) {
+                    self.step = 0;
+                }
+            }
+            Command::SetSpeed(s) => self.speed = s.clamp(0.1, 120.0),
+            Command::Tick(dt) => {
+                if !self.playing {
+                    return;
+                }
+                self.play_accum += dt * self.speed;
+                while self.play_accum >= 1.0 {
+                    self.play_accum -= 1.0;
+                    if self.step + 1 >= self.row_len(levels, self.row) {
+                        self.playing = false;
+                        break;
+                    }
+                    self.step += 1;
+                }
+            }
+        }
+    }
+
+    /// Selects, on `row`, the step that covers finest-order position `at`.
+    fn move_to_row(&mut self, levels: &Levels, row: usize, at: u32) {
+        self.row = row;
+        let nodes = self.row_nodes(levels, row).to_vec();
+        self.step = nodes
+            .iter()
+            .position(|&t| {
+                let n = levels.node(t);
+                n.lo <= at && at < n.hi
+            })
+            .unwrap_or(0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flow::Merge;
+
+    /// A chain: merge (i, i+1) in reverse, so level k = [0..k-1 singletons, rest].
+    fn chain(n: u32) -> Levels {
+        let merges: Vec<Merge> = (0..n - 1)
+            .rev()
+            .map(|i| Merge {
+                first: i,
+                second: i + 1,
+                cost: 0.0,
+                terms: [0.0; 4],
+            })
+            .collect();
+        Levels::new(n as usize, &merges)
+    }
+
+    #[test]
+    fn stepping_clamps_and_levels_keep_the_moment() {
+        let l = chain(100);
+        let mut v = ViewState::new(&l, true);
+        assert_eq!(v.rows[0], 1);
+        v.apply(&l, Command::Select { row: 4, step: 2 });
+        assert_eq!((v.rows[v.row], v.step), (5, 2));
+        v.apply(&l, Command::StepBy(100));
+        assert_eq!(v.step, 4);
+        v.apply(&l, Command::StepBy(-100));
+        assert_eq!(v.step, 0);
+        v.apply(&l, Command::Select { row: 4, step: 3 });
+        let lo = l.node(v.selected(&l)).lo;
+        v.apply(&l, Command::LevelBy(1));
+        assert_eq!(v.rows[v.row], 6);
+        let n = l.node(v.selected(&l));
+        assert!(n.lo <= lo && lo < n.hi);
+        v.apply(&l, Command::LevelBy(-10));
+        assert_eq!((v.row, v.step), (0, 0));
+    }
+
+    #[test]
+    fn playback_advances_and_stops_at_the_end() {
+        let l = chain(10);
+        let mut v = ViewState::new(&l, true);
+        v.apply(&l, Command::Select { row: 3, step: 0 });
+        v.apply(&l, Command::SetSpeed(2.0));
+        v.apply(&l, Command::TogglePlay);
+        v.apply(&l, Command::Tick(1.0));
+        assert_eq!(v.step, 2);
+        v.apply(&l, Command::Tick(10.0));
+        assert_eq!(v.step, 3);
+        assert!(!v.playing);
+    }
+
+    #[test]
+    fn simplify_toggle_keeps_the_level_when_offered() {
+        let l = chain(200);
+        let mut v = ViewState::new(&l, true);
+        let row = v.row_of_level(23).expect("odd level offered");
+        v.apply(&l, Command::Select { row, step: 7 });
+        v.apply(&l, Command::SetSimplify(false));
+        assert_eq!(v.rows.len(), 200);
+        assert_eq!((v.rows[v.row], v.step), (23, 7));
+        v.apply(&l, Command::Select { row: 23, step: 0 }); // level 24, not offered simplified
+        v.apply(&l, Command::SetSimplify(true));
+        assert_eq!(v.rows[v.row], 25);
+    }
+}

@@ -1,0 +1,139 @@
+//! A compact binary form of a [`Session`], for handing a read session from the web worker
+//! to the page in one transferable buffer: little-endian u32/f32 columns behind a magic
+//! and a version. Decoding checks every length and index (`Session::from_parts`).
+
+use crate::flow::session::SessionParts;
+use crate::flow::{FlowError, Session};
+
+const MAGIC: &[u8; 4] = b"3DFS";
+const VERSION: u32 = 1;
+
+fn put_u32s(out: &mut Vec<u8>, v: impl ExactSizeIterator<Item = u32>) {
+    out.extend((v.len() as u32).to_le_bytes());
+    for x in v {
+        out.extend(x.to_le_bytes());
+    }
+}
+
+/// Encodes a session.
+pub fn encode(session: &Session) -> Vec<u8> {
+    let p = session.to_parts();
+    let mut out = Vec::with_capacity(
+        16 + 12 * p.raw_positions.len()
+            + 4 * (p.face_start.len() + p.face_verts.len() + 3 * p.inst_face.len()),
+    );
+    out.extend(MAGIC);
+    out.extend(VERSION.to_le_bytes());
+    put_u32s(
+        &mut out,
+        p.raw_positions
+            .iter()
+            .flatten()
+            .map(|x| x.to_bits())
+            .collect::<Vec<_>>()
+            .into_iter(),
+    );
+    put_u32s(&mut out, p.face_start.iter().copied());
+    put_u32s(&mut out, p.face_verts.iter().copied());
+    put_u32s(&mut out, p.inst_face.iter().copied());
+    put_u32s(&mut out, p.inst_add.iter().copied());
+    put_u32s(&mut out, p.inst_del.iter().copied());
+    put_u32s(
+        &mut out,
+        p.counts
+            .iter()
+            .flatten()
+            .copied()
+            .collect::<Vec<_>>()
+            .into_iter(),
+    );
+    out.extend((p.names.len() as u32).to_le_bytes());
+    for n in &p.names {
+        out.extend((n.len() as u32).to_le_bytes());
+        out.extend(n.as_bytes());
+    }
+    out
+}
+
+struct Reader<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn u32(&mut self) -> Option<u32> {
+        let s = self.b.get(self.at..self.at + 4)?;
+        self.at += 4;
+        Some(u32::from_le_bytes([s[0], s[1], s[2], s[3]]))
+    }
+    fn u32s(&mut self) -> Option<Vec<u32>> {
+        let n = self.u32()? as usize;
+        let bytes = self
+            .b
+            .get(self.at..self.at.checked_add(n.checked_mul(4)?)?)?;
+        self.at += n * 4;
+        Some(
+            bytes
+                .chunks_exact(4)
+                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                .collect(),
+        )
+    }
+    fn bytes(&mut self, n: usize) -> Option<&[u8]> {
+        let s = self.b.get(self.at..self.at.checked_add(n)?)?;
+        self.at += n;
+        Some(s)
+    }
+}
+
+/// Decodes a session encoded by [`encode`].
+pub fn decode(bytes: &[u8]) -> Result<Session, FlowError> {
+    let bad = || FlowError::Malformed {
+        snapshot: "(session data)".into(),
+        what: "the session buffer is truncated or from another version; reload the page".into(),
+    };
+    let mut r = Reader { b: bytes, at: 0 };
+    if r.bytes(4) != Some(MAGIC.as_slice()) || r.u32() != Some(VERSION) {
+        return Err(bad());
+    }
+    let pos = r.u32s().ok_or_else(bad)?;
+    if pos.len() % 3 != 0 {
+        return Err(bad());
+    }
+    let raw_positions = pos
+        .chunks_exact(3)
+        .map(|c| {
+            [
+                f32::from_bits(c[0]),
+                f32::from_bits(c[1]),
+                f32::from_bits(c[2]),
+            ]
+        })
+        .collect();
+    let face_start = r.u32s().ok_or_else(bad)?;
+    let face_verts = r.u32s().ok_or_else(bad)?;
+    let inst_face = r.u32s().ok_or_else(bad)?;
+    let inst_add = r.u32s().ok_or_else(bad)?;
+    let inst_del = r.u32s().ok_or_else(bad)?;
+    let counts = r.u32s().ok_or_else(bad)?;
+    let nn = r.u32().ok_or_else(bad)? as usize;
+    let mut names = Vec::with_capacity(nn.min(1 << 20));
+    for _ in 0..nn {
+        let len = r.u32().ok_or_else(bad)? as usize;
+        let s = r.bytes(len).ok_or_else(bad)?;
+        names.push(String::from_utf8_lossy(s).into_owned());
+    }
+    if counts.len() != 2 * nn {
+        return Err(bad());
+    }
+    Session::from_parts(SessionParts {
+        raw_positions,
+        face_start,
+        face_verts,
+        inst_face,
+        inst_add,
+        inst_del,
+        names,
+        counts: counts.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+    })
+}

@@ -1,0 +1,189 @@
+//! The wgpu mesh pipeline inside egui's paint callback: built once at start-up and kept in
+//! `callback_resources`; `prepare` uploads the uniforms (and a new vertex buffer when the
+//! step changed), `paint` draws into egui's render pass, which has a depth buffer.
+
+use super::step_mesh::Vertex;
+use bytemuck::{Pod, Zeroable};
+use eframe::egui_wgpu::{self, wgpu};
+use std::sync::{Arc, Mutex};
+
+/// Keep in sync with `Uniforms` in shaders/mesh.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct MeshUniforms {
+    /// Projection × view.
+    pub clip_from_world: [[f32; 4]; 4],
+    /// View.
+    pub view_from_world: [[f32; 4]; 4],
+    /// x: shading mode (0 lit, 1 matcap).
+    pub params: [f32; 4],
+}
+
+/// GPU resources, created once.
+pub struct MeshResources {
+    pipeline: wgpu::RenderPipeline,
+    uniforms: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    vertices: Option<wgpu::Buffer>,
+    count: u32,
+    uploaded: u64,
+}
+
+/// New geometry waiting for upload: (version, vertices).
+pub type PendingMesh = Arc<Mutex<Option<(u64, Arc<Vec<Vertex>>)>>>;
+
+/// Builds the pipeline for egui's target and depth formats.
+pub fn init(rs: &egui_wgpu::RenderState, depth: Option<wgpu::TextureFormat>) {
+    let device = &rs.device;
+    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("mesh.wgsl"),
+        source: wgpu::ShaderSource::Wgsl(include_str!("shaders/mesh.wgsl").into()),
+    });
+    let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("mesh uniforms"),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }],
+    });
+    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("mesh"),
+        bind_group_layouts: &[Some(&bgl)],
+        immediate_size: 0,
+    });
+    let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4];
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("mesh"),
+        layout: Some(&layout),
+        vertex: wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<Vertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &attributes,
+            })],
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: depth.map(|format| wgpu::DepthStencilState {
+            format,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &shader,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: rs.target_format,
+                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("mesh uniforms"),
+        size: std::mem::size_of::<MeshUniforms>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("mesh uniforms"),
+        layout: &bgl,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: uniforms.as_entire_binding(),
+        }],
+    });
+    rs.renderer
+        .write()
+        .callback_resources
+        .insert(MeshResources {
+            pipeline,
+            uniforms,
+            bind_group,
+            vertices: None,
+            count: 0,
+            uploaded: 0,
+        });
+}
+
+/// The per-frame callback: uniforms, and a handle to geometry waiting for upload.
+pub struct MeshCallback {
+    /// This frame's uniforms.
+    pub uniforms: MeshUniforms,
+    /// Geometry to upload when its version is new.
+    pub pending: PendingMesh,
+}
+
+impl egui_wgpu::CallbackTrait for MeshCallback {
+    fn prepare(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _screen: &egui_wgpu::ScreenDescriptor,
+        _encoder: &mut wgpu::CommandEncoder,
+        resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let Some(r) = resources.get_mut::<MeshResources>() else {
+            return Vec::new();
+        };
+        queue.write_buffer(&r.uniforms, 0, bytemuck::bytes_of(&self.uniforms));
+        let next = self.pending.lock().ok().and_then(|mut p| p.take());
+        if let Some((version, verts)) = next {
+            if version != r.uploaded {
+                r.uploaded = version;
+                r.count = verts.len() as u32;
+                r.vertices = if verts.is_empty() {
+                    None
+                } else {
+                    let buf = device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("step mesh"),
+                        size: std::mem::size_of_val(verts.as_slice()) as u64,
+                        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    });
+                    queue.write_buffer(&buf, 0, bytemuck::cast_slice(verts.as_slice()));
+                    Some(buf)
+                };
+            }
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        resources: &egui_wgpu::CallbackResources,
+    ) {
+        let Some(r) = resources.get::<MeshResources>() else {
+            return;
+        };
+        let Some(vb) = &r.vertices else {
+            return;
+        };
+        pass.set_pipeline(&r.pipeline);
+        pass.set_bind_group(0, &r.bind_group, &[]);
+        pass.set_vertex_buffer(0, vb.slice(..));
+        pass.draw(0..r.count, 0..1);
+    }
+}
+
+use eframe::egui;

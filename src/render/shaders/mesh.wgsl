@@ -1,0 +1,52 @@
+// The mesh pipeline: lit (headlight Lambert + ambient) or matcap-style shading of flat
+// faces with per-corner colours. Keep `Uniforms` in sync with `MeshUniforms` in
+// src/render/mesh_renderer.rs and `VertexIn` with `Vertex` in src/render/step_mesh.rs.
+
+struct Uniforms {
+    clip_from_world: mat4x4<f32>,
+    view_from_world: mat4x4<f32>,
+    // x: shading mode (0 lit, 1 matcap), yzw: unused.
+    params: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> u: Uniforms;
+
+struct VertexIn {
+    @location(0) pos: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) color: vec4<f32>,
+};
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) normal_view: vec3<f32>,
+    @location(1) color: vec4<f32>,
+};
+
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    var out: VertexOut;
+    out.clip = u.clip_from_world * vec4<f32>(v.pos, 1.0);
+    out.normal_view = (u.view_from_world * vec4<f32>(v.normal, 0.0)).xyz;
+    out.color = v.color;
+    return out;
+}
+
+@fragment
+fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    var n = normalize(in.normal_view);
+    if (!front) {
+        n = -n;
+    }
+    var shade: f32;
+    if (u.params.x < 0.5) {
+        // Headlight from slightly above the eye.
+        let l = normalize(vec3<f32>(0.3, 0.5, 1.0));
+        shade = 0.25 + 0.75 * max(dot(n, l), 0.0);
+    } else {
+        // Matcap-like: brightness from the view-space normal, with a soft rim.
+        let rim = pow(1.0 - max(n.z, 0.0), 3.0);
+        shade = 0.35 + 0.55 * (0.5 + 0.5 * n.y) * max(n.z, 0.0) + 0.35 * rim;
+    }
+    return vec4<f32>(in.color.rgb * shade, in.color.a);
+}

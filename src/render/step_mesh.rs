@@ -1,0 +1,160 @@
+//! The triangles to draw for one summarized step (SPEC §9): the mesh after the step (or
+//! before it), its added faces highlighted — green where the step deleted nothing, a gold
+//! intensity for the magnitude of change — and the faces about to be deleted tinted in
+//! the "before" view. Pure CPU work, shared by every renderer.
+
+use crate::flow::levels::Levels;
+use crate::flow::view::{highlight, step_delta, Mark, ReplayIndex, StepDelta};
+use crate::flow::Session;
+use bytemuck::{Pod, Zeroable};
+
+/// One vertex. Keep in sync with `VertexIn` in `shaders/mesh.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Vertex {
+    /// Position in normalized session space.
+    pub pos: [f32; 3],
+    /// Face normal (unit).
+    pub normal: [f32; 3],
+    /// Linear RGBA.
+    pub color: [f32; 4],
+}
+
+/// Base surface colour.
+pub const NEUTRAL: [f32; 4] = [0.70, 0.71, 0.74, 1.0];
+/// Faces added where nothing was deleted.
+pub const ADDED: [f32; 4] = [0.30, 0.78, 0.36, 1.0];
+/// Full-magnitude change.
+pub const GOLD: [f32; 4] = [1.00, 0.72, 0.08, 1.0];
+/// Faces the step deletes (before view).
+pub const DELETED: [f32; 4] = [0.86, 0.30, 0.28, 1.0];
+
+/// What to show.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepView {
+    /// Show the mesh before the step instead of after.
+    pub before: bool,
+    /// Colour the changes.
+    pub highlight: bool,
+    /// Rescale magnitudes by this maximum (global), or by the step's own (None: local).
+    pub global_max: Option<f64>,
+}
+
+/// The mesh of a step plus what it was built from.
+#[derive(Clone, Debug, Default)]
+pub struct StepMesh {
+    /// Triangles, three vertices each.
+    pub vertices: Vec<Vertex>,
+    /// Faces drawn.
+    pub faces: usize,
+    /// Largest |magnitude| among the step's added vertices (0 when none).
+    pub max_magnitude: f64,
+}
+
+fn lerp(a: [f32; 4], b: [f32; 4], t: f32) -> [f32; 4] {
+    [0, 1, 2, 3].map(|k| a[k] + (b[k] - a[k]) * t)
+}
+
+/// The per-corner marks of a step (cached by callers: this is the costly part).
+pub fn step_marks(session: &Session, delta: &StepDelta) -> Vec<Vec<Mark>> {
+    highlight(session, delta)
+}
+
+/// Largest |magnitude| in a set of marks.
+pub fn max_magnitude(marks: &[Vec<Mark>]) -> f64 {
+    marks
+        .iter()
+        .flatten()
+        .map(|m| match m {
+            Mark::Moved(d) => d.abs(),
+            Mark::Added => 0.0,
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Builds the triangles for tree node `node`.
+pub fn build(
+    session: &Session,
+    levels: &Levels,
+    index: &ReplayIndex,
+    node: u32,
+    delta: &StepDelta,
+    marks: &[Vec<Mark>],
+    view: StepView,
+) -> StepMesh {
+    let t = levels.node(node);
+    let prefix = if view.before { t.lo } else { t.hi };
+    let live = index.live_after(prefix);
+    let local_max = max_magnitude(marks);
+    let scale = view.global_max.unwrap_or(local_max);
+    // Per-instance highlight lookup.
+    let mut special: rustc_hash::FxHashMap<u32, usize> = rustc_hash::FxHashMap::default();
+    if view.highlight {
+        if view.before {
+            for (k, &i) in delta.deleted.iter().enumerate() {
+                special.insert(i, k);
+            }
+        } else {
+            for (k, &i) in delta.added.iter().enumerate() {
+                special.insert(i, k);
+            }
+        }
+    }
+    let mut out = StepMesh {
+        vertices: Vec::with_capacity(live.len() * 6),
+        faces: live.len(),
+        max_magnitude: local_max,
+    };
+    for &inst in &live {
+        let f = session.face_of(inst);
+        let verts = session.face_vertices(f);
+        let p = |k: usize| session.position(verts[k]).as_vec3();
+        let n = crate::flow::view::newell_normal(session, f)
+            .as_vec3()
+            .normalize_or_zero();
+        let corner_color = |k: usize| -> [f32; 4] {
+            match special.get(&inst) {
+                None => NEUTRAL,
+                Some(_) if view.before => DELETED,
+                Some(&idx) => match marks.get(idx).and_then(|m| m.get(k)) {
+                    Some(Mark::Added) | None => ADDED,
+                    Some(Mark::Moved(d)) => {
+                        let t = if scale > 0.0 {
+                            (d.abs() / scale).min(1.0) as f32
+                        } else {
+                            0.0
+                        };
+                        lerp(NEUTRAL, GOLD, t.sqrt())
+                    }
+                },
+            }
+        };
+        for k in 1..verts.len() - 1 {
+            for c in [0, k, k + 1] {
+                out.vertices.push(Vertex {
+                    pos: p(c).to_array(),
+                    normal: n.to_array(),
+                    color: corner_color(c),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Convenience: delta, marks and mesh for a node in one call.
+pub fn build_node(
+    session: &Session,
+    levels: &Levels,
+    index: &ReplayIndex,
+    node: u32,
+    view: StepView,
+) -> StepMesh {
+    let delta = step_delta(session, levels, index, node);
+    let marks = if view.highlight {
+        step_marks(session, &delta)
+    } else {
+        Vec::new()
+    };
+    build(session, levels, index, node, &delta, &marks, view)
+}

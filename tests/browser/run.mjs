@@ -1,0 +1,213 @@
+// Browser tests: serve dist/ on loopback, drive Debian's headless Chromium with
+// playwright-core, and check what a user sees. Prints "N passed, M failed" last.
+// Usage: node run.mjs [dist-dir]   (PERF=1 also measures frame times and timings)
+import { chromium } from "playwright-core";
+import { PNG } from "pngjs";
+import http from "node:http";
+import fs from "node:fs";
+import path from "node:path";
+
+const dist = path.resolve(process.argv[2] || path.join(import.meta.dirname, "../../dist"));
+const out = path.resolve(process.env.BROWSER_OUT || path.join(import.meta.dirname, "out"));
+fs.mkdirSync(out, { recursive: true });
+const exe = process.env.CHROMIUM || "/usr/bin/chromium";
+const fixtures = new Map([["/fixtures/corrupt.zip", Buffer.from("PK\x03\x04 this zip is damaged \x00\x01\x02")]]);
+const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm", ".json": "application/json",
+  ".png": "image/png", ".zip": "application/zip", ".webmanifest": "application/manifest+json" };
+
+const server = http.createServer((req, res) => {
+  const url = new URL(req.url, "http://x");
+  if (fixtures.has(url.pathname)) { res.writeHead(200, { "content-type": "application/zip" }); return res.end(fixtures.get(url.pathname)); }
+  let p = path.join(dist, decodeURIComponent(url.pathname));
+  if (!p.startsWith(dist)) { res.writeHead(403); return res.end(); }
+  if (fs.existsSync(p) && fs.statSync(p).isDirectory()) p = path.join(p, "index.html");
+  if (!fs.existsSync(p)) { res.writeHead(404); return res.end("not found"); }
+  res.writeHead(200, { "content-type": types[path.extname(p)] || "application/octet-stream", "cache-control": "no-store" });
+  fs.createReadStream(p).pipe(res);
+});
+await new Promise((r) => server.listen(0, "127.0.0.1", r));
+const origin = `http://127.0.0.1:${server.address().port}`;
+
+const common = ["--no-sandbox", "--disable-quic", "--no-first-run", "--disable-background-networking",
+  "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"];
+const WEBGPU = [...common, "--enable-unsafe-webgpu", "--enable-features=Vulkan", "--use-vulkan=swiftshader",
+  "--use-angle=swiftshader", "--enable-unsafe-swiftshader"];
+const WEBGL = [...common, "--use-angle=swiftshader", "--enable-unsafe-swiftshader"];
+
+let passed = 0, failed = 0;
+const results = [];
+async function test(name, fn) {
+  const t0 = Date.now();
+  try { await fn(); passed++; results.push(`ok   ${name} (${((Date.now() - t0) / 1000).toFixed(1)} s)`); console.log(`ok   ${name}`); }
+  catch (e) { failed++; results.push(`FAIL ${name}: ${e.message}`); console.log(`FAIL ${name}: ${e.stack || e}`); }
+}
+function assert(c, m) { if (!c) throw new Error(m); }
+
+async function open(args, query = "") {
+  const browser = await chromium.launch({ executablePath: exe, args, headless: true });
+  const page = await browser.newPage({ viewport: { width: 1200, height: 800 } });
+  const logs = [], requests = [];
+  page.on("console", (m) => logs.push(`${m.type()}: ${m.text()}`));
+  page.on("pageerror", (e) => logs.push(`pageerror: ${e.message}`));
+  page.on("request", (r) => requests.push(r.url()));
+  await page.goto(`${origin}/${query}`);
+  return { browser, page, logs, requests };
+}
+
+async function waitState(page, states, ms = 180000) {
+  const t0 = Date.now();
+  for (;;) {
+    const s = await page.evaluate(() => window.threedflow ? window.threedflow.status() : null);
+    if (s && states.includes(s.state)) return s;
+    if (s && s.state === "error" && !states.includes("error")) throw new Error(`page error: ${s.error}`);
+    if (Date.now() - t0 > ms) throw new Error(`timed out waiting for ${states}: ${JSON.stringify(s)}`);
+    await page.waitForTimeout(250);
+  }
+}
+
+function stats(png, rect) {
+  const img = PNG.sync.read(png);
+  let n = 0, sum = 0, sum2 = 0; const colors = new Set();
+  for (let y = Math.floor(rect.y); y < rect.y + rect.height; y += 2) {
+    for (let x = Math.floor(rect.x); x < rect.x + rect.width; x += 2) {
+      const i = (y * img.width + x) * 4;
+      const l = 0.299 * img.data[i] + 0.587 * img.data[i + 1] + 0.114 * img.data[i + 2];
+      n++; sum += l; sum2 += l * l; colors.add((img.data[i] >> 3) << 10 | (img.data[i + 1] >> 3) << 5 | (img.data[i + 2] >> 3));
+    }
+  }
+  const mean = sum / n;
+  return { mean, std: Math.sqrt(Math.max(0, sum2 / n - mean * mean)), colors: colors.size, img };
+}
+
+function diffFraction(a, b, rect) {
+  let d = 0, n = 0;
+  for (let y = Math.floor(rect.y); y < rect.y + rect.height; y += 2)
+    for (let x = Math.floor(rect.x); x < rect.x + rect.width; x += 2) {
+      const i = (y * a.width + x) * 4; n++;
+      if (Math.abs(a.data[i] - b.data[i]) + Math.abs(a.data[i + 1] - b.data[i + 1]) + Math.abs(a.data[i + 2] - b.data[i + 2]) > 30) d++;
+    }
+  return d / n;
+}
+
+// The 3D view: left of the settings panel, above the timeline.
+const VIEW = { x: 40, y: 60, width: 860, height: 480 };
+
+await test("demo loads, summarizes and renders (WebGPU flags)", async () => {
+  const { browser, page, logs, requests } = await open(WEBGPU);
+  try {
+    const s = await waitState(page, ["ready"]);
+    assert(s.snapshots === 25 && s.levels === 25, `demo has 25 snapshots and levels: ${JSON.stringify(s)}`);
+    await page.waitForTimeout(800);
+    const shot = await page.screenshot({ path: path.join(out, "demo.png") });
+    const st = stats(shot, VIEW);
+    assert(st.std > 8 && st.colors > 20, `the 3D view looks blank: ${JSON.stringify({ mean: st.mean, std: st.std, colors: st.colors })}`);
+    console.log(`     renderer ${s.renderer}; view std ${st.std.toFixed(1)}, ${st.colors} colours; ${s.faces} faces`);
+    const foreign = requests.filter((u) => !u.startsWith(origin) && !u.startsWith("data:") && !u.startsWith("blob:"));
+    assert(foreign.length === 0, `requests left the origin: ${foreign.join(", ")}`);
+    const errors = logs.filter((l) => l.startsWith("pageerror") || l.includes("panicked"));
+    assert(errors.length === 0, `errors in the console: ${errors.join(" | ")}`);
+
+    // Clicking a timeline step changes what is drawn.
+    const layout = await page.evaluate(() => window.threedflow.layout());
+    const row = layout.rows.find((r) => r.level === 3) || layout.rows[2];
+    assert(row, `no timeline rows: ${JSON.stringify(layout)}`);
+    await page.mouse.click(row.x + row.width * 0.5, row.y + row.height / 2);
+    await page.waitForTimeout(1000);
+    const s2 = await page.evaluate(() => window.threedflow.status());
+    assert(s2.level === row.level, `clicking row of level ${row.level} selected level ${s2.level} step ${s2.step}`);
+    const shot2 = await page.screenshot({ path: path.join(out, "after-click.png") });
+    const frac = diffFraction(st.img, PNG.sync.read(shot2), VIEW);
+    assert(frac > 0.01, `the view did not change after clicking a step (${(frac * 100).toFixed(2)}% pixels)`);
+    console.log(`     clicking level ${row.level} step 1 changed ${(frac * 100).toFixed(1)}% of the view`);
+
+    // Arrow keys step.
+    await page.keyboard.press("ArrowRight");
+    await page.waitForTimeout(300);
+    const s3 = await page.evaluate(() => window.threedflow.status());
+    assert(s3.step === Math.min(s2.step + 1, s2.level - 1), `ArrowRight moved from step ${s2.step} to ${s3.step}`);
+  } finally { await browser.close(); }
+});
+
+await test("a corrupt zip leads to 'error' with its message shown", async () => {
+  const { browser, page } = await open(WEBGPU);
+  try {
+    await waitState(page, ["ready"]);
+    const events = page.evaluate(() => new Promise((r) => {
+      const seen = [];
+      window.addEventListener("threedflow-status", (e) => { seen.push(e.detail.state); if (e.detail.state === "error") r(seen); });
+    }));
+    await page.evaluate((u) => window.threedflow.load(u), `${origin}/fixtures/corrupt.zip`);
+    const s = await waitState(page, ["error"], 30000);
+    assert(/corrupt\.zip/.test(s.error) && /zip/.test(s.error), `error names the file: ${s.error}`);
+    const seen = await events;
+    assert(seen.includes("loading") && seen.at(-1) === "error", `status events: ${seen}`);
+    const text = await page.textContent("#status-line");
+    assert(text.includes("corrupt.zip"), `the message is on the page: ${text}`);
+    await page.screenshot({ path: path.join(out, "corrupt.png") });
+  } finally { await browser.close(); }
+});
+
+await test("without WebGPU the WebGL2 path renders", async () => {
+  const { browser, page } = await open(WEBGL);
+  try {
+    const s = await waitState(page, ["ready"]);
+    assert(s.renderer === "webgl", `renderer is ${s.renderer}`);
+    await page.waitForTimeout(800);
+    const shot = await page.screenshot({ path: path.join(out, "webgl.png") });
+    const st = stats(shot, VIEW);
+    assert(st.std > 8 && st.colors > 20, `blank WebGL2 view: std ${st.std}`);
+  } finally { await browser.close(); }
+});
+
+await test("embed mode shows the view and the timeline only", async () => {
+  const { browser, page } = await open(WEBGL, "?embed=1&renderer=webgl");
+  try {
+    await waitState(page, ["ready"]);
+    await page.waitForTimeout(500);
+    const shot = await page.screenshot({ path: path.join(out, "embed.png") });
+    const st = stats(shot, { x: 990, y: 30, width: 200, height: 300 });
+    assert(st.std < 4, `embed: no settings panel on the right (std ${st.std.toFixed(1)})`);
+    const view = stats(shot, VIEW);
+    assert(view.std > 8, `embed: the mesh is drawn`);
+  } finally { await browser.close(); }
+});
+
+if (process.env.PERF) {
+  await test("perf: frame times while summarizing and time to a new step", async () => {
+    const { browser, page } = await open(WEBGPU, process.env.PERF_QUERY || "");
+    try {
+      const frames = await page.evaluate(() => new Promise((resolve) => {
+        const times = []; let last = performance.now(); let sawWork = false;
+        function tick(t) {
+          const s = window.threedflow && window.threedflow.status();
+          if (s && (s.state === "loading" || s.state === "summarizing")) { sawWork = true; times.push(t - last); }
+          last = t;
+          if (s && s.state === "ready" && sawWork) return resolve(times);
+          if (s && s.state === "error") return resolve(times);
+          requestAnimationFrame(tick);
+        }
+        requestAnimationFrame(tick);
+      }));
+      const s = await waitState(page, ["ready"]);
+      frames.sort((a, b) => a - b);
+      const med = frames[Math.floor(frames.length / 2)] || 0, p95 = frames[Math.floor(frames.length * 0.95)] || 0;
+      console.log(`     frames while working: ${frames.length}, median ${med.toFixed(1)} ms, p95 ${p95.toFixed(1)} ms`);
+      console.log(`     worker: read ${s.workerReadSeconds?.toFixed(2)} s, summarize ${s.workerSummarizeSeconds?.toFixed(3)} s`);
+      const layout = await page.evaluate(() => window.threedflow.layout());
+      const row = layout.rows[layout.rows.length - 1];
+      const times = [];
+      for (let k = 0; k < 5; k++) {
+        await page.mouse.click(row.x + row.width * (0.1 + 0.18 * k), row.y + row.height / 2);
+        await page.waitForTimeout(700);
+        times.push((await page.evaluate(() => window.threedflow.status())).selectToFrameMs);
+      }
+      const st = await page.evaluate(() => window.threedflow.status());
+      console.log(`     select → frame: ${times.map((t) => t?.toFixed(1)).join(", ")} ms (${st.faces} faces)`);
+    } finally { await browser.close(); }
+  });
+}
+
+server.close();
+fs.writeFileSync(path.join(out, "results.txt"), results.join("\n") + "\n");
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);
