@@ -14,7 +14,7 @@ cargo fmt --all -- --check
 
 step "clippy (native and wasm32)"
 cargo clippy --release --all-targets -- -D warnings
-cargo clippy --release --target wasm32-unknown-unknown --lib -- -D warnings
+cargo clippy --release --target wasm32-unknown-unknown --features web --lib --bins -- -D warnings
 
 step "native tests"
 cargo test --release

@@ -202,6 +202,9 @@ struct Bridge {
     layout: Option<JsValue>,
 }
 
+/// A step's merged delta and the highlight marks of its added faces.
+type StepMarks = (StepDelta, Vec<Vec<Mark>>);
+
 /// A summary as the page holds it.
 struct Loaded {
     name: String,
@@ -215,7 +218,7 @@ struct ViewSummary {
     json: String,
     index: ReplayIndex,
     view: ViewState,
-    marks: HashMap<u32, Rc<(StepDelta, Vec<Vec<Mark>>)>>,
+    marks: HashMap<u32, Rc<StepMarks>>,
     global_max: HashMap<usize, f64>,
 }
 
@@ -261,6 +264,7 @@ pub struct ThreeFlowApp {
     timeline_rect: Option<Rect>,
     timeline_rows: Vec<(usize, Rect)>,
     last_row: usize,
+    weights_dirty: bool,
     _listeners: Vec<Closure<dyn FnMut(JsValue)>>,
 }
 
@@ -328,6 +332,7 @@ impl ThreeFlowApp {
             timeline_rect: None,
             timeline_rows: Vec::new(),
             last_row: usize::MAX,
+            weights_dirty: false,
             _listeners: listeners,
         };
         let url = param("url").unwrap_or_else(|| "static/demo.zip".into());
@@ -1045,7 +1050,7 @@ impl ThreeFlowApp {
     fn settings_ui(&mut self, ui: &mut egui::Ui) {
         ui.heading("Settings");
         ui.label("Cost weights (St, Dt, Sx, Dx)");
-        let mut changed = false;
+        let mut editing = false;
         egui::Grid::new("weights").num_columns(2).show(ui, |ui| {
             for (k, name) in [
                 "w0 · St size",
@@ -1057,29 +1062,34 @@ impl ThreeFlowApp {
             .enumerate()
             {
                 ui.label(*name);
-                changed |= ui
-                    .add(
-                        egui::DragValue::new(&mut self.weights[k])
-                            .speed(0.1)
-                            .range(0.0..=1000.0),
-                    )
-                    .changed();
+                let r = ui.add(
+                    egui::DragValue::new(&mut self.weights[k])
+                        .speed(0.1)
+                        .range(0.0..=1000.0),
+                );
+                self.weights_dirty |= r.changed();
+                editing |= r.dragged() || r.has_focus();
                 ui.end_row();
             }
         });
         let busy = matches!(self.state, State::Loading | State::Summarizing);
+        // Changing a weight re-summarizes once the drag or the typing is over.
+        if self.weights_dirty && !editing && !busy && self.loaded.is_some() {
+            self.weights_dirty = false;
+            self.resummarize();
+        }
         if ui
             .add_enabled(
                 !busy && self.loaded.is_some(),
                 egui::Button::new("Re-summarize"),
             )
             .clicked()
-            || (changed && false)
         {
             self.resummarize();
         }
-        if ui.small_button("Default weights").clicked() {
+        if ui.small_button("Default weights").clicked() && self.weights != [2.0, 1.0, 4.0, 14.0] {
             self.weights = [2.0, 1.0, 4.0, 14.0];
+            self.weights_dirty = true;
         }
         ui.separator();
         let mut simplify = self
