@@ -90,8 +90,8 @@ fn summarize_scale(sc: &Scale) {
 }
 
 fn ingest() {
-    // ~200 OBJ snapshots of ~100k faces: a 224² grid, sculpted.
-    let grid = 224;
+    // ~200 OBJ snapshots of ~100k faces: a 316² grid, sculpted.
+    let grid = 316;
     let snaps = 200;
     let mut buf = std::io::Cursor::new(Vec::new());
     {
@@ -120,6 +120,20 @@ fn ingest() {
         inflated += v.len();
     }
     let t_inflate = t0.elapsed().as_secs_f64();
+    // Inflate + parse only (no diff).
+    let t2 = Instant::now();
+    let mut za = zip::ZipArchive::new(std::io::Cursor::new(&bytes)).expect("zip");
+    let mut faces = 0usize;
+    for i in 0..za.len() {
+        let mut f = za.by_index(i).expect("entry");
+        let mut v = Vec::new();
+        f.read_to_end(&mut v).expect("read");
+        faces += threedflow::io::obj::read_obj("x.obj", &v)
+            .expect("obj")
+            .face_sizes
+            .len();
+    }
+    let t_parse = t2.elapsed().as_secs_f64();
     // Read + diff.
     let t1 = Instant::now();
     let mut src = threedflow::io::Source::zip_bytes("ingest.zip", bytes.clone()).expect("zip");
@@ -127,14 +141,19 @@ fn ingest() {
         threedflow::io::read_session(&mut src, &mut Control::quiet()).expect("session");
     let t_read = t1.elapsed().as_secs_f64();
     println!(
-        "ingest/obj  {} snapshots x {} faces, {:.0} MiB zipped, {:.0} MiB inflated | inflate {:.2} s  read+diff {:.2} s  ratio {:.2}",
+        "ingest/obj  {} snapshots x {} faces, {:.0} MiB zipped, {:.0} MiB inflated | inflate {:.2} s  inflate+parse {:.2} s  read+diff {:.2} s  ratio {:.2}",
         session.num_deltas(),
         session.snapshots[0].faces,
         bytes.len() as f64 / (1 << 20) as f64,
         inflated as f64 / (1 << 20) as f64,
         t_inflate,
+        t_parse,
         t_read,
         t_read / t_inflate
+    );
+    assert_eq!(
+        faces,
+        session.snapshots.iter().map(|s| s.faces).sum::<usize>()
     );
     let _ = PolyMesh::default();
 }

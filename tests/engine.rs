@@ -193,3 +193,125 @@ fn session_bin_round_trips() {
         assert!(threedflow::io::session_bin::decode(&bytes[..cut]).is_err());
     }
 }
+
+/// The viewer's fast queries against brute force: live faces after every step of every
+/// level, and each step's merged delta (cancellation inside the step).
+#[test]
+fn view_queries_match_brute_force() {
+    use std::collections::BTreeSet;
+    use threedflow::flow::view::{step_delta, ReplayIndex};
+    for seed in 0..20u64 {
+        let (_, s) = synth(100 + seed, 4, 10);
+        let sum = summarize(&s);
+        let index = ReplayIndex::new(&s, &sum.levels);
+        for k in 1..=sum.levels.num_levels() {
+            let mut live: BTreeSet<u32> = BTreeSet::new();
+            for &t in &sum.levels.level(k) {
+                let mut plus = BTreeSet::new();
+                let mut minus = BTreeSet::new();
+                for &d in sum.levels.deltas(t) {
+                    for &i in s.added(d as usize) {
+                        plus.insert(i);
+                    }
+                    for &i in s.deleted(d as usize) {
+                        if !plus.remove(&i) {
+                            minus.insert(i);
+                        }
+                    }
+                }
+                for i in &minus {
+                    live.remove(i);
+                }
+                live.extend(plus.iter().copied());
+                let fast = step_delta(&s, &sum.levels, &index, t);
+                assert_eq!(
+                    fast.added.iter().copied().collect::<BTreeSet<_>>(),
+                    plus,
+                    "seed {seed} level {k}"
+                );
+                assert_eq!(
+                    fast.deleted.iter().copied().collect::<BTreeSet<_>>(),
+                    minus,
+                    "seed {seed} level {k}"
+                );
+                let after = index.live_after(sum.levels.node(t).hi);
+                assert_eq!(
+                    after.into_iter().collect::<BTreeSet<_>>(),
+                    live,
+                    "seed {seed} level {k}"
+                );
+            }
+        }
+    }
+}
+
+/// Highlight magnitudes (SPEC §9) on a hand-computed case, against brute force.
+#[test]
+fn highlight_magnitudes_by_hand() {
+    use threedflow::flow::view::{highlight, step_delta, Mark, ReplayIndex};
+    let quad = |z: f32| {
+        let mut m = PolyMesh {
+            positions: vec![[0., 0., 0.], [1., 0., 0.], [1., 1., z], [0., 1., 0.]],
+            ..Default::default()
+        };
+        m.push_face(&[0, 1, 2, 3]);
+        m
+    };
+    let s = session_of(&[quad(0.0), quad(0.25), quad(-0.25)]);
+    let sum = summarize(&s);
+    let index = ReplayIndex::new(&s, &sum.levels);
+    let leaf = |d: u32| {
+        (0..)
+            .find(|&t| sum.levels.node(t).children.is_none() && sum.levels.deltas(t) == [d])
+            .expect("leaf")
+    };
+    // Delta 0 deletes nothing: every corner is "added".
+    let d0 = step_delta(&s, &sum.levels, &index, leaf(0));
+    assert!(highlight(&s, &d0)
+        .iter()
+        .flatten()
+        .all(|m| *m == Mark::Added));
+    // Delta 1 raises one corner by 0.25 (normalized extent is 1): +0.25 there, 0 elsewhere.
+    let d1 = step_delta(&s, &sum.levels, &index, leaf(1));
+    let marks: Vec<f64> = highlight(&s, &d1)[0]
+        .iter()
+        .map(|m| match m {
+            Mark::Moved(d) => *d,
+            Mark::Added => f64::NAN,
+        })
+        .collect();
+    let f = s.face_of(d1.added[0]);
+    for (k, &v) in s.face_vertices(f).iter().enumerate() {
+        let want = if s.raw_position(v)[2] != 0.0 {
+            0.25 / 1.0
+        } else {
+            0.0
+        };
+        assert!(
+            (marks[k] - want).abs() < 1e-6,
+            "corner {k}: {} vs {want}",
+            marks[k]
+        );
+    }
+    // Delta 2 moves it below the raised surface: negative sign.
+    let d2 = step_delta(&s, &sum.levels, &index, leaf(2));
+    let m2 = highlight(&s, &d2);
+    assert!(
+        m2[0]
+            .iter()
+            .any(|m| matches!(m, Mark::Moved(d) if *d < -0.1)),
+        "{m2:?}"
+    );
+}
+
+/// The cancel flag stops reading and summarizing with `Cancelled`.
+#[test]
+fn cancel_flag_stops_the_engine() {
+    use std::sync::atomic::AtomicBool;
+    use threedflow::flow::{Control, FlowError, Summary};
+    let (_, s) = synth(5, 6, 30);
+    let flag = AtomicBool::new(true);
+    let mut ctl = Control::new(|_| {}, Some(&flag));
+    let e = Summary::compute(&s, Weights::default(), &mut ctl).expect_err("cancelled");
+    assert_eq!(e, FlowError::Cancelled);
+}
