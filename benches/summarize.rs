@@ -6,7 +6,7 @@
 
 use std::io::{Read, Write};
 use threedflow::flow::{Control, DepGraph, PolyMesh, SessionBuilder, Weights};
-use threedflow::synth::{write_obj, Generator, SynthConfig};
+use threedflow::synth::{write_obj_with, Generator, SynthConfig};
 use web_time::Instant;
 
 fn reset_peak() {
@@ -53,7 +53,8 @@ const SCALES: [Scale; 4] = [
 
 fn summarize_scale(sc: &Scale) {
     let grid = 256;
-    let per_edit = (sc.added - grid * grid) / (sc.deltas - 1);
+    // The generator's strokes touch ~12% fewer faces than asked; aim a little higher.
+    let per_edit = (sc.added - grid * grid) / (sc.deltas - 1) * 112 / 100;
     let t0 = Instant::now();
     let mut b = SessionBuilder::new();
     for (name, mesh, ann) in Generator::new(SynthConfig::sculpt(42, grid, sc.deltas - 1, per_edit))
@@ -89,6 +90,133 @@ fn summarize_scale(sc: &Scale) {
     );
 }
 
+/// Triangulated copies for the binary formats (both store triangles).
+fn triangles(mesh: &PolyMesh) -> Vec<u32> {
+    let mut out = Vec::with_capacity(mesh.indices.len() * 3 / 2);
+    let mut at = 0;
+    for &n in &mesh.face_sizes {
+        let f = &mesh.indices[at..at + n as usize];
+        for k in 1..f.len() - 1 {
+            out.extend([f[0], f[k], f[k + 1]]);
+        }
+        at += n as usize;
+    }
+    out
+}
+
+fn write_ply_binary(mesh: &PolyMesh, out: &mut Vec<u8>) {
+    let tris = triangles(mesh);
+    out.extend(format!("ply\nformat binary_little_endian 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nelement face {}\nproperty list uchar uint vertex_indices\nend_header\n", mesh.positions.len(), tris.len() / 3).as_bytes());
+    for p in &mesh.positions {
+        for c in p {
+            out.extend(c.to_le_bytes());
+        }
+    }
+    for t in tris.chunks_exact(3) {
+        out.push(3);
+        for i in t {
+            out.extend(i.to_le_bytes());
+        }
+    }
+}
+
+fn write_glb(mesh: &PolyMesh, out: &mut Vec<u8>) {
+    let tris = triangles(mesh);
+    let mut bin = Vec::with_capacity(mesh.positions.len() * 12 + tris.len() * 4);
+    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+    for p in &mesh.positions {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+            bin.extend(p[k].to_le_bytes());
+        }
+    }
+    let pos_len = bin.len();
+    for i in &tris {
+        bin.extend(i.to_le_bytes());
+    }
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1}}]}}],"accessors":[{{"bufferView":0,"componentType":5126,"count":{},"type":"VEC3","min":[{},{},{}],"max":[{},{},{}]}},{{"bufferView":1,"componentType":5125,"count":{},"type":"SCALAR"}}],"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":{}}},{{"buffer":0,"byteOffset":{},"byteLength":{}}}],"buffers":[{{"byteLength":{}}}]}}"#,
+        mesh.positions.len(),
+        lo[0],
+        lo[1],
+        lo[2],
+        hi[0],
+        hi[1],
+        hi[2],
+        tris.len(),
+        pos_len,
+        pos_len,
+        tris.len() * 4,
+        bin.len()
+    );
+    let mut js = json.into_bytes();
+    while js.len() % 4 != 0 {
+        js.push(b' ');
+    }
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    out.extend(b"glTF");
+    out.extend(2u32.to_le_bytes());
+    out.extend(((12 + 8 + js.len() + 8 + bin.len()) as u32).to_le_bytes());
+    out.extend((js.len() as u32).to_le_bytes());
+    out.extend(b"JSON");
+    out.extend(&js);
+    out.extend((bin.len() as u32).to_le_bytes());
+    out.extend(b"BIN\0");
+    out.extend(&bin);
+}
+
+fn ingest_binary(ext: &str, snaps: usize, grid: usize) {
+    let mut buf = std::io::Cursor::new(Vec::new());
+    {
+        let mut z = zip::ZipWriter::new(&mut buf);
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated)
+            .compression_level(Some(1));
+        let mut data = Vec::new();
+        for (name, mesh, _) in Generator::new(SynthConfig::sculpt(9, grid, snaps - 1, 3000)) {
+            data.clear();
+            if ext == "ply" {
+                write_ply_binary(&mesh, &mut data);
+            } else {
+                write_glb(&mesh, &mut data);
+            }
+            z.start_file(name.replace(".obj", &format!(".{ext}")), opts)
+                .expect("zip");
+            z.write_all(&data).expect("zip");
+        }
+        z.finish().expect("zip");
+    }
+    let bytes = buf.into_inner();
+    let t0 = Instant::now();
+    let mut za = zip::ZipArchive::new(std::io::Cursor::new(&bytes)).expect("zip");
+    let mut inflated = 0usize;
+    for i in 0..za.len() {
+        let mut f = za.by_index(i).expect("entry");
+        let mut v = Vec::new();
+        f.read_to_end(&mut v).expect("read");
+        inflated += v.len();
+    }
+    let t_inflate = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let mut src = threedflow::io::Source::zip_bytes("ingest.zip", bytes.clone()).expect("zip");
+    let (session, _) =
+        threedflow::io::read_session(&mut src, &mut Control::quiet()).expect("session");
+    let t_read = t1.elapsed().as_secs_f64();
+    println!(
+        "ingest/{ext:<4} {} snapshots x {} faces, {:.0} MiB zipped, {:.0} MiB inflated | inflate {:.2} s  read+diff {:.2} s  ratio {:.2}",
+        session.num_deltas(),
+        session.snapshots[0].faces,
+        bytes.len() as f64 / (1 << 20) as f64,
+        inflated as f64 / (1 << 20) as f64,
+        t_inflate,
+        t_read,
+        t_read / t_inflate
+    );
+}
+
 fn ingest() {
     // ~200 OBJ snapshots of ~100k faces: a 316² grid, sculpted.
     let grid = 316;
@@ -102,7 +230,8 @@ fn ingest() {
         let mut text = Vec::new();
         for (name, mesh, _) in Generator::new(SynthConfig::sculpt(7, grid, snaps - 1, 3000)) {
             text.clear();
-            write_obj(&mesh, &mut text).expect("write");
+            // Six decimals, as Blender's OBJ exporter writes them.
+            write_obj_with(&mesh, &mut text, Some(6)).expect("write");
             z.start_file(name.as_str(), opts).expect("zip");
             z.write_all(&text).expect("zip");
         }
@@ -171,5 +300,11 @@ fn main() {
     }
     if want("ingest/obj") {
         ingest();
+    }
+    if want("ingest/glb") {
+        ingest_binary("glb", 200, 224);
+    }
+    if want("ingest/ply") {
+        ingest_binary("ply", 40, 224);
     }
 }

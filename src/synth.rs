@@ -438,10 +438,22 @@ fn seg_dist2(p: [f32; 2], a: [f32; 2], b: [f32; 2]) -> f32 {
 
 /// Writes a mesh as OBJ text (shortest round-trip floats, so it parses back bit-exactly).
 pub fn write_obj(mesh: &PolyMesh, out: &mut impl Write) -> std::io::Result<()> {
+    write_obj_with(mesh, out, None)
+}
+
+/// Writes OBJ text with `decimals` fixed digits (Blender writes 6), or round-trip floats.
+pub fn write_obj_with(
+    mesh: &PolyMesh,
+    out: &mut impl Write,
+    decimals: Option<usize>,
+) -> std::io::Result<()> {
     let mut s = String::with_capacity(mesh.positions.len() * 30 + mesh.indices.len() * 8);
     use std::fmt::Write as _;
     for p in &mesh.positions {
-        let _ = writeln!(s, "v {} {} {}", p[0], p[1], p[2]);
+        let _ = match decimals {
+            Some(d) => writeln!(s, "v {:.d$} {:.d$} {:.d$}", p[0], p[1], p[2]),
+            None => writeln!(s, "v {} {} {}", p[0], p[1], p[2]),
+        };
     }
     let mut at = 0;
     for &n in &mesh.face_sizes {

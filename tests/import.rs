@@ -329,3 +329,86 @@ mod no_panic {
         }
     }
 }
+
+mod obj_fast_path {
+    use proptest::prelude::*;
+    use threedflow::flow::PolyMesh;
+    use threedflow::io::obj::{read_obj_fast, read_obj_tobj};
+
+    /// Faces as sequences of position bit triples: what the session builder sees.
+    fn face_bits(m: &PolyMesh) -> Vec<Vec<[u32; 3]>> {
+        let mut at = 0;
+        m.face_sizes
+            .iter()
+            .map(|&n| {
+                let f = m.indices[at..at + n as usize]
+                    .iter()
+                    .map(|&i| m.positions[i as usize].map(f32::to_bits))
+                    .collect();
+                at += n as usize;
+                f
+            })
+            .collect()
+    }
+
+    fn obj_text(verts: &[[f32; 3]], faces: &[Vec<usize>], style: u8) -> String {
+        let mut s = String::from("# generated\nmtllib x.mtl\n");
+        let mut emitted = 0usize;
+        for (k, f) in faces.iter().enumerate() {
+            // Emit the vertices this face needs before it, so negative indices work.
+            let need = f.iter().copied().max().unwrap_or(0) + 1;
+            while emitted < need.min(verts.len()) {
+                let v = verts[emitted];
+                s += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+                if style & 1 == 1 {
+                    s += "vt 0.5 0.5\nvn 0 0 1\n";
+                }
+                emitted += 1;
+            }
+            if k % 3 == 0 {
+                s += &format!("o part{k}\ng grp\ns off\nusemtl m\n");
+            }
+            s.push('f');
+            for &i in f {
+                let idx = if style & 2 == 2 {
+                    format!("-{}", emitted - i)
+                } else {
+                    (i + 1).to_string()
+                };
+                s += &match style & 4 {
+                    0 => format!(" {idx}"),
+                    _ => format!(" {idx}/1/1"),
+                };
+            }
+            s.push_str(if style & 8 == 8 { "\r\n" } else { "\n" });
+        }
+        s
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        #[test]
+        fn fast_path_equals_tobj(
+            verts in proptest::collection::vec(proptest::array::uniform3(-100.0f32..100.0), 3..40),
+            faces in proptest::collection::vec(proptest::collection::vec(0usize..40, 3..7), 1..30),
+            style in 0u8..16,
+        ) {
+            let faces: Vec<Vec<usize>> = faces.into_iter().map(|f| f.into_iter().map(|i| i % verts.len()).collect()).collect();
+            // vt/vn are emitted per vertex, so "/1/1" refers to existing ones.
+            let text = obj_text(&verts, &faces, style);
+            let fast = read_obj_fast(text.as_bytes());
+            let slow = read_obj_tobj("p.obj", text.as_bytes()).expect("tobj reads it");
+            let fast = fast.expect("fast path takes plain OBJ");
+            prop_assert_eq!(face_bits(&fast), face_bits(&slow));
+        }
+    }
+
+    #[test]
+    fn unusual_statements_go_to_tobj() {
+        assert!(read_obj_fast(b"v 0 0 0\nv 1 0 0\nv 0 1 0\ncstype bezier\nf 1 2 3\n").is_none());
+        assert!(read_obj_fast(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 \\\n 3\n").is_none());
+        assert!(read_obj_fast(b"v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").is_none());
+        assert!(read_obj_fast(b"v 0 0 0\nv 1 0 0\nf 1 2 3\n").is_none());
+        assert!(read_obj_fast(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").is_some());
+    }
+}

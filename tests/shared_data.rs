@@ -29,6 +29,24 @@ fn real_sessions_summarize_and_replay() {
             continue;
         }
         let mut src = Source::open(&path).expect("open");
+        // Real exporter output takes the fast OBJ path, with the reference reader's faces.
+        for e in src.entries().to_vec() {
+            if e.ends_with(".obj") {
+                let bytes = src.read(&e).expect("entry");
+                let fast = threedflow::io::obj::read_obj_fast(&bytes)
+                    .unwrap_or_else(|| panic!("{e}: not on the fast path"));
+                let slow = threedflow::io::obj::read_obj_tobj(&e, &bytes).expect("tobj");
+                let bits = |m: &threedflow::flow::PolyMesh| -> Vec<[u32; 3]> {
+                    m.indices
+                        .iter()
+                        .map(|&i| m.positions[i as usize].map(f32::to_bits))
+                        .collect()
+                };
+                assert_eq!(bits(&fast), bits(&slow), "{e}");
+                assert_eq!(fast.face_sizes, slow.face_sizes, "{e}");
+            }
+        }
+        let mut src = Source::open(&path).expect("open");
         let (s, _) = read_session(&mut src, &mut Control::quiet()).expect("read");
         assert_eq!(s.num_deltas(), snapshots, "{name}");
         let sum = Summary::compute(&s, Weights::default(), &mut Control::quiet()).expect("summary");

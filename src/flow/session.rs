@@ -96,6 +96,16 @@ pub struct SessionBuilder {
     local: Vec<u32>,
     cur_faces: Vec<u32>,
     scratch: Vec<u32>,
+    // Positional caches: exporters keep vertex and face order between snapshots, so most
+    // vertices and faces equal the previous snapshot's at the same index. A hit skips the
+    // hash lookups; a miss falls back to them, so results never depend on the caches.
+    prev_local: Vec<u32>,
+    prev_bits: Vec<[u32; 3]>,
+    prev_cycles: Vec<u32>,
+    prev_cycle_start: Vec<u32>,
+    cur_cycles: Vec<u32>,
+    cur_cycle_start: Vec<u32>,
+    matched: Vec<bool>,
 }
 
 fn bits(p: [f32; 3]) -> [u32; 3] {
@@ -150,6 +160,9 @@ impl SessionBuilder {
         self.local.clear();
         self.local.resize(mesh.positions.len(), NONE);
         self.cur_faces.clear();
+        if self.cur_cycle_start.is_empty() {
+            self.cur_cycle_start.push(0);
+        }
         let mut report = SnapshotReport {
             name: name.to_string(),
             annotation,
@@ -190,10 +203,31 @@ impl SessionBuilder {
                 let g = self.global_vertex(mesh, i);
                 self.scratch.push(g);
             }
-            let f = self.intern_face();
+            let k = self.cur_faces.len();
+            self.cur_cycles.extend_from_slice(&self.scratch);
+            self.cur_cycle_start.push(self.cur_cycles.len() as u32);
+            let same = k + 1 < self.prev_cycle_start.len()
+                && self.prev_cycles
+                    [self.prev_cycle_start[k] as usize..self.prev_cycle_start[k + 1] as usize]
+                    == self.scratch[..];
+            let f = if same {
+                self.prev_faces[k]
+            } else {
+                self.intern_face()
+            };
             self.cur_faces.push(f);
         }
         report.faces = self.cur_faces.len();
+        // This snapshot becomes the positional cache of the next.
+        std::mem::swap(&mut self.prev_cycles, &mut self.cur_cycles);
+        std::mem::swap(&mut self.prev_cycle_start, &mut self.cur_cycle_start);
+        self.cur_cycles.clear();
+        self.cur_cycle_start.clear();
+        self.cur_cycle_start.push(0);
+        std::mem::swap(&mut self.prev_local, &mut self.local);
+        self.prev_bits.clear();
+        self.prev_bits
+            .extend(mesh.positions.iter().map(|&p| bits(p)));
         self.record_delta();
         self.reports.push(report);
         Ok(self.reports.last().expect("just pushed"))
@@ -212,6 +246,11 @@ impl SessionBuilder {
             return slot;
         }
         let p = mesh.positions[i as usize];
+        let cached = self.prev_local.get(i as usize).copied().unwrap_or(NONE);
+        if cached != NONE && self.prev_bits[i as usize] == bits(p) {
+            self.local[i as usize] = cached;
+            return cached;
+        }
         let next = self.verts.len() as u32;
         let g = *self.vert_map.entry(bits(p)).or_insert(next);
         if g == next {
@@ -265,12 +304,29 @@ impl SessionBuilder {
     }
 
     /// Multiset difference of `prev_faces` and `cur_faces` on keys (SPEC §3).
+    ///
+    /// Equal keys at the same position in both snapshots are paired first (removing equal
+    /// elements from both multisets leaves their difference unchanged); the rest go through
+    /// per-key counts.
     fn record_delta(&mut self) {
         let delta = (self.add_start.len() - 1) as u32;
-        for &f in &self.prev_faces {
-            self.count[f as usize] += 1;
+        let common = self.prev_faces.len().min(self.cur_faces.len());
+        self.matched.clear();
+        self.matched
+            .resize(self.prev_faces.len().max(self.cur_faces.len()), false);
+        for k in 0..common {
+            self.matched[k] = self.prev_faces[k] == self.cur_faces[k];
         }
-        for &f in &self.cur_faces {
+        let matched = &self.matched;
+        for (k, &f) in self.prev_faces.iter().enumerate() {
+            if !matched[k] {
+                self.count[f as usize] += 1;
+            }
+        }
+        for (k, &f) in self.cur_faces.iter().enumerate() {
+            if matched[k] {
+                continue;
+            }
             let c = &mut self.count[f as usize];
             if *c > 0 {
                 *c -= 1;
@@ -291,7 +347,10 @@ impl SessionBuilder {
                 self.add.push(inst);
             }
         }
-        for &f in &self.prev_faces {
+        for (k, &f) in self.prev_faces.iter().enumerate() {
+            if matched[k] {
+                continue;
+            }
             let c = &mut self.count[f as usize];
             if *c > 0 {
                 *c -= 1;

@@ -45,6 +45,41 @@ pub fn read_mesh(
     }
 }
 
+/// One parsed snapshot: entry, mesh, sidecar, sidecar warning, bytes read.
+type Parsed = Result<
+    (
+        String,
+        PolyMesh,
+        Option<crate::flow::Annotation>,
+        Option<String>,
+        u64,
+    ),
+    ImportError,
+>;
+
+/// Reads and parses one snapshot entry and its sidecar.
+fn parse_entry(source: &mut Source, entry: &str, format: MeshFormat) -> Parsed {
+    let bytes = source.read(entry)?;
+    let n = bytes.len() as u64;
+    let mesh = read_mesh(source, entry, format, &bytes)?;
+    drop(bytes);
+    let side = archive::sidecar_path(entry);
+    let mut warning = None;
+    let annotation = if source.contains(&side) {
+        let b = source.read(&side)?;
+        match sidecar::read_sidecar(&side, &b) {
+            Ok(a) => Some(a),
+            Err(w) => {
+                warning = Some(w);
+                None
+            }
+        }
+    } else {
+        None
+    };
+    Ok((entry.to_string(), mesh, annotation, warning, n))
+}
+
 /// Reads every snapshot of `source` in natural order and diffs them into a session,
 /// holding at most one parsed snapshot (plus the previous one's face list) at a time.
 pub fn read_session(
@@ -78,31 +113,45 @@ pub fn read_session(
     let mut builder = SessionBuilder::new();
     let total = meshes.len() as u64;
     let mut bytes_read = 0u64;
-    for (k, (entry, format)) in meshes.iter().enumerate() {
-        control.report(Phase::Reading, k as u64, total)?;
-        let bytes = source.read(entry)?;
-        bytes_read += bytes.len() as u64;
-        let mesh = read_mesh(source, entry, *format, &bytes)?;
-        drop(bytes);
-        let side = archive::sidecar_path(entry);
-        let mut warning = None;
-        let annotation = if source.contains(&side) {
-            let b = source.read(&side)?;
-            match sidecar::read_sidecar(&side, &b) {
-                Ok(a) => Some(a),
-                Err(w) => {
-                    warning = Some(w);
-                    None
-                }
+    let mut push =
+        |k: usize, parsed: Parsed, control: &mut Control<'_>| -> Result<(), ImportError> {
+            control.report(Phase::Reading, k as u64, total)?;
+            let (entry, mesh, annotation, warning, n) = parsed?;
+            bytes_read += n;
+            builder.push(&entry, &mesh, annotation)?;
+            if let Some(w) = warning {
+                builder.warn_last(w);
             }
-        } else {
-            None
+            Ok(())
         };
-        builder.push(entry, &mesh, annotation)?;
-        if let Some(w) = warning {
-            builder.warn_last(w);
-        }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        // Inflate and parse on a second thread while this one diffs: the two overlap.
+        std::thread::scope(|scope| -> Result<(), ImportError> {
+            let (tx, rx) = std::sync::mpsc::sync_channel::<Parsed>(2);
+            let meshes = &meshes;
+            let src = &mut *source;
+            scope.spawn(move || {
+                for (entry, format) in meshes {
+                    let r = parse_entry(src, entry, *format);
+                    let stop = r.is_err();
+                    if tx.send(r).is_err() || stop {
+                        return;
+                    }
+                }
+            });
+            for (k, parsed) in rx.iter().enumerate() {
+                push(k, parsed, control)?;
+            }
+            Ok(())
+        })?;
     }
+    #[cfg(target_arch = "wasm32")]
+    for (k, (entry, format)) in meshes.iter().enumerate() {
+        let parsed = parse_entry(source, entry, *format);
+        push(k, parsed, control)?;
+    }
+    drop(push);
     control.report(Phase::Reading, total, total)?;
     summary.bytes_read = bytes_read;
     Ok((builder.finish()?, summary))

@@ -1,12 +1,211 @@
-//! OBJ through tobj: polygons kept as polygons, negative indices resolved, every
-//! object/group merged into one mesh. tobj reports no line numbers, so on an error the
-//! text is scanned once more to find the offending line.
+//! OBJ: polygons kept as polygons, negative indices resolved, every object/group merged
+//! into one mesh.
+//!
+//! Two paths with one result. The fast path reads the plain subset that mesh exporters
+//! write (`v`, `f`, and lines it may ignore: comments, `vt`, `vn`, `o`, `g`, `s`, `usemtl`,
+//! `mtllib`, `l`, `p`) in one pass over the bytes. Anything else — an unknown statement, a
+//! line continuation, any error — goes to tobj, the reference reader, which also gives the
+//! error message (tobj reports no line numbers, so the text is scanned once more to find
+//! the offending line). Tests check that both paths give the same faces.
 
 use super::error::ImportError;
 use crate::flow::PolyMesh;
 
 /// Parses one OBJ snapshot.
 pub fn read_obj(entry: &str, bytes: &[u8]) -> Result<PolyMesh, ImportError> {
+    match read_obj_fast(bytes) {
+        Some(m) => Ok(m),
+        None => read_obj_tobj(entry, bytes),
+    }
+}
+
+fn split_ws(line: &[u8]) -> impl Iterator<Item = &[u8]> {
+    line.split(|&c| c == b' ' || c == b'\t' || c == b'\r')
+        .filter(|t| !t.is_empty())
+}
+
+/// Exact powers of ten in f32 (10^10 is the largest that is exact).
+const POW10: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+
+/// Parses a decimal as f32, bit-identical to `str::parse::<f32>`. Plain decimals whose
+/// digits fit in 24 bits with at most 10 fraction digits (what exporters write, e.g.
+/// `-1.364790`) take Clinger's fast path: the integer and the power of ten are both exact
+/// in f32, so one division rounds correctly. Everything else goes to the standard parser.
+fn parse_f32(t: &[u8]) -> Option<f32> {
+    let (neg, body) = match t.first()? {
+        b'-' => (true, &t[1..]),
+        b'+' => (false, &t[1..]),
+        _ => (false, t),
+    };
+    let mut m: u32 = 0;
+    let mut frac = 0usize;
+    let mut dot = false;
+    let mut digits = 0usize;
+    let mut fast = !body.is_empty();
+    for &c in body {
+        match c {
+            b'0'..=b'9' => {
+                m = m.wrapping_mul(10).wrapping_add((c - b'0') as u32);
+                digits += 1;
+                if dot {
+                    frac += 1;
+                }
+                if digits > 8 {
+                    fast = false;
+                    break;
+                }
+            }
+            b'.' if !dot => dot = true,
+            _ => {
+                fast = false;
+                break;
+            }
+        }
+    }
+    if fast && digits > 0 && m < (1 << 24) && frac <= 10 {
+        let v = m as f32 / POW10[frac];
+        return Some(if neg { -v } else { v });
+    }
+    let v: f32 = std::str::from_utf8(t).ok()?.parse().ok()?;
+    v.is_finite().then_some(v)
+}
+
+fn parse_index(t: &[u8]) -> Option<i64> {
+    let t = t.split(|&c| c == b'/').next()?;
+    let (neg, digits) = match t.first()? {
+        b'-' => (true, &t[1..]),
+        b'+' => (false, &t[1..]),
+        _ => (false, t),
+    };
+    if digits.is_empty() || digits.len() > 18 {
+        return None;
+    }
+    let mut v: i64 = 0;
+    for &c in digits {
+        if !c.is_ascii_digit() {
+            return None;
+        }
+        v = v * 10 + (c - b'0') as i64;
+    }
+    Some(if neg { -v } else { v })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_f32;
+
+    #[test]
+    fn fast_float_parse_is_bit_exact() {
+        let mut x: u64 = 0x1234_5678;
+        for _ in 0..200_000 {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let digits = (x >> 33) % 100_000_000;
+            let frac = ((x >> 20) % 9) as usize;
+            let mut s = digits.to_string();
+            if frac > 0 && frac < s.len() {
+                s.insert(s.len() - frac, '.');
+            } else if frac > 0 {
+                s = format!("0.{}{}", "0".repeat(frac - s.len()), s);
+            }
+            if x & 1 == 1 {
+                s.insert(0, '-');
+            }
+            let want: f32 = s.parse().expect("valid");
+            assert_eq!(
+                parse_f32(s.as_bytes()).map(f32::to_bits),
+                Some(want.to_bits()),
+                "{s}"
+            );
+        }
+        for s in [
+            "1e5",
+            "-0.0",
+            "0",
+            "3.",
+            ".5",
+            "16777217",
+            "0.1234567891",
+            "1.5E-3",
+        ] {
+            let want: f32 = s.parse().expect("valid");
+            assert_eq!(
+                parse_f32(s.as_bytes()).map(f32::to_bits),
+                Some(want.to_bits()),
+                "{s}"
+            );
+        }
+        assert_eq!(parse_f32(b"inf"), None);
+        assert_eq!(parse_f32(b"x"), None);
+    }
+}
+
+/// The fast path: `None` when the file needs the full reader (or has an error).
+pub fn read_obj_fast(bytes: &[u8]) -> Option<PolyMesh> {
+    let mut mesh = PolyMesh::default();
+    let mut corner: Vec<u32> = Vec::with_capacity(16);
+    // Positive indices may refer forward; they are checked once all vertices are known.
+    let mut max_index = 0u32;
+    for raw in bytes.split(|&c| c == b'\n') {
+        let line = match raw.iter().position(|&c| c != b' ' && c != b'\t') {
+            Some(k) => &raw[k..],
+            None => continue,
+        };
+        if line.ends_with(b"\\") || line.ends_with(b"\\\r") {
+            return None;
+        }
+        match line {
+            [b'v', b' ' | b'\t', rest @ ..] => {
+                let mut it = split_ws(rest);
+                let x = parse_f32(it.next()?)?;
+                let y = parse_f32(it.next()?)?;
+                let z = parse_f32(it.next()?)?;
+                mesh.positions.push([x, y, z]);
+            }
+            [b'f', b' ' | b'\t', rest @ ..] => {
+                corner.clear();
+                let n = mesh.positions.len() as i64;
+                for t in split_ws(rest) {
+                    let i = parse_index(t)?;
+                    let r = match i {
+                        0 => return None,
+                        i if i > 0 => i - 1,
+                        i => n + i,
+                    };
+                    if !(0..=u32::MAX as i64 - 1).contains(&r) {
+                        return None;
+                    }
+                    max_index = max_index.max(r as u32);
+                    corner.push(r as u32);
+                }
+                if corner.len() < 3 {
+                    return None;
+                }
+                mesh.push_face(&corner);
+            }
+            [b'#', ..] | [b'\r'] => {}
+            _ => {
+                let tag = line
+                    .split(|&c| c == b' ' || c == b'\t' || c == b'\r')
+                    .next()
+                    .unwrap_or(b"");
+                match tag {
+                    b"vt" | b"vn" | b"vp" | b"o" | b"g" | b"s" | b"usemtl" | b"mtllib" | b"l"
+                    | b"p" => {}
+                    _ => return None,
+                }
+            }
+        }
+    }
+    if !mesh.face_sizes.is_empty() && max_index as usize >= mesh.positions.len() {
+        return None;
+    }
+    Some(mesh)
+}
+
+/// The reference path through tobj.
+pub fn read_obj_tobj(entry: &str, bytes: &[u8]) -> Result<PolyMesh, ImportError> {
     let opts = tobj::LoadOptions {
         single_index: false,
         triangulate: false,

@@ -12,14 +12,19 @@ const out = path.resolve(process.env.BROWSER_OUT || path.join(import.meta.dirnam
 fs.mkdirSync(out, { recursive: true });
 const exe = process.env.CHROMIUM || "/usr/bin/chromium";
 const fixtures = new Map([["/fixtures/corrupt.zip", Buffer.from("PK\x03\x04 this zip is damaged \x00\x01\x02")]]);
+const sharedData = path.resolve(process.env.SHARED_DATA || path.join(import.meta.dirname, "../../../shared/data"));
 const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm", ".json": "application/json",
   ".png": "image/png", ".zip": "application/zip", ".webmanifest": "application/manifest+json" };
 
 const server = http.createServer((req, res) => {
   const url = new URL(req.url, "http://x");
   if (fixtures.has(url.pathname)) { res.writeHead(200, { "content-type": "application/zip" }); return res.end(fixtures.get(url.pathname)); }
-  let p = path.join(dist, decodeURIComponent(url.pathname));
-  if (!p.startsWith(dist)) { res.writeHead(403); return res.end(); }
+  // Extra sessions for the measurements: ../shared/data and files named in PERF_FILES.
+  let root = dist, rel = decodeURIComponent(url.pathname);
+  if (rel.startsWith("/shared-data/")) { root = sharedData; rel = rel.slice("/shared-data".length); }
+  if (rel.startsWith("/perf/") && process.env.PERF_DIR) { root = path.resolve(process.env.PERF_DIR); rel = rel.slice("/perf".length); }
+  let p = path.join(root, rel);
+  if (!p.startsWith(root)) { res.writeHead(403); return res.end(); }
   if (fs.existsSync(p) && fs.statSync(p).isDirectory()) p = path.join(p, "index.html");
   if (!fs.existsSync(p)) { res.writeHead(404); return res.end("not found"); }
   res.writeHead(200, { "content-type": types[path.extname(p)] || "application/octet-stream", "cache-control": "no-store" });
