@@ -151,7 +151,6 @@ pub fn read_session(
         let parsed = parse_entry(source, entry, *format);
         push(k, parsed, control)?;
     }
-    drop(push);
     control.report(Phase::Reading, total, total)?;
     summary.bytes_read = bytes_read;
     Ok((builder.finish()?, summary))

@@ -90,57 +90,6 @@ fn parse_index(t: &[u8]) -> Option<i64> {
     Some(if neg { -v } else { v })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::parse_f32;
-
-    #[test]
-    fn fast_float_parse_is_bit_exact() {
-        let mut x: u64 = 0x1234_5678;
-        for _ in 0..200_000 {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            let digits = (x >> 33) % 100_000_000;
-            let frac = ((x >> 20) % 9) as usize;
-            let mut s = digits.to_string();
-            if frac > 0 && frac < s.len() {
-                s.insert(s.len() - frac, '.');
-            } else if frac > 0 {
-                s = format!("0.{}{}", "0".repeat(frac - s.len()), s);
-            }
-            if x & 1 == 1 {
-                s.insert(0, '-');
-            }
-            let want: f32 = s.parse().expect("valid");
-            assert_eq!(
-                parse_f32(s.as_bytes()).map(f32::to_bits),
-                Some(want.to_bits()),
-                "{s}"
-            );
-        }
-        for s in [
-            "1e5",
-            "-0.0",
-            "0",
-            "3.",
-            ".5",
-            "16777217",
-            "0.1234567891",
-            "1.5E-3",
-        ] {
-            let want: f32 = s.parse().expect("valid");
-            assert_eq!(
-                parse_f32(s.as_bytes()).map(f32::to_bits),
-                Some(want.to_bits()),
-                "{s}"
-            );
-        }
-        assert_eq!(parse_f32(b"inf"), None);
-        assert_eq!(parse_f32(b"x"), None);
-    }
-}
-
 /// The fast path: `None` when the file needs the full reader (or has an error).
 pub fn read_obj_fast(bytes: &[u8]) -> Option<PolyMesh> {
     let mut mesh = PolyMesh::default();
@@ -351,5 +300,56 @@ fn short(s: &str) -> String {
         format!("{}…", s.chars().take(40).collect::<String>())
     } else {
         s.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_f32;
+
+    #[test]
+    fn fast_float_parse_is_bit_exact() {
+        let mut x: u64 = 0x1234_5678;
+        for _ in 0..200_000 {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let digits = (x >> 33) % 100_000_000;
+            let frac = ((x >> 20) % 9) as usize;
+            let mut s = digits.to_string();
+            if frac > 0 && frac < s.len() {
+                s.insert(s.len() - frac, '.');
+            } else if frac > 0 {
+                s = format!("0.{}{}", "0".repeat(frac - s.len()), s);
+            }
+            if x & 1 == 1 {
+                s.insert(0, '-');
+            }
+            let want: f32 = s.parse().expect("valid");
+            assert_eq!(
+                parse_f32(s.as_bytes()).map(f32::to_bits),
+                Some(want.to_bits()),
+                "{s}"
+            );
+        }
+        for s in [
+            "1e5",
+            "-0.0",
+            "0",
+            "3.",
+            ".5",
+            "16777217",
+            "0.1234567891",
+            "1.5E-3",
+        ] {
+            let want: f32 = s.parse().expect("valid");
+            assert_eq!(
+                parse_f32(s.as_bytes()).map(f32::to_bits),
+                Some(want.to_bits()),
+                "{s}"
+            );
+        }
+        assert_eq!(parse_f32(b"inf"), None);
+        assert_eq!(parse_f32(b"x"), None);
     }
 }
