@@ -315,3 +315,36 @@ fn cancel_flag_stops_the_engine() {
     let e = Summary::compute(&s, Weights::default(), &mut ctl).expect_err("cancelled");
     assert_eq!(e, FlowError::Cancelled);
 }
+
+/// Highlight magnitudes against brute force (every vertex against every deleted triangle).
+#[test]
+fn highlight_matches_brute_force() {
+    use threedflow::flow::geometry::point_triangle_dist2;
+    use threedflow::flow::view::{highlight, step_delta, Mark, ReplayIndex};
+    for seed in 0..12u64 {
+        let (_, s) = synth(300 + seed, 5, 8);
+        let sum = summarize(&s);
+        let index = ReplayIndex::new(&s, &sum.levels);
+        for k in [2usize, 3, 5] {
+            for &t in &sum.levels.level(k.min(sum.levels.num_levels())) {
+                let d = step_delta(&s, &sum.levels, &index, t);
+                let fast = highlight(&s, &d);
+                for (a, &inst) in d.added.iter().enumerate() {
+                    for (c, &v) in s.face_vertices(s.face_of(inst)).iter().enumerate() {
+                        let p = s.position(v);
+                        let slow = d
+                            .deleted
+                            .iter()
+                            .flat_map(|&x| s.face_triangles(s.face_of(x)).collect::<Vec<_>>())
+                            .map(|tri| point_triangle_dist2(p, &tri))
+                            .fold(f64::INFINITY, f64::min);
+                        match fast[a][c] {
+                            Mark::Added => assert!(d.deleted.is_empty()),
+                            Mark::Moved(m) => assert!((m.abs() - slow.sqrt()).abs() < 1e-12, "seed {seed}: {m} vs {}", slow.sqrt()),
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

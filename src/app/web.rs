@@ -114,8 +114,15 @@ impl WorkerLink {
                             .unwrap_or_else(|| "the worker failed".into()),
                     ),
                 };
+                // Progress repaints at most 5 times a second: where the page renders on
+                // the CPU, every repaint competes with the worker.
+                let progress = matches!(msg, Msg::Progress { .. });
                 ib.borrow_mut().push_back(msg);
-                c.request_repaint();
+                if progress {
+                    c.request_repaint_after(std::time::Duration::from_millis(200));
+                } else {
+                    c.request_repaint();
+                }
             });
         let (ib, c) = (inbox.clone(), ctx.clone());
         let on_error =
@@ -259,6 +266,7 @@ pub struct ThreeFlowApp {
     last_status: String,
     select_started: Option<f64>,
     select_to_frame_ms: Option<f64>,
+    mesh_build_ms: Option<f64>,
     worker_seconds: Option<f64>,
     read_seconds: Option<f64>,
     timeline_rect: Option<Rect>,
@@ -327,6 +335,7 @@ impl ThreeFlowApp {
             last_status: String::new(),
             select_started: None,
             select_to_frame_ms: None,
+            mesh_build_ms: None,
             worker_seconds: None,
             read_seconds: None,
             timeline_rect: None,
@@ -600,6 +609,11 @@ impl ThreeFlowApp {
         );
         set(
             &o,
+            "meshBuildMs",
+            &self.mesh_build_ms.map(JsValue::from_f64).unwrap_or(JsValue::NULL),
+        );
+        set(
+            &o,
             "workerSummarizeSeconds",
             &self
                 .worker_seconds
@@ -740,6 +754,7 @@ impl ThreeFlowApp {
             *p = Some((self.mesh_version, Arc::new(mesh.vertices)));
         }
         self.mesh_key = Some(key);
+        self.mesh_build_ms = Some(now_ms() - t0);
         if self.select_started.is_none() {
             self.select_started = Some(t0);
         }
@@ -834,7 +849,7 @@ async fn download(url: &str, inbox: &Inbox, ctx: &egui::Context) -> Result<Vec<u
         inbox
             .borrow_mut()
             .push_back(Msg::Download(out.len() as f64, total));
-        ctx.request_repaint();
+        ctx.request_repaint_after(std::time::Duration::from_millis(200));
     }
     Ok(out)
 }
@@ -1550,7 +1565,7 @@ impl eframe::App for ThreeFlowApp {
         }
         self.publish_status();
         if matches!(self.state, State::Loading | State::Summarizing) {
-            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+            ctx.request_repaint_after(std::time::Duration::from_millis(200));
         }
     }
 }

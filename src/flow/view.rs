@@ -94,6 +94,13 @@ pub fn highlight(session: &Session, delta: &StepDelta) -> Vec<Vec<Mark>> {
     let boxes: Vec<Aabb> = faces.iter().map(|&f| session.face_box(f)).collect();
     let tree = Bvh::build(&boxes, (0..faces.len() as u32).collect());
     let normals: Vec<DVec3> = faces.iter().map(|&f| newell_normal(session, f)).collect();
+    // A vertex of a deleted face lies on the deleted surface: distance exactly 0. Every
+    // other vertex is queried once, however many added faces share it.
+    let mut on_surface: rustc_hash::FxHashSet<u32> = rustc_hash::FxHashSet::default();
+    for &f in &faces {
+        on_surface.extend(session.face_vertices(f).iter().copied());
+    }
+    let mut memo: rustc_hash::FxHashMap<u32, f64> = rustc_hash::FxHashMap::default();
     delta
         .added
         .iter()
@@ -102,6 +109,12 @@ pub fn highlight(session: &Session, delta: &StepDelta) -> Vec<Vec<Mark>> {
                 .face_vertices(session.face_of(i))
                 .iter()
                 .map(|&v| {
+                    if on_surface.contains(&v) {
+                        return Mark::Moved(0.0);
+                    }
+                    if let Some(&d) = memo.get(&v) {
+                        return Mark::Moved(d);
+                    }
                     let p = session.position(v);
                     let (d2, hit) = tree.nearest_point(p, f64::INFINITY, &mut |k, _| {
                         session
@@ -122,6 +135,7 @@ pub fn highlight(session: &Session, delta: &StepDelta) -> Vec<Vec<Mark>> {
                         }
                         None => 1.0,
                     };
+                    memo.insert(v, sign * d);
                     Mark::Moved(sign * d)
                 })
                 .collect()

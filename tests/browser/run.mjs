@@ -179,9 +179,17 @@ await test("embed mode shows the view and the timeline only", async () => {
 
 if (process.env.PERF) {
   await test("perf: frame times while summarizing and time to a new step", async () => {
-    const { browser, page } = await open(WEBGPU, process.env.PERF_QUERY || "");
+    const { browser, page } = await open(WEBGPU, "");
     try {
-      const frames = await page.evaluate(() => new Promise((resolve) => {
+      // Start from an idle page (the demo is shown), then open the session to measure.
+      await waitState(page, ["ready"]);
+      await page.waitForTimeout(1500);
+      await page.evaluate(() => {
+        window.__long = [];
+        try { new PerformanceObserver((l) => { for (const e of l.getEntries()) window.__long.push(e.duration); }).observe({ type: "longtask", buffered: false }); } catch (e) {}
+      });
+      const frames = await page.evaluate((url) => new Promise((resolve) => {
+        window.threedflow.load(url);
         const times = []; let last = performance.now(); let sawWork = false;
         function tick(t) {
           const s = window.threedflow && window.threedflow.status();
@@ -192,22 +200,34 @@ if (process.env.PERF) {
           requestAnimationFrame(tick);
         }
         requestAnimationFrame(tick);
-      }));
+      }).then((t) => t), process.env.PERF_URL);
       const s = await waitState(page, ["ready"]);
       frames.sort((a, b) => a - b);
       const med = frames[Math.floor(frames.length / 2)] || 0, p95 = frames[Math.floor(frames.length * 0.95)] || 0;
-      console.log(`     frames while working: ${frames.length}, median ${med.toFixed(1)} ms, p95 ${p95.toFixed(1)} ms`);
+      const span = frames.reduce((a, b) => a + b, 0);
+      console.log(`     frames while working: ${frames.length} in ${(span / 1000).toFixed(2)} s (${(frames.length / (span / 1000)).toFixed(1)} fps on average), median ${med.toFixed(1)} ms, p95 ${p95.toFixed(1)} ms`);
+      const long = await page.evaluate(() => window.__long);
+      console.log(`     main-thread long tasks (>50 ms) until ready: ${long.length}, ${long.reduce((a, b) => a + b, 0).toFixed(0)} ms in all, longest ${Math.max(0, ...long).toFixed(0)} ms`);
       console.log(`     worker: read ${s.workerReadSeconds?.toFixed(2)} s, summarize ${s.workerSummarizeSeconds?.toFixed(3)} s`);
-      const layout = await page.evaluate(() => window.threedflow.layout());
-      const row = layout.rows[layout.rows.length - 1];
+      // Idle frame times, for comparison (the software renderer alone).
+      const idle = await page.evaluate(() => new Promise((resolve) => {
+        const times = []; let last = performance.now();
+        function tick(t) { times.push(t - last); last = t; if (times.length < 60) requestAnimationFrame(tick); else resolve(times); }
+        requestAnimationFrame(tick);
+      }));
+      idle.sort((a, b) => a - b);
+      console.log(`     idle frames: median ${idle[30].toFixed(1)} ms`);
       const times = [];
-      for (let k = 0; k < 5; k++) {
-        await page.mouse.click(row.x + row.width * (0.1 + 0.18 * k), row.y + row.height / 2);
-        await page.waitForTimeout(700);
-        times.push((await page.evaluate(() => window.threedflow.status())).selectToFrameMs);
+      for (let k = 0; k < 6; k++) {
+        const layout = await page.evaluate(() => window.threedflow.layout());
+        const row = layout.rows[Math.min(k, layout.rows.length - 1)];
+        const before = await page.evaluate(() => window.threedflow.status());
+        await page.mouse.click(row.x + row.width * (0.15 + 0.13 * k), row.y + row.height / 2);
+        await page.waitForTimeout(1200);
+        const st = await page.evaluate(() => window.threedflow.status());
+        if (st.level !== before.level || st.step !== before.step) times.push(`${st.selectToFrameMs?.toFixed(0)} (build ${st.meshBuildMs?.toFixed(0)}, ${st.faces} faces)`);
       }
-      const st = await page.evaluate(() => window.threedflow.status());
-      console.log(`     select → frame: ${times.map((t) => t?.toFixed(1)).join(", ")} ms (${st.faces} faces)`);
+      console.log(`     select → frame ms: ${times.join("; ")}`);
     } finally { await browser.close(); }
   });
 }
