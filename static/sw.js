@@ -5,11 +5,24 @@
 // simply never asked for again; they are pruned when a new index.html is cached.
 const CACHE = "threedflow-v1";
 
+// On install, cache the page and every file the current index.html refers to (trunk's
+// hashed app files), the worker files and the demo, so the first visit already works
+// offline afterwards.
 self.addEventListener("install", (event) => {
   self.skipWaiting();
-  event.waitUntil(
-    caches.open(CACHE).then((c) => c.addAll(["./", "./index.html", "./static/demo.zip"]).catch(() => {}))
-  );
+  event.waitUntil((async () => {
+    const cache = await caches.open(CACHE);
+    try {
+      const resp = await fetch("./index.html", { cache: "no-store" });
+      const html = await resp.text();
+      const refs = new Set(["./", "./worker.js", "./worker_bg.wasm", "./worker_loader.js", "./static/demo.zip"]);
+      for (const m of html.matchAll(/\.\/[A-Za-z0-9_\-./]+\.(?:js|wasm|png|webmanifest|css)/g)) refs.add(m[0]);
+      await cache.put("./index.html", new Response(html, { headers: { "content-type": "text/html" } }));
+      await Promise.all([...refs].map((u) => cache.add(u).catch(() => {})));
+    } catch (e) {
+      // Offline during install: the next online visit fills the cache.
+    }
+  })());
 });
 
 self.addEventListener("activate", (event) => {

@@ -340,7 +340,11 @@ fn highlight_matches_brute_force() {
                             .fold(f64::INFINITY, f64::min);
                         match fast[a][c] {
                             Mark::Added => assert!(d.deleted.is_empty()),
-                            Mark::Moved(m) => assert!((m.abs() - slow.sqrt()).abs() < 1e-12, "seed {seed}: {m} vs {}", slow.sqrt()),
+                            Mark::Moved(m) => assert!(
+                                (m.abs() - slow.sqrt()).abs() < 1e-12,
+                                "seed {seed}: {m} vs {}",
+                                slow.sqrt()
+                            ),
                         }
                     }
                 }

@@ -412,3 +412,51 @@ mod obj_fast_path {
         assert!(read_obj_fast(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").is_some());
     }
 }
+
+mod ply_fast_path {
+    use proptest::prelude::*;
+    use threedflow::io::ply::{read_ply_fast, read_ply_reference};
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(100))]
+        /// Binary PLY with assorted property types: the fast path equals ply-rs-bw.
+        #[test]
+        fn fast_path_equals_reference(
+            verts in proptest::collection::vec(proptest::array::uniform3(-50.0f32..50.0), 3..30),
+            faces in proptest::collection::vec(proptest::collection::vec(0u32..30, 3..6), 1..20),
+            wide in any::<bool>(),
+            extra in any::<bool>(),
+        ) {
+            let n = verts.len() as u32;
+            let faces: Vec<Vec<u32>> = faces.into_iter().map(|f| f.into_iter().map(|i| i % n).collect()).collect();
+            let (pt, it) = if wide { ("double", "int") } else { ("float", "uint") };
+            let mut b = format!("ply\nformat binary_little_endian 1.0\ncomment test\nelement vertex {}\nproperty {pt} x\nproperty {pt} y\nproperty {pt} z\n{}element face {}\nproperty list uchar {it} vertex_indices\nend_header\n",
+                verts.len(), if extra { "property uchar red\n" } else { "" }, faces.len()).into_bytes();
+            for v in &verts {
+                for c in v {
+                    if wide { b.extend((*c as f64).to_le_bytes()) } else { b.extend(c.to_le_bytes()) }
+                }
+                if extra { b.push(200); }
+            }
+            for f in &faces {
+                b.push(f.len() as u8);
+                for i in f {
+                    if wide { b.extend((*i as i32).to_le_bytes()) } else { b.extend(i.to_le_bytes()) }
+                }
+            }
+            let fast = read_ply_fast(&b).expect("fast path takes it");
+            let slow = read_ply_reference("t.ply", &b).expect("reference reads it");
+            prop_assert_eq!(fast, slow);
+        }
+    }
+
+    #[test]
+    fn other_layouts_go_to_the_reference() {
+        assert!(read_ply_fast(b"ply\nformat ascii 1.0\nelement vertex 0\nend_header\n").is_none());
+        assert!(read_ply_fast(
+            b"ply\nformat binary_big_endian 1.0\nelement vertex 0\nend_header\n"
+        )
+        .is_none());
+        assert!(read_ply_fast(b"ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n\x00").is_none());
+    }
+}

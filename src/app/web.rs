@@ -610,7 +610,10 @@ impl ThreeFlowApp {
         set(
             &o,
             "meshBuildMs",
-            &self.mesh_build_ms.map(JsValue::from_f64).unwrap_or(JsValue::NULL),
+            &self
+                .mesh_build_ms
+                .map(JsValue::from_f64)
+                .unwrap_or(JsValue::NULL),
         );
         set(
             &o,

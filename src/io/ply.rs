@@ -1,5 +1,9 @@
-//! PLY, ASCII and binary, through ply-rs-bw: `vertex` x/y/z and `face`
-//! `vertex_indices` (or `vertex_index`) lists.
+//! PLY, ASCII and binary: `vertex` x/y/z and `face` `vertex_indices` (or `vertex_index`)
+//! lists.
+//!
+//! Binary little-endian files with only `vertex` and `face` elements (what exporters
+//! write) take a direct fast path; everything else, and every error, goes to ply-rs-bw,
+//! the reference reader. Tests check that both give the same mesh.
 
 use super::error::ImportError;
 use crate::flow::PolyMesh;
@@ -34,6 +38,131 @@ fn list(p: &Property) -> Option<Vec<i64>> {
 
 /// Parses one PLY snapshot.
 pub fn read_ply(entry: &str, bytes: &[u8]) -> Result<PolyMesh, ImportError> {
+    match read_ply_fast(bytes) {
+        Some(m) => Ok(m),
+        None => read_ply_reference(entry, bytes),
+    }
+}
+
+fn scalar_size(t: &str) -> Option<usize> {
+    Some(match t {
+        "char" | "int8" | "uchar" | "uint8" => 1,
+        "short" | "int16" | "ushort" | "uint16" => 2,
+        "int" | "int32" | "uint" | "uint32" | "float" | "float32" => 4,
+        "double" | "float64" => 8,
+        _ => return None,
+    })
+}
+
+fn read_scalar(t: &str, b: &[u8]) -> Option<f64> {
+    Some(match t {
+        "char" | "int8" => *b.first()? as i8 as f64,
+        "uchar" | "uint8" => *b.first()? as f64,
+        "short" | "int16" => i16::from_le_bytes(b.get(..2)?.try_into().ok()?) as f64,
+        "ushort" | "uint16" => u16::from_le_bytes(b.get(..2)?.try_into().ok()?) as f64,
+        "int" | "int32" => i32::from_le_bytes(b.get(..4)?.try_into().ok()?) as f64,
+        "uint" | "uint32" => u32::from_le_bytes(b.get(..4)?.try_into().ok()?) as f64,
+        "float" | "float32" => f32::from_le_bytes(b.get(..4)?.try_into().ok()?) as f64,
+        "double" | "float64" => f64::from_le_bytes(b.get(..8)?.try_into().ok()?),
+        _ => return None,
+    })
+}
+
+/// The fast path for binary little-endian vertex/face files; `None` defers to ply-rs-bw.
+pub fn read_ply_fast(bytes: &[u8]) -> Option<PolyMesh> {
+    let end = bytes.windows(11).position(|w| w == b"end_header\n")? + 11;
+    let header = std::str::from_utf8(&bytes[..end]).ok()?;
+    let mut lines = header.lines();
+    if lines.next()?.trim() != "ply" {
+        return None;
+    }
+    // (element name, count, properties: (name, type) or list (count type, item type, name))
+    let mut elements: Vec<(String, usize, Vec<(String, String, Option<String>)>)> = Vec::new();
+    let mut binary_le = false;
+    for line in lines {
+        let t: Vec<&str> = line.split_whitespace().collect();
+        match t.as_slice() {
+            ["format", "binary_little_endian", "1.0"] => binary_le = true,
+            ["format", ..] => return None,
+            ["element", name, n] => elements.push((name.to_string(), n.parse().ok()?, Vec::new())),
+            ["property", "list", ct, it, name] => elements.last_mut()?.2.push((
+                name.to_string(),
+                ct.to_string(),
+                Some(it.to_string()),
+            )),
+            ["property", ty, name] => {
+                elements
+                    .last_mut()?
+                    .2
+                    .push((name.to_string(), ty.to_string(), None))
+            }
+            ["comment", ..] | ["obj_info", ..] | ["end_header"] | [] => {}
+            _ => return None,
+        }
+    }
+    if !binary_le || elements.iter().any(|e| e.0 != "vertex" && e.0 != "face") {
+        return None;
+    }
+    let mut mesh = PolyMesh::default();
+    let mut at = end;
+    for (name, count, props) in &elements {
+        if name == "vertex" {
+            if props.iter().any(|p| p.2.is_some()) {
+                return None;
+            }
+            let mut offs = [None; 3];
+            let mut stride = 0;
+            for (pname, ty, _) in props {
+                let k = ["x", "y", "z"].iter().position(|n| n == pname);
+                if let Some(k) = k {
+                    offs[k] = Some((stride, ty.as_str()));
+                }
+                stride += scalar_size(ty)?;
+            }
+            let [Some(ox), Some(oy), Some(oz)] = offs else {
+                return None;
+            };
+            let data = bytes.get(at..at.checked_add(stride.checked_mul(*count)?)?)?;
+            mesh.positions.reserve(*count);
+            for v in data.chunks_exact(stride) {
+                let get = |(o, t): (usize, &str)| read_scalar(t, &v[o..]).map(|x| x as f32);
+                let p = [get(ox)?, get(oy)?, get(oz)?];
+                if !p.iter().all(|c| c.is_finite()) {
+                    return None;
+                }
+                mesh.positions.push(p);
+            }
+            at += data.len();
+        } else {
+            let [(pname, ct, Some(it))] = props.as_slice() else {
+                return None;
+            };
+            if pname != "vertex_indices" && pname != "vertex_index" {
+                return None;
+            }
+            let (cs, is) = (scalar_size(ct)?, scalar_size(it)?);
+            let mut idx = Vec::with_capacity(8);
+            for _ in 0..*count {
+                let n = read_scalar(ct, bytes.get(at..)?)? as usize;
+                at += cs;
+                idx.clear();
+                for _ in 0..n {
+                    let i = read_scalar(it, bytes.get(at..)?)?;
+                    at += is;
+                    if i < 0.0 || i >= mesh.positions.len() as f64 {
+                        return None;
+                    }
+                    idx.push(i as u32);
+                }
+                mesh.push_face(&idx);
+            }
+        }
+    }
+    Some(mesh)
+}
+
+/// The reference path through ply-rs-bw.
+pub fn read_ply_reference(entry: &str, bytes: &[u8]) -> Result<PolyMesh, ImportError> {
     let parser = Parser::<DefaultElement>::new();
     let mut cur = std::io::Cursor::new(bytes);
     let ply = parser.read_ply(&mut cur).map_err(|e| {

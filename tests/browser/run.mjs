@@ -22,6 +22,7 @@ const server = http.createServer((req, res) => {
   // Extra sessions for the measurements: ../shared/data and files named in PERF_FILES.
   let root = dist, rel = decodeURIComponent(url.pathname);
   if (rel.startsWith("/shared-data/")) { root = sharedData; rel = rel.slice("/shared-data".length); }
+  if (rel.startsWith("/sub/path/")) { rel = rel.slice("/sub/path".length); }
   if (rel.startsWith("/perf/") && process.env.PERF_DIR) { root = path.resolve(process.env.PERF_DIR); rel = rel.slice("/perf".length); }
   let p = path.join(root, rel);
   if (!p.startsWith(root)) { res.writeHead(403); return res.end(); }
@@ -174,6 +175,22 @@ await test("embed mode shows the view and the timeline only", async () => {
     assert(st.std < 4, `embed: no settings panel on the right (std ${st.std.toFixed(1)})`);
     const view = stats(shot, VIEW);
     assert(view.std > 8, `embed: the mesh is drawn`);
+  } finally { await browser.close(); }
+});
+
+await test("works under a sub-path, and offline after the first visit", async () => {
+  const browser = await chromium.launch({ executablePath: exe, args: WEBGL, headless: true });
+  try {
+    const context = await browser.newContext({ viewport: { width: 1000, height: 700 } });
+    const page = await context.newPage();
+    await page.goto(`${origin}/sub/path/?renderer=webgl`);
+    await waitState(page, ["ready"]);
+    await page.evaluate(() => navigator.serviceWorker.ready.then(() => new Promise((r) => setTimeout(r, 1500))));
+    await context.setOffline(true);
+    await page.reload();
+    const s = await waitState(page, ["ready"], 60000);
+    assert(s.snapshots === 25, `offline reload shows the demo: ${JSON.stringify(s)}`);
+    await page.screenshot({ path: path.join(out, "offline.png") });
   } finally { await browser.close(); }
 });
 
