@@ -68,6 +68,11 @@ fn read_scalar(t: &str, b: &[u8]) -> Option<f64> {
     })
 }
 
+/// A property: name, type (the count type for lists), and the item type for lists.
+type Property3 = (String, String, Option<String>);
+/// A header element: name, count, properties.
+type Element = (String, usize, Vec<Property3>);
+
 /// The fast path for binary little-endian vertex/face files; `None` defers to ply-rs-bw.
 pub fn read_ply_fast(bytes: &[u8]) -> Option<PolyMesh> {
     let end = bytes.windows(11).position(|w| w == b"end_header\n")? + 11;
@@ -76,8 +81,7 @@ pub fn read_ply_fast(bytes: &[u8]) -> Option<PolyMesh> {
     if lines.next()?.trim() != "ply" {
         return None;
     }
-    // (element name, count, properties: (name, type) or list (count type, item type, name))
-    let mut elements: Vec<(String, usize, Vec<(String, String, Option<String>)>)> = Vec::new();
+    let mut elements: Vec<Element> = Vec::new();
     let mut binary_le = false;
     for line in lines {
         let t: Vec<&str> = line.split_whitespace().collect();
