@@ -1554,8 +1554,8 @@ impl eframe::App for ThreeFlowApp {
         }
         egui::Panel::bottom("timeline")
             .resizable(true)
-            .min_size(120.0)
-            .default_size(230.0)
+            .min_size(210.0)
+            .default_size(250.0)
             .show(ui, |ui| self.timeline_ui(ui));
         egui::CentralPanel::no_frame().show(ui, |ui| self.view_ui(ui));
         let had = self.mesh_key;
