@@ -57,3 +57,33 @@ both_targets! {
         }
     }
 }
+
+both_targets! {
+    /// Not a check: prints the engine's time on one seeded session, so that wasm32 and
+    /// native can be compared on identical input (BENCHMARKS.md). Run with
+    /// `THREEDFLOW_TIMING=1` natively; on wasm32 it always prints (Node.js).
+    fn engine_timing_same_input() {
+        let native_opt_in = cfg!(target_arch = "wasm32") || option_env!("THREEDFLOW_TIMING").is_some();
+        if !native_opt_in {
+            return;
+        }
+        let mut b = threedflow::flow::SessionBuilder::new();
+        for (name, mesh, ann) in Generator::new(SynthConfig::sculpt(42, 128, 800, 900)) {
+            b.push(&name, &mesh, ann).expect("valid");
+        }
+        let s = b.finish().expect("session");
+        let mut best = f64::INFINITY;
+        for _ in 0..3 {
+            let t0 = web_time::Instant::now();
+            let sum = Summary::compute(&s, Weights::default(), &mut Control::quiet()).expect("summary");
+            best = best.min(t0.elapsed().as_secs_f64());
+            assert_eq!(sum.merges.len(), 800);
+        }
+        let line = format!("engine timing ({}): {} deltas, summarize best of 3: {:.3} s",
+            if cfg!(target_arch = "wasm32") { "wasm32" } else { "native" }, s.num_deltas(), best);
+        #[cfg(target_arch = "wasm32")]
+        wasm_bindgen_test::console_log!("{}", line);
+        #[cfg(not(target_arch = "wasm32"))]
+        eprintln!("{line}");
+    }
+}
