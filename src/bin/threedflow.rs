@@ -46,6 +46,17 @@ mod cli {
             #[command(flatten)]
             input: Input,
         },
+        /// Collect every committed version of one mesh file (renames followed) into a
+        /// session zip; identical consecutive versions are skipped and reported.
+        FromGit {
+            /// The repository (any folder inside it).
+            repo: PathBuf,
+            /// The mesh file's path relative to the repository root, as of now.
+            path: String,
+            /// Output zip.
+            #[arg(short, long)]
+            output: PathBuf,
+        },
         /// Write a seeded synthetic session as a zip of OBJ + JSON sidecars.
         Synth {
             /// Output zip.
@@ -201,6 +212,36 @@ mod cli {
                 for s in &import.orphan_sidecars {
                     println!("skipped (sidecar without a snapshot): {s}");
                 }
+            }
+            Cmd::FromGit { repo, path, output } => {
+                // Write to a temporary name first: a failed run never leaves a half zip.
+                let tmp = output.with_extension("zip.partial");
+                let f =
+                    std::fs::File::create(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
+                let report = match threedflow::io::git_history::from_git(
+                    &repo,
+                    &path,
+                    std::io::BufWriter::new(f),
+                ) {
+                    Ok(r) => r,
+                    Err(e) => {
+                        let _ = std::fs::remove_file(&tmp);
+                        return Err(e);
+                    }
+                };
+                std::fs::rename(&tmp, &output).map_err(|e| format!("{}: {e}", output.display()))?;
+                for v in &report.skipped_identical {
+                    eprintln!(
+                        "skipped {} ({}): identical to the previous version",
+                        &v.commit[..v.commit.len().min(12)],
+                        v.subject
+                    );
+                }
+                eprintln!(
+                    "wrote {} with {} versions of {path}",
+                    output.display(),
+                    report.written.len()
+                );
             }
             Cmd::Synth {
                 output,

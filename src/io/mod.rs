@@ -3,6 +3,8 @@
 
 pub mod archive;
 pub mod error;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod git_history;
 pub mod gltf;
 pub mod natural;
 pub mod obj;
