@@ -22,6 +22,9 @@ cargo test --release
 step "engine tests on wasm32 (Node.js, wasm-bindgen-test-runner)"
 cargo test --release --target wasm32-unknown-unknown --test wasm
 
+step "Blender recorder (skipped, with a note, where Blender cannot be installed)"
+bash scripts/blender-test.sh
+
 if [ -x scripts/browser-test.sh ]; then
   step "web app in headless Chromium"
   bash scripts/browser-test.sh
