@@ -168,6 +168,20 @@ fn write_glb(mesh: &PolyMesh, out: &mut Vec<u8>) {
     out.extend(&bin);
 }
 
+/// Inflates every entry (the ratio's denominator): seconds and bytes.
+fn inflate_all(bytes: &[u8]) -> (f64, usize) {
+    let t0 = Instant::now();
+    let mut za = zip::ZipArchive::new(std::io::Cursor::new(bytes)).expect("zip");
+    let mut inflated = 0usize;
+    for i in 0..za.len() {
+        let mut f = za.by_index(i).expect("entry");
+        let mut v = Vec::new();
+        f.read_to_end(&mut v).expect("read");
+        inflated += v.len();
+    }
+    (t0.elapsed().as_secs_f64(), inflated)
+}
+
 fn ingest_binary(ext: &str, snaps: usize, grid: usize) {
     let mut buf = std::io::Cursor::new(Vec::new());
     {
@@ -190,16 +204,7 @@ fn ingest_binary(ext: &str, snaps: usize, grid: usize) {
         z.finish().expect("zip");
     }
     let bytes = buf.into_inner();
-    let t0 = Instant::now();
-    let mut za = zip::ZipArchive::new(std::io::Cursor::new(&bytes)).expect("zip");
-    let mut inflated = 0usize;
-    for i in 0..za.len() {
-        let mut f = za.by_index(i).expect("entry");
-        let mut v = Vec::new();
-        f.read_to_end(&mut v).expect("read");
-        inflated += v.len();
-    }
-    let t_inflate = t0.elapsed().as_secs_f64();
+    let (t_inflate, inflated) = inflate_all(&bytes);
     let t1 = Instant::now();
     let mut src = threedflow::io::Source::zip_bytes("ingest.zip", bytes.clone()).expect("zip");
     let (session, _) =
@@ -239,16 +244,7 @@ fn ingest() {
     }
     let bytes = buf.into_inner();
     // Inflate only.
-    let t0 = Instant::now();
-    let mut za = zip::ZipArchive::new(std::io::Cursor::new(&bytes)).expect("zip");
-    let mut inflated = 0usize;
-    for i in 0..za.len() {
-        let mut f = za.by_index(i).expect("entry");
-        let mut v = Vec::new();
-        f.read_to_end(&mut v).expect("read");
-        inflated += v.len();
-    }
-    let t_inflate = t0.elapsed().as_secs_f64();
+    let (t_inflate, inflated) = inflate_all(&bytes);
     // Inflate + parse only (no diff).
     let t2 = Instant::now();
     let mut za = zip::ZipArchive::new(std::io::Cursor::new(&bytes)).expect("zip");
