@@ -153,6 +153,35 @@ await test("a corrupt zip leads to 'error' with its message shown", async () => 
   } finally { await browser.close(); }
 });
 
+await test("dropping a zip, then several snapshot files, opens them", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl");
+  try {
+    await waitState(page, ["ready"]);
+    const drop = (files) => page.evaluate(async (files) => {
+      const dt = new DataTransfer();
+      for (const f of files) {
+        const body = f.url ? await (await fetch(f.url)).arrayBuffer() : f.text;
+        dt.items.add(new File([body], f.name));
+      }
+      const canvas = document.getElementById("threedflow_canvas");
+      for (const type of ["dragenter", "dragover", "drop"]) {
+        canvas.dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
+      }
+    }, files);
+    // Two loose OBJ snapshots.
+    const quad = (z) => `v 0 0 0\nv 1 0 0\nv 1 1 ${z}\nv 0 1 0\nf 1 2 3 4\n`;
+    await drop([{ name: "b/10.obj", text: quad(0.5) }, { name: "b/9.obj", text: quad(0) }]);
+    let s = await waitState(page, ["ready"], 30000);
+    for (let k = 0; k < 40 && s.snapshots !== 2; k++) { await page.waitForTimeout(250); s = await waitState(page, ["ready"], 30000); }
+    assert(s.snapshots === 2 && s.levels === 2, `two dropped files make a 2-snapshot session: ${JSON.stringify(s)}`);
+    // A zip.
+    await drop([{ name: "dropped.zip", url: "static/demo.zip" }]);
+    for (let k = 0; k < 80 && s.snapshots !== 25; k++) { await page.waitForTimeout(250); s = await page.evaluate(() => window.threedflow.status()); }
+    s = await waitState(page, ["ready"], 60000);
+    assert(s.snapshots === 25, `the dropped zip opened: ${JSON.stringify(s)}`);
+  } finally { await browser.close(); }
+});
+
 await test("without WebGPU the WebGL2 path renders", async () => {
   const { browser, page } = await open(WEBGL);
   try {
