@@ -184,7 +184,15 @@ fn undo_and_noop_deltas() {
 /// The worker → page session buffer round-trips, and gives the same summary.
 #[test]
 fn session_bin_round_trips() {
-    let (_, s) = synth(11, 5, 15);
+    let mut b = threedflow::flow::SessionBuilder::new();
+    for (name, mesh, ann) in Generator::new(SynthConfig::mixed(11, 5, 15)) {
+        b.push(&name, &mesh, ann).expect("valid");
+    }
+    let s = b.finish().expect("session");
+    assert!(s
+        .snapshots
+        .iter()
+        .any(|r| r.annotation.as_ref().is_some_and(|a| !a.strokes.is_empty())));
     let bytes = threedflow::io::session_bin::encode(&s);
     let t = threedflow::io::session_bin::decode(&bytes).expect("decode");
     assert_eq!(s.to_parts(), t.to_parts());

@@ -232,6 +232,7 @@ struct ViewSummary {
 #[derive(Clone, Copy, PartialEq)]
 struct MeshKey {
     node: u32,
+    strokes: bool,
     before: bool,
     highlight: bool,
     global: bool,
@@ -273,6 +274,8 @@ pub struct ThreeFlowApp {
     timeline_rows: Vec<(usize, Rect)>,
     last_row: usize,
     weights_dirty: bool,
+    strokes: bool,
+    stroke_segments: usize,
     _listeners: Vec<Closure<dyn FnMut(JsValue)>>,
 }
 
@@ -342,6 +345,8 @@ impl ThreeFlowApp {
             timeline_rows: Vec::new(),
             last_row: usize::MAX,
             weights_dirty: false,
+            strokes: true,
+            stroke_segments: 0,
             _listeners: listeners,
         };
         let url = param("url").unwrap_or_else(|| "static/demo.zip".into());
@@ -609,6 +614,11 @@ impl ThreeFlowApp {
         );
         set(
             &o,
+            "strokeSegments",
+            &JsValue::from_f64(self.stroke_segments as f64),
+        );
+        set(
+            &o,
             "meshBuildMs",
             &self
                 .mesh_build_ms
@@ -686,6 +696,7 @@ impl ThreeFlowApp {
         let node = s.view.selected(&s.levels);
         let key = MeshKey {
             node,
+            strokes: self.strokes,
             before: self.before,
             highlight: self.highlight,
             global: self.global_rescale,
@@ -753,8 +764,18 @@ impl ThreeFlowApp {
         );
         self.mesh_faces = mesh.faces;
         self.mesh_version += 1;
+        let lines = if self.strokes {
+            step_mesh::stroke_lines(session, &s.levels, node)
+        } else {
+            Vec::new()
+        };
+        self.stroke_segments = lines.len() / 2;
         if let Ok(mut p) = self.pending.lock() {
-            *p = Some((self.mesh_version, Arc::new(mesh.vertices)));
+            *p = Some(mesh_renderer::Upload {
+                version: self.mesh_version,
+                triangles: Arc::new(mesh.vertices),
+                lines: Arc::new(lines),
+            });
         }
         self.mesh_key = Some(key);
         self.mesh_build_ms = Some(now_ms() - t0);
@@ -1124,6 +1145,8 @@ impl ThreeFlowApp {
             self.apply(Command::SetSimplify(simplify));
         }
         ui.checkbox(&mut self.highlight, "Highlight changes");
+        ui.checkbox(&mut self.strokes, "Brush strokes")
+            .on_hover_text("Strokes recorded in the sidecars of the steps shown");
         ui.horizontal(|ui| {
             ui.label("Rescale");
             ui.radio_value(&mut self.global_rescale, false, "local");

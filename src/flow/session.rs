@@ -467,6 +467,11 @@ impl Session {
                 .iter()
                 .map(|s| [s.faces as u32, s.dropped_degenerate as u32])
                 .collect(),
+            annotations: self
+                .snapshots
+                .iter()
+                .map(|s| s.annotation.clone())
+                .collect(),
         }
     }
 
@@ -527,14 +532,18 @@ impl Session {
         };
         let (add_start, add) = flatten(add_lists);
         let (del_start, del) = flatten(del_lists);
+        let mut annotations = p.annotations;
+        annotations.resize(n, None);
         let reports = p
             .names
             .into_iter()
             .zip(&p.counts)
-            .map(|(name, c)| SnapshotReport {
+            .zip(annotations)
+            .map(|((name, c), annotation)| SnapshotReport {
                 name,
                 faces: c[0] as usize,
                 dropped_degenerate: c[1] as usize,
+                annotation,
                 ..Default::default()
             })
             .collect();
@@ -574,6 +583,8 @@ pub struct SessionParts {
     pub names: Vec<String>,
     /// Faces and dropped faces per snapshot.
     pub counts: Vec<[u32; 2]>,
+    /// Sidecar annotations per snapshot.
+    pub annotations: Vec<Option<Annotation>>,
 }
 
 /// A session: its snapshots as faces, instances and deltas. Immutable once built.

@@ -6,7 +6,7 @@ use crate::flow::session::SessionParts;
 use crate::flow::{FlowError, Session};
 
 const MAGIC: &[u8; 4] = b"3DFS";
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 
 fn put_u32s(out: &mut Vec<u8>, v: impl ExactSizeIterator<Item = u32>) {
     out.extend((v.len() as u32).to_le_bytes());
@@ -51,6 +51,15 @@ pub fn encode(session: &Session) -> Vec<u8> {
     for n in &p.names {
         out.extend((n.len() as u32).to_le_bytes());
         out.extend(n.as_bytes());
+    }
+    // Annotations: the JSON of each snapshot's sidecar (empty when none).
+    for a in &p.annotations {
+        let j = a
+            .as_ref()
+            .and_then(|a| serde_json::to_vec(a).ok())
+            .unwrap_or_default();
+        out.extend((j.len() as u32).to_le_bytes());
+        out.extend(&j);
     }
     out
 }
@@ -126,6 +135,16 @@ pub fn decode(bytes: &[u8]) -> Result<Session, FlowError> {
     if counts.len() != 2 * nn {
         return Err(bad());
     }
+    let mut annotations = Vec::with_capacity(nn);
+    for _ in 0..nn {
+        let len = r.u32().ok_or_else(bad)? as usize;
+        let s = r.bytes(len).ok_or_else(bad)?;
+        annotations.push(if len == 0 {
+            None
+        } else {
+            serde_json::from_slice(s).ok()
+        });
+    }
     Session::from_parts(SessionParts {
         raw_positions,
         face_start,
@@ -135,5 +154,6 @@ pub fn decode(bytes: &[u8]) -> Result<Session, FlowError> {
         inst_del,
         names,
         counts: counts.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+        annotations,
     })
 }

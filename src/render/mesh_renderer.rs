@@ -22,6 +22,9 @@ pub struct MeshUniforms {
 /// GPU resources, created once.
 pub struct MeshResources {
     pipeline: wgpu::RenderPipeline,
+    line_pipeline: wgpu::RenderPipeline,
+    lines: Option<wgpu::Buffer>,
+    line_count: u32,
     uniforms: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     vertices: Option<wgpu::Buffer>,
@@ -29,8 +32,37 @@ pub struct MeshResources {
     uploaded: u64,
 }
 
-/// New geometry waiting for upload: (version, vertices).
-pub type PendingMesh = Arc<Mutex<Option<(u64, Arc<Vec<Vertex>>)>>>;
+/// Geometry waiting for upload.
+pub struct Upload {
+    /// Version (increases with every new geometry).
+    pub version: u64,
+    /// Mesh triangles.
+    pub triangles: Arc<Vec<Vertex>>,
+    /// Stroke segments.
+    pub lines: Arc<Vec<Vertex>>,
+}
+
+/// New geometry waiting for upload.
+pub type PendingMesh = Arc<Mutex<Option<Upload>>>;
+
+fn vertex_buffer(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    verts: &[Vertex],
+) -> Option<wgpu::Buffer> {
+    if verts.is_empty() {
+        return None;
+    }
+    let buf = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: std::mem::size_of_val(verts) as u64,
+        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    queue.write_buffer(&buf, 0, bytemuck::cast_slice(verts));
+    Some(buf)
+}
 
 /// Builds the pipeline for egui's target and depth formats.
 pub fn init(rs: &egui_wgpu::RenderState, depth: Option<wgpu::TextureFormat>) {
@@ -97,6 +129,44 @@ pub fn init(rs: &egui_wgpu::RenderState, depth: Option<wgpu::TextureFormat>) {
         multiview_mask: None,
         cache: None,
     });
+    let line_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("strokes"),
+        layout: Some(&layout),
+        vertex: wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<Vertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &attributes,
+            })],
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::LineList,
+            ..Default::default()
+        },
+        depth_stencil: depth.map(|format| wgpu::DepthStencilState {
+            format,
+            depth_write_enabled: Some(false),
+            depth_compare: Some(wgpu::CompareFunction::Always),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &shader,
+            entry_point: Some("fs_line"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: rs.target_format,
+                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
     let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("mesh uniforms"),
         size: std::mem::size_of::<MeshUniforms>() as u64,
@@ -116,6 +186,9 @@ pub fn init(rs: &egui_wgpu::RenderState, depth: Option<wgpu::TextureFormat>) {
         .callback_resources
         .insert(MeshResources {
             pipeline,
+            line_pipeline,
+            lines: None,
+            line_count: 0,
             uniforms,
             bind_group,
             vertices: None,
@@ -146,22 +219,13 @@ impl egui_wgpu::CallbackTrait for MeshCallback {
         };
         queue.write_buffer(&r.uniforms, 0, bytemuck::bytes_of(&self.uniforms));
         let next = self.pending.lock().ok().and_then(|mut p| p.take());
-        if let Some((version, verts)) = next {
-            if version != r.uploaded {
-                r.uploaded = version;
-                r.count = verts.len() as u32;
-                r.vertices = if verts.is_empty() {
-                    None
-                } else {
-                    let buf = device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("step mesh"),
-                        size: std::mem::size_of_val(verts.as_slice()) as u64,
-                        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    });
-                    queue.write_buffer(&buf, 0, bytemuck::cast_slice(verts.as_slice()));
-                    Some(buf)
-                };
+        if let Some(up) = next {
+            if up.version != r.uploaded {
+                r.uploaded = up.version;
+                r.count = up.triangles.len() as u32;
+                r.vertices = vertex_buffer(device, queue, "step mesh", &up.triangles);
+                r.line_count = up.lines.len() as u32;
+                r.lines = vertex_buffer(device, queue, "strokes", &up.lines);
             }
         }
         Vec::new()
@@ -176,13 +240,17 @@ impl egui_wgpu::CallbackTrait for MeshCallback {
         let Some(r) = resources.get::<MeshResources>() else {
             return;
         };
-        let Some(vb) = &r.vertices else {
-            return;
-        };
-        pass.set_pipeline(&r.pipeline);
         pass.set_bind_group(0, &r.bind_group, &[]);
-        pass.set_vertex_buffer(0, vb.slice(..));
-        pass.draw(0..r.count, 0..1);
+        if let Some(vb) = &r.vertices {
+            pass.set_pipeline(&r.pipeline);
+            pass.set_vertex_buffer(0, vb.slice(..));
+            pass.draw(0..r.count, 0..1);
+        }
+        if let Some(lb) = &r.lines {
+            pass.set_pipeline(&r.line_pipeline);
+            pass.set_vertex_buffer(0, lb.slice(..));
+            pass.draw(0..r.line_count, 0..1);
+        }
     }
 }
 

@@ -142,6 +142,71 @@ pub fn build(
     out
 }
 
+/// Stroke colour by brush (the paper's): pulling blue, smoothing cyan, creasing orange,
+/// grabbing/nudging pink, anything else neutral.
+pub fn brush_color(brush: &str) -> [f32; 4] {
+    let b = brush.to_ascii_lowercase();
+    if b.contains("smooth") {
+        [0.20, 0.90, 0.95, 0.9]
+    } else if b.contains("crease") || b.contains("pinch") {
+        [1.00, 0.55, 0.10, 0.9]
+    } else if b.contains("grab")
+        || b.contains("nudge")
+        || b.contains("snake")
+        || b.contains("thumb")
+    {
+        [1.00, 0.40, 0.75, 0.9]
+    } else if b.contains("draw")
+        || b.contains("pull")
+        || b.contains("clay")
+        || b.contains("layer")
+        || b.contains("inflate")
+        || b.contains("blob")
+    {
+        [0.30, 0.50, 1.00, 0.9]
+    } else {
+        [0.80, 0.80, 0.80, 0.9]
+    }
+}
+
+/// Line segments (pairs of vertices) of the brush strokes of every original delta a node
+/// covers, mapped into normalized space like the mesh.
+pub fn stroke_lines(session: &Session, levels: &Levels, node: u32) -> Vec<Vertex> {
+    let mut out = Vec::new();
+    for &d in levels.deltas(node) {
+        let Some(ann) = session
+            .snapshots
+            .get(d as usize)
+            .and_then(|s| s.annotation.as_ref())
+        else {
+            continue;
+        };
+        for stroke in &ann.strokes {
+            let color = brush_color(&stroke.brush);
+            let pts: Vec<[f32; 3]> = stroke
+                .points
+                .iter()
+                .map(|p| {
+                    session
+                        .normalize(glam::DVec3::from(*p))
+                        .as_vec3()
+                        .to_array()
+                })
+                .collect();
+            for w in pts.windows(2) {
+                for p in w {
+                    out.push(Vertex {
+                        pos: *p,
+                        normal: [0.0, 0.0, 1.0],
+                        color,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
 /// Convenience: delta, marks and mesh for a node in one call.
 pub fn build_node(
     session: &Session,

@@ -126,6 +126,15 @@ await test("demo loads, summarizes and renders (WebGPU flags)", async () => {
     assert(frac > 0.01, `the view did not change after clicking a step (${(frac * 100).toFixed(2)}% pixels)`);
     console.log(`     clicking level ${row.level} step 1 changed ${(frac * 100).toFixed(1)}% of the view`);
 
+    // The whole session in one step shows every recorded brush stroke.
+    await page.evaluate(() => window.threedflow.select(1, 0));
+    await page.waitForTimeout(800);
+    const s1 = await page.evaluate(() => window.threedflow.status());
+    assert(s1.level === 1 && s1.strokeSegments > 100, `strokes drawn at level 1: ${s1.strokeSegments}`);
+    await page.screenshot({ path: path.join(out, "strokes.png") });
+    await page.evaluate(([l, st]) => window.threedflow.select(l, st), [s2.level, s2.step]);
+    await page.waitForTimeout(500);
+
     // Arrow keys step.
     await page.keyboard.press("ArrowRight");
     await page.waitForTimeout(300);

@@ -50,3 +50,9 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     }
     return vec4<f32>(in.color.rgb * shade, in.color.a);
 }
+
+// Brush strokes: flat colour, drawn over the mesh (no depth test).
+@fragment
+fn fs_line(in: VertexOut) -> @location(0) vec4<f32> {
+    return in.color;
+}
