@@ -47,6 +47,8 @@ enum Msg {
     Open(String, Vec<(String, Vec<u8>)>),
     /// Download progress (bytes so far, total if known).
     Download(f64, Option<f64>),
+    /// A finished download for load number `token` (ignored if cancelled since).
+    Downloaded(u64, String, Vec<(String, Vec<u8>)>),
 }
 
 type Inbox = Rc<RefCell<VecDeque<Msg>>>;
@@ -205,6 +207,7 @@ impl State {
 struct Bridge {
     load_requests: Vec<String>,
     select_requests: Vec<(usize, usize)>,
+    cancel_requested: bool,
     status: Option<JsValue>,
     layout: Option<JsValue>,
 }
@@ -274,6 +277,7 @@ pub struct ThreeFlowApp {
     timeline_rows: Vec<(usize, Rect)>,
     last_row: usize,
     weights_dirty: bool,
+    load_token: u64,
     strokes: bool,
     stroke_segments: usize,
     _listeners: Vec<Closure<dyn FnMut(JsValue)>>,
@@ -345,6 +349,7 @@ impl ThreeFlowApp {
             timeline_rows: Vec::new(),
             last_row: usize::MAX,
             weights_dirty: false,
+            load_token: 0,
             strokes: true,
             stroke_segments: 0,
             _listeners: listeners,
@@ -367,6 +372,8 @@ impl ThreeFlowApp {
         self.progress = 0.0;
         self.started = now_ms();
         self.phase_started = self.started;
+        self.load_token += 1;
+        let token = self.load_token;
         let inbox = self.inbox.clone();
         let ctx = ctx.clone();
         wasm_bindgen_futures::spawn_local(async move {
@@ -380,7 +387,7 @@ impl ThreeFlowApp {
                         .next()
                         .unwrap_or("session.zip")
                         .to_string();
-                    Msg::Open(name.clone(), vec![(name, bytes)])
+                    Msg::Downloaded(token, name.clone(), vec![(name, bytes)])
                 }
                 Err(e) => Msg::Error(e),
             };
@@ -428,8 +435,8 @@ impl ThreeFlowApp {
             let _ = transfer;
             link.send(msg.into(), None);
         }
-        self.loaded = None;
-        self.mesh_key = None;
+        // The previous session stays on screen (and comes back on cancel) until the new
+        // one arrives.
     }
 
     fn resummarize(&mut self) {
@@ -452,12 +459,22 @@ impl ThreeFlowApp {
     }
 
     fn cancel(&mut self) {
+        self.load_token += 1; // a download still running is dropped when it ends
         if let Some(link) = &mut self.link {
             if let Err(e) = link.restart() {
                 return self.set_error(e);
             }
+            // The new worker has no session: hand it the one the page holds, so that
+            // re-summarizing still works after a cancelled re-summarize.
+            if let Some(l) = self.loaded.as_ref().filter(|l| l.summary.is_some()) {
+                let buf = Uint8Array::from(session_bin::encode(&l.session).as_slice()).buffer();
+                let msg = Object::new();
+                set(&msg, "kind", &JsValue::from_str("adopt"));
+                set(&msg, "data", &buf);
+                link.send(msg.into(), Some(buf.into()));
+            }
         }
-        // A cancelled re-summarize keeps the previous summary; a cancelled load goes idle.
+        // A cancel goes back to the summary on screen, if any; else the page is idle.
         self.state = if self.loaded.as_ref().is_some_and(|l| l.summary.is_some()) {
             State::Ready
         } else {
@@ -507,6 +524,7 @@ impl ThreeFlowApp {
                         .map(|s| s.name.clone())
                         .unwrap_or_default();
                     self.frame_session(&session);
+                    self.mesh_key = None;
                     self.loaded = Some(Loaded {
                         name,
                         session,
@@ -548,6 +566,11 @@ impl ThreeFlowApp {
             }
             Msg::Error(e) => self.set_error(e),
             Msg::Open(name, files) => self.open(name, files),
+            Msg::Downloaded(token, name, files) => {
+                if token == self.load_token {
+                    self.open(name, files);
+                }
+            }
         }
     }
 
@@ -911,6 +934,13 @@ fn install_js_api(
     set(&api, "status", status.as_ref());
     set(&api, "layout", layout.as_ref());
     set(&api, "select", select.as_ref());
+    let (b, c) = (bridge.clone(), ctx.clone());
+    let cancel = Closure::<dyn FnMut()>::new(move || {
+        b.borrow_mut().cancel_requested = true;
+        c.request_repaint();
+    });
+    set(&api, "cancel", cancel.as_ref());
+    cancel.forget();
     set(&window(), "threedflow", &api);
     status.forget();
     layout.forget();
@@ -1519,13 +1549,17 @@ impl eframe::App for ThreeFlowApp {
         for m in msgs {
             self.handle(m);
         }
-        let (loads, selects) = {
+        let (loads, selects, cancel) = {
             let mut b = self.bridge.borrow_mut();
             (
                 std::mem::take(&mut b.load_requests),
                 std::mem::take(&mut b.select_requests),
+                std::mem::take(&mut b.cancel_requested),
             )
         };
+        if cancel && matches!(self.state, State::Loading | State::Summarizing) {
+            self.cancel();
+        }
         for u in loads {
             self.load_url(u, &ctx);
         }

@@ -3,7 +3,8 @@
 //!
 //! Page → worker: `{kind:"open", name, data: ArrayBuffer, weights}` (a zip),
 //! `{kind:"files", name, files:[{name, data}], weights}` (loose snapshots),
-//! `{kind:"summarize", weights}`. Worker → page: `{kind:"ready"}` first (messages sent
+//! `{kind:"summarize", weights}`, `{kind:"adopt", data}` (a fresh worker takes the page's
+//! session after a cancel). Worker → page: `{kind:"ready"}` first (messages sent
 //! before it would be lost), `{kind:"progress", phase, done, total}`,
 //! `{kind:"session", data, info}` once read, `{kind:"summary", json, seconds}`,
 //! `{kind:"error", message}`. Cancel is `Worker.terminate()` and a fresh worker: the

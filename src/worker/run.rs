@@ -175,6 +175,11 @@ fn handle(msg: JsValue) {
             summarize_and_post(&session, weights);
             SESSION.with(|s| *s.borrow_mut() = Some(session));
         }
+        // A fresh worker (after a cancel) takes over the page's session.
+        "adopt" => match session_bin::decode(&bytes_of(&get(&msg, "data"))) {
+            Ok(session) => SESSION.with(|s| *s.borrow_mut() = Some(session)),
+            Err(e) => post_error(&e.to_string()),
+        },
         "summarize" => SESSION.with(|s| match &*s.borrow() {
             Some(session) => summarize_and_post(session, weights),
             None => post_error("no session is loaded; open one first"),

@@ -191,6 +191,25 @@ await test("dropping a zip, then several snapshot files, opens them", async () =
   } finally { await browser.close(); }
 });
 
+await test("cancel stops a load and the page stays usable", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl");
+  try {
+    await waitState(page, ["ready"]);
+    await page.evaluate(() => { window.threedflow.load("static/demo.zip"); });
+    await page.waitForTimeout(30);
+    await page.evaluate(() => window.threedflow.cancel());
+    await page.waitForTimeout(2500);
+    let s = await page.evaluate(() => window.threedflow.status());
+    assert(s.state === "ready" && s.phase === "cancelled" && s.snapshots === 25, `after cancel: ${JSON.stringify(s)}`);
+    // The fresh worker summarizes again (it adopted the page's session).
+    await page.evaluate(() => window.threedflow.load("static/demo.zip"));
+    s = await waitState(page, ["loading", "summarizing", "ready"], 5000);
+    await page.waitForTimeout(300);
+    s = await waitState(page, ["ready"], 60000);
+    assert(s.snapshots === 25 && s.phase !== "cancelled", `loads again after cancel: ${JSON.stringify(s)}`);
+  } finally { await browser.close(); }
+});
+
 await test("without WebGPU the WebGL2 path renders", async () => {
   const { browser, page } = await open(WEBGL);
   try {
