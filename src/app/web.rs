@@ -1557,11 +1557,13 @@ impl eframe::App for ThreeFlowApp {
                 std::mem::take(&mut b.cancel_requested),
             )
         };
-        if cancel && matches!(self.state, State::Loading | State::Summarizing) {
-            self.cancel();
-        }
+
         for u in loads {
             self.load_url(u, &ctx);
+        }
+        // After the loads, so that load() then cancel() in one go cancels that load.
+        if cancel && matches!(self.state, State::Loading | State::Summarizing) {
+            self.cancel();
         }
         for (level, step) in selects {
             if let Some(s) = self.loaded.as_mut().and_then(|l| l.summary.as_mut()) {

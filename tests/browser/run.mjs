@@ -195,9 +195,8 @@ await test("cancel stops a load and the page stays usable", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl");
   try {
     await waitState(page, ["ready"]);
-    await page.evaluate(() => { window.threedflow.load("static/demo.zip"); });
-    await page.waitForTimeout(30);
-    await page.evaluate(() => window.threedflow.cancel());
+    // Both requests reach the page before its next frame: the load starts, then is cancelled.
+    await page.evaluate(() => { window.threedflow.load("static/demo.zip"); window.threedflow.cancel(); });
     await page.waitForTimeout(2500);
     let s = await page.evaluate(() => window.threedflow.status());
     assert(s.state === "ready" && s.phase === "cancelled" && s.snapshots === 25, `after cancel: ${JSON.stringify(s)}`);
