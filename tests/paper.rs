@@ -178,16 +178,7 @@ fn fig3_interrupting_edit_joins_its_region() {
     }
     let s = session_of(&snaps);
     let sum = summarize(&s);
-    let groups: Vec<Vec<u32>> = sum
-        .levels
-        .level(3)
-        .iter()
-        .map(|&t| {
-            let mut d = sum.levels.deltas(t).to_vec();
-            d.sort_unstable();
-            d
-        })
-        .collect();
+    let groups = level_groups(&sum, 3);
     assert_eq!(
         groups,
         vec![vec![0], vec![1, 2, 3, 4, 7], vec![5, 6, 8, 9, 10]]

@@ -36,16 +36,7 @@ fn worked_example_edges_merges_levels() {
         .map(|&(a, b, c)| (a, b, c.to_string()))
         .collect();
     assert_eq!(got, want);
-    let l3: Vec<Vec<u32>> = sum
-        .levels
-        .level(3)
-        .iter()
-        .map(|&t| {
-            let mut d = sum.levels.deltas(t).to_vec();
-            d.sort_unstable();
-            d
-        })
-        .collect();
+    let l3 = level_groups(&sum, 3);
     assert_eq!(l3, vec![vec![0], vec![1, 2, 4], vec![3, 5, 6]]);
     assert_eq!(sum.levels.order(), &[0, 1, 2, 4, 3, 5, 6]);
 }

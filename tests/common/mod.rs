@@ -84,3 +84,16 @@ pub fn replay_level(s: &Session, sum: &Summary, level: &[u32]) -> Result<Vec<u32
     faces.sort_unstable();
     Ok(faces)
 }
+
+/// The original deltas of each step of level `k`, each sorted.
+pub fn level_groups(sum: &Summary, k: usize) -> Vec<Vec<u32>> {
+    sum.levels
+        .level(k)
+        .iter()
+        .map(|&t| {
+            let mut d = sum.levels.deltas(t).to_vec();
+            d.sort_unstable();
+            d
+        })
+        .collect()
+}
