@@ -8,6 +8,7 @@ if ! command -v blender >/dev/null || ! command -v xvfb-run >/dev/null; then
   echo "[blender] installing Debian's blender, xvfb and python3-numpy" >&2
   if ! { $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq blender xvfb python3-numpy >/dev/null; }; then
     echo "SKIPPED: the Blender recorder test (Blender could not be installed here)"
+    rm -f tests/browser/out/blender-session.zip
     exit 0
   fi
 fi
@@ -23,4 +24,6 @@ cargo run --release --quiet --bin threedflow -- summarize "$out/session.zip" -o 
 n=$(python3 -c "import json,sys; print(len(json.load(open(sys.argv[1]))['snapshots']))" "$out/summary.json")
 if [ "$n" -lt 4 ]; then echo "expected at least 4 snapshots, got $n"; exit 1; fi
 echo "blender recorder: $n snapshots summarized"
+# Kept for the browser tests, which open it in the page when it is there.
+mkdir -p tests/browser/out && cp "$out/session.zip" tests/browser/out/blender-session.zip
 rm -rf "$out"

@@ -12,6 +12,9 @@ const out = path.resolve(process.env.BROWSER_OUT || path.join(import.meta.dirnam
 fs.mkdirSync(out, { recursive: true });
 const exe = process.env.CHROMIUM || "/usr/bin/chromium";
 const fixtures = new Map([["/fixtures/corrupt.zip", Buffer.from("PK\x03\x04 this zip is damaged \x00\x01\x02")]]);
+// Written by scripts/blender-test.sh when Blender could run here.
+const blenderZip = path.join(import.meta.dirname, "out", "blender-session.zip");
+if (fs.existsSync(blenderZip)) fixtures.set("/fixtures/blender.zip", fs.readFileSync(blenderZip));
 const sharedData = path.resolve(process.env.SHARED_DATA || path.join(import.meta.dirname, "../../../shared/data"));
 const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm", ".json": "application/json",
   ".png": "image/png", ".zip": "application/zip", ".webmanifest": "application/manifest+json" };
@@ -208,6 +211,21 @@ await test("cancel stops a load and the page stays usable", async () => {
     assert(s.snapshots === 25 && s.phase !== "cancelled", `loads again after cancel: ${JSON.stringify(s)}`);
   } finally { await browser.close(); }
 });
+
+if (fixtures.has("/fixtures/blender.zip")) {
+  await test("a session recorded in Blender opens in the page", async () => {
+    const { browser, page } = await open(WEBGL, "?renderer=webgl&url=fixtures/blender.zip");
+    try {
+      const s = await waitState(page, ["ready"], 120000);
+      assert(s.snapshots >= 4 && s.levels === s.snapshots, `recorded session: ${JSON.stringify(s)}`);
+      await page.waitForTimeout(500);
+      const st = stats(await page.screenshot({ path: path.join(out, "blender.png") }), VIEW);
+      assert(st.std > 8, `the recorded mesh is drawn (std ${st.std.toFixed(1)})`);
+    } finally { await browser.close(); }
+  });
+} else {
+  console.log("skip a session recorded in Blender opens in the page (no recording: Blender did not run)");
+}
 
 await test("without WebGPU the WebGL2 path renders", async () => {
   const { browser, page } = await open(WEBGL);
