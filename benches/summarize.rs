@@ -168,6 +168,42 @@ fn write_glb(mesh: &PolyMesh, out: &mut Vec<u8>) {
     out.extend(&bin);
 }
 
+/// A seeded sculpting session as a zip, each snapshot encoded by `encode`.
+fn session_zip(
+    seed: u64,
+    grid: usize,
+    snaps: usize,
+    ext: &str,
+    encode: impl Fn(&PolyMesh, &mut Vec<u8>),
+) -> Vec<u8> {
+    let mut buf = std::io::Cursor::new(Vec::new());
+    let mut z = zip::ZipWriter::new(&mut buf);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .compression_level(Some(1));
+    let mut data = Vec::new();
+    for (name, mesh, _) in Generator::new(SynthConfig::sculpt(seed, grid, snaps - 1, 3000)) {
+        data.clear();
+        encode(&mesh, &mut data);
+        z.start_file(name.replace(".obj", &format!(".{ext}")), opts)
+            .expect("zip");
+        z.write_all(&data).expect("zip");
+    }
+    z.finish().expect("zip");
+    buf.into_inner()
+}
+
+/// Reads a zip into a session (the ratio's numerator): seconds and the session. The copy
+/// handed to the reader is made before the clock starts.
+fn read_all(bytes: &[u8]) -> (f64, threedflow::flow::Session) {
+    let copy = bytes.to_vec();
+    let t0 = Instant::now();
+    let mut src = threedflow::io::Source::zip_bytes("ingest.zip", copy).expect("zip");
+    let (session, _) =
+        threedflow::io::read_session(&mut src, &mut Control::quiet()).expect("session");
+    (t0.elapsed().as_secs_f64(), session)
+}
+
 /// Inflates every entry (the ratio's denominator): seconds and bytes.
 fn inflate_all(bytes: &[u8]) -> (f64, usize) {
     let t0 = Instant::now();
@@ -183,33 +219,15 @@ fn inflate_all(bytes: &[u8]) -> (f64, usize) {
 }
 
 fn ingest_binary(ext: &str, snaps: usize, grid: usize) {
-    let mut buf = std::io::Cursor::new(Vec::new());
-    {
-        let mut z = zip::ZipWriter::new(&mut buf);
-        let opts = zip::write::SimpleFileOptions::default()
-            .compression_method(zip::CompressionMethod::Deflated)
-            .compression_level(Some(1));
-        let mut data = Vec::new();
-        for (name, mesh, _) in Generator::new(SynthConfig::sculpt(9, grid, snaps - 1, 3000)) {
-            data.clear();
-            if ext == "ply" {
-                write_ply_binary(&mesh, &mut data);
-            } else {
-                write_glb(&mesh, &mut data);
-            }
-            z.start_file(name.replace(".obj", &format!(".{ext}")), opts)
-                .expect("zip");
-            z.write_all(&data).expect("zip");
+    let bytes = session_zip(9, grid, snaps, ext, |mesh, data| {
+        if ext == "ply" {
+            write_ply_binary(mesh, data)
+        } else {
+            write_glb(mesh, data)
         }
-        z.finish().expect("zip");
-    }
-    let bytes = buf.into_inner();
+    });
     let (t_inflate, inflated) = inflate_all(&bytes);
-    let t1 = Instant::now();
-    let mut src = threedflow::io::Source::zip_bytes("ingest.zip", bytes.clone()).expect("zip");
-    let (session, _) =
-        threedflow::io::read_session(&mut src, &mut Control::quiet()).expect("session");
-    let t_read = t1.elapsed().as_secs_f64();
+    let (t_read, session) = read_all(&bytes);
     println!(
         "ingest/{ext:<4} {} snapshots x {} faces, {:.0} MiB zipped, {:.0} MiB inflated | inflate {:.2} s  read+diff {:.2} s  ratio {:.2}",
         session.num_deltas(),
@@ -223,27 +241,11 @@ fn ingest_binary(ext: &str, snaps: usize, grid: usize) {
 }
 
 fn ingest() {
-    // ~200 OBJ snapshots of ~100k faces: a 316² grid, sculpted.
-    let grid = 316;
-    let snaps = 200;
-    let mut buf = std::io::Cursor::new(Vec::new());
-    {
-        let mut z = zip::ZipWriter::new(&mut buf);
-        let opts = zip::write::SimpleFileOptions::default()
-            .compression_method(zip::CompressionMethod::Deflated)
-            .compression_level(Some(1));
-        let mut text = Vec::new();
-        for (name, mesh, _) in Generator::new(SynthConfig::sculpt(7, grid, snaps - 1, 3000)) {
-            text.clear();
-            // Six decimals, as Blender's OBJ exporter writes them.
-            write_obj_with(&mesh, &mut text, Some(6)).expect("write");
-            z.start_file(name.as_str(), opts).expect("zip");
-            z.write_all(&text).expect("zip");
-        }
-        z.finish().expect("zip");
-    }
-    let bytes = buf.into_inner();
-    // Inflate only.
+    // ~200 OBJ snapshots of ~100k faces: a 316² grid, sculpted; six decimals, as
+    // Blender's OBJ exporter writes them.
+    let bytes = session_zip(7, 316, 200, "obj", |mesh, data| {
+        write_obj_with(mesh, data, Some(6)).expect("write")
+    });
     let (t_inflate, inflated) = inflate_all(&bytes);
     // Inflate + parse only (no diff).
     let t2 = Instant::now();
@@ -260,11 +262,7 @@ fn ingest() {
     }
     let t_parse = t2.elapsed().as_secs_f64();
     // Read + diff.
-    let t1 = Instant::now();
-    let mut src = threedflow::io::Source::zip_bytes("ingest.zip", bytes.clone()).expect("zip");
-    let (session, _) =
-        threedflow::io::read_session(&mut src, &mut Control::quiet()).expect("session");
-    let t_read = t1.elapsed().as_secs_f64();
+    let (t_read, session) = read_all(&bytes);
     println!(
         "ingest/obj  {} snapshots x {} faces, {:.0} MiB zipped, {:.0} MiB inflated | inflate {:.2} s  inflate+parse {:.2} s  read+diff {:.2} s  ratio {:.2}",
         session.num_deltas(),

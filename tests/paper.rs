@@ -253,12 +253,10 @@ fn ties_go_to_the_smaller_pair() {
         }
         let s = session_of(&snaps);
         let sum = summarize(&s);
-        let costs: Vec<u64> =
-            threedflow::flow::reference::summarize_reference(&s, Default::default())
-                .iter()
-                .map(|m| m.cost.to_bits())
-                .collect();
-        assert_eq!(costs.len(), 3);
+        // The brute-force twin breaks the tie the same way.
+        let slow = threedflow::flow::reference::summarize_reference(&s, Default::default());
+        assert_eq!(slow.len(), 3);
+        assert_eq!((slow[0].first, slow[0].second), (1, 2), "order {order:?}");
         assert_eq!(
             (sum.merges[0].first, sum.merges[0].second),
             (1, 2),

@@ -79,7 +79,7 @@ fn base_url(rel: &str) -> String {
 struct WorkerLink {
     worker: web_sys::Worker,
     ready: bool,
-    queued: Vec<(JsValue, Option<JsValue>)>,
+    queued: Vec<(JsValue, Option<Array>)>,
     inbox: Inbox,
     ctx: egui::Context,
     _on_message: Closure<dyn FnMut(web_sys::MessageEvent)>,
@@ -148,15 +148,14 @@ impl WorkerLink {
         })
     }
 
-    fn send(&mut self, msg: JsValue, transfer: Option<JsValue>) {
+    /// Posts `msg`, moving (not copying) the buffers in `transfer`.
+    fn send(&mut self, msg: JsValue, transfer: Option<Array>) {
         if !self.ready {
             self.queued.push((msg, transfer));
             return;
         }
         let r = match transfer {
-            Some(t) => self
-                .worker
-                .post_message_with_transfer(&msg, &Array::of1(&t)),
+            Some(t) => self.worker.post_message_with_transfer(&msg, &t),
             None => self.worker.post_message(&msg),
         };
         if let Err(e) = r {
@@ -418,7 +417,7 @@ impl ThreeFlowApp {
             let buf = Uint8Array::from(files[0].1.as_slice()).buffer();
             set(&msg, "kind", &JsValue::from_str("open"));
             set(&msg, "data", &buf);
-            link.send(msg.into(), Some(buf.into()));
+            link.send(msg.into(), Some(Array::of1(&buf)));
         } else {
             let arr = Array::new();
             let transfer = Array::new();
@@ -432,8 +431,7 @@ impl ThreeFlowApp {
             }
             set(&msg, "kind", &JsValue::from_str("files"));
             set(&msg, "files", &arr);
-            let _ = transfer;
-            link.send(msg.into(), None);
+            link.send(msg.into(), Some(transfer));
         }
         // The previous session stays on screen (and comes back on cancel) until the new
         // one arrives.
@@ -471,7 +469,7 @@ impl ThreeFlowApp {
                 let msg = Object::new();
                 set(&msg, "kind", &JsValue::from_str("adopt"));
                 set(&msg, "data", &buf);
-                link.send(msg.into(), Some(buf.into()));
+                link.send(msg.into(), Some(Array::of1(&buf)));
             }
         }
         // A cancel goes back to the summary on screen, if any; else the page is idle.
@@ -490,7 +488,6 @@ impl ThreeFlowApp {
                 if let Some(l) = &mut self.link {
                     l.on_ready();
                 }
-                // The worker restarted after a cancel: resend the session if one is held.
             }
             Msg::Download(done, total) => {
                 if self.state == State::Loading {
@@ -850,7 +847,8 @@ fn parse_summary(json: &str, n: usize) -> Result<(Vec<Merge>, Levels), String> {
             merges.len()
         ));
     }
-    Ok((merges.clone(), Levels::new(n, &merges)))
+    let levels = Levels::new(n, &merges);
+    Ok((merges, levels))
 }
 
 async fn download(url: &str, inbox: &Inbox, ctx: &egui::Context) -> Result<Vec<u8>, String> {
