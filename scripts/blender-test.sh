@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Records a scripted session with the Blender add-on (Blender with a window, under Xvfb),
-# then summarizes the zip with the CLI. Skips, saying so, when Blender cannot be installed.
+# Records a scripted session with the Blender add-on (Blender with a window, under Xvfb, with
+# simulated mouse and keyboard input), checks its snapshots and sidecars, then summarizes
+# the zip with the CLI. Skips, saying so, when Blender cannot be installed.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 SUDO=""; [ "$(id -u)" = 0 ] || SUDO="sudo"
@@ -14,15 +15,16 @@ if ! command -v blender >/dev/null || ! command -v xvfb-run >/dev/null; then
 fi
 set -e
 out=$(mktemp -d)
-timeout 300 xvfb-run -a -s "-screen 0 1280x800x24" blender --factory-startup --python-exit-code 1 \
+timeout 300 xvfb-run -a -s "-screen 0 1280x800x24" blender --factory-startup --enable-event-simulate --python-exit-code 1 \
   --python recorder/blender/test_recorder.py -- "$out" > "$out/blender.log" 2>&1 || {
   echo "blender run failed:"; tail -40 "$out/blender.log"; exit 1; }
-grep "RECORDER:" "$out/blender.log"
+grep "RECORDER" "$out/blender.log"
+grep -q "RECORDER CHECKS PASSED" "$out/blender.log" || { echo "the recorder's checks did not run:"; tail -40 "$out/blender.log"; exit 1; }
 test -f "$out/session.zip" || { echo "no session.zip written"; exit 1; }
 if ls "$out"/session/*.partial >/dev/null 2>&1; then echo "a half-written snapshot was left"; exit 1; fi
 cargo run --release --quiet --bin threedflow -- summarize "$out/session.zip" -o "$out/summary.json"
 n=$(python3 -c "import json,sys; print(len(json.load(open(sys.argv[1]))['snapshots']))" "$out/summary.json")
-if [ "$n" -lt 4 ]; then echo "expected at least 4 snapshots, got $n"; exit 1; fi
+if [ "$n" -lt 7 ]; then echo "expected at least 7 snapshots, got $n"; exit 1; fi
 echo "blender recorder: $n snapshots summarized"
 # Kept for the browser tests, which open it in the page when it is there.
 mkdir -p tests/browser/out && cp "$out/session.zip" tests/browser/out/blender-session.zip

@@ -1,15 +1,22 @@
-"""Scripted session for the recorder test: run inside Blender with a window (Xvfb):
+"""Scripted session for the recorder test: run inside Blender with a window (Xvfb), with
+simulated input so that strokes and operators go through Blender's own event handling, as
+an artist's do:
 
-    xvfb-run -a blender --factory-startup --python recorder/blender/test_recorder.py -- OUT_DIR
+    xvfb-run -a blender --factory-startup --enable-event-simulate \
+        --python recorder/blender/test_recorder.py -- OUT_DIR
 
-Builds a ~98k-face cube, records: the subdivision, sculpt strokes, an object move and an
-edit-mode extrude, then stops (writing OUT_DIR/session.zip) and prints the cost per
-snapshot. Each step runs from a timer so the recorder's own timer runs in between, as it
-does while an artist works.
+Records: a subdivision to ~98k faces, three sculpt strokes (mouse drags in the viewport),
+Ctrl+Z, and an edit-mode extrude (E, drag, click); then stops (writing OUT_DIR/session.zip),
+checks the snapshots and sidecars, and prints the cost per snapshot. Each step runs from a
+timer so that the recorder's own timer runs in between, as it does while an artist works.
+Exits with status 1 when a check fails.
 """
 
+import json
 import os
 import sys
+import traceback
+import zipfile
 
 import bpy
 
@@ -19,36 +26,50 @@ import threedflow_recorder as rec  # noqa: E402
 
 out = sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "/tmp/3dflow-rec"
 rec.register()
+STROKES = 3
+
+
+def fail(msg):
+    print("RECORDER TEST FAILED:", msg, flush=True)
+    os._exit(1)
 
 
 def view3d():
     win = bpy.context.window_manager.windows[0]
     area = next(a for a in win.screen.areas if a.type == "VIEW_3D")
     region = next(r for r in area.regions if r.type == "WINDOW")
-    return win, area, region
+    return win, region
+
+
+def events(*evs):
+    """Simulated input, in pixels from the viewport's centre."""
+    win, region = view3d()
+    cx, cy = region.x + region.width // 2, region.y + region.height // 2
+    for kind, value, dx, dy, mods in evs:
+        win.event_simulate(type=kind, value=value, x=cx + dx, y=cy + dy, **mods)
+
+
+def move(dx, dy):
+    return ("MOUSEMOVE", "NOTHING", dx, dy, {})
+
+
+def stroke_start(k):
+    return lambda: events(move(-90, -40 + 40 * k))
 
 
 def stroke(k):
-    win, area, region = view3d()
-    cx, cy = region.width / 2, region.height / 2
-    pts = []
-    for i in range(12):
-        mx = cx - 120 + 20 * i
-        my = cy - 60 + 30 * k
-        loc = (-0.6 + 0.1 * i, -0.3 + 0.2 * k, 1.0)  # on the top face (the brush acts there)
-        pts.append({"name": "", "location": loc, "mouse": (mx, my), "mouse_event": (mx, my), "pressure": 1.0,
-                    "size": 60.0, "pen_flip": False, "time": i * 0.01, "is_start": i == 0, "x_tilt": 0.0, "y_tilt": 0.0})
-    with bpy.context.temp_override(window=win, area=area, region=region):
-        bpy.ops.sculpt.brush_stroke(stroke=pts, mode="NORMAL")
+    def run():
+        y = -40 + 40 * k
+        events(("LEFTMOUSE", "PRESS", -90, y, {}), *[move(-90 + 10 * i, y + i) for i in range(19)],
+               ("LEFTMOUSE", "RELEASE", 90, y + 18, {}))
+    return run
 
 
 def step_setup():
-    cube = bpy.data.objects.get("Cube")
+    cube = bpy.data.objects["Cube"]
     bpy.context.view_layer.objects.active = cube
     cube.select_set(True)
-    root = os.path.join(out, "session")
-    rec.start(root)
-    return None
+    rec.start(os.path.join(out, "session"))
 
 
 def step_subdivide():
@@ -57,37 +78,92 @@ def step_subdivide():
     m.levels = 7
     m.subdivision_type = "SIMPLE"
     bpy.ops.object.modifier_apply(modifier="sub")
+    bpy.ops.ed.undo_push(message="Apply Modifier")  # scripted operators push no undo step
 
 
 def step_sculpt_mode():
     bpy.ops.object.mode_set(mode="SCULPT")
+    bpy.ops.ed.undo_push(message="Sculpt Mode")
 
 
-def step_object_mode():
+def step_undo():
+    events(("LEFT_CTRL", "PRESS", 0, 0, {}), ("Z", "PRESS", 0, 0, {"ctrl": True}),
+           ("Z", "RELEASE", 0, 0, {"ctrl": True}), ("LEFT_CTRL", "RELEASE", 0, 0, {}))
+
+
+def step_edit_mode():
     bpy.ops.object.mode_set(mode="OBJECT")
-    bpy.ops.transform.translate(value=(0.3, 0, 0))
+    me = bpy.context.view_layer.objects.active.data
+    for elems in (me.vertices, me.edges, me.polygons):
+        elems.foreach_set("select", [False] * len(elems))
+    # The face nearest the top of the cube's +z side: in view, so the extrude is visible.
+    top = max(me.polygons, key=lambda p: p.center.z * 10 - abs(p.center.x) - abs(p.center.y))
+    top.select = True
+    for v in top.vertices:
+        me.vertices[v].select = True
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.ed.undo_push(message="Edit Mode")
+    events(move(0, 0))
 
 
 def step_extrude():
-    bpy.ops.object.mode_set(mode="EDIT")
-    bpy.ops.mesh.select_all(action="DESELECT")
-    bpy.ops.object.mode_set(mode="OBJECT")
-    bpy.context.view_layer.objects.active.data.polygons[0].select = True
-    bpy.ops.object.mode_set(mode="EDIT")
-    bpy.ops.mesh.extrude_region_shrink_fatten(TRANSFORM_OT_shrink_fatten={"value": 0.2})
-    bpy.ops.object.mode_set(mode="OBJECT")
+    events(("E", "PRESS", 0, 0, {}), ("E", "RELEASE", 0, 0, {}), move(0, 20), move(0, 60),
+           ("LEFTMOUSE", "PRESS", 0, 60, {}), ("LEFTMOUSE", "RELEASE", 0, 60, {}))
+
+
+def face_count(ply):
+    head = ply[: ply.index(b"end_header\n")].decode()
+    return int(head.split("element face ")[1].split()[0])
 
 
 def step_stop():
     path = rec.stop()
-    secs = rec._State.seconds
-    mean = sum(secs[1:]) / max(1, len(secs) - 1)
+    secs, watch = rec._State.seconds, rec._State.watch_seconds
     faces = len(bpy.context.view_layer.objects.active.data.polygons)
-    print(f"RECORDER: {rec._State.count} snapshots, {faces} faces, mean save {mean * 1000:.1f} ms, max {max(secs) * 1000:.1f} ms -> {path}")
+    mean = sum(secs[1:]) / max(1, len(secs) - 1)
+    wmean = sum(watch) / max(1, len(watch))
+    print(f"RECORDER: {rec._State.count} snapshots, {faces} faces, save mean {mean * 1000:.1f} ms, "
+          f"max {max(secs) * 1000:.1f} ms; Sculpt-mode watch mean {wmean * 1000:.1f} ms "
+          f"every {rec.POLL_SECONDS * 1000:.0f} ms -> {path}", flush=True)
+    with zipfile.ZipFile(path) as z:
+        names = sorted(n for n in z.namelist() if n.endswith(".ply"))
+        plys = [z.read(n) for n in names]
+        sides = [json.loads(z.read(n[:-4] + ".json")) for n in names]
+    tools = [s["tool"] for s in sides]
+    print("RECORDER sidecars:", [(s["tool"], s.get("undo_step")) for s in sides], flush=True)
+    expect = ["start", "object.edit"] + ["sculpt.brush_stroke"] * STROKES + ["undo", "MESH_OT_extrude_region_move"]
+    if tools != expect:
+        fail(f"snapshot tools {tools}, expected {expect}")
+    for i in range(1, len(plys)):
+        if plys[i] == plys[i - 1]:
+            fail(f"snapshot {i} repeats snapshot {i - 1}")
+    undo = tools.index("undo")
+    if plys[undo] != plys[undo - 2]:
+        fail("Ctrl+Z did not restore the mesh from before the last stroke")
+    for s in sides[2 : 2 + STROKES]:
+        if s.get("sculpt_tool") != "DRAW" or not s.get("radius") or s.get("undo_step") != s.get("brush"):
+            fail(f"sculpt sidecar lacks brush, radius or undo step: {s}")
+    ext = sides[-1]
+    if ext.get("undo_step") != "Extrude Region and Move" or face_count(plys[-1]) != face_count(plys[-2]) + 4:
+        fail(f"extrude snapshot wrong: {ext.get('undo_step')}, faces {face_count(plys[-2])} -> {face_count(plys[-1])}")
+    if not all(len(s.get("view", [])) == 4 for s in sides):
+        fail("a sidecar lacks the view matrix")
+    print("RECORDER CHECKS PASSED", flush=True)
     bpy.ops.wm.quit_blender()
 
 
-steps = [step_setup, step_subdivide, step_sculpt_mode] + [lambda k=k: stroke(k) for k in range(4)] + [step_object_mode, step_extrude, step_stop]
+def step_background_click():
+    # The first simulated press after entering Sculpt mode is not taken as a stroke; spend it
+    # on the empty background, where a stroke would not change anything anyway.
+    win, region = view3d()
+    dx, dy = region.width // 2 - 20, region.height // 2 - 20
+    events(move(dx, dy), ("LEFTMOUSE", "PRESS", dx, dy, {}), move(dx - 5, dy), ("LEFTMOUSE", "RELEASE", dx - 5, dy, {}))
+
+
+steps = [step_setup, step_subdivide, step_sculpt_mode, lambda: events(move(0, 0)), step_background_click, lambda: None]
+for k in range(STROKES):
+    steps += [stroke_start(k), stroke(k), lambda: None]
+steps += [step_undo, lambda: None, step_edit_mode, step_extrude, lambda: None, step_stop]
 
 
 def run_next():
@@ -97,12 +173,9 @@ def run_next():
     try:
         f()
     except Exception as e:
-        print("RECORDER TEST STEP FAILED:", getattr(f, "__name__", f), e)
-        import traceback
         traceback.print_exc()
-        bpy.ops.wm.quit_blender()
-        return None
-    return 1.0
+        fail(f"step {getattr(f, '__name__', f)}: {e}")
+    return 0.7
 
 
 bpy.app.timers.register(run_next, first_interval=1.0)
