@@ -54,19 +54,28 @@ def move(dx, dy):
 
 
 def stroke_start(k):
-    return lambda: events(move(-90, -40 + 40 * k))
+    return lambda: events(move(-60, -40 + 40 * k))
 
 
 def stroke(k):
-    def run():
-        y = -40 + 40 * k
-        events(("LEFTMOUSE", "PRESS", -90, y, {}), *[move(-90 + 10 * i, y + i) for i in range(19)],
-               ("LEFTMOUSE", "RELEASE", 90, y + 18, {}))
+    """A left-button drag across the mesh, spread over several steps (with the recorder's
+    timer running between them, as during a real stroke, including pauses longer than the
+    recorder's settle time while the button is held)."""
+    y = -40 + 40 * k
+    xs = list(range(-60, 41, 8))  # stays on the cube's faces in the default view
+    parts = [xs[:3], xs[3:7], xs[7:10], xs[10:]]
+    run = [lambda: events(("LEFTMOUSE", "PRESS", xs[0], y, {}), *[move(x, y) for x in parts[0]])]
+    run += [lambda p=p: events(*[move(x, y) for x in p]) for p in parts[1:]]
+    run += [lambda: events(("LEFTMOUSE", "RELEASE", xs[-1], y, {}))]
     return run
+
+
+cube_corners = []
 
 
 def step_setup():
     cube = bpy.data.objects["Cube"]
+    cube_corners.extend(tuple(v.co) for v in cube.data.vertices)
     bpy.context.view_layer.objects.active = cube
     cube.select_set(True)
     rec.start(os.path.join(out, "session"))
@@ -106,9 +115,24 @@ def step_edit_mode():
     events(move(0, 0))
 
 
-def step_extrude():
-    events(("E", "PRESS", 0, 0, {}), ("E", "RELEASE", 0, 0, {}), move(0, 20), move(0, 60),
-           ("LEFTMOUSE", "PRESS", 0, 60, {}), ("LEFTMOUSE", "RELEASE", 0, 60, {}))
+def step_extrude_start():
+    events(("E", "PRESS", 0, 0, {}), ("E", "RELEASE", 0, 0, {}))
+
+
+def step_extrude_drag():
+    events(move(0, 20), move(0, 40), move(0, 60))
+
+
+def step_extrude_click():
+    events(("LEFTMOUSE", "PRESS", 0, 60, {}), ("LEFTMOUSE", "RELEASE", 0, 60, {}))
+
+
+def positions(ply):
+    import struct
+
+    end = ply.index(b"end_header\n") + len(b"end_header\n")
+    nv = int(ply[:end].decode().split("element vertex ")[1].split()[0])
+    return set(struct.iter_unpack("<3f", ply[end : end + 12 * nv]))
 
 
 def face_count(ply):
@@ -140,12 +164,26 @@ def step_stop():
     undo = tools.index("undo")
     if plys[undo] != plys[undo - 2]:
         fail("Ctrl+Z did not restore the mesh from before the last stroke")
+    lo, hi = [min(c) for c in zip(*cube_corners)], [max(c) for c in zip(*cube_corners)]
     for s in sides[2 : 2 + STROKES]:
         if s.get("sculpt_tool") != "DRAW" or not s.get("radius") or s.get("undo_step") != s.get("brush"):
             fail(f"sculpt sidecar lacks brush, radius or undo step: {s}")
+        pts = (s.get("strokes") or [{}])[0].get("points", [])
+        # The tracer starts once the stroke has changed the mesh, so the first few cursor
+        # positions are not seen; the rest of the drag is.
+        if len(pts) < 5:
+            fail(f"a stroke has {len(pts)} points, expected the traced drag (5 or more): {s}")
+        far = [sum((p[i] - pts[0][i]) ** 2 for i in range(3)) ** 0.5 for p in pts]
+        if far[-1] < 0.3 or far[-1] < 0.9 * max(far):
+            fail(f"stroke points do not follow the drag: {pts}")
+        if any(not (lo[i] - 0.5 <= p[i] <= hi[i] + 0.5) for p in pts for i in range(3)):
+            fail(f"stroke points outside the mesh: {pts}")
+    print("RECORDER stroke points:", [len(s["strokes"][0]["points"]) for s in sides[2 : 2 + STROKES]], flush=True)
     ext = sides[-1]
     if ext.get("undo_step") != "Extrude Region and Move" or face_count(plys[-1]) != face_count(plys[-2]) + 4:
         fail(f"extrude snapshot wrong: {ext.get('undo_step')}, faces {face_count(plys[-2])} -> {face_count(plys[-1])}")
+    if len(positions(plys[-1]) - positions(plys[-2])) < 4:
+        fail("the extrude did not move its face (no new vertex positions)")
     if not all(len(s.get("view", [])) == 4 for s in sides):
         fail("a sidecar lacks the view matrix")
     print("RECORDER CHECKS PASSED", flush=True)
@@ -162,8 +200,8 @@ def step_background_click():
 
 steps = [step_setup, step_subdivide, step_sculpt_mode, lambda: events(move(0, 0)), step_background_click, lambda: None]
 for k in range(STROKES):
-    steps += [stroke_start(k), stroke(k), lambda: None]
-steps += [step_undo, lambda: None, step_edit_mode, step_extrude, lambda: None, step_stop]
+    steps += [stroke_start(k), *stroke(k), lambda: None]
+steps += [step_undo, lambda: None, step_edit_mode, step_extrude_start, step_extrude_drag, step_extrude_click, lambda: None, step_stop]
 
 
 def run_next():

@@ -36,6 +36,7 @@ from array import array
 
 POLL_SECONDS = 0.1  # how often the recorder looks for a finished edit
 SETTLE_SECONDS = 0.25  # a geometry change with no further change for this long is one edit
+STROKE_WAIT_SECONDS = 10.0  # longest pause mid-stroke that still keeps it one stroke
 WATCH_SHARE = 0.03  # at most this share of Blender's main thread goes to watching sculpt strokes
 
 
@@ -52,6 +53,9 @@ class _State:
     history = None  # "undo" / "redo" when the next change comes from undo history
     seconds = []  # cost of each saved snapshot
     watch_seconds = []  # cost of each look at the positions in Sculpt mode
+    tracer = None  # "tracing" while a stroke tracer runs, "released" / "missed" once it ended
+    rays = []  # world-space (origin, direction) under the cursor during the traced stroke
+    tracer_cancel = False  # asks a running tracer to end at its next event
 
 
 def _atomic_write(path, data):
@@ -188,10 +192,131 @@ def _stroke_points(op, obj):
     return points
 
 
-def _sidecar(context, obj, op, label):
+def _ply_positions(data):
+    """Vertex positions (n × 3 float32) of a PLY written by `_mesh_ply`."""
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    nv = int(data[:end].split(b"element vertex ")[1].split()[0])
+    return np.frombuffer(data, dtype="<f4", count=nv * 3, offset=end).reshape(nv, 3)
+
+
+def traced_points(obj, before, after, rays):
+    """Stroke points from the traced cursor rays: for each ray that meets the mesh (passes
+    within about two vertex spacings of a vertex), the surface vertex under the cursor (of
+    the vertices close to the ray, the one nearest the eye), kept when the stroke moved it;
+    in object space, in stroke order, consecutive repeats dropped."""
+    if np is None or not rays or before is None:
+        return []
+    a, b = _ply_positions(before), _ply_positions(after)
+    if a.shape != b.shape or len(b) == 0:
+        return []
+    moved = np.any(a != b, axis=1)
+    if not moved.any():
+        return []
+    pos = b.astype(np.float64)
+    size = float(np.linalg.norm(pos.max(axis=0) - pos.min(axis=0))) or 1.0
+    hit2 = (2.0 * size / np.sqrt(len(pos))) ** 2  # about two vertex spacings on the surface
+    inv = obj.matrix_world.inverted()
+    inv3 = inv.to_3x3()
+    points = []
+    for origin, direction in rays:
+        o = np.array(inv @ origin)
+        d = np.array((inv3 @ direction).normalized())
+        v = pos - o
+        t = v @ d
+        dist2 = np.einsum("ij,ij->i", v, v) - t * t
+        dist2[t <= 0] = np.inf
+        nearest = float(dist2.min())
+        if not nearest <= hit2:
+            continue  # the cursor was off the mesh
+        tol = max(4.0 * nearest, (0.005 * size) ** 2)
+        near = np.flatnonzero(dist2 <= tol)
+        i = int(near[np.argmin(t[near])])  # the front surface, not one behind it
+        if moved[i]:
+            p = [float(x) for x in pos[i]]
+            if not points or points[-1] != p:
+                points.append(p)
+    return points
+
+
+def _view3d_under(window, x, y):
+    """The 3D view's main region under window pixel (x, y), with its view, or None."""
+    for area in window.screen.areas if window.screen else []:
+        if area.type != "VIEW_3D":
+            continue
+        for region in area.regions:
+            if region.type == "WINDOW" and region.x <= x < region.x + region.width and region.y <= y < region.y + region.height:
+                return region, area.spaces.active.region_3d
+    return None
+
+
+class THREEDFLOW_OT_trace(bpy.types.Operator):
+    """Follows the cursor during a sculpt stroke (internal to the recorder). Started while
+    a stroke is running, it sits above the stroke's own handler, notes where the cursor
+    points and passes every event on untouched. It ends at the button's release (the stroke
+    is complete), at a new press (the stroke it was started for had already ended) or when
+    the recorder asks."""
+
+    bl_idname = "threedflow.trace"
+    bl_label = "3DFlow stroke tracer"
+    bl_options = {"INTERNAL"}
+
+    def invoke(self, context, event):
+        if _State.folder is None or _State.tracer == "tracing":
+            return {"CANCELLED"}
+        _State.tracer, _State.rays, _State.tracer_cancel = "tracing", [], False
+        self._note(context, event)
+        context.window_manager.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def _note(self, context, event):
+        from bpy_extras import view3d_utils
+
+        hit = _view3d_under(context.window, event.mouse_x, event.mouse_y)
+        if hit is None:
+            return
+        region, rv3d = hit
+        co = (event.mouse_x - region.x, event.mouse_y - region.y)
+        origin = view3d_utils.region_2d_to_origin_3d(region, rv3d, co)
+        direction = view3d_utils.region_2d_to_vector_3d(region, rv3d, co)
+        _State.rays.append((origin, direction))
+
+    def modal(self, context, event):
+        if _State.folder is None or _State.tracer_cancel:
+            _State.tracer = "missed"
+            return {"FINISHED", "PASS_THROUGH"}
+        if event.type in {"LEFTMOUSE", "PEN", "RIGHTMOUSE", "MIDDLEMOUSE"} or event.type == "ESC":
+            if event.value == "RELEASE" and event.type in {"LEFTMOUSE", "PEN"}:
+                self._note(context, event)
+                _State.tracer = "released"
+            else:  # a new press, a cancel: this is not the stroke we were started for
+                _State.tracer = "missed"
+            return {"FINISHED", "PASS_THROUGH"}
+        if event.type in {"MOUSEMOVE", "INBETWEEN_MOUSEMOVE"}:
+            self._note(context, event)
+        return {"PASS_THROUGH"}
+
+
+def _start_tracer():
+    """Starts the tracer in the window with a 3D view (a stroke just changed the mesh)."""
+    if np is None or _State.tracer == "tracing":
+        return
+    for win in bpy.context.window_manager.windows:
+        for area in win.screen.areas:
+            if area.type == "VIEW_3D":
+                region = next((r for r in area.regions if r.type == "WINDOW"), None)
+                try:
+                    with bpy.context.temp_override(window=win, area=area, region=region):
+                        bpy.ops.threedflow.trace("INVOKE_DEFAULT")
+                except Exception as e:  # the snapshot is still saved, without points
+                    print("3DFlow recorder: cannot follow the stroke:", e)
+                return
+
+
+def _sidecar(context, obj, op, label, traced=None):
     """SPEC §1 sidecar: what produced this snapshot. `op` is the newly registered operator
     (None when the change came without one: a sculpt stroke, a scripted change); `label` is
-    "undo"/"redo" when the change came from undo history."""
+    "undo"/"redo" when the change came from undo history; `traced` the points of the
+    stroke the tracer followed, if any."""
     mode = context.mode
     if _State.count == 0:
         tool, step = "start", "start"
@@ -216,7 +341,12 @@ def _sidecar(context, obj, op, label):
             side.update(info)
             if step is None:
                 step = info["brush"]  # a stroke's undo step is named after its brush
-            points = _stroke_points(op, obj) if op is not None and "brush_stroke" in op.bl_idname.lower() else []
+            if op is not None and "brush_stroke" in op.bl_idname.lower():
+                points = _stroke_points(op, obj)
+            elif not label and traced is not None:
+                points = traced
+            else:
+                points = []
             if points:
                 scale = sum(obj.matrix_world.to_scale()) / 3 or 1.0
                 radius = (info["radius"] or 0.0) / scale
@@ -238,8 +368,19 @@ def save_snapshot(context, op=None, label=None):
     data = mesh_ply_bytes(obj, context.evaluated_depsgraph_get())
     if data == _State.last_bytes:
         return False  # nothing changed (a selection, a view change, a no-op operator)
+    traced = None
+    if _State.tracer == "released" and _State.rays:
+        try:
+            traced = traced_points(obj, _State.last_bytes, data, _State.rays)
+        except Exception as e:
+            print("3DFlow recorder: stroke points not found:", e)
+    _State.rays = []
+    if _State.tracer == "tracing":
+        _State.tracer_cancel = True  # what it follows from now on belongs to no snapshot
+    else:
+        _State.tracer = None
     try:
-        side = _sidecar(context, obj, op, label)
+        side = _sidecar(context, obj, op, label, traced)
     except Exception as e:  # a sidecar is optional; the snapshot is not
         print("3DFlow recorder: sidecar incomplete:", e)
         side = {"tool": label or (op.bl_idname if op else "edit")}
@@ -305,6 +446,8 @@ def _poll():
         _State.watch_seconds.append(time.perf_counter() - t0)
         if _State.sculpt_digest is not None and digest != _State.sculpt_digest:
             _State.dirty_at = now
+            if not _State.history:
+                _start_tracer()
         _State.sculpt_digest = digest
     else:
         _State.sculpt_digest = None
@@ -312,6 +455,10 @@ def _poll():
     settled = _State.dirty_at is not None and now - _State.dirty_at >= SETTLE_SECONDS
     if ctx.mode == "EDIT_MESH" and not (new_op or label):
         settled = False
+    if settled and _State.tracer == "tracing" and now - _State.dirty_at < STROKE_WAIT_SECONDS:
+        settled = False  # the button is still down: the stroke goes on (a pause mid-stroke)
+    elif settled and _State.tracer == "tracing":
+        _State.tracer_cancel = True
     if new_op or settled or label:
         _State.last_op, _State.last_len = key, len(ops)
         _State.dirty_at = None
@@ -340,6 +487,7 @@ def start(folder):
     _State.dirty_at = None
     _State.history = None
     _State.sculpt_digest = None
+    _State.tracer, _State.rays, _State.tracer_cancel = None, [], False
     save_snapshot(bpy.context)
     for name, fn in HANDLERS:
         handlers = getattr(bpy.app.handlers, name)
@@ -418,7 +566,7 @@ class THREEDFLOW_PT_panel(bpy.types.Panel):
                 col.label(text=f"last save {_State.seconds[-1] * 1000:.0f} ms")
 
 
-CLASSES = (THREEDFLOW_OT_start, THREEDFLOW_OT_stop, THREEDFLOW_PT_panel)
+CLASSES = (THREEDFLOW_OT_start, THREEDFLOW_OT_stop, THREEDFLOW_OT_trace, THREEDFLOW_PT_panel)
 
 
 def register():
