@@ -217,10 +217,16 @@ if (fixtures.has("/fixtures/blender.zip")) {
     const { browser, page } = await open(WEBGL, "?renderer=webgl&url=fixtures/blender.zip");
     try {
       const s = await waitState(page, ["ready"], 120000);
-      assert(s.snapshots >= 4 && s.levels === s.snapshots, `recorded session: ${JSON.stringify(s)}`);
+      assert(s.snapshots >= 7 && s.levels === s.snapshots, `recorded session: ${JSON.stringify(s)}`);
       await page.waitForTimeout(500);
       const st = stats(await page.screenshot({ path: path.join(out, "blender.png") }), VIEW);
       assert(st.std > 8, `the recorded mesh is drawn (std ${st.std.toFixed(1)})`);
+      // The whole session in one step shows the strokes the recorder traced.
+      await page.evaluate(() => window.threedflow.select(1, 0));
+      await page.waitForTimeout(800);
+      const s1 = await page.evaluate(() => window.threedflow.status());
+      assert(s1.strokeSegments >= 12, `recorded strokes drawn at level 1: ${s1.strokeSegments}`);
+      await page.screenshot({ path: path.join(out, "blender-strokes.png") });
     } finally { await browser.close(); }
   });
 } else {
