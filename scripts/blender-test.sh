@@ -23,6 +23,11 @@ grep -q "RECORDER CHECKS PASSED" "$out/blender.log" || { echo "the recorder's ch
 test -f "$out/session.zip" || { echo "no session.zip written"; exit 1; }
 if ls "$out"/session/*.partial >/dev/null 2>&1; then echo "a half-written snapshot was left"; exit 1; fi
 cargo run --release --quiet --bin threedflow -- summarize "$out/session.zip" -o "$out/summary.json"
+# Blender quit in the middle of the second recording: the folder is a complete session.
+if ls "$out"/quit-mid-session/*.partial >/dev/null 2>&1; then echo "quitting left a half-written snapshot"; exit 1; fi
+q=$(cargo run --release --quiet --bin threedflow -- info "$out/quit-mid-session" | head -1)
+echo "after quitting mid-session: $q"
+case "$q" in *": 2 snapshots"*) ;; *) echo "expected the 2 snapshots saved before quitting"; exit 1;; esac
 n=$(python3 -c "import json,sys; print(len(json.load(open(sys.argv[1]))['snapshots']))" "$out/summary.json")
 if [ "$n" -lt 7 ]; then echo "expected at least 7 snapshots, got $n"; exit 1; fi
 echo "blender recorder: $n snapshots summarized"

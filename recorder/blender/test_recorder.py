@@ -141,14 +141,22 @@ def face_count(ply):
 
 
 def step_stop():
+    writer = rec._State.writer
     path = rec.stop()
+    if writer.error:
+        fail(f"a snapshot was not written: {writer.error}")
+    wmean_disk = sum(writer.seconds) / max(1, len(writer.seconds))
     secs, watch = rec._State.seconds, rec._State.watch_seconds
+    bpy.ops.object.mode_set(mode="OBJECT")
     faces = len(bpy.context.view_layer.objects.active.data.polygons)
     mean = sum(secs[1:]) / max(1, len(secs) - 1)
     wmean = sum(watch) / max(1, len(watch))
+    trace = rec._State.trace_seconds
+    tmean = sum(trace) / max(1, len(trace))
     print(f"RECORDER: {rec._State.count} snapshots, {faces} faces, save mean {mean * 1000:.1f} ms, "
-          f"max {max(secs) * 1000:.1f} ms; Sculpt-mode watch mean {wmean * 1000:.1f} ms "
-          f"every {rec.POLL_SECONDS * 1000:.0f} ms -> {path}", flush=True)
+          f"max {max(secs) * 1000:.1f} ms (of which stroke points {tmean * 1000:.1f} ms per stroke); "
+          f"Sculpt-mode watch mean {wmean * 1000:.1f} ms every {rec.POLL_SECONDS * 1000:.0f} ms; "
+          f"writing aside {wmean_disk * 1000:.1f} ms per snapshot -> {path}", flush=True)
     with zipfile.ZipFile(path) as z:
         names = sorted(n for n in z.namelist() if n.endswith(".ply"))
         plys = [z.read(n) for n in names]
@@ -187,6 +195,16 @@ def step_stop():
     if not all(len(s.get("view", [])) == 4 for s in sides):
         fail("a sidecar lacks the view matrix")
     print("RECORDER CHECKS PASSED", flush=True)
+    # Then a second recording that Blender quits in the middle of (no Stop):
+    # scripts/blender-test.sh checks that what it wrote is complete and opens.
+    rec.start(os.path.join(out, "quit-mid-session"))
+
+
+def step_edit_and_quit():
+    me = bpy.context.view_layer.objects.active.data
+    me.vertices[0].co.x += 0.25
+    me.update()
+    rec.save_snapshot(bpy.context)  # queued for the writer, then Blender quits at once
     bpy.ops.wm.quit_blender()
 
 
@@ -198,10 +216,10 @@ def step_background_click():
     events(move(dx, dy), ("LEFTMOUSE", "PRESS", dx, dy, {}), move(dx - 5, dy), ("LEFTMOUSE", "RELEASE", dx - 5, dy, {}))
 
 
-steps = [step_setup, step_subdivide, step_sculpt_mode, lambda: events(move(0, 0)), step_background_click, lambda: None]
+steps = [step_setup, step_subdivide, lambda: None, step_sculpt_mode, lambda: events(move(0, 0)), step_background_click, lambda: None]
 for k in range(STROKES):
     steps += [stroke_start(k), *stroke(k), lambda: None]
-steps += [step_undo, lambda: None, step_edit_mode, step_extrude_start, step_extrude_drag, step_extrude_click, lambda: None, step_stop]
+steps += [step_undo, lambda: None, step_edit_mode, step_extrude_start, step_extrude_drag, step_extrude_click, lambda: None, step_stop, step_edit_and_quit]
 
 
 def run_next():

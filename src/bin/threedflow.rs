@@ -3,6 +3,7 @@
 #[cfg(not(target_arch = "wasm32"))]
 mod cli {
     use clap::{Parser, Subcommand};
+    use std::fmt::Write as _;
     use std::io::IsTerminal;
     use std::path::PathBuf;
     use threedflow::flow::{Control, Phase, Progress, Summary, Weights};
@@ -174,7 +175,9 @@ mod cli {
                 if let Some(b) = &pb {
                     b.finish_and_clear();
                 }
-                println!(
+                let mut out = String::new();
+                let _ = writeln!(
+                    out,
                     "{}: {} snapshots, {} distinct faces, {} face instances, {} vertices",
                     src.name(),
                     session.num_deltas(),
@@ -182,7 +185,8 @@ mod cli {
                     session.num_instances(),
                     session.num_vertices()
                 );
-                println!(
+                let _ = writeln!(
+                    out,
                     "{:>5}  {:<40} {:>9} {:>9} {:>9} {:>9}  tool",
                     "delta", "snapshot", "faces", "dropped", "added", "deleted"
                 );
@@ -192,7 +196,8 @@ mod cli {
                         .as_ref()
                         .and_then(|a| a.tool.clone())
                         .unwrap_or_default();
-                    println!(
+                    let _ = writeln!(
+                        out,
                         "{:>5}  {:<40} {:>9} {:>9} {:>9} {:>9}  {}",
                         i,
                         r.name,
@@ -203,15 +208,16 @@ mod cli {
                         tool
                     );
                     for w in &r.warnings {
-                        println!("       warning: {w}");
+                        let _ = writeln!(out, "       warning: {w}");
                     }
                 }
                 for s in &import.skipped {
-                    println!("skipped (not a mesh or sidecar): {s}");
+                    let _ = writeln!(out, "skipped (not a mesh or sidecar): {s}");
                 }
                 for s in &import.orphan_sidecars {
-                    println!("skipped (sidecar without a snapshot): {s}");
+                    let _ = writeln!(out, "skipped (sidecar without a snapshot): {s}");
                 }
+                print_out(&out)?;
             }
             Cmd::FromGit { repo, path, output } => {
                 // Write to a temporary name first: a failed run never leaves a half zip.
@@ -264,6 +270,21 @@ mod cli {
             }
         }
         Ok(())
+    }
+
+    /// Writes to stdout; a reader that stopped reading (`| head`) is not an error.
+    fn print_out(text: &str) -> Result<(), String> {
+        use std::io::Write as _;
+        let mut stdout = std::io::stdout().lock();
+        match stdout
+            .write_all(text.as_bytes())
+            .and_then(|()| stdout.flush())
+        {
+            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+                Err(format!("cannot write to standard output: {e}"))
+            }
+            _ => Ok(()),
+        }
     }
 }
 

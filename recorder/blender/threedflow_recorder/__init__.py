@@ -21,8 +21,11 @@ bl_info = {
     "category": "System",
 }
 
+import atexit
 import json
 import os
+import queue
+import threading
 import time
 import zipfile
 
@@ -51,10 +54,13 @@ class _State:
     last_bytes = None
     sculpt_digest = None
     history = None  # "undo" / "redo" when the next change comes from undo history
-    seconds = []  # cost of each saved snapshot
+    stroke = False  # the pending change was seen in the sculpted positions (a stroke)
+    seconds = []  # main-thread cost of each saved snapshot (the files are written aside)
     watch_seconds = []  # cost of each look at the positions in Sculpt mode
+    writer = None  # the _Writer of the session being recorded
+    trace_seconds = []  # cost of finding each traced stroke's points (part of its save)
     tracer = None  # "tracing" while a stroke tracer runs, "released" / "missed" once it ended
-    rays = []  # world-space (origin, direction) under the cursor during the traced stroke
+    trace = None  # the traced stroke: its 3D view's pixels, projection and cursor positions
     tracer_cancel = False  # asks a running tracer to end at its next event
 
 
@@ -73,6 +79,49 @@ def _sculpt_reads_original(obj):
     mesh is stale until the mode is left: read the original, which is what the artist sees.
     With modifiers, Blender re-evaluates after each stroke and the evaluated mesh is right."""
     return obj.mode == "SCULPT" and not any(m.show_viewport for m in obj.modifiers)
+
+
+class _Writer:
+    """Writes snapshot files in order on a thread of its own, so that the disk (and its
+    fsync) never holds up Blender's main thread. `close` waits for every queued file."""
+
+    def __init__(self):
+        self.queue = queue.Queue()
+        self.error = None
+        self.seconds = []
+        # A daemon thread, so that quitting Blender mid-session never waits on it; the files
+        # still queued are written by the exit hook below.
+        self.thread = threading.Thread(target=self._run, name="3dflow-writer", daemon=True)
+        self.thread.start()
+
+    def _run(self):
+        while True:
+            item = self.queue.get()
+            if item is None:
+                return
+            t0 = time.perf_counter()
+            try:
+                for path, data in item:
+                    _atomic_write(path, data)
+            except Exception as e:  # e.g. the disk is full: keep the session, say so
+                self.error = f"{path}: {e}"
+                print("3DFlow recorder: could not write", self.error)
+            self.seconds.append(time.perf_counter() - t0)
+
+    def put(self, files):
+        self.queue.put(files)
+
+    def close(self):
+        self.queue.put(None)
+        self.thread.join()
+
+
+@atexit.register
+def _on_exit():
+    """Blender quits while recording: write what is queued; the folder stays a valid
+    session (open it with the CLI, or zip it)."""
+    if _State.folder is not None and _State.writer is not None:
+        _State.writer.close()
 
 
 def mesh_ply_bytes(obj, depsgraph):
@@ -199,12 +248,13 @@ def _ply_positions(data):
     return np.frombuffer(data, dtype="<f4", count=nv * 3, offset=end).reshape(nv, 3)
 
 
-def traced_points(obj, before, after, rays):
-    """Stroke points from the traced cursor rays: for each ray that meets the mesh (passes
-    within about two vertex spacings of a vertex), the surface vertex under the cursor (of
-    the vertices close to the ray, the one nearest the eye), kept when the stroke moved it;
-    in object space, in stroke order, consecutive repeats dropped."""
-    if np is None or not rays or before is None:
+def traced_points(obj, before, after, trace):
+    """Stroke points from the traced cursor: for each cursor position that lies over the
+    mesh (a vertex projects within a few pixels of it), the vertex under the cursor nearest
+    the eye (the front surface, not one behind it), kept when the stroke moved it; in object
+    space, in stroke order, consecutive repeats dropped. One projection of the mesh per
+    stroke, then only the vertices inside the stroke's screen rectangle are looked at."""
+    if np is None or trace is None or not trace["cursor"] or before is None:
         return []
     a, b = _ply_positions(before), _ply_positions(after)
     if a.shape != b.shape or len(b) == 0:
@@ -212,27 +262,32 @@ def traced_points(obj, before, after, rays):
     moved = np.any(a != b, axis=1)
     if not moved.any():
         return []
+    m = np.array(trace["persp"] @ obj.matrix_world, dtype=np.float64)
     pos = b.astype(np.float64)
-    size = float(np.linalg.norm(pos.max(axis=0) - pos.min(axis=0))) or 1.0
-    hit2 = (2.0 * size / np.sqrt(len(pos))) ** 2  # about two vertex spacings on the surface
-    inv = obj.matrix_world.inverted()
-    inv3 = inv.to_3x3()
+    clip = pos @ m[:, :3].T + m[:, 3]
+    w = clip[:, 3]
+    front = w > 1e-9
+    w = np.where(front, w, 1.0)
+    px = (clip[:, 0] / w + 1.0) * (trace["width"] / 2.0)
+    py = (clip[:, 1] / w + 1.0) * (trace["height"] / 2.0)
+    depth = clip[:, 2] / w
+    cur = np.array(trace["cursor"], dtype=np.float64)
+    reach = 4.0  # pixels: a cursor farther than this from every vertex is off the mesh
+    lo, hi = cur.min(axis=0) - reach, cur.max(axis=0) + reach
+    sub = np.flatnonzero(front & (px >= lo[0]) & (px <= hi[0]) & (py >= lo[1]) & (py <= hi[1]))
+    if len(sub) == 0:
+        return []
+    spx, spy, sdepth = px[sub], py[sub], depth[sub]
     points = []
-    for origin, direction in rays:
-        o = np.array(inv @ origin)
-        d = np.array((inv3 @ direction).normalized())
-        v = pos - o
-        t = v @ d
-        dist2 = np.einsum("ij,ij->i", v, v) - t * t
-        dist2[t <= 0] = np.inf
-        nearest = float(dist2.min())
-        if not nearest <= hit2:
-            continue  # the cursor was off the mesh
-        tol = max(4.0 * nearest, (0.005 * size) ** 2)
-        near = np.flatnonzero(dist2 <= tol)
-        i = int(near[np.argmin(t[near])])  # the front surface, not one behind it
+    for x, y in cur:
+        d2 = (spx - x) ** 2 + (spy - y) ** 2
+        nearest = float(d2.min())
+        if nearest > reach * reach:
+            continue
+        near = np.flatnonzero(d2 <= max(4.0 * nearest, 4.0))
+        i = int(sub[near[np.argmin(sdepth[near])]])
         if moved[i]:
-            p = [float(x) for x in pos[i]]
+            p = [float(c) for c in pos[i]]
             if not points or points[-1] != p:
                 points.append(p)
     return points
@@ -263,22 +318,28 @@ class THREEDFLOW_OT_trace(bpy.types.Operator):
     def invoke(self, context, event):
         if _State.folder is None or _State.tracer == "tracing":
             return {"CANCELLED"}
-        _State.tracer, _State.rays, _State.tracer_cancel = "tracing", [], False
+        _State.tracer, _State.trace, _State.tracer_cancel = "tracing", None, False
         self._note(context, event)
         context.window_manager.modal_handler_add(self)
         return {"RUNNING_MODAL"}
 
     def _note(self, context, event):
-        from bpy_extras import view3d_utils
-
-        hit = _view3d_under(context.window, event.mouse_x, event.mouse_y)
-        if hit is None:
-            return
-        region, rv3d = hit
-        co = (event.mouse_x - region.x, event.mouse_y - region.y)
-        origin = view3d_utils.region_2d_to_origin_3d(region, rv3d, co)
-        direction = view3d_utils.region_2d_to_vector_3d(region, rv3d, co)
-        _State.rays.append((origin, direction))
+        """Notes the cursor, in the pixels of the 3D view the stroke is in."""
+        t = _State.trace
+        if t is None:
+            hit = _view3d_under(context.window, event.mouse_x, event.mouse_y)
+            if hit is None:
+                return
+            region, rv3d = hit
+            t = _State.trace = {
+                "x": region.x,
+                "y": region.y,
+                "width": region.width,
+                "height": region.height,
+                "persp": rv3d.perspective_matrix.copy(),
+                "cursor": [],
+            }
+        t["cursor"].append((event.mouse_x - t["x"], event.mouse_y - t["y"]))
 
     def modal(self, context, event):
         if _State.folder is None or _State.tracer_cancel:
@@ -312,7 +373,7 @@ def _start_tracer():
                 return
 
 
-def _sidecar(context, obj, op, label, traced=None):
+def _sidecar(context, obj, op, label, traced=None, stroke=False):
     """SPEC §1 sidecar: what produced this snapshot. `op` is the newly registered operator
     (None when the change came without one: a sculpt stroke, a scripted change); `label` is
     "undo"/"redo" when the change came from undo history; `traced` the points of the
@@ -324,7 +385,7 @@ def _sidecar(context, obj, op, label, traced=None):
         tool, step = label, label.capitalize()
     elif op is not None:
         tool, step = op.bl_idname, op.name
-    elif mode == "SCULPT":
+    elif mode == "SCULPT" and stroke:
         tool, step = "sculpt.brush_stroke", None
     else:
         tool, step = f"{mode.lower()}.edit", None
@@ -339,7 +400,7 @@ def _sidecar(context, obj, op, label, traced=None):
         info = _brush_info(context)
         if info:
             side.update(info)
-            if step is None:
+            if step is None and stroke:
                 step = info["brush"]  # a stroke's undo step is named after its brush
             if op is not None and "brush_stroke" in op.bl_idname.lower():
                 points = _stroke_points(op, obj)
@@ -358,9 +419,9 @@ def _sidecar(context, obj, op, label, traced=None):
     return side
 
 
-def save_snapshot(context, op=None, label=None):
-    """Saves the active object's mesh as the next snapshot unless it is unchanged.
-    Returns True when a snapshot was written."""
+def save_snapshot(context, op=None, label=None, stroke=False):
+    """Saves the active object's mesh as the next snapshot unless it is unchanged; `stroke`
+    when the change was seen in the sculpted positions. Returns True when one was written."""
     obj = context.view_layer.objects.active
     if obj is None or obj.type != "MESH" or _State.folder is None:
         return False
@@ -369,25 +430,29 @@ def save_snapshot(context, op=None, label=None):
     if data == _State.last_bytes:
         return False  # nothing changed (a selection, a view change, a no-op operator)
     traced = None
-    if _State.tracer == "released" and _State.rays:
+    if _State.tracer == "released" and _State.trace:
+        t1 = time.perf_counter()
         try:
-            traced = traced_points(obj, _State.last_bytes, data, _State.rays)
+            traced = traced_points(obj, _State.last_bytes, data, _State.trace)
         except Exception as e:
             print("3DFlow recorder: stroke points not found:", e)
-    _State.rays = []
+        _State.trace_seconds.append(time.perf_counter() - t1)
+    _State.trace = None
     if _State.tracer == "tracing":
         _State.tracer_cancel = True  # what it follows from now on belongs to no snapshot
     else:
         _State.tracer = None
     try:
-        side = _sidecar(context, obj, op, label, traced)
+        side = _sidecar(context, obj, op, label, traced, stroke)
     except Exception as e:  # a sidecar is optional; the snapshot is not
         print("3DFlow recorder: sidecar incomplete:", e)
         side = {"tool": label or (op.bl_idname if op else "edit")}
     name = f"{_State.count:05d}"
     # The mesh first, then its sidecar: a snapshot is complete once its .ply exists.
-    _atomic_write(os.path.join(_State.folder, name + ".ply"), data)
-    _atomic_write(os.path.join(_State.folder, name + ".json"), json.dumps(side).encode())
+    _State.writer.put([
+        (os.path.join(_State.folder, name + ".ply"), data),
+        (os.path.join(_State.folder, name + ".json"), json.dumps(side).encode()),
+    ])
     _State.last_bytes = data
     _State.seconds.append(time.perf_counter() - t0)
     _State.count += 1
@@ -446,6 +511,7 @@ def _poll():
         _State.watch_seconds.append(time.perf_counter() - t0)
         if _State.sculpt_digest is not None and digest != _State.sculpt_digest:
             _State.dirty_at = now
+            _State.stroke = True
             if not _State.history:
                 _start_tracer()
         _State.sculpt_digest = digest
@@ -463,8 +529,9 @@ def _poll():
         _State.last_op, _State.last_len = key, len(ops)
         _State.dirty_at = None
         _State.history = None
+        stroke, _State.stroke = _State.stroke, False
         try:
-            save_snapshot(ctx, last if new_op else None, label)
+            save_snapshot(ctx, last if new_op else None, label, stroke)
         except Exception as e:  # never break the artist's session
             print("3DFlow recorder: could not save a snapshot:", e)
     if _State.sculpt_digest is not None and _State.watch_seconds:
@@ -486,8 +553,11 @@ def start(folder):
     _State.last_bytes = None
     _State.dirty_at = None
     _State.history = None
+    _State.stroke = False
     _State.sculpt_digest = None
-    _State.tracer, _State.rays, _State.tracer_cancel = None, [], False
+    _State.tracer, _State.trace, _State.tracer_cancel = None, None, False
+    _State.trace_seconds = []
+    _State.writer = _Writer()
     save_snapshot(bpy.context)
     for name, fn in HANDLERS:
         handlers = getattr(bpy.app.handlers, name)
@@ -505,6 +575,7 @@ def stop():
     _poll()
     folder = _State.folder
     _State.folder = None
+    _State.writer.close()  # every snapshot is on disk before the zip is made
     if bpy.app.timers.is_registered(_poll):
         bpy.app.timers.unregister(_poll)
     for name, fn in HANDLERS:
@@ -543,8 +614,12 @@ class THREEDFLOW_OT_stop(bpy.types.Operator):
     bl_label = "Stop"
 
     def execute(self, context):
+        writer = _State.writer
         out = stop()
-        self.report({"INFO"}, f"3DFlow: wrote {out}")
+        if writer is not None and writer.error:
+            self.report({"WARNING"}, f"3DFlow: wrote {out}, but a snapshot could not be written: {writer.error}")
+        else:
+            self.report({"INFO"}, f"3DFlow: wrote {out}")
         return {"FINISHED"}
 
 
