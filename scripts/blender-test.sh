@@ -20,6 +20,9 @@ timeout 300 xvfb-run -a -s "-screen 0 1280x800x24" blender --factory-startup --e
   echo "blender run failed:"; tail -40 "$out/blender.log"; exit 1; }
 grep "RECORDER" "$out/blender.log"
 grep -q "RECORDER CHECKS PASSED" "$out/blender.log" || { echo "the recorder's checks did not run:"; tail -40 "$out/blender.log"; exit 1; }
+timeout 120 blender -b --factory-startup --python-exit-code 1 --python recorder/blender/test_background.py -- "$out/bg" > "$out/bg.log" 2>&1 || {
+  echo "windowless recorder checks failed:"; tail -30 "$out/bg.log"; exit 1; }
+grep "BACKGROUND" "$out/bg.log"
 test -f "$out/session.zip" || { echo "no session.zip written"; exit 1; }
 if ls "$out"/session/*.partial >/dev/null 2>&1; then echo "a half-written snapshot was left"; exit 1; fi
 cargo run --release --quiet --bin threedflow -- summarize "$out/session.zip" -o "$out/summary.json"

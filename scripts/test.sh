@@ -25,6 +25,9 @@ cargo test --release --target wasm32-unknown-unknown --test wasm
 step "Blender recorder (skipped, with a note, where Blender cannot be installed)"
 bash scripts/blender-test.sh
 
+step "Blender recorder on a current Blender (bpy module; skipped, with a note, where it cannot be installed)"
+bash scripts/blender-current-test.sh
+
 if [ -x scripts/browser-test.sh ]; then
   step "web app in headless Chromium"
   bash scripts/browser-test.sh

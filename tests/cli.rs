@@ -5,11 +5,11 @@ use std::process::{Command, Stdio};
 #[test]
 fn info_into_a_closed_pipe_exits_cleanly() {
     let dir = std::env::temp_dir().join(format!("threedflow-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::create_dir_all(&dir).expect("temp dir");
     for i in 0..3 {
         let z = i as f32 * 0.5;
         let obj = format!("v 0 0 0\nv 1 0 0\nv 1 1 {z}\nv 0 1 0\nf 1 2 3 4\n");
-        std::fs::write(dir.join(format!("{i}.obj")), obj).unwrap();
+        std::fs::write(dir.join(format!("{i}.obj")), obj).expect("snapshot written");
     }
     let mut child = Command::new(env!("CARGO_BIN_EXE_threedflow"))
         .arg("info")
@@ -19,7 +19,7 @@ fn info_into_a_closed_pipe_exits_cleanly() {
         .spawn()
         .expect("the CLI starts");
     drop(child.stdout.take()); // like `| head -0`: nobody reads
-    let out = child.wait_with_output().unwrap();
+    let out = child.wait_with_output().expect("the CLI ends");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         out.status.success(),

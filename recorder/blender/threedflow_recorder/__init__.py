@@ -209,21 +209,30 @@ def _first_attr(obj, *names):
 
 
 def _brush_info(context):
-    """Brush name, kind, radius and strength in Sculpt mode, or None."""
+    """Brush name, kind, radius and strength in Sculpt mode, or None. Blender 5 keeps the
+    unified settings under `tool_settings.sculpt` and gives the brush's size as a diameter
+    (`size`, `unprojected_size`); earlier releases give a radius (`size`,
+    `unprojected_radius`). The sidecar holds radii either way."""
     ts = context.tool_settings
-    brush = getattr(getattr(ts, "sculpt", None), "brush", None)
+    sculpt = getattr(ts, "sculpt", None)
+    brush = getattr(sculpt, "brush", None)
     if brush is None:
         return None
-    ups = _first_attr(ts, "unified_paint_settings") or _first_attr(ts.sculpt, "unified_paint_settings")
-    unified_size = bool(_first_attr(ups, "use_unified_size"))
-    unified_strength = bool(_first_attr(ups, "use_unified_strength"))
-    kind = _first_attr(brush, "sculpt_tool", "sculpt_brush_type") or "UNKNOWN"
+    ups = _first_attr(ts, "unified_paint_settings") or _first_attr(sculpt, "unified_paint_settings")
+    size_from = ups if _first_attr(ups, "use_unified_size") else brush
+    strength_from = ups if _first_attr(ups, "use_unified_strength") else brush
+    if hasattr(size_from, "unprojected_radius"):
+        radius, radius_px = size_from.unprojected_radius, _first_attr(size_from, "size")
+    else:
+        diameter, px = _first_attr(size_from, "unprojected_size"), _first_attr(size_from, "size")
+        radius = diameter / 2 if diameter is not None else None
+        radius_px = px / 2 if px is not None else None
     return {
         "brush": brush.name,
-        "sculpt_tool": kind,
-        "radius": _first_attr(ups if unified_size else brush, "unprojected_radius"),
-        "radius_px": _first_attr(ups if unified_size else brush, "size"),
-        "strength": _first_attr(ups if unified_strength else brush, "strength"),
+        "sculpt_tool": _first_attr(brush, "sculpt_tool", "sculpt_brush_type") or "UNKNOWN",
+        "radius": radius,
+        "radius_px": radius_px,
+        "strength": _first_attr(strength_from, "strength"),
     }
 
 
@@ -359,7 +368,7 @@ class THREEDFLOW_OT_trace(bpy.types.Operator):
 
 def _start_tracer():
     """Starts the tracer in the window with a 3D view (a stroke just changed the mesh)."""
-    if np is None or _State.tracer == "tracing":
+    if np is None or _State.tracer == "tracing" or bpy.app.background:
         return
     for win in bpy.context.window_manager.windows:
         for area in win.screen.areas:
