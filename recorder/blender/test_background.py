@@ -1,7 +1,8 @@
 """The recorder without a window, on any Blender: the bpy module from PyPI (a current
 release) or `blender -b`. Strokes and input need a window (test_recorder.py); this checks
-what does not: the add-on registers, Start saves the mesh, an applied modifier and an edit
-in Sculpt mode become snapshots with their sidecars (brush, radius, strength read through
+what does not: the add-on registers, Start refuses a non-mesh and saves the mesh, an
+applied modifier and an edit in Sculpt mode become snapshots (an edit to another object
+does not) with their sidecars (brush, radius, strength read through
 this release's API), and Stop writes a zip. Exits non-zero when a check fails.
 
     python test_background.py OUT_DIR          # with `pip install bpy`
@@ -36,6 +37,12 @@ def settle():
 
 
 rec.register()
+bpy.context.view_layer.objects.active = bpy.data.objects["Camera"]
+try:
+    rec.start(os.path.join(out, "camera"))
+    fail("Start with a camera active did not refuse")
+except ValueError as e:
+    print("BACKGROUND: Start with a camera active:", e, flush=True)
 cube = bpy.data.objects["Cube"]
 bpy.context.view_layer.objects.active = cube
 rec.start(os.path.join(out, "session"))
@@ -43,6 +50,13 @@ m = cube.modifiers.new("sub", "SUBSURF")
 m.levels = 4
 bpy.ops.object.modifier_apply(modifier="sub")
 settle()
+# Another object edited mid-session is not the recorded one: no snapshot.
+bpy.ops.mesh.primitive_uv_sphere_add()
+sphere = bpy.context.view_layer.objects.active
+sphere.data.vertices[0].co.z += 1.0
+sphere.data.update()
+settle()
+bpy.context.view_layer.objects.active = cube
 bpy.ops.object.mode_set(mode="SCULPT")
 rec._poll()  # the first look at the positions in Sculpt mode
 me = cube.data

@@ -47,6 +47,7 @@ class _State:
     """Recording state (one session at a time)."""
 
     folder = None
+    object_name = None  # the recorded object: the one active at Start
     count = 0
     last_op = None
     last_len = 0
@@ -431,8 +432,8 @@ def _sidecar(context, obj, op, label, traced=None, stroke=False):
 def save_snapshot(context, op=None, label=None, stroke=False):
     """Saves the active object's mesh as the next snapshot unless it is unchanged; `stroke`
     when the change was seen in the sculpted positions. Returns True when one was written."""
-    obj = context.view_layer.objects.active
-    if obj is None or obj.type != "MESH" or _State.folder is None:
+    obj = recorded_object()
+    if obj is None or _State.folder is None:
         return False
     t0 = time.perf_counter()
     data = mesh_ply_bytes(obj, context.evaluated_depsgraph_get())
@@ -473,7 +474,7 @@ def _on_depsgraph(scene, depsgraph):
     """Handler: the active object's geometry changed; save once it settles."""
     if _State.folder is None:
         return
-    obj = bpy.context.view_layer.objects.active
+    obj = recorded_object()
     if obj is None:
         return
     for u in depsgraph.updates:
@@ -511,9 +512,9 @@ def _poll():
     last = ops[-1] if len(ops) else None
     key = last.as_pointer() if last else None
     new_op = key is not None and (key != _State.last_op or len(ops) != _State.last_len)
-    obj = ctx.view_layer.objects.active
+    obj = recorded_object()
     now = time.perf_counter()
-    if ctx.mode == "SCULPT" and obj is not None and obj.type == "MESH":
+    if obj is not None and obj.mode == "SCULPT":
         # Strokes write the mesh without a depsgraph update: watch the positions.
         t0 = time.perf_counter()
         digest = _positions_digest(obj.data)
@@ -528,7 +529,7 @@ def _poll():
         _State.sculpt_digest = None
     label = _State.history
     settled = _State.dirty_at is not None and now - _State.dirty_at >= SETTLE_SECONDS
-    if ctx.mode == "EDIT_MESH" and not (new_op or label):
+    if obj is not None and obj.mode == "EDIT" and not (new_op or label):
         settled = False
     if settled and _State.tracer == "tracing" and now - _State.dirty_at < STROKE_WAIT_SECONDS:
         settled = False  # the button is still down: the stroke goes on (a pause mid-stroke)
@@ -549,8 +550,19 @@ def _poll():
     return POLL_SECONDS
 
 
-def start(folder):
-    """Starts recording into `folder` (created) and saves the current mesh as snapshot 0."""
+def recorded_object():
+    """The mesh object being recorded (the one active at Start), or None if it is gone."""
+    obj = bpy.data.objects.get(_State.object_name) if _State.object_name else None
+    return obj if obj is not None and obj.type == "MESH" else None
+
+
+def start(folder, obj=None):
+    """Starts recording `obj` (the active object by default; it must be a mesh) into
+    `folder` (created) and saves its mesh as snapshot 0. Raises ValueError otherwise."""
+    obj = obj or bpy.context.view_layer.objects.active
+    if obj is None or obj.type != "MESH":
+        raise ValueError("select a mesh object to record first")
+    _State.object_name = obj.name
     os.makedirs(folder, exist_ok=True)
     _State.folder = folder
     _State.count = 0
@@ -611,8 +623,12 @@ class THREEDFLOW_OT_start(bpy.types.Operator):
     def execute(self, context):
         root = bpy.path.abspath(context.scene.threedflow_output or "//3dflow")
         folder = os.path.join(root, time.strftime("session-%Y%m%d-%H%M%S"))
-        start(folder)
-        self.report({"INFO"}, f"3DFlow: recording into {folder}")
+        try:
+            start(folder)
+        except (ValueError, OSError) as e:
+            self.report({"ERROR"}, f"3DFlow: cannot start recording: {e}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"3DFlow: recording {_State.object_name} into {folder}")
         return {"FINISHED"}
 
 
@@ -644,6 +660,7 @@ class THREEDFLOW_PT_panel(bpy.types.Panel):
         if _State.folder is None:
             col.operator("threedflow.start", icon="REC")
         else:
+            col.label(text=f"Recording {_State.object_name}")
             col.operator("threedflow.stop", icon="PAUSE")
             col.label(text=f"{context.scene.threedflow_count} snapshots")
             if _State.seconds:
