@@ -22,6 +22,7 @@ bl_info = {
 }
 
 import atexit
+import collections
 import json
 import os
 import queue
@@ -57,7 +58,7 @@ class _State:
     history = None  # "undo" / "redo" when the next change comes from undo history
     stroke = False  # the pending change was seen in the sculpted positions (a stroke)
     seconds = []  # main-thread cost of each saved snapshot (the files are written aside)
-    watch_seconds = []  # cost of each look at the positions in Sculpt mode
+    watch_seconds = collections.deque(maxlen=10000)  # cost of the last looks at the positions in Sculpt mode
     writer = None  # the _Writer of the session being recorded
     trace_seconds = []  # cost of finding each traced stroke's points (part of its save)
     tracer = None  # "tracing" while a stroke tracer runs, "released" / "missed" once it ended
@@ -567,7 +568,7 @@ def start(folder, obj=None):
     _State.folder = folder
     _State.count = 0
     _State.seconds = []
-    _State.watch_seconds = []
+    _State.watch_seconds = collections.deque(maxlen=10000)
     ops = bpy.context.window_manager.operators
     _State.last_op = ops[-1].as_pointer() if len(ops) else None
     _State.last_len = len(ops)
