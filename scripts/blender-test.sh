@@ -23,6 +23,11 @@ grep -q "RECORDER CHECKS PASSED" "$out/blender.log" || { echo "the recorder's ch
 timeout 120 blender -b --factory-startup --python-exit-code 1 --python recorder/blender/test_background.py -- "$out/bg" > "$out/bg.log" 2>&1 || {
   echo "windowless recorder checks failed:"; tail -30 "$out/bg.log"; exit 1; }
 grep "BACKGROUND" "$out/bg.log"
+bash recorder/blender/build-addon.sh "$out/addon.zip" >/dev/null
+BLENDER_USER_SCRIPTS="$out/user-scripts" timeout 120 blender -b --factory-startup --python-exit-code 1 \
+  --python recorder/blender/test_install.py -- "$out/addon.zip" > "$out/install.log" 2>&1 || {
+  echo "installing the add-on zip failed:"; tail -30 "$out/install.log"; exit 1; }
+grep "INSTALL" "$out/install.log"
 test -f "$out/session.zip" || { echo "no session.zip written"; exit 1; }
 if ls "$out"/session/*.partial >/dev/null 2>&1; then echo "a half-written snapshot was left"; exit 1; fi
 cargo run --release --quiet --bin threedflow -- summarize "$out/session.zip" -o "$out/summary.json"

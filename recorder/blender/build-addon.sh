@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Packs the add-on as one zip to install from Blender's Preferences > Add-ons > Install.
+# Usage: build-addon.sh [OUT.zip]   (default: recorder/blender/threedflow_recorder.zip)
 set -euo pipefail
-cd "$(dirname "$0")"
-out="${1:-threedflow_recorder.zip}"
+here="$(cd "$(dirname "$0")" && pwd)"
+out="$(realpath -m "${1:-$here/threedflow_recorder.zip}")"
 rm -f "$out"
+cd "$here"
 python3 -c "
 import zipfile, os, sys
 with zipfile.ZipFile(sys.argv[1], 'w', zipfile.ZIP_DEFLATED) as z:
@@ -11,4 +13,4 @@ with zipfile.ZipFile(sys.argv[1], 'w', zipfile.ZIP_DEFLATED) as z:
         if f.endswith('.py'):
             z.write(os.path.join('threedflow_recorder', f), 'threedflow_recorder/' + f)
 " "$out"
-echo "wrote $(pwd)/$out"
+echo "wrote $out"
