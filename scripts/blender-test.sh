@@ -37,7 +37,7 @@ q=$(cargo run --release --quiet --bin threedflow -- info "$out/quit-mid-session"
 echo "after quitting mid-session: $q"
 case "$q" in *": 2 snapshots"*) ;; *) echo "expected the 2 snapshots saved before quitting"; exit 1;; esac
 n=$(python3 -c "import json,sys; print(len(json.load(open(sys.argv[1]))['snapshots']))" "$out/summary.json")
-if [ "$n" -lt 7 ]; then echo "expected at least 7 snapshots, got $n"; exit 1; fi
+if [ "$n" -lt 9 ]; then echo "expected at least 9 snapshots, got $n"; exit 1; fi
 echo "blender recorder: $n snapshots summarized"
 # Kept for the browser tests, which open it in the page when it is there.
 mkdir -p tests/browser/out && cp "$out/session.zip" tests/browser/out/blender-session.zip

@@ -5,8 +5,9 @@ an artist's do:
     xvfb-run -a blender --factory-startup --enable-event-simulate \
         --python recorder/blender/test_recorder.py -- OUT_DIR
 
-Records: a subdivision to ~98k faces, three sculpt strokes (mouse drags in the viewport),
-Ctrl+Z, and an edit-mode extrude (E, drag, click); then stops (writing OUT_DIR/session.zip),
+Records: a subdivision to ~98k faces, three sculpt strokes (mouse drags in the viewport,
+with pauses), a quick dab, a stroke undone at once with Ctrl+Z, and an edit-mode extrude
+(E, drag, click); then stops (writing OUT_DIR/session.zip),
 checks the snapshots and sidecars, and prints the cost per snapshot. Each step runs from a
 timer so that the recorder's own timer runs in between, as it does while an artist works.
 Exits with status 1 when a check fails.
@@ -95,9 +96,15 @@ def step_sculpt_mode():
     bpy.ops.ed.undo_push(message="Sculpt Mode")
 
 
-def step_undo():
-    events(("LEFT_CTRL", "PRESS", 0, 0, {}), ("Z", "PRESS", 0, 0, {"ctrl": True}),
-           ("Z", "RELEASE", 0, 0, {"ctrl": True}), ("LEFT_CTRL", "RELEASE", 0, 0, {}))
+def step_stroke_then_undo():
+    """A quick stroke and Ctrl+Z at once, before the recorder's timer runs again: the stroke
+    must be saved (before the undo takes it back), then the undo."""
+    if rec._State.count != 2 + STROKES + 1:
+        fail(f"{rec._State.count} snapshots before the stroke and undo, expected {2 + STROKES + 1}: "
+             "the quick dab was not saved once the cursor moved on")
+    events(("LEFTMOUSE", "PRESS", -20, 20, {}), move(-10, 20), move(0, 20), ("LEFTMOUSE", "RELEASE", 0, 20, {}),
+           ("LEFT_CTRL", "PRESS", 0, 20, {}), ("Z", "PRESS", 0, 20, {"ctrl": True}),
+           ("Z", "RELEASE", 0, 20, {"ctrl": True}), ("LEFT_CTRL", "RELEASE", 0, 20, {}))
 
 
 def step_edit_mode():
@@ -163,7 +170,9 @@ def step_stop():
         sides = [json.loads(z.read(n[:-4] + ".json")) for n in names]
     tools = [s["tool"] for s in sides]
     print("RECORDER sidecars:", [(s["tool"], s.get("undo_step")) for s in sides], flush=True)
-    expect = ["start", "object.edit"] + ["sculpt.brush_stroke"] * STROKES + ["undo", "MESH_OT_extrude_region_move"]
+    # The quick dab is a snapshot of its own (not merged into what follows), without points;
+    # so is the stroke undone at once.
+    expect = ["start", "object.edit"] + ["sculpt.brush_stroke"] * (STROKES + 2) + ["undo", "MESH_OT_extrude_region_move"]
     if tools != expect:
         fail(f"snapshot tools {tools}, expected {expect}")
     for i in range(1, len(plys)):
@@ -219,7 +228,19 @@ def step_background_click():
 steps = [step_setup, step_subdivide, lambda: None, step_sculpt_mode, lambda: events(move(0, 0)), step_background_click, lambda: None]
 for k in range(STROKES):
     steps += [stroke_start(k), *stroke(k), lambda: None]
-steps += [step_undo, lambda: None, step_edit_mode, step_extrude_start, step_extrude_drag, step_extrude_click, lambda: None, step_stop, step_edit_and_quit]
+
+
+def quick_dab():
+    """A stroke over before the recorder's next look: press, a short drag, release."""
+    events(("LEFTMOUSE", "PRESS", -20, -20, {}), move(-10, -20), move(0, -20), ("LEFTMOUSE", "RELEASE", 0, -20, {}))
+
+
+def move_on():
+    events(*[move(10 * i, -20) for i in range(6)])
+
+
+steps += [lambda: events(move(-20, -20)), quick_dab, move_on, lambda: None]
+steps += [lambda: events(move(-20, 20)), step_stroke_then_undo, lambda: None, step_edit_mode, step_extrude_start, step_extrude_drag, step_extrude_click, lambda: None, step_stop, step_edit_and_quit]
 
 
 def run_next():

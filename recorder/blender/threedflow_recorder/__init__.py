@@ -41,6 +41,7 @@ from array import array
 POLL_SECONDS = 0.1  # how often the recorder looks for a finished edit
 SETTLE_SECONDS = 0.25  # a geometry change with no further change for this long is one edit
 STROKE_WAIT_SECONDS = 10.0  # longest pause mid-stroke that still keeps it one stroke
+MOVES_AFTER_STROKE = 3  # cursor moves that leave the mesh as it is: the stroke has ended
 WATCH_SHARE = 0.03  # at most this share of Blender's main thread goes to watching sculpt strokes
 
 
@@ -63,6 +64,7 @@ class _State:
     trace_seconds = []  # cost of finding each traced stroke's points (part of its save)
     tracer = None  # "tracing" while a stroke tracer runs, "released" / "missed" once it ended
     trace = None  # the traced stroke: its 3D view's pixels, projection and cursor positions
+    moves = collections.deque(maxlen=MOVES_AFTER_STROKE)  # when the tracer saw the cursor move
     tracer_cancel = False  # asks a running tracer to end at its next event
 
 
@@ -365,6 +367,7 @@ class THREEDFLOW_OT_trace(bpy.types.Operator):
             return {"FINISHED", "PASS_THROUGH"}
         if event.type in {"MOUSEMOVE", "INBETWEEN_MOUSEMOVE"}:
             self._note(context, event)
+            _State.moves.append(time.perf_counter())
         return {"PASS_THROUGH"}
 
 
@@ -494,11 +497,64 @@ def _on_redo(*_args):
         _State.history = "redo"
 
 
+def _before_history(*_args):
+    """Handler, before undo/redo: an edit not saved yet (a stroke still settling, an
+    operator the timer has not seen) is saved now, before the undo takes it back."""
+    if _State.folder is None:
+        return
+    ctx = bpy.context
+    new_op, last, key, n = _new_operator(ctx)
+    _watch_positions(time.perf_counter(), trace=False)
+    if new_op or _State.dirty_at is not None:
+        _save(ctx, last if new_op else None, None, key, n)
+
+
 HANDLERS = (
     ("depsgraph_update_post", _on_depsgraph),
+    ("undo_pre", _before_history),
+    ("redo_pre", _before_history),
     ("undo_post", _on_undo),
     ("redo_post", _on_redo),
 )
+
+
+def _new_operator(ctx):
+    """(is there an operator registered since the last save, it, its key, how many)."""
+    ops = ctx.window_manager.operators
+    last = ops[-1] if len(ops) else None
+    key = last.as_pointer() if last else None
+    new_op = key is not None and (key != _State.last_op or len(ops) != _State.last_len)
+    return new_op, last, key, len(ops)
+
+
+def _watch_positions(now, trace=True):
+    """In Sculpt mode, strokes write the mesh without a depsgraph update: look at the
+    positions, and note a change (starting the tracer for it when `trace`)."""
+    obj = recorded_object()
+    if obj is None or obj.mode != "SCULPT":
+        _State.sculpt_digest = None
+        return
+    t0 = time.perf_counter()
+    digest = _positions_digest(obj.data)
+    _State.watch_seconds.append(time.perf_counter() - t0)
+    if _State.sculpt_digest is not None and digest != _State.sculpt_digest:
+        _State.dirty_at = now
+        _State.stroke = True
+        if trace and not _State.history:
+            _start_tracer()
+    _State.sculpt_digest = digest
+
+
+def _save(ctx, op, label, key, n_ops):
+    """Saves what is pending, and marks it handled."""
+    _State.last_op, _State.last_len = key, n_ops
+    _State.dirty_at = None
+    _State.history = None
+    stroke, _State.stroke = _State.stroke, False
+    try:
+        save_snapshot(ctx, op, label, stroke)
+    except Exception as e:  # never break the artist's session
+        print("3DFlow recorder: could not save a snapshot:", e)
 
 
 def _poll():
@@ -509,42 +565,25 @@ def _poll():
     if _State.folder is None:
         return None
     ctx = bpy.context
-    ops = ctx.window_manager.operators
-    last = ops[-1] if len(ops) else None
-    key = last.as_pointer() if last else None
-    new_op = key is not None and (key != _State.last_op or len(ops) != _State.last_len)
+    new_op, last, key, n_ops = _new_operator(ctx)
     obj = recorded_object()
     now = time.perf_counter()
-    if obj is not None and obj.mode == "SCULPT":
-        # Strokes write the mesh without a depsgraph update: watch the positions.
-        t0 = time.perf_counter()
-        digest = _positions_digest(obj.data)
-        _State.watch_seconds.append(time.perf_counter() - t0)
-        if _State.sculpt_digest is not None and digest != _State.sculpt_digest:
-            _State.dirty_at = now
-            _State.stroke = True
-            if not _State.history:
-                _start_tracer()
-        _State.sculpt_digest = digest
-    else:
-        _State.sculpt_digest = None
+    _watch_positions(now)
     label = _State.history
     settled = _State.dirty_at is not None and now - _State.dirty_at >= SETTLE_SECONDS
     if obj is not None and obj.mode == "EDIT" and not (new_op or label):
         settled = False
-    if settled and _State.tracer == "tracing" and now - _State.dirty_at < STROKE_WAIT_SECONDS:
-        settled = False  # the button is still down: the stroke goes on (a pause mid-stroke)
-    elif settled and _State.tracer == "tracing":
-        _State.tracer_cancel = True
+    if settled and _State.tracer == "tracing":
+        # The tracer has not seen the button go up. Either the stroke goes on (a pause with
+        # the button held: wait), or it ended before the tracer started (a quick dab): then
+        # the cursor moves on without changing the mesh, and the stroke is over.
+        moved_on = sum(1 for t in _State.moves if t > _State.dirty_at) >= MOVES_AFTER_STROKE
+        if moved_on or now - _State.dirty_at >= STROKE_WAIT_SECONDS:
+            _State.tracer_cancel = True
+        else:
+            settled = False
     if new_op or settled or label:
-        _State.last_op, _State.last_len = key, len(ops)
-        _State.dirty_at = None
-        _State.history = None
-        stroke, _State.stroke = _State.stroke, False
-        try:
-            save_snapshot(ctx, last if new_op else None, label, stroke)
-        except Exception as e:  # never break the artist's session
-            print("3DFlow recorder: could not save a snapshot:", e)
+        _save(ctx, last if new_op else None, label, key, n_ops)
     if _State.sculpt_digest is not None and _State.watch_seconds:
         # Keep watching the positions under WATCH_SHARE of the main thread on big meshes.
         return max(POLL_SECONDS, _State.watch_seconds[-1] / WATCH_SHARE)
