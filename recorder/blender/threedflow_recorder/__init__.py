@@ -700,7 +700,10 @@ class THREEDFLOW_PT_panel(bpy.types.Panel):
         if _State.folder is None:
             col.operator("threedflow.start", icon="REC")
         else:
-            col.label(text=f"Recording {_State.object_name}")
+            if recorded_object() is None:
+                col.label(text=f"{_State.object_name} is gone (renamed or deleted)", icon="ERROR")
+            else:
+                col.label(text=f"Recording {_State.object_name}")
             col.operator("threedflow.stop", icon="PAUSE")
             col.label(text=f"{context.scene.threedflow_count} snapshots")
             if _State.seconds:
