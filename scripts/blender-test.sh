@@ -20,6 +20,7 @@ timeout 300 xvfb-run -a -s "-screen 0 1280x800x24" blender --factory-startup --e
   echo "blender run failed:"; tail -40 "$out/blender.log"; exit 1; }
 grep "RECORDER" "$out/blender.log"
 grep -q "RECORDER CHECKS PASSED" "$out/blender.log" || { echo "the recorder's checks did not run:"; tail -40 "$out/blender.log"; exit 1; }
+if grep -q "^Traceback" "$out/blender.log"; then echo "Python raised in Blender:"; grep -A12 "^Traceback" "$out/blender.log" | head -40; exit 1; fi
 timeout 120 blender -b --factory-startup --python-exit-code 1 --python recorder/blender/test_background.py -- "$out/bg" > "$out/bg.log" 2>&1 || {
   echo "windowless recorder checks failed:"; tail -30 "$out/bg.log"; exit 1; }
 grep "BACKGROUND" "$out/bg.log"
@@ -41,4 +42,5 @@ if [ "$n" -lt 9 ]; then echo "expected at least 9 snapshots, got $n"; exit 1; fi
 echo "blender recorder: $n snapshots summarized"
 # Kept for the browser tests, which open it in the page when it is there.
 mkdir -p tests/browser/out && cp "$out/session.zip" tests/browser/out/blender-session.zip
+cp "$out/recording.png" tests/browser/out/blender-recording.png  # the panel while recording
 rm -rf "$out"

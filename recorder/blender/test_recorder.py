@@ -79,7 +79,22 @@ def step_setup():
     cube_corners.extend(tuple(v.co) for v in cube.data.vertices)
     bpy.context.view_layer.objects.active = cube
     cube.select_set(True)
+    # The sidebar open, so that the panel is drawn (and its code run) all along.
+    win, region = view3d()
+    area = next(a for a in win.screen.areas if a.type == "VIEW_3D")
+    area.spaces.active.show_region_ui = True
+    # Simulated input cannot switch sidebar tabs in 3.4: show the panel on the open tab.
+    bpy.utils.unregister_class(rec.THREEDFLOW_PT_panel)
+    rec.THREEDFLOW_PT_panel.bl_category = "Item"
+    bpy.utils.register_class(rec.THREEDFLOW_PT_panel)
     rec.start(os.path.join(out, "session"))
+
+
+def step_screenshot():
+    """The panel while recording, for a person to look at (OUT_DIR/recording.png)."""
+    win, region = view3d()
+    with bpy.context.temp_override(window=win):
+        bpy.ops.screen.screenshot(filepath=os.path.join(out, "recording.png"))
 
 
 def step_subdivide():
@@ -240,7 +255,7 @@ def move_on():
 
 
 steps += [lambda: events(move(-20, -20)), quick_dab, move_on, lambda: None]
-steps += [lambda: events(move(-20, 20)), step_stroke_then_undo, lambda: None, step_edit_mode, step_extrude_start, step_extrude_drag, step_extrude_click, lambda: None, step_stop, step_edit_and_quit]
+steps += [lambda: events(move(-20, 20)), step_stroke_then_undo, lambda: None, step_screenshot, step_edit_mode, step_extrude_start, step_extrude_drag, step_extrude_click, lambda: None, step_stop, step_edit_and_quit]
 
 
 def run_next():
