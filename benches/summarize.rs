@@ -218,6 +218,34 @@ fn inflate_all(bytes: &[u8]) -> (f64, usize) {
     (t0.elapsed().as_secs_f64(), inflated)
 }
 
+/// Inflate-only and read+diff, interleaved `reps` times so that the shared machine's noise
+/// falls on both alike: (best inflate, best read+diff, median of the paired ratios, session).
+fn ingest_runs(bytes: &[u8], reps: usize) -> (f64, f64, f64, usize, threedflow::flow::Session) {
+    let mut inflates = Vec::new();
+    let mut reads = Vec::new();
+    let mut ratios = Vec::new();
+    let mut last = None;
+    let mut inflated = 0;
+    for _ in 0..reps {
+        let (ti, n) = inflate_all(bytes);
+        let (tr, session) = read_all(bytes);
+        inflated = n;
+        inflates.push(ti);
+        reads.push(tr);
+        ratios.push(tr / ti);
+        last = Some(session);
+    }
+    ratios.sort_by(f64::total_cmp);
+    let best = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    (
+        best(&inflates),
+        best(&reads),
+        ratios[ratios.len() / 2],
+        inflated,
+        last.expect("at least one run"),
+    )
+}
+
 fn ingest_binary(ext: &str, snaps: usize, grid: usize) {
     let bytes = session_zip(9, grid, snaps, ext, |mesh, data| {
         if ext == "ply" {
@@ -226,17 +254,17 @@ fn ingest_binary(ext: &str, snaps: usize, grid: usize) {
             write_glb(mesh, data)
         }
     });
-    let (t_inflate, inflated) = inflate_all(&bytes);
-    let (t_read, session) = read_all(&bytes);
+    let (t_inflate, t_read, median, inflated, session) = ingest_runs(&bytes, 5);
     println!(
-        "ingest/{ext:<4} {} snapshots x {} faces, {:.0} MiB zipped, {:.0} MiB inflated | inflate {:.2} s  read+diff {:.2} s  ratio {:.2}",
+        "ingest/{ext:<4} {} snapshots x {} faces, {:.0} MiB zipped, {:.0} MiB inflated | best of 5: inflate {:.2} s  read+diff {:.2} s  ratio {:.2} (median paired ratio {:.2})",
         session.num_deltas(),
         session.snapshots[0].faces,
         bytes.len() as f64 / (1 << 20) as f64,
         inflated as f64 / (1 << 20) as f64,
         t_inflate,
         t_read,
-        t_read / t_inflate
+        t_read / t_inflate,
+        median
     );
 }
 
@@ -246,7 +274,6 @@ fn ingest() {
     let bytes = session_zip(7, 316, 200, "obj", |mesh, data| {
         write_obj_with(mesh, data, Some(6)).expect("write")
     });
-    let (t_inflate, inflated) = inflate_all(&bytes);
     // Inflate + parse only (no diff).
     let t2 = Instant::now();
     let mut za = zip::ZipArchive::new(std::io::Cursor::new(&bytes)).expect("zip");
@@ -261,18 +288,18 @@ fn ingest() {
             .len();
     }
     let t_parse = t2.elapsed().as_secs_f64();
-    // Read + diff.
-    let (t_read, session) = read_all(&bytes);
+    let (t_inflate, t_read, median, inflated, session) = ingest_runs(&bytes, 3);
     println!(
-        "ingest/obj  {} snapshots x {} faces, {:.0} MiB zipped, {:.0} MiB inflated | inflate {:.2} s  inflate+parse {:.2} s  read+diff {:.2} s  ratio {:.2}",
+        "ingest/obj  {} snapshots x {} faces, {:.0} MiB zipped, {:.0} MiB inflated | best of 3: inflate {:.2} s  read+diff {:.2} s  ratio {:.2} (median paired ratio {:.2}); inflate+parse once {:.2} s",
         session.num_deltas(),
         session.snapshots[0].faces,
         bytes.len() as f64 / (1 << 20) as f64,
         inflated as f64 / (1 << 20) as f64,
         t_inflate,
-        t_parse,
         t_read,
-        t_read / t_inflate
+        t_read / t_inflate,
+        median,
+        t_parse
     );
     assert_eq!(
         faces,
@@ -299,6 +326,6 @@ fn main() {
         ingest_binary("glb", 200, 224);
     }
     if want("ingest/ply") {
-        ingest_binary("ply", 40, 224);
+        ingest_binary("ply", 200, 224);
     }
 }

@@ -44,28 +44,64 @@ pub fn read_ply(entry: &str, bytes: &[u8]) -> Result<PolyMesh, ImportError> {
     }
 }
 
-fn scalar_size(t: &str) -> Option<usize> {
-    Some(match t {
-        "char" | "int8" | "uchar" | "uint8" => 1,
-        "short" | "int16" | "ushort" | "uint16" => 2,
-        "int" | "int32" | "uint" | "uint32" | "float" | "float32" => 4,
-        "double" | "float64" => 8,
-        _ => return None,
-    })
+/// A binary scalar type of the header, resolved once per property (not per value).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Scalar {
+    I8,
+    U8,
+    I16,
+    U16,
+    I32,
+    U32,
+    F32,
+    F64,
 }
 
-fn read_scalar(t: &str, b: &[u8]) -> Option<f64> {
-    Some(match t {
-        "char" | "int8" => *b.first()? as i8 as f64,
-        "uchar" | "uint8" => *b.first()? as f64,
-        "short" | "int16" => i16::from_le_bytes(b.get(..2)?.try_into().ok()?) as f64,
-        "ushort" | "uint16" => u16::from_le_bytes(b.get(..2)?.try_into().ok()?) as f64,
-        "int" | "int32" => i32::from_le_bytes(b.get(..4)?.try_into().ok()?) as f64,
-        "uint" | "uint32" => u32::from_le_bytes(b.get(..4)?.try_into().ok()?) as f64,
-        "float" | "float32" => f32::from_le_bytes(b.get(..4)?.try_into().ok()?) as f64,
-        "double" | "float64" => f64::from_le_bytes(b.get(..8)?.try_into().ok()?),
-        _ => return None,
-    })
+impl Scalar {
+    fn parse(t: &str) -> Option<Scalar> {
+        Some(match t {
+            "char" | "int8" => Scalar::I8,
+            "uchar" | "uint8" => Scalar::U8,
+            "short" | "int16" => Scalar::I16,
+            "ushort" | "uint16" => Scalar::U16,
+            "int" | "int32" => Scalar::I32,
+            "uint" | "uint32" => Scalar::U32,
+            "float" | "float32" => Scalar::F32,
+            "double" | "float64" => Scalar::F64,
+            _ => return None,
+        })
+    }
+
+    fn size(self) -> usize {
+        match self {
+            Scalar::I8 | Scalar::U8 => 1,
+            Scalar::I16 | Scalar::U16 => 2,
+            Scalar::I32 | Scalar::U32 | Scalar::F32 => 4,
+            Scalar::F64 => 8,
+        }
+    }
+
+    /// The value at the start of `b` (little-endian), or None when `b` is too short.
+    #[inline]
+    fn read(self, b: &[u8]) -> Option<f64> {
+        fn le<const N: usize>(b: &[u8]) -> Option<[u8; N]> {
+            b.get(..N)?.try_into().ok()
+        }
+        Some(match self {
+            Scalar::I8 => *b.first()? as i8 as f64,
+            Scalar::U8 => *b.first()? as f64,
+            Scalar::I16 => i16::from_le_bytes(le(b)?) as f64,
+            Scalar::U16 => u16::from_le_bytes(le(b)?) as f64,
+            Scalar::I32 => i32::from_le_bytes(le(b)?) as f64,
+            Scalar::U32 => u32::from_le_bytes(le(b)?) as f64,
+            Scalar::F32 => f32::from_le_bytes(le(b)?) as f64,
+            Scalar::F64 => f64::from_le_bytes(le(b)?),
+        })
+    }
+}
+
+fn scalar_size(t: &str) -> Option<usize> {
+    Scalar::parse(t).map(Scalar::size)
 }
 
 /// A property: name, type (the count type for lists), and the item type for lists.
@@ -126,15 +162,32 @@ pub fn read_ply_fast(bytes: &[u8]) -> Option<PolyMesh> {
             let [Some(ox), Some(oy), Some(oz)] = offs else {
                 return None;
             };
+            let (ox, oy, oz) = (
+                (ox.0, Scalar::parse(ox.1)?),
+                (oy.0, Scalar::parse(oy.1)?),
+                (oz.0, Scalar::parse(oz.1)?),
+            );
             let data = bytes.get(at..at.checked_add(stride.checked_mul(*count)?)?)?;
             mesh.positions.reserve(*count);
-            for v in data.chunks_exact(stride) {
-                let get = |(o, t): (usize, &str)| read_scalar(t, &v[o..]).map(|x| x as f32);
-                let p = [get(ox)?, get(oy)?, get(oz)?];
-                if !p.iter().all(|c| c.is_finite()) {
-                    return None;
+            if [ox, oy, oz] == [(0, Scalar::F32), (4, Scalar::F32), (8, Scalar::F32)] {
+                // The common layout (as Blender and most tools write): three f32 first.
+                for v in data.chunks_exact(stride) {
+                    let f = |o: usize| f32::from_le_bytes([v[o], v[o + 1], v[o + 2], v[o + 3]]);
+                    let p = [f(0), f(4), f(8)];
+                    if !p.iter().all(|c| c.is_finite()) {
+                        return None;
+                    }
+                    mesh.positions.push(p);
                 }
-                mesh.positions.push(p);
+            } else {
+                for v in data.chunks_exact(stride) {
+                    let get = |(o, t): (usize, Scalar)| t.read(&v[o..]).map(|x| x as f32);
+                    let p = [get(ox)?, get(oy)?, get(oz)?];
+                    if !p.iter().all(|c| c.is_finite()) {
+                        return None;
+                    }
+                    mesh.positions.push(p);
+                }
             }
             at += data.len();
         } else {
@@ -144,21 +197,39 @@ pub fn read_ply_fast(bytes: &[u8]) -> Option<PolyMesh> {
             if pname != "vertex_indices" && pname != "vertex_index" {
                 return None;
             }
-            let (cs, is) = (scalar_size(ct)?, scalar_size(it)?);
-            let mut idx = Vec::with_capacity(8);
+            let (ct, it) = (Scalar::parse(ct)?, Scalar::parse(it)?);
+            let (cs, is) = (ct.size(), it.size());
+            let nv = mesh.positions.len();
+            mesh.face_sizes.reserve(*count);
+            mesh.indices.reserve(count.saturating_mul(3));
             for _ in 0..*count {
-                let n = read_scalar(ct, bytes.get(at..)?)? as usize;
-                at += cs;
-                idx.clear();
-                for _ in 0..n {
-                    let i = read_scalar(it, bytes.get(at..)?)?;
-                    at += is;
-                    if i < 0.0 || i >= mesh.positions.len() as f64 {
-                        return None;
-                    }
-                    idx.push(i as u32);
+                let n = ct.read(bytes.get(at..)?)?;
+                if n < 0.0 {
+                    return None;
                 }
-                mesh.push_face(&idx);
+                let n = n as usize;
+                at += cs;
+                let list = bytes.get(at..at.checked_add(n.checked_mul(is)?)?)?;
+                at += list.len();
+                if matches!(it, Scalar::U32 | Scalar::I32) {
+                    // 32-bit indices: negative i32 read as u32 are out of range too.
+                    for c in list.chunks_exact(4) {
+                        let i = u32::from_le_bytes([c[0], c[1], c[2], c[3]]);
+                        if i as usize >= nv {
+                            return None;
+                        }
+                        mesh.indices.push(i);
+                    }
+                } else {
+                    for c in list.chunks_exact(is) {
+                        let i = it.read(c)?;
+                        if i < 0.0 || i >= nv as f64 {
+                            return None;
+                        }
+                        mesh.indices.push(i as u32);
+                    }
+                }
+                mesh.face_sizes.push(n as u32);
             }
         }
     }
