@@ -460,3 +460,36 @@ mod ply_fast_path {
         assert!(read_ply_fast(b"ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n\x00").is_none());
     }
 }
+
+#[test]
+fn gltf_positions_under_identity_nodes_keep_their_bits() {
+    // -0.0 is a distinct face key (SPEC §3 uses the raw bits); with no node transform the
+    // positions are taken exactly as stored, and a real transform is still applied.
+    let mut bin = Vec::new();
+    for p in [[-0.0f32, 0., 0.], [1., 0., 0.], [0., 1., 0.]] {
+        bin.extend(p.iter().flat_map(|x| x.to_le_bytes()));
+    }
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&bin);
+    let doc = |node: &str| {
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],
+            "nodes":[{{"mesh":0{node}}}],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}],
+            "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}],
+            "bufferViews":[{{"buffer":0,"byteLength":36}}],
+            "buffers":[{{"byteLength":36,"uri":"data:application/octet-stream;base64,{b64}"}}]}}"#
+        )
+    };
+    let mut none = |_: &str| -> Result<Vec<u8>, threedflow::io::ImportError> { unreachable!() };
+    let plain =
+        threedflow::io::gltf::read_gltf("a.gltf", doc("").as_bytes(), &mut none).expect("identity");
+    assert_eq!(plain.positions[0][0].to_bits(), (-0.0f32).to_bits());
+    let moved = threedflow::io::gltf::read_gltf(
+        "b.gltf",
+        doc(r#","translation":[2,0,0]"#).as_bytes(),
+        &mut none,
+    )
+    .expect("translated");
+    assert_eq!(moved.positions[0], [2.0, 0.0, 0.0]);
+    assert_eq!(moved.positions[1], [3.0, 0.0, 0.0]);
+}

@@ -13,12 +13,14 @@ pub fn read_gltf(
     bytes: &[u8],
     sibling: &mut dyn FnMut(&str) -> Result<Vec<u8>, ImportError>,
 ) -> Result<PolyMesh, ImportError> {
-    let g = gltf::Gltf::from_slice(bytes)
+    let mut g = gltf::Gltf::from_slice(bytes)
         .map_err(|e| ImportError::parse(entry, None, format!("not a valid glTF file ({e})")))?;
+    let mut blob = g.blob.take();
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for b in g.document.buffers() {
         let data = match b.source() {
-            gltf::buffer::Source::Bin => g.blob.clone().ok_or_else(|| {
+            // A GLB has one binary chunk, used by at most one buffer.
+            gltf::buffer::Source::Bin => blob.take().ok_or_else(|| {
                 ImportError::parse(entry, None, "the GLB binary chunk is missing")
             })?,
             gltf::buffer::Source::Uri(uri) => {
@@ -72,9 +74,15 @@ pub fn read_gltf(
                 };
                 let base = mesh.positions.len() as u32;
                 let count = pos.len() as u32;
-                for p in pos {
-                    let q = world.transform_point3(Vec3::from(p));
-                    mesh.positions.push(q.to_array());
+                mesh.positions.reserve(pos.len());
+                if world == Mat4::IDENTITY {
+                    // Positions exactly as stored (a transform would turn -0.0 into 0.0).
+                    mesh.positions.extend(pos);
+                } else {
+                    for p in pos {
+                        let q = world.transform_point3(Vec3::from(p));
+                        mesh.positions.push(q.to_array());
+                    }
                 }
                 let idx: Vec<u32> = match reader.read_indices() {
                     Some(i) => i.into_u32().collect(),
@@ -93,6 +101,8 @@ pub fn read_gltf(
                 let tri = |a: u32, b: u32, c: u32, mesh: &mut PolyMesh| {
                     mesh.push_face(&[base + a, base + b, base + c])
                 };
+                mesh.face_sizes.reserve(idx.len() / 3);
+                mesh.indices.reserve(idx.len());
                 match prim.mode() {
                     Mode::Triangles => idx
                         .chunks_exact(3)
