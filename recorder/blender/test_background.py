@@ -2,8 +2,9 @@
 release) or `blender -b`. Strokes and input need a window (test_recorder.py); this checks
 what does not: the add-on registers, Start refuses a non-mesh and saves the mesh, an
 applied modifier and an edit in Sculpt mode become snapshots (an edit to another object
-does not) with their sidecars (brush, radius, strength read through
-this release's API), and Stop writes a zip. Exits non-zero when a check fails.
+does not) with their sidecars (brush, radius, strength read through this release's API),
+Stop writes a zip, and opening another file stops the recording (writing its zip). Exits
+non-zero when a check fails.
 
     python test_background.py OUT_DIR          # with `pip install bpy`
     blender -b --factory-startup --python test_background.py -- OUT_DIR
@@ -64,6 +65,12 @@ for i in range(0, len(me.vertices), 7):
     me.vertices[i].co.z += 0.05
 settle()
 path = rec.stop()
+# Opening another file while recording ends the session (its zip is written) and records
+# nothing of the new file.
+rec.start(os.path.join(out, "before-new-file"))
+bpy.ops.wm.read_homefile()
+if rec._State.folder is not None or not os.path.exists(os.path.join(out, "before-new-file.zip")):
+    fail("opening another file did not stop the recording and write its zip")
 rec.unregister()
 with zipfile.ZipFile(path) as z:
     names = sorted(n for n in z.namelist() if n.endswith(".ply"))

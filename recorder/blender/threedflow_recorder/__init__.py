@@ -713,7 +713,18 @@ class THREEDFLOW_PT_panel(bpy.types.Panel):
 CLASSES = (THREEDFLOW_OT_start, THREEDFLOW_OT_stop, THREEDFLOW_OT_trace, THREEDFLOW_PT_panel)
 
 
+@bpy.app.handlers.persistent
+def _on_load_pre(*_args):
+    """Another file is being opened (or File > New): the session being recorded is over.
+    Stop writes its zip, as the Stop button would; nothing of the next file is recorded."""
+    if _State.folder is not None:
+        out = stop()
+        print("3DFlow recorder: another file was opened; recording stopped, wrote", out)
+
+
 def register():
+    if _on_load_pre not in bpy.app.handlers.load_pre:
+        bpy.app.handlers.load_pre.append(_on_load_pre)
     bpy.types.Scene.threedflow_output = bpy.props.StringProperty(
         name="Output", subtype="DIR_PATH", default="//3dflow", description="Folder for recorded sessions"
     )
@@ -724,6 +735,8 @@ def register():
 
 def unregister():
     stop()
+    if _on_load_pre in bpy.app.handlers.load_pre:
+        bpy.app.handlers.load_pre.remove(_on_load_pre)
     for c in reversed(CLASSES):
         bpy.utils.unregister_class(c)
     del bpy.types.Scene.threedflow_output
