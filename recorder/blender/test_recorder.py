@@ -63,8 +63,8 @@ def stroke(k):
     timer running between them, as during a real stroke, including pauses longer than the
     recorder's settle time while the button is held)."""
     y = -40 + 40 * k
-    xs = list(range(-60, 41, 8))  # stays on the cube's faces in the default view
-    parts = [xs[:3], xs[3:7], xs[7:10], xs[10:]]
+    xs = list(range(-60, 41, 5))  # stays on the cube's faces in the default view
+    parts = [xs[:3], xs[3:9], xs[9:15], xs[15:]]
     run = [lambda: events(("LEFTMOUSE", "PRESS", xs[0], y, {}), *[move(x, y) for x in parts[0]])]
     run += [lambda p=p: events(*[move(x, y) for x in p]) for p in parts[1:]]
     run += [lambda: events(("LEFTMOUSE", "RELEASE", xs[-1], y, {}))]

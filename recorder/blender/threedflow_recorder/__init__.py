@@ -433,6 +433,18 @@ def _sidecar(context, obj, op, label, traced=None, stroke=False):
     return side
 
 
+def _redraw_panels(context):
+    """The live count lives in the add-on, not in the file (where undo would roll it back):
+    ask the 3D views' sidebars to redraw."""
+    wm = context.window_manager
+    for win in wm.windows if wm else []:
+        for area in win.screen.areas:
+            if area.type == "VIEW_3D":
+                for region in area.regions:
+                    if region.type == "UI":
+                        region.tag_redraw()
+
+
 def save_snapshot(context, op=None, label=None, stroke=False):
     """Saves the active object's mesh as the next snapshot unless it is unchanged; `stroke`
     when the change was seen in the sculpted positions. Returns True when one was written."""
@@ -470,7 +482,7 @@ def save_snapshot(context, op=None, label=None, stroke=False):
     _State.last_bytes = data
     _State.seconds.append(time.perf_counter() - t0)
     _State.count += 1
-    context.scene.threedflow_count = _State.count
+    _redraw_panels(context)
     return True
 
 
@@ -705,7 +717,7 @@ class THREEDFLOW_PT_panel(bpy.types.Panel):
             else:
                 col.label(text=f"Recording {_State.object_name}")
             col.operator("threedflow.stop", icon="PAUSE")
-            col.label(text=f"{context.scene.threedflow_count} snapshots")
+            col.label(text=f"{_State.count} snapshots")
             if _State.seconds:
                 col.label(text=f"last save {_State.seconds[-1] * 1000:.0f} ms")
 
@@ -728,7 +740,6 @@ def register():
     bpy.types.Scene.threedflow_output = bpy.props.StringProperty(
         name="Output", subtype="DIR_PATH", default="//3dflow", description="Folder for recorded sessions"
     )
-    bpy.types.Scene.threedflow_count = bpy.props.IntProperty(name="Snapshots", default=0)
     for c in CLASSES:
         bpy.utils.register_class(c)
 
@@ -740,4 +751,3 @@ def unregister():
     for c in reversed(CLASSES):
         bpy.utils.unregister_class(c)
     del bpy.types.Scene.threedflow_output
-    del bpy.types.Scene.threedflow_count
