@@ -219,7 +219,41 @@ def step_stop():
     if not all(len(s.get("view", [])) == 4 for s in sides):
         fail("a sidecar lacks the view matrix")
     print("RECORDER CHECKS PASSED", flush=True)
-    # Then a second recording that Blender quits in the middle of (no Stop):
+
+
+def step_multires_start():
+    """A multiresolution sculpt, recorded from Sculpt mode: nothing is saved while in it
+    (Blender hands add-ons an empty mesh there), the strokes arrive on leaving it."""
+    bpy.ops.object.mode_set(mode="OBJECT")
+    bpy.ops.mesh.primitive_cube_add()
+    obj = bpy.context.view_layer.objects.active
+    obj.modifiers.new("mr", "MULTIRES")
+    for _ in range(4):
+        bpy.ops.object.multires_subdivide(modifier="mr", mode="CATMULL_CLARK")
+    bpy.ops.object.mode_set(mode="SCULPT")
+    bpy.ops.ed.undo_push(message="Multires")
+    rec.start(os.path.join(out, "multires"))
+    events(move(-60, 0))
+
+
+def step_multires_stroke():
+    events(("LEFTMOUSE", "PRESS", -60, 0, {}), *[move(x, 0) for x in range(-60, 41, 5)], ("LEFTMOUSE", "RELEASE", 40, 0, {}))
+
+
+def step_multires_stop():
+    if rec._State.count != 0:
+        fail(f"{rec._State.count} snapshots saved in multires Sculpt mode, expected none")
+    bpy.ops.object.mode_set(mode="OBJECT")
+
+
+def step_multires_check():
+    path = rec.stop()
+    with zipfile.ZipFile(path) as z:
+        plys = [z.read(n) for n in sorted(z.namelist()) if n.endswith(".ply")]
+    if len(plys) != 1 or face_count(plys[0]) == 0:
+        fail(f"multires: expected one non-empty snapshot, got {[face_count(p) for p in plys]}")
+    print(f"RECORDER multires: 1 snapshot of {face_count(plys[0])} faces on leaving Sculpt mode", flush=True)
+    # Then a recording that Blender quits in the middle of (no Stop):
     # scripts/blender-test.sh checks that what it wrote is complete and opens.
     rec.start(os.path.join(out, "quit-mid-session"))
 
@@ -255,7 +289,7 @@ def move_on():
 
 
 steps += [lambda: events(move(-20, -20)), quick_dab, move_on, lambda: None]
-steps += [lambda: events(move(-20, 20)), step_stroke_then_undo, lambda: None, step_screenshot, step_edit_mode, step_extrude_start, step_extrude_drag, step_extrude_click, lambda: None, step_stop, step_edit_and_quit]
+steps += [lambda: events(move(-20, 20)), step_stroke_then_undo, lambda: None, step_screenshot, step_edit_mode, step_extrude_start, step_extrude_drag, step_extrude_click, lambda: None, step_stop, step_multires_start, step_multires_stroke, lambda: None, step_multires_stop, step_multires_check, step_edit_and_quit]
 
 
 def run_next():

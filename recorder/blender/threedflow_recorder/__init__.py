@@ -451,6 +451,10 @@ def save_snapshot(context, op=None, label=None, stroke=False):
     obj = recorded_object()
     if obj is None or _State.folder is None:
         return False
+    if obj.mode == "SCULPT" and any(m.type == "MULTIRES" and m.show_viewport for m in obj.modifiers):
+        # Multiresolution sculpting keeps its strokes in the modifier's grids; Blender gives
+        # add-ons an empty mesh until Sculpt mode is left. Save then, not an empty mesh now.
+        return False
     t0 = time.perf_counter()
     data = mesh_ply_bytes(obj, context.evaluated_depsgraph_get())
     if data == _State.last_bytes:
