@@ -1,14 +1,16 @@
 """3DFlow session recorder for Blender.
 
-Saves the active object's mesh after every edit that lands on the undo stack (sculpt
-strokes, edit-mode operators, modifier applies, ...) as the next snapshot of a session that
-3DFlow opens directly. Snapshots are binary PLY (positions and faces in object space, with
-modifiers evaluated as the artist sees them), each with a JSON sidecar: the undo step's
-name, the active tool and brush (radius, strength) when sculpting, the view matrix, and the
-stroke points when Blender exposes them.
+Saves the mesh of the object that was active at Start after every edit (a registered
+operator such as an extrude or a modifier apply, a sculpt stroke, an undo or redo) as the
+next snapshot of a session that 3DFlow opens directly. Snapshots are binary PLY (positions
+and faces in object space, with modifiers evaluated as the artist sees them), each with a
+JSON sidecar: the undo step's name, the active tool and brush (radius, strength) when
+sculpting, the view matrix, and for a stroke the points it passed over (traced from the
+cursor while the stroke runs, since Blender 3.4 does not tell add-ons where it went).
 
-Every file is written under a temporary name and renamed when complete, so closing Blender
-mid-session never leaves a half-written snapshot; Stop bundles the folder into one zip.
+Files are written on a thread of their own, each under a temporary name and renamed when
+complete, so closing Blender mid-session never leaves a half-written snapshot; Stop (or
+opening another file) bundles the folder into one zip.
 """
 
 bl_info = {
