@@ -637,6 +637,15 @@ impl ThreeFlowApp {
             "strokeSegments",
             &JsValue::from_f64(self.stroke_segments as f64),
         );
+        let cam = Object::new();
+        set(&cam, "yaw", &JsValue::from_f64(self.camera.yaw as f64));
+        set(&cam, "pitch", &JsValue::from_f64(self.camera.pitch as f64));
+        set(
+            &cam,
+            "distance",
+            &JsValue::from_f64(self.camera.distance as f64),
+        );
+        set(&o, "camera", &cam);
         set(
             &o,
             "meshBuildMs",

@@ -233,6 +233,36 @@ if (fixtures.has("/fixtures/blender.zip")) {
   console.log("skip a session recorded in Blender opens in the page (no recording: Blender did not run)");
 }
 
+await test("touch: one finger orbits, two fingers pinch to zoom", async () => {
+  const browser = await chromium.launch({ executablePath: exe, args: WEBGL, headless: true });
+  try {
+    const page = await browser.newPage({ viewport: { width: 1200, height: 800 }, hasTouch: true, isMobile: false });
+    await page.goto(`${origin}/?renderer=webgl`);
+    await waitState(page, ["ready"]);
+    await page.waitForTimeout(500);
+    const cdp = await page.context().newCDPSession(page);
+    const touch = (type, pts) => cdp.send("Input.dispatchTouchEvent", { type, touchPoints: pts.map(([x, y], id) => ({ x, y, id })) });
+    const cam = async () => (await page.evaluate(() => window.threedflow.status())).camera;
+    const c0 = await cam();
+    // One finger: a horizontal drag across the view.
+    await touch("touchStart", [[400, 300]]);
+    for (let i = 1; i <= 10; i++) { await touch("touchMove", [[400 + 20 * i, 300]]); await page.waitForTimeout(30); }
+    await touch("touchEnd", []);
+    await page.waitForTimeout(300);
+    const c1 = await cam();
+    assert(Math.abs(c1.yaw - c0.yaw) > 0.5 && Math.abs(c1.distance - c0.distance) < 1e-3 * c0.distance,
+      `a one-finger drag orbits: ${JSON.stringify({ c0, c1 })}`);
+    // Two fingers moving apart: zoom in (the camera comes closer).
+    await touch("touchStart", [[450, 300], [550, 300]]);
+    for (let i = 1; i <= 10; i++) { await touch("touchMove", [[450 - 10 * i, 300], [550 + 10 * i, 300]]); await page.waitForTimeout(30); }
+    await touch("touchEnd", []);
+    await page.waitForTimeout(300);
+    const c2 = await cam();
+    assert(c2.distance < 0.8 * c1.distance, `spreading two fingers zooms in: ${JSON.stringify({ c1, c2 })}`);
+    console.log(`     orbit ${(c1.yaw - c0.yaw).toFixed(2)} rad; pinch distance ${c1.distance.toFixed(2)} -> ${c2.distance.toFixed(2)}`);
+  } finally { await browser.close(); }
+});
+
 await test("without WebGPU the WebGL2 path renders", async () => {
   const { browser, page } = await open(WEBGL);
   try {
