@@ -308,6 +308,40 @@ fn ingest() {
     let _ = PolyMesh::default();
 }
 
+/// Diffing alone: 200 in-memory snapshots of a ~100k-triangle sculpt (as the PLY and GLB
+/// ingest cases) pushed into a session builder, against its twin with every cache off.
+fn build() {
+    let snaps: Vec<PolyMesh> = Generator::new(SynthConfig::sculpt(9, 224, 199, 3000))
+        .map(|(_, m, _)| m)
+        .collect();
+    let faces: usize = snaps.iter().map(|m| m.face_sizes.len()).sum();
+    let time = |mut b: threedflow::flow::SessionBuilder| {
+        let t0 = Instant::now();
+        for (i, m) in snaps.iter().enumerate() {
+            b.push(&format!("{i}"), m, None).expect("push");
+        }
+        let s = b.finish().expect("session");
+        (t0.elapsed().as_secs_f64(), s.num_instances())
+    };
+    let best = |f: &dyn Fn() -> (f64, usize)| {
+        (0..3)
+            .map(|_| f())
+            .fold((f64::INFINITY, 0), |a, b| (a.0.min(b.0), b.1))
+    };
+    let (fast, n1) = best(&|| time(threedflow::flow::SessionBuilder::new()));
+    let (slow, n2) = best(&|| time(threedflow::flow::SessionBuilder::without_caches()));
+    assert_eq!(n1, n2);
+    println!(
+        "build/sculpt {} snapshots, {} faces in all | best of 3: cached {:.2} s ({:.0} ns/face)  uncached twin {:.2} s ({:.0} ns/face)",
+        snaps.len(),
+        faces,
+        fast,
+        fast * 1e9 / faces as f64,
+        slow,
+        slow * 1e9 / faces as f64
+    );
+}
+
 fn main() {
     let args: Vec<String> = std::env::args()
         .skip(1)
@@ -318,6 +352,9 @@ fn main() {
         if want(&format!("summarize/{}", sc.name)) {
             summarize_scale(sc);
         }
+    }
+    if want("build/sculpt") {
+        build();
     }
     if want("ingest/obj") {
         ingest();

@@ -360,3 +360,97 @@ fn highlight_matches_brute_force() {
         }
     }
 }
+
+/// Perturbs a snapshot list so that both the cached and the uncached paths of the session
+/// builder get work: some snapshots get a few degenerate faces (kept in place later, so the
+/// positional cache meets them again), some get faces or vertices shuffled.
+fn perturbed(snaps: Vec<PolyMesh>, seed: u64) -> Vec<PolyMesh> {
+    let mut rng = threedflow::synth::Rng::new(seed);
+    let mut out = Vec::new();
+    let mut degenerate: Vec<[u32; 3]> = Vec::new();
+    for m in snaps {
+        let mut m = m;
+        // Degenerate faces (two corners on one vertex) appended at the end, carried on.
+        if rng.below(3) == 0 && !m.positions.is_empty() {
+            let v = rng.below(m.positions.len()) as u32;
+            let w = rng.below(m.positions.len()) as u32;
+            degenerate.push([v, v, w]);
+        }
+        for d in &degenerate {
+            if d.iter().all(|&i| (i as usize) < m.positions.len()) {
+                m.push_face(d);
+            }
+        }
+        match rng.below(4) {
+            0 => {
+                // Reverse the face order (the same faces, none at its old index).
+                let mut faces: Vec<Vec<u32>> = Vec::new();
+                let mut at = 0;
+                for &n in &m.face_sizes {
+                    faces.push(m.indices[at..at + n as usize].to_vec());
+                    at += n as usize;
+                }
+                faces.reverse();
+                let mut r = PolyMesh {
+                    positions: m.positions.clone(),
+                    ..Default::default()
+                };
+                for f in &faces {
+                    r.push_face(f);
+                }
+                m = r;
+            }
+            1 if m.positions.len() > 1 => {
+                // Swap two vertices (same geometry, different indices).
+                let (a, b) = (rng.below(m.positions.len()), rng.below(m.positions.len()));
+                m.positions.swap(a, b);
+                for i in m.indices.iter_mut() {
+                    if *i as usize == a {
+                        *i = b as u32;
+                    } else if *i as usize == b {
+                        *i = a as u32;
+                    }
+                }
+            }
+            _ => {}
+        }
+        out.push(m);
+    }
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// The session builder's positional caches (vertex and face cache, the same-face fast
+    /// path) change nothing: the session equals the one built with every cache off.
+    #[test]
+    fn cached_builder_equals_uncached_twin(seed in 0u64..1_000_000, grid in 2usize..7, edits in 1usize..14) {
+        let snaps: Vec<PolyMesh> = Generator::new(SynthConfig::mixed(seed, grid, edits))
+            .map(|(_, m, _)| m)
+            .collect();
+        let snaps = perturbed(snaps, seed ^ 0x5eed);
+        let mut fast = threedflow::flow::SessionBuilder::new();
+        let mut slow = threedflow::flow::SessionBuilder::without_caches();
+        for (i, m) in snaps.iter().enumerate() {
+            let a = fast.push(&format!("{i}"), m, None).map(|r| (r.faces, r.dropped_degenerate)).map_err(|e| e.to_string());
+            let b = slow.push(&format!("{i}"), m, None).map(|r| (r.faces, r.dropped_degenerate)).map_err(|e| e.to_string());
+            prop_assert_eq!(a, b, "report of snapshot {}", i);
+        }
+        let (f, s) = (fast.finish().expect("fast"), slow.finish().expect("slow"));
+        prop_assert_eq!(f.num_deltas(), s.num_deltas());
+        prop_assert_eq!(f.num_faces(), s.num_faces());
+        prop_assert_eq!(f.num_vertices(), s.num_vertices());
+        prop_assert_eq!(f.num_instances(), s.num_instances());
+        for d in 0..f.num_deltas() {
+            prop_assert_eq!(f.added(d), s.added(d), "added, delta {}", d);
+            prop_assert_eq!(f.deleted(d), s.deleted(d), "deleted, delta {}", d);
+        }
+        for face in 0..f.num_faces() as u32 {
+            prop_assert_eq!(f.face_vertices(face), s.face_vertices(face));
+        }
+        for v in 0..f.num_vertices() as u32 {
+            prop_assert_eq!(f.raw_position(v).map(f32::to_bits), s.raw_position(v).map(f32::to_bits));
+        }
+    }
+}

@@ -105,7 +105,17 @@ pub struct SessionBuilder {
     prev_cycle_start: Vec<u32>,
     cur_cycles: Vec<u32>,
     cur_cycle_start: Vec<u32>,
+    // The previous snapshot's faces as given (sizes and local indices) and, for each, its
+    // slot in `prev_faces` (NONE when it was dropped as degenerate): a face with the same
+    // indices over unchanged vertices is that face again, with no per-face work.
+    prev_sizes: Vec<u32>,
+    prev_indices: Vec<u32>,
+    prev_slot: Vec<u32>,
+    cur_slot: Vec<u32>,
+    unchanged: Vec<bool>,
     matched: Vec<bool>,
+    /// Test twin: every cache off, every face through the hash tables.
+    no_caches: bool,
 }
 
 fn bits(p: [f32; 3]) -> [u32; 3] {
@@ -119,6 +129,15 @@ impl SessionBuilder {
         b.face_start.push(0);
         b.add_start.push(0);
         b.del_start.push(0);
+        b
+    }
+
+    /// A builder that never uses its positional caches (every vertex and face goes through
+    /// the hash tables): the slow twin that tests hold the fast path to.
+    #[doc(hidden)]
+    pub fn without_caches() -> Self {
+        let mut b = Self::new();
+        b.no_caches = true;
         b
     }
 
@@ -159,7 +178,21 @@ impl SessionBuilder {
         }
         self.local.clear();
         self.local.resize(mesh.positions.len(), NONE);
+        // Vertices at the same index with the same bits as in the previous snapshot keep
+        // their global id (the vertex cache, filled once here instead of per corner).
+        self.unchanged.clear();
+        if !self.no_caches {
+            for (v, &p) in mesh.positions.iter().enumerate() {
+                let same = self.prev_bits.get(v) == Some(&bits(p))
+                    && self.prev_local.get(v).is_some_and(|&g| g != NONE);
+                self.unchanged.push(same);
+                if same {
+                    self.local[v] = self.prev_local[v];
+                }
+            }
+        }
         self.cur_faces.clear();
+        self.cur_slot.clear();
         if self.cur_cycle_start.is_empty() {
             self.cur_cycle_start.push(0);
         }
@@ -169,9 +202,36 @@ impl SessionBuilder {
             ..Default::default()
         };
         let mut at = 0usize;
+        let mut prev_at = 0usize;
         for (fi, &size) in mesh.face_sizes.iter().enumerate() {
             let idx = &mesh.indices[at..at + size as usize];
             at += size as usize;
+            if let Some(&prev_size) = self.prev_sizes.get(fi) {
+                let prev = &self.prev_indices[prev_at..prev_at + prev_size as usize];
+                prev_at += prev_size as usize;
+                let unchanged = &self.unchanged;
+                if prev == idx
+                    && idx
+                        .iter()
+                        .all(|&i| unchanged.get(i as usize) == Some(&true))
+                {
+                    // The same face over the same positions: the previous snapshot's face.
+                    let slot = self.prev_slot[fi];
+                    if slot == NONE {
+                        report.dropped_degenerate += 1;
+                    } else {
+                        let cycle = &self.prev_cycles[self.prev_cycle_start[slot as usize] as usize
+                            ..self.prev_cycle_start[slot as usize + 1] as usize];
+                        self.cur_slot.push(self.cur_faces.len() as u32);
+                        self.cur_cycles.extend_from_slice(cycle);
+                        self.cur_cycle_start.push(self.cur_cycles.len() as u32);
+                        self.cur_faces.push(self.prev_faces[slot as usize]);
+                        continue;
+                    }
+                    self.cur_slot.push(NONE);
+                    continue;
+                }
+            }
             if let Some(&bad) = idx.iter().find(|&&i| i as usize >= mesh.positions.len()) {
                 return Err(FlowError::IndexOutOfRange {
                     snapshot: name.to_string(),
@@ -196,6 +256,7 @@ impl SessionBuilder {
             }
             if distinct < 3 {
                 report.dropped_degenerate += 1;
+                self.cur_slot.push(NONE);
                 continue;
             }
             self.scratch.clear();
@@ -204,9 +265,11 @@ impl SessionBuilder {
                 self.scratch.push(g);
             }
             let k = self.cur_faces.len();
+            self.cur_slot.push(k as u32);
             self.cur_cycles.extend_from_slice(&self.scratch);
             self.cur_cycle_start.push(self.cur_cycles.len() as u32);
-            let same = k + 1 < self.prev_cycle_start.len()
+            let same = !self.no_caches
+                && k + 1 < self.prev_cycle_start.len()
                 && self.prev_cycles
                     [self.prev_cycle_start[k] as usize..self.prev_cycle_start[k + 1] as usize]
                     == self.scratch[..];
@@ -228,6 +291,13 @@ impl SessionBuilder {
         self.prev_bits.clear();
         self.prev_bits
             .extend(mesh.positions.iter().map(|&p| bits(p)));
+        std::mem::swap(&mut self.prev_slot, &mut self.cur_slot);
+        self.prev_sizes.clear();
+        self.prev_indices.clear();
+        if !self.no_caches {
+            self.prev_sizes.extend_from_slice(&mesh.face_sizes);
+            self.prev_indices.extend_from_slice(&mesh.indices);
+        }
         self.record_delta();
         self.reports.push(report);
         Ok(self.reports.last().expect("just pushed"))
@@ -247,7 +317,7 @@ impl SessionBuilder {
         }
         let p = mesh.positions[i as usize];
         let cached = self.prev_local.get(i as usize).copied().unwrap_or(NONE);
-        if cached != NONE && self.prev_bits[i as usize] == bits(p) {
+        if !self.no_caches && cached != NONE && self.prev_bits[i as usize] == bits(p) {
             self.local[i as usize] = cached;
             return cached;
         }
