@@ -29,3 +29,38 @@ fn info_into_a_closed_pipe_exits_cleanly() {
     assert!(!stderr.contains("panicked"), "stderr: {stderr}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn addon_zip_holds_the_recorder_source() {
+    let out = std::env::temp_dir().join(format!("threedflow-addon-{}.zip", std::process::id()));
+    let st = Command::new(env!("CARGO_BIN_EXE_threedflow"))
+        .arg("addon")
+        .arg("-o")
+        .arg(&out)
+        .status()
+        .expect("the CLI starts");
+    assert!(st.success());
+    let bytes = std::fs::read(&out).expect("zip written");
+    assert_eq!(
+        bytes,
+        threedflow::io::addon::addon_zip(),
+        "the same bytes every time"
+    );
+    let mut z = zip::ZipArchive::new(std::io::Cursor::new(bytes)).expect("a zip");
+    assert_eq!(z.len(), 1);
+    let mut text = String::new();
+    std::io::Read::read_to_string(
+        &mut z
+            .by_name("threedflow_recorder/__init__.py")
+            .expect("the module"),
+        &mut text,
+    )
+    .expect("utf-8");
+    let source = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/recorder/blender/threedflow_recorder/__init__.py"
+    ))
+    .expect("source");
+    assert_eq!(text, source);
+    std::fs::remove_file(&out).ok();
+}

@@ -1,16 +1,9 @@
 #!/usr/bin/env bash
-# Packs the add-on as one zip to install from Blender's Preferences > Add-ons > Install.
+# Packs the add-on as one zip to install from Blender's Preferences > Add-ons > Install:
+# the same zip as `threedflow addon` and the page's "Blender recorder add-on" button.
 # Usage: build-addon.sh [OUT.zip]   (default: recorder/blender/threedflow_recorder.zip)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 out="$(realpath -m "${1:-$here/threedflow_recorder.zip}")"
-rm -f "$out"
-cd "$here"
-python3 -c "
-import zipfile, os, sys
-with zipfile.ZipFile(sys.argv[1], 'w', zipfile.ZIP_DEFLATED) as z:
-    for f in sorted(os.listdir('threedflow_recorder')):
-        if f.endswith('.py'):
-            z.write(os.path.join('threedflow_recorder', f), 'threedflow_recorder/' + f)
-" "$out"
-echo "wrote $out"
+cd "$here/../.."
+cargo run --release --quiet --bin threedflow -- addon -o "$out"

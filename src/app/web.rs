@@ -274,6 +274,7 @@ pub struct ThreeFlowApp {
     read_seconds: Option<f64>,
     timeline_rect: Option<Rect>,
     timeline_rows: Vec<(usize, Rect)>,
+    addon_button: Option<Rect>,
     last_row: usize,
     weights_dirty: bool,
     load_token: u64,
@@ -346,6 +347,7 @@ impl ThreeFlowApp {
             read_seconds: None,
             timeline_rect: None,
             timeline_rows: Vec::new(),
+            addon_button: None,
             last_row: usize::MAX,
             weights_dirty: false,
             load_token: 0,
@@ -681,6 +683,9 @@ impl ThreeFlowApp {
         let layout = Object::new();
         if let Some(r) = self.timeline_rect {
             set(&layout, "timeline", &rect_js(r));
+        }
+        if let Some(r) = self.addon_button {
+            set(&layout, "addonButton", &rect_js(r));
         }
         let rows = Array::new();
         for (k, r) in &self.timeline_rows {
@@ -1207,6 +1212,15 @@ impl ThreeFlowApp {
             if let Some(j) = json {
                 save_bytes("summary.json", j.as_bytes(), "application/json");
             }
+        }
+        let addon = ui.button("Blender recorder add-on").on_hover_text(
+            "Record your own sessions: install this zip in Blender \
+             (Edit › Preferences › Add-ons › Install), then Start in the 3DFlow sidebar tab",
+        );
+        self.addon_button = Some(addon.rect);
+        if addon.clicked() {
+            let zip = crate::io::addon::addon_zip();
+            save_bytes("threedflow_recorder.zip", &zip, "application/zip");
         }
         if let Some(s) = self.loaded.as_ref().and_then(|l| l.summary.as_ref()) {
             ui.separator();

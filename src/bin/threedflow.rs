@@ -58,6 +58,13 @@ mod cli {
             #[arg(short, long)]
             output: PathBuf,
         },
+        /// Write the Blender recorder add-on as the zip to install from Blender's
+        /// Preferences > Add-ons > Install.
+        Addon {
+            /// Output zip.
+            #[arg(short, long, default_value = "threedflow_recorder.zip")]
+            output: PathBuf,
+        },
         /// Write a seeded synthetic session as a zip of OBJ + JSON sidecars.
         Synth {
             /// Output zip.
@@ -247,6 +254,16 @@ mod cli {
                     "wrote {} with {} versions of {path}",
                     output.display(),
                     report.written.len()
+                );
+            }
+            Cmd::Addon { output } => {
+                let tmp = output.with_extension("zip.partial");
+                std::fs::write(&tmp, threedflow::io::addon::addon_zip())
+                    .and_then(|()| std::fs::rename(&tmp, &output))
+                    .map_err(|e| format!("{}: {e}", output.display()))?;
+                eprintln!(
+                    "wrote {}: in Blender, Edit > Preferences > Add-ons > Install, pick it, enable \"3DFlow session recorder\"",
+                    output.display()
                 );
             }
             Cmd::Synth {

@@ -1,6 +1,7 @@
 //! Bytes ↔ sessions: archives and folders ([`archive`]), one reader per mesh format,
 //! sidecars, and the summary file. Knows nothing of the UI.
 
+pub mod addon;
 pub mod archive;
 pub mod error;
 #[cfg(not(target_arch = "wasm32"))]

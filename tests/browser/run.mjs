@@ -129,6 +129,18 @@ await test("demo loads, summarizes and renders (WebGPU flags)", async () => {
     assert(frac > 0.01, `the view did not change after clicking a step (${(frac * 100).toFixed(2)}% pixels)`);
     console.log(`     clicking level ${row.level} step 1 changed ${(frac * 100).toFixed(1)}% of the view`);
 
+    // The settings offer the Blender recorder add-on, made in the page.
+    const addon = (await page.evaluate(() => window.threedflow.layout())).addonButton;
+    assert(addon, "no add-on button in the layout");
+    const [dl] = await Promise.all([page.waitForEvent("download", { timeout: 10000 }),
+      page.mouse.click(addon.x + addon.width / 2, addon.y + addon.height / 2)]);
+    const zipPath = path.join(out, dl.suggestedFilename());
+    await dl.saveAs(zipPath);
+    const zipBytes = fs.readFileSync(zipPath);
+    assert(dl.suggestedFilename() === "threedflow_recorder.zip" && zipBytes.subarray(0, 2).toString() === "PK"
+      && zipBytes.includes(Buffer.from("threedflow_recorder/__init__.py")), `add-on download: ${dl.suggestedFilename()}, ${zipBytes.length} bytes`);
+    console.log(`     the add-on button downloads ${dl.suggestedFilename()} (${zipBytes.length} bytes)`);
+
     // The whole session in one step shows every recorded brush stroke.
     await page.evaluate(() => window.threedflow.select(1, 0));
     await page.waitForTimeout(800);
