@@ -1219,8 +1219,11 @@ impl ThreeFlowApp {
         );
         self.addon_button = Some(addon.rect);
         if addon.clicked() {
-            let zip = crate::io::addon::addon_zip();
-            save_bytes("threedflow_recorder.zip", &zip, "application/zip");
+            save_bytes(
+                "threedflow_recorder.zip",
+                crate::io::addon::addon_zip(),
+                "application/zip",
+            );
         }
         if let Some(s) = self.loaded.as_ref().and_then(|l| l.summary.as_ref()) {
             ui.separator();
