@@ -112,7 +112,6 @@ pub struct SessionBuilder {
     prev_indices: Vec<u32>,
     prev_slot: Vec<u32>,
     cur_slot: Vec<u32>,
-    unchanged: Vec<bool>,
     matched: Vec<bool>,
     /// Test twin: every cache off, every face through the hash tables.
     no_caches: bool,
@@ -179,14 +178,12 @@ impl SessionBuilder {
         self.local.clear();
         self.local.resize(mesh.positions.len(), NONE);
         // Vertices at the same index with the same bits as in the previous snapshot keep
-        // their global id (the vertex cache, filled once here instead of per corner).
-        self.unchanged.clear();
+        // their global id (the vertex cache, filled once here instead of per corner). A
+        // vertex is unchanged exactly when its id here equals its id there: other bits are
+        // another global vertex.
         if !self.no_caches {
             for (v, &p) in mesh.positions.iter().enumerate() {
-                let same = self.prev_bits.get(v) == Some(&bits(p))
-                    && self.prev_local.get(v).is_some_and(|&g| g != NONE);
-                self.unchanged.push(same);
-                if same {
+                if self.prev_bits.get(v) == Some(&bits(p)) {
                     self.local[v] = self.prev_local[v];
                 }
             }
@@ -209,26 +206,29 @@ impl SessionBuilder {
             if let Some(&prev_size) = self.prev_sizes.get(fi) {
                 let prev = &self.prev_indices[prev_at..prev_at + prev_size as usize];
                 prev_at += prev_size as usize;
-                let unchanged = &self.unchanged;
-                if prev == idx
-                    && idx
-                        .iter()
-                        .all(|&i| unchanged.get(i as usize) == Some(&true))
-                {
-                    // The same face over the same positions: the previous snapshot's face.
+                let (local, prev_local) = (&self.local, &self.prev_local);
+                let unchanged = |&i: &u32| {
+                    let g = local.get(i as usize).copied().unwrap_or(NONE);
+                    g != NONE && prev_local.get(i as usize) == Some(&g)
+                };
+                if prev == idx && idx.iter().all(unchanged) {
+                    // The same face over the same positions: the previous snapshot's face
+                    // (or, like it, dropped as degenerate).
                     let slot = self.prev_slot[fi];
                     if slot == NONE {
                         report.dropped_degenerate += 1;
+                        self.cur_slot.push(NONE);
                     } else {
-                        let cycle = &self.prev_cycles[self.prev_cycle_start[slot as usize] as usize
-                            ..self.prev_cycle_start[slot as usize + 1] as usize];
+                        let (from, to) = (
+                            self.prev_cycle_start[slot as usize] as usize,
+                            self.prev_cycle_start[slot as usize + 1] as usize,
+                        );
                         self.cur_slot.push(self.cur_faces.len() as u32);
-                        self.cur_cycles.extend_from_slice(cycle);
+                        self.cur_cycles
+                            .extend_from_slice(&self.prev_cycles[from..to]);
                         self.cur_cycle_start.push(self.cur_cycles.len() as u32);
                         self.cur_faces.push(self.prev_faces[slot as usize]);
-                        continue;
                     }
-                    self.cur_slot.push(NONE);
                     continue;
                 }
             }
@@ -316,11 +316,6 @@ impl SessionBuilder {
             return slot;
         }
         let p = mesh.positions[i as usize];
-        let cached = self.prev_local.get(i as usize).copied().unwrap_or(NONE);
-        if !self.no_caches && cached != NONE && self.prev_bits[i as usize] == bits(p) {
-            self.local[i as usize] = cached;
-            return cached;
-        }
         let next = self.verts.len() as u32;
         let g = *self.vert_map.entry(bits(p)).or_insert(next);
         if g == next {
