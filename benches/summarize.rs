@@ -150,22 +150,7 @@ fn write_glb(mesh: &PolyMesh, out: &mut Vec<u8>) {
         tris.len() * 4,
         bin.len()
     );
-    let mut js = json.into_bytes();
-    while js.len() % 4 != 0 {
-        js.push(b' ');
-    }
-    while bin.len() % 4 != 0 {
-        bin.push(0);
-    }
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend(((12 + 8 + js.len() + 8 + bin.len()) as u32).to_le_bytes());
-    out.extend((js.len() as u32).to_le_bytes());
-    out.extend(b"JSON");
-    out.extend(&js);
-    out.extend((bin.len() as u32).to_le_bytes());
-    out.extend(b"BIN\0");
-    out.extend(&bin);
+    threedflow::synth::write_glb_container(json.as_bytes(), &bin, out);
 }
 
 /// A seeded sculpting session as a zip, each snapshot encoded by `encode`.
@@ -204,8 +189,8 @@ fn read_all(bytes: &[u8]) -> (f64, threedflow::flow::Session) {
     (t0.elapsed().as_secs_f64(), session)
 }
 
-/// Inflates every entry (the ratio's denominator): seconds and bytes.
-fn inflate_all(bytes: &[u8]) -> (f64, usize) {
+/// Inflates every entry, handing each to `each`: seconds and bytes inflated.
+fn inflate_each(bytes: &[u8], mut each: impl FnMut(&[u8])) -> (f64, usize) {
     let t0 = Instant::now();
     let mut za = zip::ZipArchive::new(std::io::Cursor::new(bytes)).expect("zip");
     let mut inflated = 0usize;
@@ -213,21 +198,33 @@ fn inflate_all(bytes: &[u8]) -> (f64, usize) {
         let mut f = za.by_index(i).expect("entry");
         let mut v = Vec::new();
         f.read_to_end(&mut v).expect("read");
+        each(&v);
         inflated += v.len();
     }
     (t0.elapsed().as_secs_f64(), inflated)
 }
 
+/// The ingest measurements of one zip.
+struct IngestRuns {
+    /// Best inflate-only time (the ratio's denominator), seconds.
+    inflate: f64,
+    /// Best read+diff time, seconds.
+    read: f64,
+    /// Median of the paired read/inflate ratios.
+    median: f64,
+    /// Bytes inflated.
+    inflated: usize,
+    session: threedflow::flow::Session,
+}
+
 /// Inflate-only and read+diff, interleaved `reps` times so that the shared machine's noise
-/// falls on both alike: (best inflate, best read+diff, median of the paired ratios, session).
-fn ingest_runs(bytes: &[u8], reps: usize) -> (f64, f64, f64, usize, threedflow::flow::Session) {
-    let mut inflates = Vec::new();
-    let mut reads = Vec::new();
-    let mut ratios = Vec::new();
+/// falls on both alike.
+fn ingest_runs(bytes: &[u8], reps: usize) -> IngestRuns {
+    let (mut inflates, mut reads, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     let mut last = None;
     let mut inflated = 0;
     for _ in 0..reps {
-        let (ti, n) = inflate_all(bytes);
+        let (ti, n) = inflate_each(bytes, |_| {});
         let (tr, session) = read_all(bytes);
         inflated = n;
         inflates.push(ti);
@@ -237,13 +234,30 @@ fn ingest_runs(bytes: &[u8], reps: usize) -> (f64, f64, f64, usize, threedflow::
     }
     ratios.sort_by(f64::total_cmp);
     let best = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
-    (
-        best(&inflates),
-        best(&reads),
-        ratios[ratios.len() / 2],
+    IngestRuns {
+        inflate: best(&inflates),
+        read: best(&reads),
+        median: ratios[ratios.len() / 2],
         inflated,
-        last.expect("at least one run"),
-    )
+        session: last.expect("at least one run"),
+    }
+}
+
+/// Runs and prints one ingest case (`extra` is appended to the line).
+fn ingest_case(name: &str, bytes: &[u8], reps: usize, extra: &str) -> IngestRuns {
+    let r = ingest_runs(bytes, reps);
+    println!(
+        "ingest/{name:<4} {} snapshots x {} faces, {:.0} MiB zipped, {:.0} MiB inflated | best of {reps}: inflate {:.2} s  read+diff {:.2} s  ratio {:.2} (median paired ratio {:.2}){extra}",
+        r.session.num_deltas(),
+        r.session.snapshots[0].faces,
+        bytes.len() as f64 / (1 << 20) as f64,
+        r.inflated as f64 / (1 << 20) as f64,
+        r.inflate,
+        r.read,
+        r.read / r.inflate,
+        r.median,
+    );
+    r
 }
 
 fn ingest_binary(ext: &str, snaps: usize, grid: usize) {
@@ -254,18 +268,7 @@ fn ingest_binary(ext: &str, snaps: usize, grid: usize) {
             write_glb(mesh, data)
         }
     });
-    let (t_inflate, t_read, median, inflated, session) = ingest_runs(&bytes, 5);
-    println!(
-        "ingest/{ext:<4} {} snapshots x {} faces, {:.0} MiB zipped, {:.0} MiB inflated | best of 5: inflate {:.2} s  read+diff {:.2} s  ratio {:.2} (median paired ratio {:.2})",
-        session.num_deltas(),
-        session.snapshots[0].faces,
-        bytes.len() as f64 / (1 << 20) as f64,
-        inflated as f64 / (1 << 20) as f64,
-        t_inflate,
-        t_read,
-        t_read / t_inflate,
-        median
-    );
+    ingest_case(ext, &bytes, 5, "");
 }
 
 fn ingest() {
@@ -275,41 +278,25 @@ fn ingest() {
         write_obj_with(mesh, data, Some(6)).expect("write")
     });
     // Inflate + parse only (no diff).
-    let t2 = Instant::now();
-    let mut za = zip::ZipArchive::new(std::io::Cursor::new(&bytes)).expect("zip");
     let mut faces = 0usize;
-    for i in 0..za.len() {
-        let mut f = za.by_index(i).expect("entry");
-        let mut v = Vec::new();
-        f.read_to_end(&mut v).expect("read");
-        faces += threedflow::io::obj::read_obj("x.obj", &v)
+    let (t_parse, _) = inflate_each(&bytes, |v| {
+        faces += threedflow::io::obj::read_obj("x.obj", v)
             .expect("obj")
             .face_sizes
             .len();
-    }
-    let t_parse = t2.elapsed().as_secs_f64();
-    let (t_inflate, t_read, median, inflated, session) = ingest_runs(&bytes, 3);
-    println!(
-        "ingest/obj  {} snapshots x {} faces, {:.0} MiB zipped, {:.0} MiB inflated | best of 3: inflate {:.2} s  read+diff {:.2} s  ratio {:.2} (median paired ratio {:.2}); inflate+parse once {:.2} s",
-        session.num_deltas(),
-        session.snapshots[0].faces,
-        bytes.len() as f64 / (1 << 20) as f64,
-        inflated as f64 / (1 << 20) as f64,
-        t_inflate,
-        t_read,
-        t_read / t_inflate,
-        median,
-        t_parse
+    });
+    let r = ingest_case(
+        "obj",
+        &bytes,
+        3,
+        &format!("; inflate+parse once {t_parse:.2} s"),
     );
     assert_eq!(
         faces,
-        session.snapshots.iter().map(|s| s.faces).sum::<usize>()
+        r.session.snapshots.iter().map(|s| s.faces).sum::<usize>()
     );
-    let _ = PolyMesh::default();
 }
 
-/// Diffing alone: 200 in-memory snapshots of a ~100k-triangle sculpt (as the PLY and GLB
-/// ingest cases) pushed into a session builder, against its twin with every cache off.
 fn build() {
     let snaps: Vec<PolyMesh> = Generator::new(SynthConfig::sculpt(9, 224, 199, 3000))
         .map(|(_, m, _)| m)

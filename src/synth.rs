@@ -488,3 +488,21 @@ pub fn write_zip(
     z.finish()?;
     Ok(())
 }
+
+/// Wraps a glTF JSON document and its binary buffer into a GLB container (glTF 2.0 binary:
+/// header, JSON chunk padded with spaces, BIN chunk padded with zeros), appended to `out`.
+pub fn write_glb_container(json: &[u8], bin: &[u8], out: &mut Vec<u8>) {
+    let pad = |n: usize| n.next_multiple_of(4);
+    let (js_len, bin_len) = (pad(json.len()), pad(bin.len()));
+    out.extend(b"glTF");
+    out.extend(2u32.to_le_bytes());
+    out.extend(((12 + 8 + js_len + 8 + bin_len) as u32).to_le_bytes());
+    out.extend((js_len as u32).to_le_bytes());
+    out.extend(b"JSON");
+    out.extend(json);
+    out.resize(out.len() + js_len - json.len(), b' ');
+    out.extend((bin_len as u32).to_le_bytes());
+    out.extend(b"BIN\0");
+    out.extend(bin);
+    out.resize(out.len() + bin_len - bin.len(), 0);
+}

@@ -227,21 +227,9 @@ fn glb_of(json: &str) -> Vec<u8> {
         .expect("b64");
     let mut v = v;
     v["buffers"][0] = serde_json::json!({"byteLength": 36});
-    let mut js = serde_json::to_vec(&v).expect("json");
-    while !js.len().is_multiple_of(4) {
-        js.push(b' ');
-    }
+    let js = serde_json::to_vec(&v).expect("json");
     let mut out = Vec::new();
-    let total = 12 + 8 + js.len() + 8 + bin.len();
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend((total as u32).to_le_bytes());
-    out.extend((js.len() as u32).to_le_bytes());
-    out.extend(b"JSON");
-    out.extend(&js);
-    out.extend((bin.len() as u32).to_le_bytes());
-    out.extend(b"BIN\0");
-    out.extend(&bin);
+    threedflow::synth::write_glb_container(&js, &bin, &mut out);
     out
 }
 
