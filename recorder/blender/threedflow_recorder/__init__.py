@@ -79,14 +79,6 @@ def _atomic_write(path, data):
     os.replace(tmp, path)
 
 
-def _sculpt_reads_original(obj):
-    """In Sculpt mode without modifiers, strokes write the object's own mesh and Blender
-    does not re-evaluate it (the viewport draws the sculpt data directly), so the evaluated
-    mesh is stale until the mode is left: read the original, which is what the artist sees.
-    With modifiers, Blender re-evaluates after each stroke and the evaluated mesh is right."""
-    return obj.mode == "SCULPT" and not any(m.show_viewport for m in obj.modifiers)
-
-
 class _Writer:
     """Writes snapshot files in order on a thread of its own, so that the disk (and its
     fsync) never holds up Blender's main thread. `close` waits for every queued file."""
@@ -131,10 +123,20 @@ def _on_exit():
 
 
 def mesh_ply_bytes(obj, depsgraph):
-    """Binary PLY of the mesh as the artist sees it, in object space: float x y z, faces as
-    uint lists. Modifiers are evaluated, except in Sculpt mode (see above)."""
-    if _sculpt_reads_original(obj):
-        return _mesh_ply(obj.data)
+    """Binary PLY of the mesh as the artist sees it, in object space (float x y z, faces as
+    uint lists), or None while Blender does not hand it to add-ons. Modifiers are evaluated,
+    but in Sculpt mode:
+    - without modifiers, strokes write the object's own mesh and Blender does not
+      re-evaluate it (the viewport draws the sculpt data directly), so the evaluated mesh
+      is stale until the mode is left: read the original, which is what the artist sees
+      (with modifiers, Blender re-evaluates after each stroke);
+    - with a multiresolution modifier, strokes live in its grids and the evaluated mesh is
+      empty until the mode is left: None, so that the strokes are saved on leaving it."""
+    if obj.mode == "SCULPT":
+        if any(m.type == "MULTIRES" and m.show_viewport for m in obj.modifiers):
+            return None
+        if not any(m.show_viewport for m in obj.modifiers):
+            return _mesh_ply(obj.data)
     ob_eval = obj.evaluated_get(depsgraph)
     me = ob_eval.to_mesh()
     try:
@@ -453,14 +455,10 @@ def save_snapshot(context, op=None, label=None, stroke=False):
     obj = recorded_object()
     if obj is None or _State.folder is None:
         return False
-    if obj.mode == "SCULPT" and any(m.type == "MULTIRES" and m.show_viewport for m in obj.modifiers):
-        # Multiresolution sculpting keeps its strokes in the modifier's grids; Blender gives
-        # add-ons an empty mesh until Sculpt mode is left. Save then, not an empty mesh now.
-        return False
     t0 = time.perf_counter()
     data = mesh_ply_bytes(obj, context.evaluated_depsgraph_get())
-    if data == _State.last_bytes:
-        return False  # nothing changed (a selection, a view change, a no-op operator)
+    if data is None or data == _State.last_bytes:
+        return False  # not readable now, or nothing changed (a selection, a view change…)
     traced = None
     if _State.tracer == "released" and _State.trace:
         t1 = time.perf_counter()
