@@ -6,10 +6,12 @@
 //! - [`render`]: the mesh to draw for a step and the camera; wgpu pipelines on the web.
 //! - [`app`]: the viewer state; the egui page on the web.
 //! - [`synth`]: seeded synthetic sessions for tests and benchmarks.
+//! - [`words`]: counts with the right plural, for messages.
 
 pub mod app;
 pub mod flow;
 pub mod io;
 pub mod render;
 pub mod synth;
+pub mod words;
 pub mod worker;

@@ -253,6 +253,48 @@ fn view_queries_match_brute_force() {
     }
 }
 
+/// Any run of the finest order: its merged delta is the difference of the live sets
+/// before and after it (brute force); the shown span of a step holding the initial mesh
+/// starts after it.
+#[test]
+fn span_delta_is_the_difference_of_live_sets() {
+    use std::collections::BTreeSet;
+    use threedflow::flow::view::{shown_span, span_delta, ReplayIndex};
+    for seed in 0..12u64 {
+        let (_, s) = synth(300 + seed, 4, 12);
+        let sum = summarize(&s);
+        let index = ReplayIndex::new(&s, &sum.levels);
+        let n = sum.levels.num_levels() as u32;
+        for lo in 0..n {
+            for hi in lo..=n {
+                let before: BTreeSet<u32> = index.live_after(lo).into_iter().collect();
+                let after: BTreeSet<u32> = index.live_after(hi).into_iter().collect();
+                let d = span_delta(&s, &sum.levels, &index, lo, hi);
+                let added: BTreeSet<u32> = d.added.iter().copied().collect();
+                let deleted: BTreeSet<u32> = d.deleted.iter().copied().collect();
+                assert_eq!(added.len(), d.added.len(), "no repeats");
+                assert_eq!(added, &after - &before, "seed {seed} [{lo}, {hi})");
+                assert_eq!(deleted, &before - &after, "seed {seed} [{lo}, {hi})");
+            }
+        }
+        for k in 1..=n as usize {
+            for &t in &sum.levels.level(k) {
+                let node = sum.levels.node(t);
+                let sp = shown_span(&sum.levels, t);
+                let holds_initial = sum.levels.deltas(t).first() == Some(&0);
+                assert_eq!(sp.from_initial, holds_initial && node.hi - node.lo > 1);
+                assert_eq!(sp.hi, node.hi);
+                assert_eq!(sp.lo, node.lo + u32::from(sp.from_initial));
+            }
+        }
+        // Level 1 is shown as the final mesh against the initial one.
+        let root = sum.levels.level(1)[0];
+        if n > 1 {
+            assert!(shown_span(&sum.levels, root).from_initial, "seed {seed}");
+        }
+    }
+}
+
 /// Highlight magnitudes (SPEC §9) on a hand-computed case, against brute force.
 #[test]
 fn highlight_magnitudes_by_hand() {

@@ -93,7 +93,7 @@ fn corrupt_and_truncated_zips() {
     let e = read_zip(b"PK\x03\x04 this is not really a zip".to_vec()).expect_err("corrupt");
     assert!(
         e.to_string()
-            .starts_with("test.zip: not a readable zip archive"),
+            .starts_with("test.zip: not a zip file, or an incomplete one"),
         "{e}"
     );
     let good = zip_of(&[("0.obj", QUAD.as_bytes()), ("1.obj", QUAD_UP.as_bytes())]);
@@ -129,7 +129,9 @@ fn zip_bomb_is_stopped_with_a_clear_message() {
         .expect_err("bomb");
     let m = e.to_string();
     assert!(
-        m.starts_with("0.obj: inflates to more than 1 MiB") && m.contains("zip bomb"),
+        m.starts_with("bomb.zip › 0.obj: inflates to more than 1 MiB, the limit for one entry")
+            && m.contains("zip bomb")
+            && m.contains("--max-entry-mib"),
         "{m}"
     );
 }
@@ -141,7 +143,7 @@ fn non_finite_coordinates_name_entry_and_line() {
         let e = read_zip(zip_of(&[("a/0.obj", obj.as_bytes())])).expect_err("nan");
         assert_eq!(
             e.to_string(),
-            "a/0.obj, line 3: vertex has a NaN or infinite coordinate; fix or re-export the mesh"
+            "test.zip › a/0.obj, line 3: vertex has a NaN or infinite coordinate; fix or re-export the mesh"
         );
     }
 }
@@ -152,13 +154,14 @@ fn out_of_range_indices_name_entry_and_line() {
     let e = read_zip(zip_of(&[("0.obj", obj.as_bytes())])).expect_err("range");
     let m = e.to_string();
     assert!(
-        m.starts_with("0.obj, line 5: face index 9 is out of range"),
+        m.starts_with("test.zip › 0.obj, line 5: face index 9 is out of range"),
         "{m}"
     );
     let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n3 0 1 7\n";
     let e = read_zip(zip_of(&[("0.ply", ply.as_bytes())])).expect_err("range");
     assert!(
-        e.to_string().contains("0.ply: face 0 refers to vertex 7"),
+        e.to_string()
+            .contains("test.zip › 0.ply: face 0 refers to vertex 7"),
         "{e}"
     );
 }
@@ -169,12 +172,12 @@ fn unparsable_text_names_entry_and_line() {
     let e = read_zip(zip_of(&[("s/0003.obj", obj.as_bytes())])).expect_err("parse");
     assert!(
         e.to_string()
-            .starts_with("s/0003.obj, line 3: vertex line 'v 1 zero 0'"),
+            .starts_with("test.zip › s/0003.obj, line 3: vertex line 'v 1 zero 0'"),
         "{e}"
     );
     let stl = "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 oops 0\nvertex 1 1 0\nendloop\nendfacet\nendsolid x\n";
     let e = read_zip(zip_of(&[("0.stl", stl.as_bytes())])).expect_err("parse");
-    assert!(e.to_string().starts_with("0.stl, line 5"), "{e}");
+    assert!(e.to_string().starts_with("test.zip › 0.stl, line 5"), "{e}");
 }
 
 fn stl_binary(tris: &[[[f32; 3]; 3]]) -> Vec<u8> {
@@ -480,4 +483,39 @@ fn gltf_positions_under_identity_nodes_keep_their_bits() {
     .expect("translated");
     assert_eq!(moved.positions[0], [2.0, 0.0, 0.0]);
     assert_eq!(moved.positions[1], [3.0, 0.0, 0.0]);
+}
+
+#[test]
+fn a_truncated_ply_is_one_line_naming_the_archive_and_entry() {
+    let mut ply = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n".to_vec();
+    ply.extend_from_slice(&[0u8; 20]);
+    let e = read_zip(zip_of(&[("0.ply", &ply)])).expect_err("truncated");
+    let m = e.to_string();
+    assert!(
+        m.starts_with("test.zip › 0.ply: not a valid PLY file"),
+        "{m}"
+    );
+    assert!(!m.contains('\n') && !m.contains('\t'), "one line: {m:?}");
+    assert!(!m.contains("Error:"), "no stray prefix: {m}");
+}
+
+#[test]
+fn the_whole_archive_cap_names_its_own_flag() {
+    let padded = format!("{QUAD}#{}\n", " ".repeat(3 << 20));
+    let bytes = zip_of(&[("0.obj", padded.as_bytes()), ("1.obj", padded.as_bytes())]);
+    let mut src = Source::zip_bytes("big.zip", bytes)
+        .expect("zip")
+        .with_limits(Limits {
+            entry_bytes: 4 << 20,
+            total_bytes: 5 << 20,
+        });
+    let m = read_session(&mut src, &mut Control::quiet())
+        .map(|_| ())
+        .expect_err("cap")
+        .to_string();
+    assert!(
+        m.contains("the limit for the whole archive") && m.contains("--max-inflated-mib"),
+        "{m}"
+    );
+    assert!(!m.contains("--max-entry-mib"), "{m}");
 }

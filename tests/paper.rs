@@ -274,3 +274,32 @@ fn default_levels_follow_spec() {
     assert!(l.contains(&400) && l.contains(&200) && l.contains(&100) && l.contains(&50));
     assert!(!l.contains(&26));
 }
+
+#[test]
+fn default_levels_always_offer_one_and_every_edit() {
+    for n in 1..=200usize {
+        let l = Levels::default_levels(n);
+        assert_eq!(l.first(), Some(&1), "{n} levels: {l:?}");
+        assert_eq!(
+            l.last(),
+            Some(&n),
+            "{n} levels: the finest level is offered: {l:?}"
+        );
+        assert!(
+            l.windows(2).all(|w| w[0] < w[1]),
+            "{n}: ascending, no repeats: {l:?}"
+        );
+        assert!(
+            l.iter().all(|&k| (1..=n).contains(&k)),
+            "{n}: in range: {l:?}"
+        );
+        // Every level of 1–20 nodes, and the halvings of n (all, half, quarter, …).
+        assert!((1..=20.min(n)).all(|k| l.contains(&k)), "{n}: {l:?}");
+        let mut k = n;
+        while k > 20 {
+            assert!(l.contains(&k), "{n}: halving {k} offered: {l:?}");
+            k = k.div_ceil(2);
+        }
+    }
+    assert!(Levels::default_levels(22).contains(&22));
+}

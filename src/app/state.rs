@@ -34,6 +34,16 @@ pub enum Command {
     End,
 }
 
+/// Where the visitor is: a level, and a moment of the recorded session (an original
+/// delta the selected step holds). It survives a re-summarize, which reorders the steps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Moment {
+    /// The level (number of steps).
+    pub level: usize,
+    /// The earliest recorded snapshot the selected step holds.
+    pub delta: u32,
+}
+
 /// Timeline rows, selection and playback.
 #[derive(Clone, Debug)]
 pub struct ViewState {
@@ -166,6 +176,30 @@ impl ViewState {
         }
     }
 
+    /// The selected level and moment.
+    pub fn moment(&mut self, levels: &Levels) -> Moment {
+        let node = self.selected(levels);
+        Moment {
+            level: self.rows[self.row],
+            delta: levels.deltas(node).iter().copied().min().unwrap_or(0),
+        }
+    }
+
+    /// Selects the step holding `m.delta` at level `m.level` (or the nearest finer level
+    /// offered), e.g. after a re-summarize.
+    pub fn go_to(&mut self, levels: &Levels, m: Moment) {
+        self.row = self
+            .rows
+            .iter()
+            .position(|&k| k >= m.level)
+            .unwrap_or(self.rows.len() - 1);
+        let nodes = self.row_nodes(levels, self.row).to_vec();
+        self.step = nodes
+            .iter()
+            .position(|&t| levels.deltas(t).contains(&m.delta))
+            .unwrap_or(0);
+    }
+
     /// Selects, on `row`, the step that covers finest-order position `at`.
     fn move_to_row(&mut self, levels: &Levels, row: usize, at: u32) {
         self.row = row;
@@ -232,6 +266,37 @@ mod tests {
         v.apply(&l, Command::Tick(10.0));
         assert_eq!(v.step, 3);
         assert!(!v.playing);
+    }
+
+    #[test]
+    fn a_new_summary_keeps_the_level_and_the_moment() {
+        let l = chain(30);
+        let mut v = ViewState::new(&l, true);
+        v.apply(&l, Command::Select { row: 5, step: 4 });
+        let m = v.moment(&l);
+        assert_eq!(m, Moment { level: 6, delta: 4 });
+        // Another summary of the same session: merges in the other direction.
+        let merges: Vec<Merge> = (1..30)
+            .map(|i| Merge {
+                first: 0,
+                second: i,
+                cost: 0.0,
+                terms: [0.0; 4],
+            })
+            .collect();
+        let other = Levels::new(30, &merges);
+        let mut w = ViewState::new(&other, true);
+        w.go_to(&other, m);
+        assert_eq!(w.rows[w.row], 6);
+        assert!(other.deltas(w.selected(&other)).contains(&4));
+        // A level no longer offered goes to the next finer one.
+        let mut v = ViewState::new(&l, false);
+        v.apply(&l, Command::Select { row: 25, step: 3 });
+        let m = v.moment(&l);
+        let mut w = ViewState::new(&l, true);
+        w.go_to(&l, m);
+        assert_eq!(w.rows[w.row], 27);
+        assert!(l.deltas(w.selected(&l)).contains(&m.delta));
     }
 
     #[test]

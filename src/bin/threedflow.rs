@@ -8,6 +8,7 @@ mod cli {
     use std::path::PathBuf;
     use threedflow::flow::{Control, Phase, Progress, Summary, Weights};
     use threedflow::io::{read_session, summary_json, Limits, Source};
+    use threedflow::words::count;
 
     #[derive(Parser)]
     #[command(
@@ -27,11 +28,15 @@ mod cli {
         /// Most MiB the archive may inflate to in all (zip-bomb guard).
         #[arg(long, default_value_t = 8192)]
         max_inflated_mib: u64,
+        /// Most MiB one entry (snapshot) may inflate to (zip-bomb guard).
+        #[arg(long, default_value_t = 1024)]
+        max_entry_mib: u64,
     }
 
     #[derive(Subcommand)]
     enum Cmd {
-        /// Summarize a session and write summary.json (SPEC §10).
+        /// Summarize a session and write summary.json (merges, levels and the replay
+        /// order of every level; the same file the page exports).
         Summarize {
             #[command(flatten)]
             input: Input,
@@ -104,13 +109,10 @@ mod cli {
     }
 
     fn open(input: &Input) -> Result<Source, String> {
+        let total_bytes = input.max_inflated_mib << 20;
         let limits = Limits {
-            total_bytes: input.max_inflated_mib << 20,
-            ..Limits::default()
-        };
-        let limits = Limits {
-            entry_bytes: limits.entry_bytes.min(limits.total_bytes),
-            ..limits
+            total_bytes,
+            entry_bytes: (input.max_entry_mib << 20).min(total_bytes),
         };
         Source::open(&input.session)
             .map(|s| s.with_limits(limits))
@@ -165,9 +167,9 @@ mod cli {
                 let json = summary_json::to_json(&session, &summary);
                 std::fs::write(&output, json).map_err(|e| format!("{}: {e}", output.display()))?;
                 eprintln!(
-                    "{} snapshots, {} merges: read+diff {:.2} s, summarize {:.2} s; wrote {}",
-                    session.num_deltas(),
-                    summary.merges.len(),
+                    "{}, {}: read+diff {:.2} s, summarize {:.2} s; wrote {}",
+                    count(session.num_deltas(), "snapshot"),
+                    count(summary.merges.len(), "merge"),
                     t1.as_secs_f64(),
                     (t0.elapsed() - t1).as_secs_f64(),
                     output.display()
@@ -185,12 +187,16 @@ mod cli {
                 let mut out = String::new();
                 let _ = writeln!(
                     out,
-                    "{}: {} snapshots, {} distinct faces, {} face instances, {} vertices",
+                    "{}: {}, {}, {}, {}",
                     src.name(),
-                    session.num_deltas(),
-                    session.num_faces(),
-                    session.num_instances(),
-                    session.num_vertices()
+                    count(session.num_deltas(), "snapshot"),
+                    count(session.num_faces(), "distinct face"),
+                    count(session.num_instances(), "face instance"),
+                    if session.num_vertices() == 1 {
+                        "1 vertex".to_string()
+                    } else {
+                        format!("{} vertices", session.num_vertices())
+                    }
                 );
                 let _ = writeln!(
                     out,
@@ -251,9 +257,9 @@ mod cli {
                     );
                 }
                 eprintln!(
-                    "wrote {} with {} versions of {path}",
+                    "wrote {} with {} of {path}",
                     output.display(),
-                    report.written.len()
+                    count(report.written.len(), "version")
                 );
             }
             Cmd::Addon { output } => {

@@ -121,14 +121,14 @@ impl Levels {
         &self.order[n.lo as usize..n.hi as usize]
     }
 
-    /// The default levels to offer (SPEC §8): 1, every level of 2–20 nodes, the odd
-    /// levels between 20 and 50, then n+1 halved repeatedly (all, half, quarter, …) down
-    /// to 50. Ascending, without repeats, all within `1..=n+1`.
+    /// The default levels to offer (SPEC §8): the log-scale list n+1, half, quarter, …
+    /// (always starting with every edit, level n+1), every level of 1–20 nodes, and the
+    /// odd levels between 20 and 50. Ascending, without repeats, all within `1..=n+1`.
     pub fn default_levels(num_levels: usize) -> Vec<usize> {
         let mut v: Vec<usize> = (1..=20.min(num_levels)).collect();
         v.extend((21..50).step_by(2).filter(|&k| k <= num_levels));
         let mut k = num_levels;
-        while k >= 50 {
+        while k > 20 {
             v.push(k);
             k = k.div_ceil(2);
         }

@@ -54,21 +54,59 @@ pub struct StepDelta {
 /// The merged delta of a tree node (a run of the finest order).
 pub fn step_delta(session: &Session, levels: &Levels, index: &ReplayIndex, node: u32) -> StepDelta {
     let t = levels.node(node);
+    span_delta(session, levels, index, t.lo, t.hi)
+}
+
+/// The merged delta of the run `[lo, hi)` of the finest order: what replaying it adds
+/// to and deletes from the mesh live after the first `lo` deltas.
+pub fn span_delta(
+    session: &Session,
+    levels: &Levels,
+    index: &ReplayIndex,
+    lo: u32,
+    hi: u32,
+) -> StepDelta {
     let mut out = StepDelta::default();
-    for &d in levels.deltas(node) {
+    for &d in &levels.order()[lo as usize..hi as usize] {
         for &i in session.added(d as usize) {
             let pd = index.pos_del[i as usize];
-            if pd == NONE || pd >= t.hi {
+            if pd == NONE || pd >= hi {
                 out.added.push(i);
             }
         }
         for &i in session.deleted(d as usize) {
-            if index.pos_add[i as usize] < t.lo {
+            if index.pos_add[i as usize] < lo {
                 out.deleted.push(i);
             }
         }
     }
     out
+}
+
+/// The run of the finest order a viewer shows as a step's change, `[lo, hi)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShownSpan {
+    /// Replay position the "before" mesh is live after.
+    pub lo: u32,
+    /// Replay position the "after" mesh is live after.
+    pub hi: u32,
+    /// The step holds the initial mesh (delta 0) and more: it is shown as a change of
+    /// the initial mesh, not as everything added to an empty scene.
+    pub from_initial: bool,
+}
+
+/// What a viewer shows as the change of tree node `node`: its own run, except that a
+/// step whose run starts with delta 0 (the initial mesh, held out of every cost) and
+/// holds more is shown against the initial mesh. Without this, the whole session in one
+/// step (level 1) would be "everything added to nothing", one flat colour.
+pub fn shown_span(levels: &Levels, node: u32) -> ShownSpan {
+    let t = levels.node(node);
+    let from_initial = t.hi > t.lo + 1 && levels.order()[t.lo as usize] == 0;
+    ShownSpan {
+        lo: if from_initial { t.lo + 1 } else { t.lo },
+        hi: t.hi,
+        from_initial,
+    }
 }
 
 /// Highlight of one added face corner (SPEC §9).

@@ -2,7 +2,7 @@
 //! page). Entries are listed in natural order (SPEC §1) and read one at a time, with a cap
 //! on inflated bytes so that a zip bomb is stopped with a clear message.
 
-use super::error::ImportError;
+use super::error::{plain_zip_detail, ImportError, ONE_ENTRY, WHOLE_ARCHIVE};
 use super::natural::natural_cmp;
 use std::io::{Read, Seek};
 use std::path::{Path, PathBuf};
@@ -111,13 +111,13 @@ impl Source {
     pub fn zip(name: &str, reader: Box<dyn ReadSeek>) -> Result<Source, ImportError> {
         let archive = zip::ZipArchive::new(reader).map_err(|e| ImportError::Archive {
             file: name.to_string(),
-            detail: e.to_string(),
+            detail: plain_zip_detail(&e.to_string()),
         })?;
         let mut entries: Vec<String> = Vec::new();
         for n in archive.file_names() {
             let n = n.map_err(|e| ImportError::Archive {
                 file: name.to_string(),
-                detail: e.to_string(),
+                detail: plain_zip_detail(&e.to_string()),
             })?;
             let n = normalize_name(&n);
             if !n.ends_with('/') {
@@ -221,6 +221,16 @@ impl Source {
         &self.name
     }
 
+    /// An entry's name as messages give it: qualified by the archive or folder it is in
+    /// (`session.zip › 1.obj`, `folder/1.obj`); loose files keep their own names.
+    pub fn describe(&self, entry: &str) -> String {
+        match &self.backing {
+            Backing::Zip(_) => format!("{} › {entry}", self.name),
+            Backing::Dir(root) => root.join(entry).display().to_string(),
+            Backing::Files(_) => entry.to_string(),
+        }
+    }
+
     /// Every entry, in natural order.
     pub fn entries(&self) -> &[String] {
         &self.entries
@@ -238,9 +248,9 @@ impl Source {
         let remaining = self.limits.total_bytes.saturating_sub(self.inflated);
         let cap = self.limits.entry_bytes.min(remaining);
         let scope = if cap == self.limits.entry_bytes {
-            "one entry"
+            ONE_ENTRY
         } else {
-            "the whole archive"
+            WHOLE_ARCHIVE
         };
         let too_large = || ImportError::TooLarge {
             entry: entry.to_string(),
@@ -249,7 +259,7 @@ impl Source {
         };
         let bad = |e: std::io::Error| ImportError::Entry {
             entry: entry.to_string(),
-            detail: e.to_string(),
+            detail: plain_zip_detail(&e.to_string()),
         };
         let bytes = match &mut self.backing {
             Backing::Zip(z) => {
@@ -264,7 +274,7 @@ impl Source {
                 };
                 let file = z.by_index(idx).map_err(|e| ImportError::Entry {
                     entry: entry.to_string(),
-                    detail: e.to_string(),
+                    detail: plain_zip_detail(&e.to_string()),
                 })?;
                 if file.size() > cap {
                     return Err(too_large());

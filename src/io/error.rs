@@ -6,7 +6,7 @@ use crate::flow::FlowError;
 #[derive(Debug, thiserror::Error)]
 pub enum ImportError {
     /// The archive could not be opened or read.
-    #[error("{file}: not a readable zip archive ({detail}); check that the download or copy is complete")]
+    #[error("{file}: not a zip file, or an incomplete one ({detail}); check that the download or copy is complete, or give a .zip of snapshots")]
     Archive {
         /// Archive file name.
         file: String,
@@ -22,7 +22,7 @@ pub enum ImportError {
         detail: String,
     },
     /// Inflating went past the size limit.
-    #[error("{entry}: inflates to more than {limit_mib} MiB, the limit for {scope} (a zip bomb, or a session larger than allowed); raise the limit (--max-inflated-mib) if the file is trusted")]
+    #[error("{entry}: inflates to more than {limit_mib} MiB, the limit for {scope} (a zip bomb, or a session larger than allowed); if the file is trusted, open it with the command-line tool and raise the limit ({})", limit_flag(scope))]
     TooLarge {
         /// Entry name.
         entry: String,
@@ -54,13 +54,82 @@ pub enum ImportError {
     Flow(#[from] FlowError),
 }
 
+/// A message on one line: whitespace runs become one space, and the "Error:" prefixes
+/// some readers put inside their messages are dropped.
+pub fn one_line(s: &str) -> String {
+    let words: Vec<&str> = s
+        .split_whitespace()
+        .filter(|w| !w.eq_ignore_ascii_case("error:"))
+        .collect();
+    words.join(" ")
+}
+
+/// The command-line flag that raises the limit named by `scope`.
+fn limit_flag(scope: &str) -> &'static str {
+    if scope == ONE_ENTRY {
+        "--max-entry-mib"
+    } else {
+        "--max-inflated-mib"
+    }
+}
+
+/// The scope of the per-entry inflation cap, as [`ImportError::TooLarge`] names it.
+pub const ONE_ENTRY: &str = "one entry";
+/// The scope of the whole-archive inflation cap.
+pub const WHOLE_ARCHIVE: &str = "the whole archive";
+
+/// The zip reader's words for what is wrong, in plain words.
+pub fn plain_zip_detail(detail: &str) -> String {
+    let d = detail.to_ascii_lowercase();
+    if d.contains("eocd") || d.contains("end of central directory") {
+        "its table of contents, at the end of the file, is missing".into()
+    } else if d.contains("invalid zip header") || d.contains("invalid local file header") {
+        "an entry's header is damaged".into()
+    } else if d.contains("unexpected eof") || d.contains("failed to fill whole buffer") {
+        "the file ends too early".into()
+    } else {
+        detail.to_string()
+    }
+}
+
 impl ImportError {
-    /// A parse error.
+    /// The same error with the entry it names qualified by the archive or folder it is
+    /// in (`where_` maps an entry name to, e.g., `session.zip › 1.obj`).
+    pub fn qualified(self, where_: impl Fn(&str) -> String) -> ImportError {
+        match self {
+            ImportError::Entry { entry, detail } => ImportError::Entry {
+                entry: where_(&entry),
+                detail,
+            },
+            ImportError::TooLarge {
+                entry,
+                limit_mib,
+                scope,
+            } => ImportError::TooLarge {
+                entry: where_(&entry),
+                limit_mib,
+                scope,
+            },
+            ImportError::Parse {
+                entry,
+                line,
+                detail,
+            } => ImportError::Parse {
+                entry: where_(&entry),
+                line,
+                detail,
+            },
+            other => other,
+        }
+    }
+
+    /// A parse error; the detail is put on one line (a reader's own message may span
+    /// several, with tabs and its own "Error:" prefixes).
     pub fn parse(entry: &str, line: Option<usize>, detail: impl Into<String>) -> ImportError {
         ImportError::Parse {
             entry: entry.to_string(),
             line,
-            detail: detail.into(),
+            detail: one_line(&detail.into()),
         }
     }
 }

@@ -60,8 +60,13 @@ type Parsed = Result<
     ImportError,
 >;
 
-/// Reads and parses one snapshot entry and its sidecar.
+/// Reads and parses one snapshot entry and its sidecar; an error names the archive or
+/// folder the entry is in.
 fn parse_entry(source: &mut Source, entry: &str, format: MeshFormat) -> Parsed {
+    parse_entry_inner(source, entry, format).map_err(|e| e.qualified(|n| source.describe(n)))
+}
+
+fn parse_entry_inner(source: &mut Source, entry: &str, format: MeshFormat) -> Parsed {
     let bytes = source.read(entry)?;
     let n = bytes.len() as u64;
     let mesh = read_mesh(source, entry, format, &bytes)?;

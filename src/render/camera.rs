@@ -1,4 +1,6 @@
-//! An orbit camera: yaw/pitch/distance around a target, perspective projection.
+//! An orbit camera: yaw/pitch/distance around a target, perspective projection (glam's
+//! right-handed `look_at_mat4` and `directx::perspective`: depth in [0, 1], y up, as wgpu
+//! expects).
 //! Matrices are named `clip_from_world`-style (the space they map to, from the one they
 //! read).
 
@@ -19,6 +21,8 @@ pub struct OrbitCamera {
     pub fov_y: f32,
     /// Up axis of the session (Z for Blender exports).
     pub up: Vec3,
+    /// Radius of the model shown, which bounds the zoom (see [`OrbitCamera::zoom`]).
+    pub model_radius: f32,
 }
 
 impl Default for OrbitCamera {
@@ -30,6 +34,7 @@ impl Default for OrbitCamera {
             distance: 2.2,
             fov_y: 0.7,
             up: Vec3::Z,
+            model_radius: 0.5,
         }
     }
 }
@@ -45,14 +50,24 @@ impl OrbitCamera {
 
     /// View matrix.
     pub fn view_from_world(&self) -> Mat4 {
-        look_at_rh(self.eye(), self.target, self.up)
+        glam::camera::rh::view::look_at_mat4(self.eye(), self.target, self.up)
     }
 
-    /// Projection × view, for a viewport aspect ratio (width / height).
+    /// Projection × view, for a viewport aspect ratio (width / height); depth in [0, 1]
+    /// (wgpu's convention).
     pub fn clip_from_world(&self, aspect: f32) -> Mat4 {
         let near = (self.distance * 0.01).max(1e-4);
         let far = self.distance * 20.0 + 10.0;
-        perspective_rh(self.fov_y, aspect.max(1e-3), near, far) * self.view_from_world()
+        let proj =
+            glam::camera::rh::proj::directx::perspective(self.fov_y, aspect.max(1e-3), near, far);
+        proj * self.view_from_world()
+    }
+
+    /// The closest and farthest the camera may be from its target: from a tenth of the
+    /// model's radius (closer is inside the model) to twelve radii (farther loses it).
+    pub fn distance_limits(&self) -> (f32, f32) {
+        let r = self.model_radius.max(1e-4);
+        (0.1 * r, 12.0 * r)
     }
 
     /// Rotates by a drag of `dx`, `dy` radians.
@@ -70,44 +85,58 @@ impl OrbitCamera {
         self.target += (-right * dx + up * dy) * scale;
     }
 
-    /// Multiplies the distance (zoom in below 1).
+    /// Multiplies the distance (zoom in below 1), within [`OrbitCamera::distance_limits`].
     pub fn zoom(&mut self, factor: f32) {
-        self.distance = (self.distance * factor).clamp(1e-3, 1e3);
+        let (lo, hi) = self.distance_limits();
+        self.distance = (self.distance * factor).clamp(lo, hi);
     }
 
-    /// Frames a bounding box, keeping the direction.
+    /// Frames a bounding box, keeping the direction: its bounding sphere fits the view.
     pub fn frame(&mut self, min: Vec3, max: Vec3) {
         let c = (min + max) * 0.5;
         let r = ((max - min).length() * 0.5).max(1e-3);
         self.target = c;
+        self.model_radius = r;
         self.distance = r / (self.fov_y * 0.5).sin() * 1.1;
     }
-}
 
-/// Right-handed view matrix looking from `eye` at `target`.
-pub fn look_at_rh(eye: Vec3, target: Vec3, up: Vec3) -> Mat4 {
-    let f = (target - eye).normalize_or_zero();
-    let s = f.cross(up).normalize_or_zero();
-    let u = s.cross(f);
-    Mat4::from_cols(
-        glam::Vec4::new(s.x, u.x, -f.x, 0.0),
-        glam::Vec4::new(s.y, u.y, -f.y, 0.0),
-        glam::Vec4::new(s.z, u.z, -f.z, 0.0),
-        glam::Vec4::new(-s.dot(eye), -u.dot(eye), f.dot(eye), 1.0),
-    )
-}
-
-/// Right-handed perspective projection with depth in [0, 1] (wgpu's convention).
-pub fn perspective_rh(fov_y: f32, aspect: f32, near: f32, far: f32) -> Mat4 {
-    let h = 1.0 / (0.5 * fov_y).tan();
-    let w = h / aspect;
-    let r = far / (near - far);
-    Mat4::from_cols(
-        glam::Vec4::new(w, 0.0, 0.0, 0.0),
-        glam::Vec4::new(0.0, h, 0.0, 0.0),
-        glam::Vec4::new(0.0, 0.0, r, -1.0),
-        glam::Vec4::new(0.0, 0.0, r * near, 0.0),
-    )
+    /// Frames `points` as seen from the current direction, for a view of `aspect`
+    /// (width / height): the target is their bounding box's centre and the distance the
+    /// least at which every point lies inside `fill` of the view's width and height
+    /// (e.g. 0.9), as model-viewer frames a model. Returns false (and changes nothing)
+    /// when there is no finite point.
+    pub fn frame_points(&mut self, points: &[Vec3], aspect: f32, fill: f32) -> bool {
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for p in points.iter().filter(|p| p.is_finite()) {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        if !lo.is_finite() {
+            return false;
+        }
+        let c = (lo + hi) * 0.5;
+        self.target = c;
+        self.model_radius = ((hi - lo).length() * 0.5).max(1e-3);
+        // Eye direction (target → eye) and the view's right and up axes.
+        let back = (self.eye() - self.target).normalize_or_zero();
+        let right = self.up.cross(back).normalize_or_zero();
+        let up = back.cross(right);
+        let ty = (self.fov_y * 0.5).tan() * fill;
+        let tx = ty * aspect.max(1e-3);
+        // A point q (relative to the target) is at depth d − q·back; it is inside the
+        // view when |q·right| ≤ tx·depth and |q·up| ≤ ty·depth.
+        let mut d = 1e-3f32;
+        for p in points.iter().filter(|p| p.is_finite()) {
+            let q = *p - c;
+            let along = q.dot(back);
+            d = d
+                .max(q.dot(right).abs() / tx + along)
+                .max(q.dot(up).abs() / ty + along);
+        }
+        // Never inside the model's bounding sphere.
+        self.distance = d.max(self.model_radius * 1.05);
+        true
+    }
 }
 
 /// Two axes orthogonal to `up`.
@@ -143,5 +172,57 @@ mod tests {
         c.orbit(0.3, 0.2);
         assert!((c.eye() - c.target).length() - c.distance < 1e-4);
         assert_ne!(c.eye(), e);
+    }
+
+    /// Every point projects inside the view, and the farthest one touches its edge (the
+    /// framing fills the view), from several directions and aspects.
+    #[test]
+    fn framed_points_fill_the_view() {
+        let pts: Vec<Vec3> = (0..200)
+            .map(|k| {
+                let t = k as f32 * 0.37;
+                Vec3::new(
+                    0.3 + 0.2 * t.sin(),
+                    0.5 + 0.05 * (2.0 * t).cos(),
+                    0.1 + 0.3 * (t * 0.7).sin(),
+                )
+            })
+            .collect();
+        for (yaw, pitch, aspect) in [(0.6, 0.45, 1.6), (2.0, -0.3, 0.5), (-1.0, 1.2, 1.0)] {
+            let mut c = OrbitCamera {
+                yaw,
+                pitch,
+                ..OrbitCamera::default()
+            };
+            assert!(c.frame_points(&pts, aspect, 0.9));
+            let m = c.clip_from_world(aspect);
+            let mut extent = 0.0f32;
+            for p in &pts {
+                let q = m.project_point3(*p);
+                assert!(q.x.abs() <= 0.9 + 1e-3 && q.y.abs() <= 0.9 + 1e-3, "{q:?}");
+                assert!((0.0..=1.0).contains(&q.z));
+                extent = extent.max(q.x.abs()).max(q.y.abs());
+            }
+            assert!(extent > 0.85, "the model fills the view: {extent}");
+        }
+        let mut c = OrbitCamera::default();
+        assert!(!c.frame_points(&[Vec3::NAN], 1.0, 0.9));
+        assert_eq!(c, OrbitCamera::default());
+    }
+
+    /// Zoom stays within a tenth of the model's radius and twelve radii.
+    #[test]
+    fn zoom_is_bounded_by_the_model_size() {
+        let mut c = OrbitCamera::default();
+        c.frame(Vec3::ZERO, Vec3::splat(0.2));
+        let r = c.model_radius;
+        for _ in 0..100 {
+            c.zoom(0.5);
+        }
+        assert!((c.distance - 0.1 * r).abs() < 1e-6, "{} vs {r}", c.distance);
+        for _ in 0..100 {
+            c.zoom(2.0);
+        }
+        assert!((c.distance - 12.0 * r).abs() < 1e-5);
     }
 }

@@ -23,8 +23,11 @@ pub struct MeshUniforms {
 pub struct MeshResources {
     pipeline: wgpu::RenderPipeline,
     line_pipeline: wgpu::RenderPipeline,
+    edge_pipeline: wgpu::RenderPipeline,
     lines: Option<wgpu::Buffer>,
     line_count: u32,
+    edges: Option<wgpu::Buffer>,
+    edge_count: u32,
     uniforms: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     vertices: Option<wgpu::Buffer>,
@@ -40,6 +43,8 @@ pub struct Upload {
     pub triangles: Arc<Vec<Vertex>>,
     /// Stroke segments.
     pub lines: Arc<Vec<Vertex>>,
+    /// Outline and wireframe segments (depth-tested).
+    pub edges: Arc<Vec<Vertex>>,
 }
 
 /// New geometry waiting for upload.
@@ -64,11 +69,13 @@ fn vertex_buffer(
     Some(buf)
 }
 
-/// The two draws: the mesh (depth-tested triangles) and the strokes over it (lines, no
+/// The three draws: the mesh (depth-tested triangles), its outline and wireframe (lines,
+/// depth-tested, pulled slightly towards the eye), and the strokes over it all (lines, no
 /// depth test).
 #[derive(Clone, Copy, PartialEq)]
 enum PassKind {
     Mesh,
+    Edges,
     Strokes,
 }
 
@@ -83,11 +90,19 @@ fn pipeline(
     let mesh = pass == PassKind::Mesh;
     let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4];
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(if mesh { "mesh" } else { "strokes" }),
+        label: Some(match pass {
+            PassKind::Mesh => "mesh",
+            PassKind::Edges => "edges",
+            PassKind::Strokes => "strokes",
+        }),
         layout: Some(layout),
         vertex: wgpu::VertexState {
             module: shader,
-            entry_point: Some("vs_main"),
+            entry_point: Some(if pass == PassKind::Edges {
+                "vs_edge"
+            } else {
+                "vs_main"
+            }),
             compilation_options: Default::default(),
             buffers: &[Some(wgpu::VertexBufferLayout {
                 array_stride: std::mem::size_of::<Vertex>() as u64,
@@ -107,10 +122,10 @@ fn pipeline(
         depth_stencil: depth.map(|format| wgpu::DepthStencilState {
             format,
             depth_write_enabled: Some(mesh),
-            depth_compare: Some(if mesh {
-                wgpu::CompareFunction::Less
-            } else {
-                wgpu::CompareFunction::Always
+            depth_compare: Some(match pass {
+                PassKind::Mesh => wgpu::CompareFunction::Less,
+                PassKind::Edges => wgpu::CompareFunction::LessEqual,
+                PassKind::Strokes => wgpu::CompareFunction::Always,
             }),
             stencil: Default::default(),
             bias: Default::default(),
@@ -160,6 +175,7 @@ pub fn init(rs: &egui_wgpu::RenderState, depth: Option<wgpu::TextureFormat>) {
     let build = |pass: PassKind| pipeline(device, &layout, &shader, target, depth, pass);
     let pipeline = build(PassKind::Mesh);
     let line_pipeline = build(PassKind::Strokes);
+    let edge_pipeline = build(PassKind::Edges);
     let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("mesh uniforms"),
         size: std::mem::size_of::<MeshUniforms>() as u64,
@@ -180,8 +196,11 @@ pub fn init(rs: &egui_wgpu::RenderState, depth: Option<wgpu::TextureFormat>) {
         .insert(MeshResources {
             pipeline,
             line_pipeline,
+            edge_pipeline,
             lines: None,
             line_count: 0,
+            edges: None,
+            edge_count: 0,
             uniforms,
             bind_group,
             vertices: None,
@@ -219,6 +238,8 @@ impl egui_wgpu::CallbackTrait for MeshCallback {
                 r.vertices = vertex_buffer(device, queue, "step mesh", &up.triangles);
                 r.line_count = up.lines.len() as u32;
                 r.lines = vertex_buffer(device, queue, "strokes", &up.lines);
+                r.edge_count = up.edges.len() as u32;
+                r.edges = vertex_buffer(device, queue, "edges", &up.edges);
             }
         }
         Vec::new()
@@ -238,6 +259,11 @@ impl egui_wgpu::CallbackTrait for MeshCallback {
             pass.set_pipeline(&r.pipeline);
             pass.set_vertex_buffer(0, vb.slice(..));
             pass.draw(0..r.count, 0..1);
+        }
+        if let Some(eb) = &r.edges {
+            pass.set_pipeline(&r.edge_pipeline);
+            pass.set_vertex_buffer(0, eb.slice(..));
+            pass.draw(0..r.edge_count, 0..1);
         }
         if let Some(lb) = &r.lines {
             pass.set_pipeline(&r.line_pipeline);

@@ -4,7 +4,9 @@
 //! the "before" view. Pure CPU work, shared by every renderer.
 
 use crate::flow::levels::Levels;
-use crate::flow::view::{highlight, step_delta, Mark, ReplayIndex, StepDelta};
+use crate::flow::view::{
+    highlight, shown_span, span_delta, Mark, ReplayIndex, ShownSpan, StepDelta,
+};
 use crate::flow::Session;
 use bytemuck::{Pod, Zeroable};
 
@@ -26,8 +28,15 @@ pub const NEUTRAL: [f32; 4] = [0.70, 0.71, 0.74, 1.0];
 pub const ADDED: [f32; 4] = [0.30, 0.78, 0.36, 1.0];
 /// Full-magnitude change.
 pub const GOLD: [f32; 4] = [1.00, 0.72, 0.08, 1.0];
-/// Faces the step deletes (before view).
+/// Faces the step deletes (before view), and the outline of where they were (after).
 pub const DELETED: [f32; 4] = [0.86, 0.30, 0.28, 1.0];
+/// Outline of the step's added faces.
+pub const OUTLINE: [f32; 4] = [1.00, 0.80, 0.20, 1.0];
+/// Wireframe edges.
+pub const WIRE: [f32; 4] = [0.12, 0.13, 0.15, 0.85];
+/// The least gold an added face that moved gets, so that a change of topology that
+/// keeps the shape (inset, loop cut, subdivide, triangulate: distance 0) still shows.
+pub const MIN_TINT: f32 = 0.3;
 
 /// What to show.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,6 +47,8 @@ pub struct StepView {
     pub highlight: bool,
     /// Rescale magnitudes by this maximum (global), or by the step's own (None: local).
     pub global_max: Option<f64>,
+    /// Draw every edge of the mesh.
+    pub wireframe: bool,
 }
 
 /// The mesh of a step plus what it was built from.
@@ -49,6 +60,9 @@ pub struct StepMesh {
     pub faces: usize,
     /// Largest |magnitude| among the step's added vertices (0 when none).
     pub max_magnitude: f64,
+    /// Line segments (two vertices each), depth-tested: the outline of the step's added
+    /// faces (and, after the step, of where its deleted faces were), and the wireframe.
+    pub edges: Vec<Vertex>,
 }
 
 fn lerp(a: [f32; 4], b: [f32; 4], t: f32) -> [f32; 4] {
@@ -72,18 +86,17 @@ pub fn max_magnitude(marks: &[Vec<Mark>]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Builds the triangles for tree node `node`.
+/// Builds the triangles of a step shown over `span` (see [`shown_span`]), whose merged
+/// delta is `delta` with highlight `marks`.
 pub fn build(
     session: &Session,
-    levels: &Levels,
     index: &ReplayIndex,
-    node: u32,
+    span: ShownSpan,
     delta: &StepDelta,
     marks: &[Vec<Mark>],
     view: StepView,
 ) -> StepMesh {
-    let t = levels.node(node);
-    let prefix = if view.before { t.lo } else { t.hi };
+    let prefix = if view.before { span.lo } else { span.hi };
     let live = index.live_after(prefix);
     let local_max = max_magnitude(marks);
     let scale = view.global_max.unwrap_or(local_max);
@@ -104,6 +117,7 @@ pub fn build(
         vertices: Vec::with_capacity(live.len() * 6),
         faces: live.len(),
         max_magnitude: local_max,
+        edges: Vec::new(),
     };
     for &inst in &live {
         let f = session.face_of(inst);
@@ -124,7 +138,7 @@ pub fn build(
                         } else {
                             0.0
                         };
-                        lerp(NEUTRAL, GOLD, t.sqrt())
+                        lerp(NEUTRAL, GOLD, t.sqrt().max(MIN_TINT))
                     }
                 },
             }
@@ -139,7 +153,56 @@ pub fn build(
             }
         }
     }
+    if view.wireframe {
+        push_edges(session, &live, &mut out.edges, WIRE, false);
+    }
+    if view.highlight {
+        if view.before {
+            push_edges(session, &delta.deleted, &mut out.edges, DELETED, true);
+        } else {
+            push_edges(session, &delta.deleted, &mut out.edges, DELETED, true);
+            let all = view.wireframe;
+            push_edges(session, &delta.added, &mut out.edges, OUTLINE, !all);
+        }
+    }
     out
+}
+
+/// Appends the edges of the faces of `instances` as line segments, each edge once; with
+/// `boundary_only`, only the edges of one face of the set (the region's outline).
+fn push_edges(
+    session: &Session,
+    instances: &[u32],
+    out: &mut Vec<Vertex>,
+    color: [f32; 4],
+    boundary_only: bool,
+) {
+    let mut count: rustc_hash::FxHashMap<(u32, u32), u32> = rustc_hash::FxHashMap::default();
+    let mut order: Vec<(u32, u32)> = Vec::new();
+    for &inst in instances {
+        let v = session.face_vertices(session.face_of(inst));
+        for k in 0..v.len() {
+            let (a, b) = (v[k], v[(k + 1) % v.len()]);
+            let e = (a.min(b), a.max(b));
+            let c = count.entry(e).or_insert(0);
+            if *c == 0 {
+                order.push(e);
+            }
+            *c += 1;
+        }
+    }
+    for e in order {
+        if boundary_only && count[&e] != 1 {
+            continue;
+        }
+        for v in [e.0, e.1] {
+            out.push(Vertex {
+                pos: session.position(v).as_vec3().to_array(),
+                normal: [0.0, 0.0, 1.0],
+                color,
+            });
+        }
+    }
 }
 
 /// Stroke colour by brush (the paper's): pulling blue, smoothing cyan, creasing orange,
@@ -207,7 +270,7 @@ pub fn stroke_lines(session: &Session, levels: &Levels, node: u32) -> Vec<Vertex
     out
 }
 
-/// Convenience: delta, marks and mesh for a node in one call.
+/// Convenience: the shown span, delta, marks and mesh for a node in one call.
 pub fn build_node(
     session: &Session,
     levels: &Levels,
@@ -215,11 +278,12 @@ pub fn build_node(
     node: u32,
     view: StepView,
 ) -> StepMesh {
-    let delta = step_delta(session, levels, index, node);
+    let span = shown_span(levels, node);
+    let delta = span_delta(session, levels, index, span.lo, span.hi);
     let marks = if view.highlight {
         step_marks(session, &delta)
     } else {
         Vec::new()
     };
-    build(session, levels, index, node, &delta, &marks, view)
+    build(session, index, span, &delta, &marks, view)
 }

@@ -1,6 +1,7 @@
 // Browser tests: serve dist/ on loopback, drive Debian's headless Chromium with
 // playwright-core, and check what a user sees. Prints "N passed, M failed" last.
-// Usage: node run.mjs [dist-dir]   (PERF=1 also measures frame times and timings)
+// Usage: node run.mjs [dist-dir]   (PERF=1 also measures frame times and timings;
+// ONLY=substring runs the tests whose name contains it)
 import { chromium } from "playwright-core";
 import { PNG } from "pngjs";
 import http from "node:http";
@@ -15,6 +16,10 @@ const fixtures = new Map([["/fixtures/corrupt.zip", Buffer.from("PK\x03\x04 this
 // Written by scripts/blender-test.sh when Blender could run here.
 const blenderZip = path.join(import.meta.dirname, "out", "blender-session.zip");
 if (fs.existsSync(blenderZip)) fixtures.set("/fixtures/blender.zip", fs.readFileSync(blenderZip));
+// A session bigger than the demo, for cancelling in every phase (scripts/browser-test.sh
+// writes it with the CLI's synth).
+const bigZip = path.join(out, "big.zip");
+if (fs.existsSync(bigZip)) fixtures.set("/fixtures/big.zip", fs.readFileSync(bigZip));
 const sharedData = path.resolve(process.env.SHARED_DATA || path.join(import.meta.dirname, "../../../shared/data"));
 const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm", ".json": "application/json",
   ".png": "image/png", ".zip": "application/zip", ".webmanifest": "application/manifest+json" };
@@ -22,6 +27,18 @@ const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "applic
 const server = http.createServer((req, res) => {
   const url = new URL(req.url, "http://x");
   if (fixtures.has(url.pathname)) { res.writeHead(200, { "content-type": "application/zip" }); return res.end(fixtures.get(url.pathname)); }
+  // /slow/NAME: a fixture sent 16 KiB every 50 ms (a download that lasts).
+  if (url.pathname.startsWith("/slow/") && fixtures.has(`/fixtures/${url.pathname.slice(6)}`)) {
+    const body = fixtures.get(`/fixtures/${url.pathname.slice(6)}`);
+    res.writeHead(200, { "content-type": "application/zip", "content-length": body.length });
+    let at = 0;
+    const tick = setInterval(() => {
+      if (res.destroyed || at >= body.length) { clearInterval(tick); return res.end(); }
+      res.write(body.subarray(at, at + 16384)); at += 16384;
+    }, 50);
+    req.on("close", () => clearInterval(tick));
+    return;
+  }
   // Extra sessions for the measurements: ../shared/data and files named in PERF_FILES.
   let root = dist, rel = decodeURIComponent(url.pathname);
   if (rel.startsWith("/shared-data/")) { root = sharedData; rel = rel.slice("/shared-data".length); }
@@ -46,33 +63,80 @@ const WEBGL = [...common, "--use-angle=swiftshader", "--enable-unsafe-swiftshade
 let passed = 0, failed = 0;
 const results = [];
 async function test(name, fn) {
+  if (process.env.ONLY && !name.includes(process.env.ONLY)) return;
   const t0 = Date.now();
   try { await fn(); passed++; results.push(`ok   ${name} (${((Date.now() - t0) / 1000).toFixed(1)} s)`); console.log(`ok   ${name}`); }
   catch (e) { failed++; results.push(`FAIL ${name}: ${e.message}`); console.log(`FAIL ${name}: ${e.stack || e}`); }
 }
 function assert(c, m) { if (!c) throw new Error(m); }
 
-async function open(args, query = "") {
+async function open(args, query = "", viewport = { width: 1200, height: 800 }, extra = {}) {
   const browser = await chromium.launch({ executablePath: exe, args, headless: true });
-  const page = await browser.newPage({ viewport: { width: 1200, height: 800 } });
+  const context = await browser.newContext({ viewport, ...extra });
+  const page = await context.newPage();
   const logs = [], requests = [];
   page.on("console", (m) => logs.push(`${m.type()}: ${m.text()}`));
   page.on("pageerror", (e) => logs.push(`pageerror: ${e.message}`));
   page.on("request", (r) => requests.push(r.url()));
   await page.goto(`${origin}/${query}`);
-  return { browser, page, logs, requests };
+  return { browser, context, page, logs, requests };
 }
 
-async function waitState(page, states, ms = 180000) {
+// Every wait below waits for the outcome of its own action, never for a state that may
+// already hold: status().job numbers the jobs (loads, opens, re-summaries) the page
+// started, so "job > before && ready" can only be the end of a job started after
+// `before`; meshVersion/drawnVersion say that a new mesh has been drawn.
+const status = (page) => page.evaluate(() => window.threedflow ? window.threedflow.status() : null);
+const layoutOf = (page) => page.evaluate(() => window.threedflow.layout());
+
+async function waitFor(page, pred, what, ms = 180000) {
   const t0 = Date.now();
   for (;;) {
-    const s = await page.evaluate(() => window.threedflow ? window.threedflow.status() : null);
-    if (s && states.includes(s.state)) return s;
-    if (s && s.state === "error" && !states.includes("error")) throw new Error(`page error: ${s.error}`);
-    if (Date.now() - t0 > ms) throw new Error(`timed out waiting for ${states}: ${JSON.stringify(s)}`);
-    await page.waitForTimeout(250);
+    const s = await status(page);
+    if (s && pred(s)) return s;
+    if (Date.now() - t0 > ms) throw new Error(`timed out waiting for ${what}: ${JSON.stringify(s)}`);
+    await page.waitForTimeout(100);
   }
 }
+
+function failOnError(s, states) {
+  if (s.state === "error" && !states.includes("error")) throw new Error(`page error: ${s.error}`);
+}
+
+// The end of the job a page load starts (the demo, or ?url=): "ready" or, if listed, "error".
+async function waitFirstJob(page, states = ["ready"], ms = 180000) {
+  return waitFor(page, (s) => s.job >= 1 && (failOnError(s, states), states.includes(s.state)),
+    `the first job to end in ${states}`, ms);
+}
+
+// Runs `action`, then waits for the end of a job it started.
+async function afterJob(page, action, states = ["ready"], ms = 180000) {
+  const before = (await status(page)).job;
+  await action();
+  return waitFor(page, (s) => s.job > before && (failOnError(s, states), states.includes(s.state)),
+    `a job after ${before} to end in ${states}`, ms);
+}
+
+// Runs `action`, then waits until a mesh built after it has been drawn.
+async function afterDraw(page, action, ms = 60000) {
+  const before = (await status(page)).meshVersion;
+  await action();
+  const s = await waitFor(page, (s) => s.meshVersion > before && s.drawnVersion === s.meshVersion,
+    `a new mesh after version ${before} drawn`, ms);
+  // One more animation frame, so that the compositor shows it.
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  return s;
+}
+
+// The mesh of the latest job drawn (after waitFirstJob / afterJob).
+async function drawn(page, ms = 60000) {
+  const s = await waitFor(page, (s) => s.meshVersion > 0 && s.drawnVersion === s.meshVersion, "the mesh drawn", ms);
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  return s;
+}
+
+const rectOf = (v) => ({ x: v.x, y: v.y, width: v.width, height: v.height });
+const center = (r) => [r.x + r.width / 2, r.y + r.height / 2];
 
 function stats(png, rect) {
   const img = PNG.sync.read(png);
@@ -98,17 +162,62 @@ function diffFraction(a, b, rect) {
   return d / n;
 }
 
-// The 3D view: left of the settings panel, above the timeline.
-const VIEW = { x: 40, y: 60, width: 860, height: 480 };
+// Bounding box of the pixels of `rect` that differ from the view's background (28, 30, 36),
+// leaving out the band of overlay buttons at the top.
+function modelBox(img, rect, top = 60) {
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  for (let y = Math.floor(rect.y + top); y < rect.y + rect.height; y++)
+    for (let x = Math.floor(rect.x); x < rect.x + rect.width; x++) {
+      const i = (y * img.width + x) * 4;
+      if (Math.abs(img.data[i] - 28) + Math.abs(img.data[i + 1] - 30) + Math.abs(img.data[i + 2] - 36) > 40) {
+        x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y);
+      }
+    }
+  return { w: x1 - x0, h: y1 - y0 };
+}
+
+// Pixels that are gold (the highlight and outline colours) in `rect`.
+function goldPixels(img, rect) {
+  let n = 0;
+  for (let y = Math.floor(rect.y); y < rect.y + rect.height; y++)
+    for (let x = Math.floor(rect.x); x < rect.x + rect.width; x++) {
+      const i = (y * img.width + x) * 4;
+      const [r, g, b] = [img.data[i], img.data[i + 1], img.data[i + 2]];
+      if (r > 120 && r > b + 60 && g > b + 20) n++;
+    }
+  return n;
+}
+
+async function dropFiles(page, files) {
+  await page.evaluate(async (files) => {
+    const dt = new DataTransfer();
+    for (const f of files) {
+      const body = f.url ? await (await fetch(f.url)).arrayBuffer() : f.text;
+      dt.items.add(new File([body], f.name));
+    }
+    const canvas = document.getElementById("threedflow_canvas");
+    for (const type of ["dragenter", "dragover", "drop"]) {
+      canvas.dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
+    }
+  }, files);
+}
+
+async function download(page, click) {
+  const [dl] = await Promise.all([page.waitForEvent("download", { timeout: 20000 }), click()]);
+  const p = path.join(out, `dl-${Date.now()}-${dl.suggestedFilename()}`);
+  await dl.saveAs(p);
+  return { name: dl.suggestedFilename(), bytes: fs.readFileSync(p) };
+}
 
 await test("demo loads, summarizes and renders (WebGPU flags)", async () => {
   const { browser, page, logs, requests } = await open(WEBGPU);
   try {
-    const s = await waitState(page, ["ready"]);
+    const s = await waitFirstJob(page);
     assert(s.snapshots === 25 && s.levels === 25, `demo has 25 snapshots and levels: ${JSON.stringify(s)}`);
-    await page.waitForTimeout(800);
+    await drawn(page);
+    const view = rectOf((await layoutOf(page)).view);
     const shot = await page.screenshot({ path: path.join(out, "demo.png") });
-    const st = stats(shot, VIEW);
+    const st = stats(shot, view);
     assert(st.std > 8 && st.colors > 20, `the 3D view looks blank: ${JSON.stringify({ mean: st.mean, std: st.std, colors: st.colors })}`);
     console.log(`     renderer ${s.renderer}; view std ${st.std.toFixed(1)}, ${st.colors} colours; ${s.faces} faces`);
     const foreign = requests.filter((u) => !u.startsWith(origin) && !u.startsWith("data:") && !u.startsWith("blob:"));
@@ -117,91 +226,99 @@ await test("demo loads, summarizes and renders (WebGPU flags)", async () => {
     assert(errors.length === 0, `errors in the console: ${errors.join(" | ")}`);
 
     // Clicking a timeline step changes what is drawn.
-    const layout = await page.evaluate(() => window.threedflow.layout());
+    const layout = await layoutOf(page);
     const row = layout.rows.find((r) => r.level === 3) || layout.rows[2];
     assert(row, `no timeline rows: ${JSON.stringify(layout)}`);
-    await page.mouse.click(row.x + row.width * 0.5, row.y + row.height / 2);
-    await page.waitForTimeout(1000);
-    const s2 = await page.evaluate(() => window.threedflow.status());
+    const s2 = await afterDraw(page, () => page.mouse.click(row.x + row.width * 0.5, row.y + row.height / 2));
     assert(s2.level === row.level, `clicking row of level ${row.level} selected level ${s2.level} step ${s2.step}`);
     const shot2 = await page.screenshot({ path: path.join(out, "after-click.png") });
-    const frac = diffFraction(st.img, PNG.sync.read(shot2), VIEW);
+    const frac = diffFraction(st.img, PNG.sync.read(shot2), view);
     assert(frac > 0.01, `the view did not change after clicking a step (${(frac * 100).toFixed(2)}% pixels)`);
-    console.log(`     clicking level ${row.level} step 1 changed ${(frac * 100).toFixed(1)}% of the view`);
+    console.log(`     clicking level ${row.level} step ${s2.step + 1} changed ${(frac * 100).toFixed(1)}% of the view`);
 
     // The settings offer the Blender recorder add-on, made in the page.
-    const addon = (await page.evaluate(() => window.threedflow.layout())).addonButton;
+    const addon = (await layoutOf(page)).addonButton;
     assert(addon, "no add-on button in the layout");
-    const [dl] = await Promise.all([page.waitForEvent("download", { timeout: 10000 }),
-      page.mouse.click(addon.x + addon.width / 2, addon.y + addon.height / 2)]);
-    const zipPath = path.join(out, dl.suggestedFilename());
-    await dl.saveAs(zipPath);
-    const zipBytes = fs.readFileSync(zipPath);
-    assert(dl.suggestedFilename() === "threedflow_recorder.zip" && zipBytes.subarray(0, 2).toString() === "PK"
-      && zipBytes.includes(Buffer.from("threedflow_recorder/__init__.py")), `add-on download: ${dl.suggestedFilename()}, ${zipBytes.length} bytes`);
-    console.log(`     the add-on button downloads ${dl.suggestedFilename()} (${zipBytes.length} bytes)`);
+    const zip = await download(page, () => page.mouse.click(...center(addon)));
+    assert(zip.name === "threedflow_recorder.zip" && zip.bytes.subarray(0, 2).toString() === "PK"
+      && zip.bytes.includes(Buffer.from("threedflow_recorder/__init__.py")), `add-on download: ${zip.name}, ${zip.bytes.length} bytes`);
+    console.log(`     the add-on button downloads ${zip.name} (${zip.bytes.length} bytes)`);
 
-    // The whole session in one step shows every recorded brush stroke.
-    await page.evaluate(() => window.threedflow.select(1, 0));
-    await page.waitForTimeout(800);
-    const s1 = await page.evaluate(() => window.threedflow.status());
+    // The whole session in one step shows every recorded brush stroke, and is shown as
+    // a change of the first snapshot: Before is the initial mesh, not an empty scene.
+    const s1 = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(1, 0)));
     assert(s1.level === 1 && s1.strokeSegments > 100, `strokes drawn at level 1: ${s1.strokeSegments}`);
+    assert(s1.fromInitial && s1.stepAdded > 0, `level 1 is shown against the first snapshot: ${JSON.stringify(s1)}`);
     await page.screenshot({ path: path.join(out, "strokes.png") });
-    await page.evaluate(([l, st]) => window.threedflow.select(l, st), [s2.level, s2.step]);
-    await page.waitForTimeout(500);
+    const b1 = await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ before: true })));
+    assert(b1.before && b1.faces > 0, `Before at level 1 draws the initial mesh: ${b1.faces} faces`);
+    await page.screenshot({ path: path.join(out, "level1-before.png") });
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ before: false })));
+    await afterDraw(page, () => page.evaluate(([l, st]) => window.threedflow.select(l, st), [s2.level, s2.step]));
 
     // Arrow keys step.
     await page.keyboard.press("ArrowRight");
-    await page.waitForTimeout(300);
-    const s3 = await page.evaluate(() => window.threedflow.status());
+    const s3 = await waitFor(page, (s) => s.step !== s2.step || s2.step === s2.level - 1, "ArrowRight to step", 20000);
     assert(s3.step === Math.min(s2.step + 1, s2.level - 1), `ArrowRight moved from step ${s2.step} to ${s3.step}`);
   } finally { await browser.close(); }
 });
 
-await test("a corrupt zip leads to 'error' with its message shown", async () => {
+await test("a corrupt zip leads to 'error' with its message shown, then the demo opens again", async () => {
   const { browser, page } = await open(WEBGPU);
   try {
-    await waitState(page, ["ready"]);
+    await waitFirstJob(page);
     const events = page.evaluate(() => new Promise((r) => {
       const seen = [];
       window.addEventListener("threedflow-status", (e) => { seen.push(e.detail.state); if (e.detail.state === "error") r(seen); });
     }));
-    await page.evaluate((u) => window.threedflow.load(u), `${origin}/fixtures/corrupt.zip`);
-    const s = await waitState(page, ["error"], 30000);
-    assert(/corrupt\.zip/.test(s.error) && /zip/.test(s.error), `error names the file: ${s.error}`);
+    const s = await afterJob(page, () => page.evaluate((u) => window.threedflow.load(u), `${origin}/fixtures/corrupt.zip`), ["error"], 30000);
+    assert(/corrupt\.zip/.test(s.error) && /not a zip file, or an incomplete one/.test(s.error) && !/EOCD/.test(s.error),
+      `error names the file in plain words: ${s.error}`);
+    assert(s.snapshots === 25, `the demo stays on screen: ${s.snapshots}`);
     const seen = await events;
     assert(seen.includes("loading") && seen.at(-1) === "error", `status events: ${seen}`);
     const text = await page.textContent("#status-line");
     assert(text.includes("corrupt.zip"), `the message is on the page: ${text}`);
     await page.screenshot({ path: path.join(out, "corrupt.png") });
+    const again = await afterJob(page, () => page.evaluate(() => window.threedflow.load("static/demo.zip")));
+    assert(again.snapshots === 25 && again.error === null, `the demo opens after the error: ${JSON.stringify(again)}`);
   } finally { await browser.close(); }
 });
 
-await test("dropping a zip, then several snapshot files, opens them", async () => {
+await test("a failed ?url= offers the demo, and controls wait for a session", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl&url=missing.zip");
+  try {
+    const s = await waitFirstJob(page, ["error"], 60000);
+    assert(/missing\.zip/.test(s.error) && /404/.test(s.error), `the error names the download: ${s.error}`);
+    await page.waitForFunction(() => window.threedflow.layout() && window.threedflow.layout().demoButton);
+    const demo = (await layoutOf(page)).demoButton;
+    await page.screenshot({ path: path.join(out, "failed-url.png") });
+    const r = await afterJob(page, () => page.mouse.click(...center(demo)));
+    assert(r.snapshots === 25, `the demo button opens the demo: ${JSON.stringify(r)}`);
+  } finally { await browser.close(); }
+});
+
+await test("dropping a zip, then several snapshot files, opens them; a drag shows the drop target", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl");
   try {
-    await waitState(page, ["ready"]);
-    const drop = (files) => page.evaluate(async (files) => {
-      const dt = new DataTransfer();
-      for (const f of files) {
-        const body = f.url ? await (await fetch(f.url)).arrayBuffer() : f.text;
-        dt.items.add(new File([body], f.name));
-      }
-      const canvas = document.getElementById("threedflow_canvas");
-      for (const type of ["dragenter", "dragover", "drop"]) {
-        canvas.dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
-      }
-    }, files);
+    await waitFirstJob(page);
+    // Files dragged over the page: the drop target shows until they leave.
+    await page.evaluate(() => {
+      const dt = new DataTransfer(); dt.items.add(new File(["x"], "a.obj"));
+      const c = document.getElementById("threedflow_canvas");
+      for (const type of ["dragenter", "dragover"]) c.dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
+    });
+    await waitFor(page, (s) => s.dropTarget, "the drop target", 10000);
+    await page.screenshot({ path: path.join(out, "drop-target.png") });
+    await page.evaluate(() => document.getElementById("threedflow_canvas")
+      .dispatchEvent(new DragEvent("dragleave", { dataTransfer: new DataTransfer(), bubbles: true, cancelable: true })));
+    await waitFor(page, (s) => !s.dropTarget, "the drop target gone", 10000);
     // Two loose OBJ snapshots.
     const quad = (z) => `v 0 0 0\nv 1 0 0\nv 1 1 ${z}\nv 0 1 0\nf 1 2 3 4\n`;
-    await drop([{ name: "b/10.obj", text: quad(0.5) }, { name: "b/9.obj", text: quad(0) }]);
-    let s = await waitState(page, ["ready"], 30000);
-    for (let k = 0; k < 40 && s.snapshots !== 2; k++) { await page.waitForTimeout(250); s = await waitState(page, ["ready"], 30000); }
+    let s = await afterJob(page, () => dropFiles(page, [{ name: "b/10.obj", text: quad(0.5) }, { name: "b/9.obj", text: quad(0) }]), ["ready"], 30000);
     assert(s.snapshots === 2 && s.levels === 2, `two dropped files make a 2-snapshot session: ${JSON.stringify(s)}`);
     // A zip.
-    await drop([{ name: "dropped.zip", url: "static/demo.zip" }]);
-    for (let k = 0; k < 80 && s.snapshots !== 25; k++) { await page.waitForTimeout(250); s = await page.evaluate(() => window.threedflow.status()); }
-    s = await waitState(page, ["ready"], 60000);
+    s = await afterJob(page, () => dropFiles(page, [{ name: "dropped.zip", url: "static/demo.zip" }]), ["ready"], 60000);
     assert(s.snapshots === 25, `the dropped zip opened: ${JSON.stringify(s)}`);
   } finally { await browser.close(); }
 });
@@ -209,34 +326,75 @@ await test("dropping a zip, then several snapshot files, opens them", async () =
 await test("cancel stops a load and the page stays usable", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl");
   try {
-    await waitState(page, ["ready"]);
+    const first = await waitFirstJob(page);
     // Both requests reach the page before its next frame: the load starts, then is cancelled.
     await page.evaluate(() => { window.threedflow.load("static/demo.zip"); window.threedflow.cancel(); });
-    await page.waitForTimeout(2500);
-    let s = await page.evaluate(() => window.threedflow.status());
-    assert(s.state === "ready" && s.phase === "cancelled" && s.snapshots === 25, `after cancel: ${JSON.stringify(s)}`);
+    let s = await waitFor(page, (s) => s.job > first.job && s.phase === "cancelled", "the cancel", 20000);
+    assert(s.state === "ready" && s.snapshots === 25, `after cancel: ${JSON.stringify(s)}`);
     // The fresh worker summarizes again (it adopted the page's session).
-    await page.evaluate(() => window.threedflow.load("static/demo.zip"));
-    s = await waitState(page, ["loading", "summarizing", "ready"], 5000);
-    await page.waitForTimeout(300);
-    s = await waitState(page, ["ready"], 60000);
+    s = await afterJob(page, () => page.evaluate(() => window.threedflow.load("static/demo.zip")), ["ready"], 60000);
     assert(s.snapshots === 25 && s.phase !== "cancelled", `loads again after cancel: ${JSON.stringify(s)}`);
   } finally { await browser.close(); }
 });
+
+if (fixtures.has("/fixtures/big.zip")) {
+  await test("cancel in every phase keeps the session on screen whole and usable", async () => {
+    const { browser, page } = await open(WEBGL, "?renderer=webgl");
+    try {
+      await waitFirstJob(page);
+      const phases = [["downloading", "slow/big.zip"], ["reading", "fixtures/big.zip"],
+        ["building the dependency graph", "fixtures/big.zip"], ["summarizing", "fixtures/big.zip"],
+        ["building the levels of detail", "fixtures/big.zip"]];
+      for (const [phase, url] of phases) {
+        // Cancel from the status event that announces the phase (the page acts on the
+        // cancel before anything else the worker sends).
+        await page.evaluate((want) => {
+          window.__cancelledIn = null;
+          const on = (e) => {
+            if (e.detail.phase.startsWith(want)) {
+              window.removeEventListener("threedflow-status", on);
+              window.__cancelledIn = e.detail.phase;
+              window.threedflow.cancel();
+            }
+          };
+          window.addEventListener("threedflow-status", on);
+        }, phase);
+        const before = (await status(page)).job;
+        await page.evaluate((u) => window.threedflow.load(u), url);
+        const s = await waitFor(page, (s) => s.job > before && (s.phase === "cancelled" || s.snapshots !== 25 || s.state === "error"),
+          `the cancel while ${phase}`, 120000);
+        const where = await page.evaluate(() => window.__cancelledIn);
+        assert(where && where.startsWith(phase), `cancelled while '${phase}': seen '${where}', ${JSON.stringify(s)}`);
+        assert(s.state === "ready" && s.phase === "cancelled" && s.snapshots === 25 && s.levels === 25 && s.error === null,
+          `the demo survives a cancel while ${phase}: ${JSON.stringify(s)}`);
+        // Still usable: a step can be selected and the summary exported.
+        const sel = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(3, 1)));
+        assert(sel.level === 3 && sel.step === 1 && sel.faces > 0, `select after cancel: ${JSON.stringify(sel)}`);
+        const exp = (await layoutOf(page)).exportButton;
+        const dl = await download(page, () => page.mouse.click(...center(exp)));
+        const json = JSON.parse(dl.bytes.toString());
+        assert(json.snapshots.length === 25, `the export after the cancel is the demo's: ${json.snapshots.length} snapshots`);
+        console.log(`     cancelled while ${where}: the demo stayed (level 3 selectable, summary.json exported)`);
+      }
+      await page.screenshot({ path: path.join(out, "cancel-phases.png") });
+    } finally { await browser.close(); }
+  });
+} else {
+  console.log("skip cancel in every phase (no tests/browser/out/big.zip: run scripts/browser-test.sh)");
+}
 
 if (fixtures.has("/fixtures/blender.zip")) {
   await test("a session recorded in Blender opens in the page", async () => {
     const { browser, page } = await open(WEBGL, "?renderer=webgl&url=fixtures/blender.zip");
     try {
-      const s = await waitState(page, ["ready"], 120000);
+      const s = await waitFirstJob(page, ["ready"], 120000);
       assert(s.snapshots >= 7 && s.levels === s.snapshots, `recorded session: ${JSON.stringify(s)}`);
-      await page.waitForTimeout(500);
-      const st = stats(await page.screenshot({ path: path.join(out, "blender.png") }), VIEW);
+      await drawn(page);
+      const view = rectOf((await layoutOf(page)).view);
+      const st = stats(await page.screenshot({ path: path.join(out, "blender.png") }), view);
       assert(st.std > 8, `the recorded mesh is drawn (std ${st.std.toFixed(1)})`);
       // The whole session in one step shows the strokes the recorder traced.
-      await page.evaluate(() => window.threedflow.select(1, 0));
-      await page.waitForTimeout(800);
-      const s1 = await page.evaluate(() => window.threedflow.status());
+      const s1 = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(1, 0)));
       assert(s1.strokeSegments >= 12, `recorded strokes drawn at level 1: ${s1.strokeSegments}`);
       await page.screenshot({ path: path.join(out, "blender-strokes.png") });
     } finally { await browser.close(); }
@@ -246,59 +404,235 @@ if (fixtures.has("/fixtures/blender.zip")) {
 }
 
 await test("touch: one finger orbits, two fingers pinch to zoom", async () => {
-  const browser = await chromium.launch({ executablePath: exe, args: WEBGL, headless: true });
+  const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1200, height: 800 }, { hasTouch: true });
   try {
-    const page = await browser.newPage({ viewport: { width: 1200, height: 800 }, hasTouch: true, isMobile: false });
-    await page.goto(`${origin}/?renderer=webgl`);
-    await waitState(page, ["ready"]);
-    await page.waitForTimeout(500);
+    await waitFirstJob(page);
+    await drawn(page);
     const cdp = await page.context().newCDPSession(page);
     const touch = (type, pts) => cdp.send("Input.dispatchTouchEvent", { type, touchPoints: pts.map(([x, y], id) => ({ x, y, id })) });
-    const cam = async () => (await page.evaluate(() => window.threedflow.status())).camera;
+    const cam = async () => (await status(page)).camera;
     const c0 = await cam();
     // One finger: a horizontal drag across the view.
     await touch("touchStart", [[400, 300]]);
     for (let i = 1; i <= 10; i++) { await touch("touchMove", [[400 + 20 * i, 300]]); await page.waitForTimeout(30); }
     await touch("touchEnd", []);
-    await page.waitForTimeout(300);
-    const c1 = await cam();
-    assert(Math.abs(c1.yaw - c0.yaw) > 0.5 && Math.abs(c1.distance - c0.distance) < 1e-3 * c0.distance,
-      `a one-finger drag orbits: ${JSON.stringify({ c0, c1 })}`);
+    const c1 = (await waitFor(page, (s) => Math.abs(s.camera.yaw - c0.yaw) > 0.5, "the orbit", 10000)).camera;
+    assert(Math.abs(c1.distance - c0.distance) < 1e-3 * c0.distance, `a one-finger drag orbits: ${JSON.stringify({ c0, c1 })}`);
     // Two fingers moving apart: zoom in (the camera comes closer).
     await touch("touchStart", [[450, 300], [550, 300]]);
     for (let i = 1; i <= 10; i++) { await touch("touchMove", [[450 - 10 * i, 300], [550 + 10 * i, 300]]); await page.waitForTimeout(30); }
     await touch("touchEnd", []);
-    await page.waitForTimeout(300);
-    const c2 = await cam();
-    assert(c2.distance < 0.8 * c1.distance, `spreading two fingers zooms in: ${JSON.stringify({ c1, c2 })}`);
+    const c2 = (await waitFor(page, (s) => s.camera.distance < 0.8 * c1.distance, "the pinch zoom", 10000)).camera;
     console.log(`     orbit ${(c1.yaw - c0.yaw).toFixed(2)} rad; pinch distance ${c1.distance.toFixed(2)} -> ${c2.distance.toFixed(2)}`);
+  } finally { await browser.close(); }
+});
+
+await test("zoom stays within the model's size; Frame fits the model", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl");
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    const view = (await layoutOf(page)).view;
+    const [cx, cy] = center(view);
+    await page.mouse.click(cx, cy + 40); // engage the wheel
+    const d0 = (await status(page)).camera.distance;
+    for (let i = 0; i < 40; i++) await page.mouse.wheel(0, -400);
+    const near = (await waitFor(page, (s) => s.camera.distance < d0 * 0.5, "zooming in", 10000)).camera.distance;
+    for (let i = 0; i < 10; i++) await page.mouse.wheel(0, -400);
+    await page.waitForTimeout(300);
+    const nearest = (await status(page)).camera.distance;
+    assert(nearest > d0 * 0.05, `zoom in stops short of the inside of the model: ${d0} -> ${nearest}`);
+    for (let i = 0; i < 80; i++) await page.mouse.wheel(0, 400);
+    const far = (await waitFor(page, (s) => s.camera.distance > d0 * 2, "zooming out", 10000)).camera.distance;
+    for (let i = 0; i < 20; i++) await page.mouse.wheel(0, 400);
+    await page.waitForTimeout(300);
+    const farthest = (await status(page)).camera.distance;
+    assert(farthest < d0 * 15, `zoom out stops before the model is lost: ${d0} -> ${farthest}`);
+    console.log(`     framed at ${d0.toFixed(3)}; zoom limits ${nearest.toFixed(3)} … ${farthest.toFixed(3)} (near ${near.toFixed(3)}, far ${far.toFixed(3)})`);
   } finally { await browser.close(); }
 });
 
 await test("without WebGPU the WebGL2 path renders", async () => {
   const { browser, page } = await open(WEBGL);
   try {
-    const s = await waitState(page, ["ready"]);
+    const s = await waitFirstJob(page);
     assert(s.renderer === "webgl", `renderer is ${s.renderer}`);
-    await page.waitForTimeout(800);
+    await drawn(page);
+    const view = rectOf((await layoutOf(page)).view);
     const shot = await page.screenshot({ path: path.join(out, "webgl.png") });
-    const st = stats(shot, VIEW);
+    const st = stats(shot, view);
     assert(st.std > 8 && st.colors > 20, `blank WebGL2 view: std ${st.std}`);
   } finally { await browser.close(); }
 });
 
-await test("embed mode shows the view and the timeline only", async () => {
-  const { browser, page } = await open(WEBGL, "?embed=1&renderer=webgl");
+await test("desktop 1440×900: the coarse rows show, the model fills the view, the legend on the first visit", async () => {
+  const { browser, context, page } = await open(WEBGL, "?renderer=webgl", { width: 1440, height: 900 });
   try {
-    await waitState(page, ["ready"]);
-    await page.waitForTimeout(500);
+    const s = await waitFirstJob(page);
+    await drawn(page);
+    const layout = await layoutOf(page);
+    const levels = layout.rows.map((r) => r.level);
+    const tl = layout.timeline;
+    const visible = layout.rows.filter((r) => r.y >= tl.y - 1 && r.y + r.height <= tl.y + tl.height + 1).map((r) => r.level);
+    assert(visible.includes(1) && visible.includes(2) && visible.includes(s.level), `rows in sight: ${visible} (selected level ${s.level})`);
+    assert(s.legend === true, `the legend shows on the first visit: ${s.legend}`);
+    const shot = await page.screenshot({ path: path.join(out, "desktop-1440.png") });
+    // The model fills the view (the legend, bottom left, is folded for the measure).
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ legend: false, highlight: false })));
+    const img = PNG.sync.read(await page.screenshot({ path: path.join(out, "desktop-1440-model.png") }));
+    const box = modelBox(img, layout.view);
+    const fill = Math.max(box.w / layout.view.w, box.h / layout.view.h);
+    assert(fill > 0.6, `the model spans ${(fill * 100).toFixed(0)}% of the view (${JSON.stringify(box)} in ${layout.view.w}×${layout.view.h})`);
+    console.log(`     rows ${levels[0]}–${levels.at(-1)} in sight; the model spans ${(box.w / layout.view.w * 100).toFixed(0)}% × ${(box.h / layout.view.h * 100).toFixed(0)}% of the view`);
+    // A second visit starts with the legend folded.
+    const again = await context.newPage();
+    await again.goto(`${origin}/?renderer=webgl`);
+    const s2 = await waitFirstJob(again);
+    assert(s2.legend === false, `the legend is folded on a later visit`);
+    void shot;
+  } finally { await browser.close(); }
+});
+
+await test("phone 390×844 (touch): settings fold away, the view and the timeline take the width", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 390, height: 844 }, { hasTouch: true, isMobile: true, deviceScaleFactor: 1 });
+  try {
+    const s = await waitFirstJob(page);
+    await drawn(page);
+    const layout = await layoutOf(page);
+    assert(s.sidePanel === false && s.settingsOpen === false, `no side panel on a phone: ${JSON.stringify(s)}`);
+    assert(layout.view.w >= 380, `the 3D view takes the width: ${JSON.stringify(layout.view)}`);
+    assert(layout.view.h >= 300, `the 3D view is not a strip: ${JSON.stringify(layout.view)}`);
+    for (const name of ["settingsButton", "prevStep", "nextStep", "playButton", "coarser", "finer"]) {
+      const r = layout[name];
+      assert(r, `${name} is on the page: ${Object.keys(layout)}`);
+      assert(r.x >= 0 && r.x + r.width <= 390 && r.y >= 0 && r.y + r.height <= 844, `${name} in sight: ${JSON.stringify(r)}`);
+      assert(r.height >= 40 && r.width >= 40, `${name} is a thumb-sized target: ${JSON.stringify(r)}`);
+    }
+    const rows = layout.rows.filter((r) => r.x + r.width <= 391);
+    assert(rows.length === layout.rows.length && rows.length > 0, `timeline rows fit the width`);
+    await page.screenshot({ path: path.join(out, "phone.png") });
+    // A tap on ▶ steps; a tap on Settings opens them over the view.
+    await page.touchscreen.tap(...center(layout.nextStep));
+    const st = await waitFor(page, (x) => x.step !== s.step || s.step === s.level - 1, "the tap on ▶", 10000);
+    assert(st.step === Math.min(s.step + 1, s.level - 1), `▶ moved from ${s.step} to ${st.step}`);
+    await page.touchscreen.tap(...center(layout.settingsButton));
+    await waitFor(page, (x) => x.settingsOpen, "the settings to open", 10000);
+    await page.waitForFunction(() => window.threedflow.layout().settingsWindow);
+    const win = (await layoutOf(page)).settingsWindow;
+    assert(win.x >= 0 && win.x + win.width <= 390, `the settings fit the phone: ${JSON.stringify(win)}`);
+    await page.screenshot({ path: path.join(out, "phone-settings.png") });
+  } finally { await browser.close(); }
+});
+
+await test("embed mode 800×500: the view, a compact timeline with the coarse rows, a link to the full page", async () => {
+  const { browser, page } = await open(WEBGL, "?embed=1&renderer=webgl", { width: 800, height: 500 });
+  try {
+    const s = await waitFirstJob(page);
+    await drawn(page);
+    const layout = await layoutOf(page);
     const shot = await page.screenshot({ path: path.join(out, "embed.png") });
-    const st = stats(shot, { x: 990, y: 30, width: 200, height: 300 });
-    assert(st.std < 4, `embed: no settings panel on the right (std ${st.std.toFixed(1)})`);
-    const view = stats(shot, VIEW);
+    assert(s.sidePanel === false, "embed: no settings panel");
+    assert(layout.view.w >= 790, `embed: the view takes the width: ${JSON.stringify(layout.view)}`);
+    const tlh = 500 - (layout.view.y + layout.view.h);
+    assert(tlh <= 0.3 * 500, `embed: the timeline takes ${tlh} px of 500`);
+    assert(layout.rows.some((r) => r.level === 1), `embed: the coarsest row is in sight: ${layout.rows.map((r) => r.level)}`);
+    assert(layout.fullPageLink, "embed: a link to the full page");
+    const view = stats(shot, rectOf(layout.view));
     assert(view.std > 8, `embed: the mesh is drawn`);
   } finally { await browser.close(); }
 });
+
+await test("settings: plain-word weights, a drag changes nothing, a negative value is refused, a change keeps the level and moment", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1440, height: 900 });
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    let layout = await layoutOf(page);
+    const field = layout.weightField1;
+    assert(field, "the second weight's field is on the page");
+    const sel = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(6, 3)));
+    const job0 = sel.job;
+    // A drag across the field.
+    const [fx, fy] = center(field);
+    await page.mouse.move(fx - 20, fy); await page.mouse.down();
+    for (let i = 1; i <= 8; i++) await page.mouse.move(fx - 20 + 5 * i, fy);
+    await page.mouse.up();
+    await page.keyboard.press("Escape");
+    await page.mouse.click(layout.view.x + 200, layout.view.y + 200);
+    await page.waitForTimeout(500);
+    let s = await status(page);
+    assert(s.weights[1] === 1 && s.job === job0, `a drag across the field changed nothing: ${JSON.stringify(s.weights)}, job ${s.job}`);
+    // A negative value: refused, nothing re-summarized.
+    await page.mouse.click(fx, fy);
+    await page.keyboard.press("Control+A");
+    await page.keyboard.type("-2");
+    await page.keyboard.press("Enter");
+    await page.waitForTimeout(500);
+    s = await status(page);
+    assert(s.weights[1] === 1 && s.job === job0, `-2 is refused: ${JSON.stringify(s.weights)}`);
+    await page.screenshot({ path: path.join(out, "weight-refused.png") });
+    // A valid value: re-summarized, the same level and moment kept.
+    await page.mouse.click(fx, fy);
+    await page.keyboard.press("Control+A");
+    await page.keyboard.type("3");
+    const r = await afterJob(page, () => page.keyboard.press("Enter"));
+    assert(r.weights[1] === 3, `the weight is applied: ${JSON.stringify(r.weights)}`);
+    assert(r.level === 6, `the level is kept after re-summarizing: ${r.level}`);
+    console.log(`     weight 1 → 3 re-summarized; level ${r.level} step ${r.step + 1} (was step ${sel.step + 1})`);
+  } finally { await browser.close(); }
+});
+
+await test("screenshot: saved at once, the 3D view only, and said so", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl");
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    const layout = await layoutOf(page);
+    // Click, then do not move the pointer: the download must come anyway.
+    const png = await download(page, () => page.mouse.click(...center(layout.screenshotButton)));
+    const img = PNG.sync.read(png.bytes);
+    assert(png.name === "3dflow.png", png.name);
+    assert(Math.abs(img.width - layout.view.w) <= 2 && Math.abs(img.height - layout.view.h) <= 2,
+      `the PNG is the 3D view: ${img.width}×${img.height} vs ${layout.view.w}×${layout.view.h}`);
+    const s = await waitFor(page, (s) => s.notice && s.notice.startsWith("saved 3dflow.png"), "the notice", 10000);
+    console.log(`     ${s.notice}`);
+  } finally { await browser.close(); }
+});
+
+if (fs.existsSync(path.join(sharedData, "blender_polymodel_mug.zip"))) {
+  await test("polygon modelling: every edit of the mug shows in After (tint, outline), wireframe on", async () => {
+    const { browser, page } = await open(WEBGL, "?renderer=webgl&url=shared-data/blender_polymodel_mug.zip");
+    try {
+      const s = await waitFirstJob(page, ["ready"], 120000);
+      await drawn(page);
+      const view = rectOf((await layoutOf(page)).view);
+      await page.evaluate(() => window.threedflow.set({ legend: false }));
+      const n = s.levels;
+      let checked = 0;
+      const unseen = [];
+      for (let step = 1; step < n; step++) {
+        const on = await afterDraw(page, () => page.evaluate((st) => window.threedflow.select(window.threedflow.status().levels, st), step));
+        if (on.stepAdded === 0 && on.stepDeleted === 0) continue; // the edit that changed nothing
+        assert(on.edgeSegments > 0, `step ${step + 1}: an outline is drawn: ${JSON.stringify(on)}`);
+        const a = PNG.sync.read(await page.screenshot());
+        await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ highlight: false })));
+        const b = PNG.sync.read(await page.screenshot());
+        await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ highlight: true })));
+        const frac = diffFraction(a, b, view);
+        // An edit entirely on the far side of the model is not in sight from the first view.
+        if (frac <= 0.0005) unseen.push(`${step + 1} (${on.stepAdded} added, ${on.stepDeleted} deleted)`);
+        checked++;
+      }
+      assert(checked >= 15, `steps checked: ${checked}`);
+      assert(unseen.length <= 2, `edits that show nothing in After: ${unseen.join(", ")}`);
+      if (unseen.length) console.log(`     not in sight from the first view: steps ${unseen.join(", ")}`);
+      const w = await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ wireframe: true })));
+      assert(w.wireframe && w.edgeSegments > 1000, `wireframe edges: ${w.edgeSegments}`);
+      await page.screenshot({ path: path.join(out, "mug-wireframe.png") });
+      console.log(`     ${checked} edits each changed the view; wireframe draws ${w.edgeSegments} segments`);
+    } finally { await browser.close(); }
+  });
+}
 
 await test("works under a sub-path, and offline after the first visit", async () => {
   const browser = await chromium.launch({ executablePath: exe, args: WEBGL, headless: true });
@@ -306,11 +640,11 @@ await test("works under a sub-path, and offline after the first visit", async ()
     const context = await browser.newContext({ viewport: { width: 1000, height: 700 } });
     const page = await context.newPage();
     await page.goto(`${origin}/sub/path/?renderer=webgl`);
-    await waitState(page, ["ready"]);
+    await waitFirstJob(page);
     await page.evaluate(() => navigator.serviceWorker.ready.then(() => new Promise((r) => setTimeout(r, 1500))));
     await context.setOffline(true);
     await page.reload();
-    const s = await waitState(page, ["ready"], 60000);
+    const s = await waitFirstJob(page, ["ready"], 60000);
     assert(s.snapshots === 25, `offline reload shows the demo: ${JSON.stringify(s)}`);
     await page.screenshot({ path: path.join(out, "offline.png") });
   } finally { await browser.close(); }
@@ -321,26 +655,26 @@ if (process.env.PERF) {
     const { browser, page } = await open(WEBGPU, "");
     try {
       // Start from an idle page (the demo is shown), then open the session to measure.
-      await waitState(page, ["ready"]);
-      await page.waitForTimeout(1500);
+      await waitFirstJob(page);
+      await drawn(page);
       await page.evaluate(() => {
         window.__long = [];
         try { new PerformanceObserver((l) => { for (const e of l.getEntries()) window.__long.push(e.duration); }).observe({ type: "longtask", buffered: false }); } catch (e) {}
       });
-      const frames = await page.evaluate((url) => new Promise((resolve) => {
+      const before = (await status(page)).job;
+      const frames = await page.evaluate(([url, before]) => new Promise((resolve) => {
         window.threedflow.load(url);
-        const times = []; let last = performance.now(); let sawWork = false;
+        const times = []; let last = performance.now();
         function tick(t) {
           const s = window.threedflow && window.threedflow.status();
-          if (s && (s.state === "loading" || s.state === "summarizing")) { sawWork = true; times.push(t - last); }
+          if (s && s.job > before && (s.state === "loading" || s.state === "summarizing")) times.push(t - last);
           last = t;
-          if (s && s.state === "ready" && sawWork) return resolve(times);
-          if (s && s.state === "error") return resolve(times);
+          if (s && s.job > before + 1 && (s.state === "ready" || s.state === "error")) return resolve(times);
           requestAnimationFrame(tick);
         }
         requestAnimationFrame(tick);
-      }).then((t) => t), process.env.PERF_URL);
-      const s = await waitState(page, ["ready"]);
+      }), [process.env.PERF_URL, before]);
+      const s = await status(page);
       frames.sort((a, b) => a - b);
       const med = frames[Math.floor(frames.length / 2)] || 0, p95 = frames[Math.floor(frames.length * 0.95)] || 0;
       const span = frames.reduce((a, b) => a + b, 0);
@@ -358,13 +692,10 @@ if (process.env.PERF) {
       console.log(`     idle frames: median ${idle[30].toFixed(1)} ms`);
       const times = [];
       for (let k = 0; k < 6; k++) {
-        const layout = await page.evaluate(() => window.threedflow.layout());
+        const layout = await layoutOf(page);
         const row = layout.rows[Math.min(k, layout.rows.length - 1)];
-        const before = await page.evaluate(() => window.threedflow.status());
-        await page.mouse.click(row.x + row.width * (0.15 + 0.13 * k), row.y + row.height / 2);
-        await page.waitForTimeout(1200);
-        const st = await page.evaluate(() => window.threedflow.status());
-        if (st.level !== before.level || st.step !== before.step) times.push(`${st.selectToFrameMs?.toFixed(0)} (build ${st.meshBuildMs?.toFixed(0)}, ${st.faces} faces)`);
+        const st = await afterDraw(page, () => page.mouse.click(row.x + row.width * (0.15 + 0.13 * k), row.y + row.height / 2)).catch(() => null);
+        if (st) times.push(`${st.selectToFrameMs?.toFixed(0)} (build ${st.meshBuildMs?.toFixed(0)}, ${st.faces} faces)`);
       }
       console.log(`     select → frame ms: ${times.join("; ")}`);
     } finally { await browser.close(); }

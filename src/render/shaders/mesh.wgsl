@@ -32,6 +32,15 @@ fn vs_main(v: VertexIn) -> VertexOut {
     return out;
 }
 
+// Outline and wireframe: the mesh's own edges, pulled a little towards the eye so that
+// the depth test keeps them on top of the faces they bound and hides those behind.
+@vertex
+fn vs_edge(v: VertexIn) -> VertexOut {
+    var out = vs_main(v);
+    out.clip.z = out.clip.z - 0.00001 * out.clip.w;
+    return out;
+}
+
 @fragment
 fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     var n = normalize(in.normal_view);
@@ -51,7 +60,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     return vec4<f32>(in.color.rgb * shade, in.color.a);
 }
 
-// Brush strokes: flat colour, drawn over the mesh (no depth test).
+// Brush strokes (no depth test) and edges (depth-tested): flat colour.
 @fragment
 fn fs_line(in: VertexOut) -> @location(0) vec4<f32> {
     return in.color;
