@@ -20,6 +20,12 @@ pub const ON_ACCENT: Rgb = [20, 20, 20];
 pub const ERROR_BG: Rgb = [90, 20, 20];
 /// Error text.
 pub const ERROR_TEXT: Rgb = [255, 210, 210];
+/// Buttons and fields at rest, and their text.
+pub const BUTTON_BG: Rgb = [60, 60, 60];
+/// Text on buttons at rest.
+pub const BUTTON_TEXT: Rgb = [225, 225, 225];
+/// Buttons under the pointer.
+pub const BUTTON_HOVER_BG: Rgb = [75, 75, 75];
 /// Smallest text size on the page, CSS pixels.
 pub const MIN_TEXT_PX: f32 = 12.0;
 
@@ -43,7 +49,9 @@ pub fn contrast(a: Rgb, b: Rgb) -> f64 {
 }
 
 /// Every (text, background) pair the page draws.
-pub const TEXT_ON: [(Rgb, Rgb); 7] = [
+pub const TEXT_ON: [(Rgb, Rgb); 9] = [
+    (BUTTON_TEXT, BUTTON_BG),
+    (BUTTON_TEXT, BUTTON_HOVER_BG),
     (TEXT, PANEL_BG),
     (WEAK_TEXT, PANEL_BG),
     (TEXT, VIEW_BG),

@@ -243,6 +243,7 @@ struct Bridge {
     load_requests: Vec<String>,
     select_requests: Vec<(usize, usize)>,
     cancel_requested: bool,
+    frame_requested: bool,
     /// Display settings from `threedflow.set({...})`, applied in order.
     settings: Vec<Setting>,
     status: Option<JsValue>,
@@ -353,6 +354,8 @@ pub struct ThreeFlowApp {
     moment: Option<Moment>,
     /// A weight changed: re-summarize once the page is not busy.
     resummarize_pending: bool,
+    /// A screenshot was asked for and is not saved yet.
+    screenshot_pending: bool,
     highlight: bool,
     wireframe: bool,
     /// Frame the next mesh built (a new session arrived).
@@ -377,6 +380,8 @@ pub struct ThreeFlowApp {
     from_initial: bool,
     /// The mesh version whose frame has been drawn.
     drawn_version: u64,
+    /// Times the camera was framed on the model (`status().framed`).
+    framed: u64,
     /// Outline and wireframe segments drawn.
     edge_segments: usize,
     /// Faces the selected step adds and deletes (over its shown span).
@@ -403,7 +408,8 @@ pub struct ThreeFlowApp {
     addon_button: Option<Rect>,
     /// Named controls reported by `layout()` (e.g. "settingsButton", "nextStep").
     controls: Vec<(&'static str, Rect)>,
-    last_row: usize,
+    /// The selected row and the rows' height when last drawn.
+    last_row: (usize, i32),
     load_token: u64,
     strokes: bool,
     stroke_segments: usize,
@@ -447,6 +453,11 @@ fn apply_style(ctx: &egui::Context, target: f32) {
         .into();
         style.visuals.weak_text_color = Some(c(theme::WEAK_TEXT));
         style.visuals.widgets.noninteractive.fg_stroke.color = c(theme::TEXT);
+        style.visuals.widgets.inactive.fg_stroke.color = c(theme::BUTTON_TEXT);
+        style.visuals.widgets.inactive.weak_bg_fill = c(theme::BUTTON_BG);
+        style.visuals.widgets.inactive.bg_fill = c(theme::BUTTON_BG);
+        style.visuals.widgets.hovered.weak_bg_fill = c(theme::BUTTON_HOVER_BG);
+        style.visuals.widgets.hovered.bg_fill = c(theme::BUTTON_HOVER_BG);
         style.spacing.interact_size.y = target;
         let pad_y = ((target - (px + 1.5)) / 2.0).max(2.0);
         style.spacing.button_padding = Vec2::new(if target > 30.0 { 10.0 } else { 6.0 }, pad_y);
@@ -522,6 +533,7 @@ impl ThreeFlowApp {
             weights: WeightFields::default(),
             moment: None,
             resummarize_pending: false,
+            screenshot_pending: false,
             highlight: true,
             wireframe: false,
             frame_pending: false,
@@ -536,6 +548,7 @@ impl ThreeFlowApp {
             notice: None,
             from_initial: false,
             drawn_version: 0,
+            framed: 0,
             edge_segments: 0,
             step_counts: (0, 0),
             global_rescale: false,
@@ -559,7 +572,7 @@ impl ThreeFlowApp {
             timeline_rows: Vec::new(),
             addon_button: None,
             controls: Vec::new(),
-            last_row: usize::MAX,
+            last_row: (usize::MAX, 0),
             load_token: 0,
             strokes: true,
             stroke_segments: 0,
@@ -744,6 +757,8 @@ impl ThreeFlowApp {
                     State::Summarizing
                 };
                 self.progress = if total > 0.0 { done / total } else { 0.0 };
+                // Each phase is announced as it starts, even one shorter than a frame.
+                self.publish_status();
             }
             Msg::Session { data, info } => match session_bin::decode(&data) {
                 Ok(session) => {
@@ -769,6 +784,7 @@ impl ThreeFlowApp {
                 self.phase = "building the levels of detail".into();
                 self.phase_started = now_ms();
                 self.progress = 0.0;
+                self.publish_status();
             }
             Msg::Error(e) => self.set_error(e),
             Msg::Open(name, files) => self.open(name, files),
@@ -832,6 +848,7 @@ impl ThreeFlowApp {
 
     /// Frames what is drawn: the model fills the view (the step's changes are on it).
     fn frame_drawn(&mut self) {
+        self.framed += 1;
         let pts: Vec<glam::Vec3> = self.drawn.iter().map(|v| glam::Vec3::from(v.pos)).collect();
         self.camera.frame_points(&pts, self.view_aspect, 0.9);
     }
@@ -858,6 +875,7 @@ impl ThreeFlowApp {
         for (k, v) in [
             ("meshVersion", self.mesh_version),
             ("drawnVersion", self.drawn_version),
+            ("framed", self.framed),
             ("edgeSegments", self.edge_segments as u64),
             ("stepAdded", self.step_counts.0 as u64),
             ("stepDeleted", self.step_counts.1 as u64),
@@ -1291,6 +1309,13 @@ fn install_js_api(
         });
     set(&api, "set", set_fn.as_ref());
     set_fn.forget();
+    let (b, c) = (bridge.clone(), ctx.clone());
+    let frame = Closure::<dyn FnMut()>::new(move || {
+        b.borrow_mut().frame_requested = true;
+        c.request_repaint();
+    });
+    set(&api, "frame", frame.as_ref());
+    frame.forget();
     set(&window(), "threedflow", &api);
     status.forget();
     layout.forget();
@@ -1412,6 +1437,8 @@ fn color_of(c: [f32; 4]) -> Color32 {
 
 /// What the colours mean.
 fn legend_ui(ui: &mut egui::Ui) {
+    ui.spacing_mut().interact_size.y = 16.0;
+    ui.spacing_mut().item_spacing.y = 2.0;
     let swatch = |ui: &mut egui::Ui, c: [f32; 4], text: &str| {
         ui.horizontal(|ui| {
             let (r, _) = ui.allocate_exact_size(Vec2::splat(12.0), Sense::hover());
@@ -1543,9 +1570,15 @@ impl ThreeFlowApp {
                 });
         }
         if !self.embed && !self.busy() {
-            ui.weak(
-                "A sculpting session, summarized: pick a row of the timeline to see the \
-                 session in fewer or more steps.",
+            ui.add(
+                egui::Label::new(
+                    egui::RichText::new(
+                        "A sculpting session, summarized: pick a row of the timeline to see \
+                         the session in fewer or more steps.",
+                    )
+                    .weak(),
+                )
+                .wrap(),
             );
         }
     }
@@ -1821,7 +1854,8 @@ impl ThreeFlowApp {
     }
 
     /// Saves the 3D view as a PNG in the frame this requests, and says so.
-    fn screenshot(&self, ctx: &egui::Context, view: Rect) {
+    fn screenshot(&mut self, ctx: &egui::Context, view: Rect) {
+        self.screenshot_pending = true;
         let notices = self.notices.clone();
         let ppp = ctx.pixels_per_point();
         let repaint = ctx.clone();
@@ -1838,11 +1872,15 @@ impl ThreeFlowApp {
                 repaint.request_repaint();
             }),
         ));
-        // The screenshot is taken when the next frame is drawn: ask for that frame now.
+        // The screenshot is taken when the next frame is drawn, and read back once the GPU
+        // is polled again (a later frame, on WebGL2): frames are asked for until it is
+        // saved (see `screenshot_pending`).
         ctx.request_repaint();
     }
 
     fn timeline_ui(&mut self, ui: &mut egui::Ui) {
+        // Fill the panel, so that it keeps its size (a panel takes its content's).
+        ui.set_min_height(ui.max_rect().height());
         let Some(loaded) = &mut self.loaded else {
             ui.label(if self.busy() {
                 "Opening the session…"
@@ -1858,8 +1896,9 @@ impl ThreeFlowApp {
         let mut cmds: Vec<Command> = Vec::new();
         let mut controls: Vec<(&'static str, Rect)> = Vec::new();
         ui.horizontal_wrapped(|ui| {
+            let min = Vec2::splat(self.page.target);
             let play = ui
-                .button(if s.view.playing { "Pause" } else { "Play" })
+                .add(egui::Button::new(if s.view.playing { "Pause" } else { "Play" }).min_size(min))
                 .on_hover_text("Play the steps of this level (space)");
             controls.push(("playButton", play.rect));
             if play.clicked() {
@@ -1883,11 +1922,18 @@ impl ThreeFlowApp {
                     Command::LevelBy(1),
                 ),
             ] {
-                let r = ui.button(text).on_hover_text(tip);
+                let r = ui
+                    .add(egui::Button::new(text).min_size(min))
+                    .on_hover_text(tip);
                 controls.push((name, r.rect));
                 if r.clicked() {
                     cmds.push(cmd);
                 }
+            }
+            if !self.page.side_panel {
+                // On a phone the speed goes on a line of its own.
+                ui.end_row();
+                ui.spacing_mut().slider_width = 140.0;
             }
             let mut speed = s.view.speed;
             if !self.embed
@@ -1928,8 +1974,9 @@ impl ThreeFlowApp {
         };
         let max_h = (ui.available_height() - strip_h - caption_h - 8.0).max(40.0);
         let total_rect = ui.available_rect_before_wrap();
-        let scroll_to_sel = s.view.row != self.last_row;
-        self.last_row = s.view.row;
+        // Scroll to the selection when it moved to another row or the rows' room changed.
+        let scroll_to_sel = (s.view.row, max_h.round() as i32) != self.last_row;
+        self.last_row = (s.view.row, max_h.round() as i32);
         // Rows 1 px apart.
         let spacing = 1.0;
         let rl = layout::rows_layout(rows.len(), max_h, spacing, selected_row, scroll_to_sel);
@@ -2119,17 +2166,24 @@ impl eframe::App for ThreeFlowApp {
             .map(|mut n| std::mem::take(&mut *n))
             .unwrap_or_default();
         for n in notes {
+            self.screenshot_pending = false;
             self.handle(Msg::Notice(n));
         }
-        let (loads, selects, cancel, settings) = {
+        if self.screenshot_pending {
+            ctx.request_repaint_after(std::time::Duration::from_millis(30));
+        }
+        let (loads, selects, cancel, settings, frame) = {
             let mut b = self.bridge.borrow_mut();
             (
                 std::mem::take(&mut b.load_requests),
                 std::mem::take(&mut b.select_requests),
                 std::mem::take(&mut b.cancel_requested),
                 std::mem::take(&mut b.settings),
+                std::mem::take(&mut b.frame_requested),
             )
         };
+        // Framed once the selected step's mesh is built (below).
+        self.frame_pending |= frame;
         for st in settings {
             match st {
                 Setting::Before(v) => self.before = v,
@@ -2270,6 +2324,11 @@ impl eframe::App for ThreeFlowApp {
         }
         let had = self.mesh_key;
         self.ensure_mesh();
+        if self.frame_pending && self.has_summary() && self.mesh_key == had {
+            self.frame_pending = false;
+            self.frame_drawn();
+            ctx.request_repaint();
+        }
         if self.mesh_key != had {
             ctx.request_repaint();
         } else if let Some(t0) = self.select_started.take() {

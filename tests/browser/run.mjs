@@ -1,7 +1,7 @@
 // Browser tests: serve dist/ on loopback, drive Debian's headless Chromium with
 // playwright-core, and check what a user sees. Prints "N passed, M failed" last.
 // Usage: node run.mjs [dist-dir]   (PERF=1 also measures frame times and timings;
-// ONLY=substring runs the tests whose name contains it)
+// ONLY=a,b runs the tests whose name contains a or b)
 import { chromium } from "playwright-core";
 import { PNG } from "pngjs";
 import http from "node:http";
@@ -63,7 +63,7 @@ const WEBGL = [...common, "--use-angle=swiftshader", "--enable-unsafe-swiftshade
 let passed = 0, failed = 0;
 const results = [];
 async function test(name, fn) {
-  if (process.env.ONLY && !name.includes(process.env.ONLY)) return;
+  if (process.env.ONLY && !process.env.ONLY.split(",").some((o) => name.includes(o))) return;
   const t0 = Date.now();
   try { await fn(); passed++; results.push(`ok   ${name} (${((Date.now() - t0) / 1000).toFixed(1)} s)`); console.log(`ok   ${name}`); }
   catch (e) { failed++; results.push(`FAIL ${name}: ${e.message}`); console.log(`FAIL ${name}: ${e.stack || e}`); }
@@ -345,7 +345,7 @@ if (fixtures.has("/fixtures/big.zip")) {
       const phases = [["downloading", "slow/big.zip"], ["reading", "fixtures/big.zip"],
         ["building the dependency graph", "fixtures/big.zip"], ["summarizing", "fixtures/big.zip"],
         ["building the levels of detail", "fixtures/big.zip"]];
-      for (const [phase, url] of phases) {
+      for (const [i, [phase, url]] of phases.entries()) {
         // Cancel from the status event that announces the phase (the page acts on the
         // cancel before anything else the worker sends).
         await page.evaluate((want) => {
@@ -368,13 +368,14 @@ if (fixtures.has("/fixtures/big.zip")) {
         assert(s.state === "ready" && s.phase === "cancelled" && s.snapshots === 25 && s.levels === 25 && s.error === null,
           `the demo survives a cancel while ${phase}: ${JSON.stringify(s)}`);
         // Still usable: a step can be selected and the summary exported.
-        const sel = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(3, 1)));
-        assert(sel.level === 3 && sel.step === 1 && sel.faces > 0, `select after cancel: ${JSON.stringify(sel)}`);
+        const [lv, st] = [3 + (i % 2), i % 3]; // another step each time
+        const sel = await afterDraw(page, () => page.evaluate(([l, s]) => window.threedflow.select(l, s), [lv, st]));
+        assert(sel.level === lv && sel.step === st && sel.faces > 0, `select after cancel: ${JSON.stringify(sel)}`);
         const exp = (await layoutOf(page)).exportButton;
         const dl = await download(page, () => page.mouse.click(...center(exp)));
         const json = JSON.parse(dl.bytes.toString());
         assert(json.snapshots.length === 25, `the export after the cancel is the demo's: ${json.snapshots.length} snapshots`);
-        console.log(`     cancelled while ${where}: the demo stayed (level 3 selectable, summary.json exported)`);
+        console.log(`     cancelled while ${where}: the demo stayed (level ${lv} step ${st + 1} selected, summary.json exported)`);
       }
       await page.screenshot({ path: path.join(out, "cancel-phases.png") });
     } finally { await browser.close(); }
@@ -613,14 +614,21 @@ if (fs.existsSync(path.join(sharedData, "blender_polymodel_mug.zip"))) {
       for (let step = 1; step < n; step++) {
         const on = await afterDraw(page, () => page.evaluate((st) => window.threedflow.select(window.threedflow.status().levels, st), step));
         if (on.stepAdded === 0 && on.stepDeleted === 0) continue; // the edit that changed nothing
-        assert(on.edgeSegments > 0, `step ${step + 1}: an outline is drawn: ${JSON.stringify(on)}`);
+        // An outline, unless the edit replaced every face (a move of the whole mesh has no
+        // boundary; its tint shows it).
+        assert(on.edgeSegments > 0 || on.stepAdded === on.faces, `step ${step + 1}: an outline is drawn: ${JSON.stringify(on)}`);
+        // Framed on the step's mesh (the session moves the whole mug at one point).
+        const f0 = on.framed;
+        await page.evaluate(() => window.threedflow.frame());
+        await waitFor(page, (s) => s.framed > f0, "the frame", 10000);
+        await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
         const a = PNG.sync.read(await page.screenshot());
         await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ highlight: false })));
         const b = PNG.sync.read(await page.screenshot());
         await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ highlight: true })));
         const frac = diffFraction(a, b, view);
         // An edit entirely on the far side of the model is not in sight from the first view.
-        if (frac <= 0.0005) unseen.push(`${step + 1} (${on.stepAdded} added, ${on.stepDeleted} deleted)`);
+        if (frac <= 0.0001) unseen.push(`${step + 1} (${on.stepAdded} added, ${on.stepDeleted} deleted)`);
         checked++;
       }
       assert(checked >= 15, `steps checked: ${checked}`);
@@ -629,7 +637,7 @@ if (fs.existsSync(path.join(sharedData, "blender_polymodel_mug.zip"))) {
       const w = await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ wireframe: true })));
       assert(w.wireframe && w.edgeSegments > 1000, `wireframe edges: ${w.edgeSegments}`);
       await page.screenshot({ path: path.join(out, "mug-wireframe.png") });
-      console.log(`     ${checked} edits each changed the view; wireframe draws ${w.edgeSegments} segments`);
+      console.log(`     ${checked - unseen.length} of ${checked} edits changed the view; wireframe draws ${w.edgeSegments} segments`);
     } finally { await browser.close(); }
   });
 }

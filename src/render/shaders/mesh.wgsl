@@ -23,8 +23,7 @@ struct VertexOut {
     @location(1) color: vec4<f32>,
 };
 
-@vertex
-fn vs_main(v: VertexIn) -> VertexOut {
+fn transform(v: VertexIn) -> VertexOut {
     var out: VertexOut;
     out.clip = u.clip_from_world * vec4<f32>(v.pos, 1.0);
     out.normal_view = (u.view_from_world * vec4<f32>(v.normal, 0.0)).xyz;
@@ -32,11 +31,16 @@ fn vs_main(v: VertexIn) -> VertexOut {
     return out;
 }
 
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    return transform(v);
+}
+
 // Outline and wireframe: the mesh's own edges, pulled a little towards the eye so that
 // the depth test keeps them on top of the faces they bound and hides those behind.
 @vertex
 fn vs_edge(v: VertexIn) -> VertexOut {
-    var out = vs_main(v);
+    var out = transform(v);
     out.clip.z = out.clip.z - 0.00001 * out.clip.w;
     return out;
 }
