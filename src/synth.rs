@@ -482,7 +482,7 @@ pub fn write_zip(
         if let Some(a) = ann {
             let side = format!("{}.json", name.trim_end_matches(".obj"));
             z.start_file(side.as_str(), opts)?;
-            z.write_all(serde_json::to_string(&a).unwrap_or_default().as_bytes())?;
+            z.write_all(crate::io::sidecar::write_sidecar(&a).as_bytes())?;
         }
     }
     z.finish()?;

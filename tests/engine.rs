@@ -1,4 +1,4 @@
-//! Engine invariants on seeded synthetic sessions: SPEC §3 replay, SPEC §8 level validity,
+//! Engine invariants on seeded synthetic sessions: ALGORITHM.md §3 replay, ALGORITHM.md §8 level validity,
 //! the fast contraction against its brute-force twin, determinism.
 
 mod common;
@@ -64,7 +64,7 @@ fn session_keys(s: &Session, faces: &[u32]) -> Vec<Vec<[u32; 3]>> {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
 
-    /// SPEC §3: replaying deltas 0..=i gives S_i, for every i.
+    /// ALGORITHM.md §3: replaying deltas 0..=i gives S_i, for every i.
     #[test]
     fn replay_reproduces_every_snapshot(seed in 0u64..1_000_000, grid in 2usize..7, edits in 1usize..14) {
         let (snaps, s) = synth(seed, grid, edits);
@@ -78,7 +78,7 @@ proptest! {
         }
     }
 
-    /// SPEC §8: every level replays from empty to S_n, deleting only live instances.
+    /// ALGORITHM.md §8: every level replays from empty to S_n, deleting only live instances.
     #[test]
     fn every_level_replays_validly(seed in 0u64..1_000_000, grid in 2usize..6, edits in 1usize..16) {
         let (_, s) = synth(seed, grid, edits);
@@ -151,7 +151,7 @@ fn summary_json_is_deterministic() {
     assert_eq!(v["merges"].as_array().map(|o| o.len()), Some(12));
 }
 
-/// An undo creates new instances of the restored faces (SPEC §3), and a no-op snapshot
+/// An undo creates new instances of the restored faces (ALGORITHM.md §3), and a no-op snapshot
 /// is an empty delta.
 #[test]
 fn undo_and_noop_deltas() {
@@ -295,7 +295,7 @@ fn span_delta_is_the_difference_of_live_sets() {
     }
 }
 
-/// Highlight magnitudes (SPEC §9) on a hand-computed case, against brute force.
+/// Highlight magnitudes (ALGORITHM.md §9) on a hand-computed case, against brute force.
 #[test]
 fn highlight_magnitudes_by_hand() {
     use threedflow::flow::view::{highlight, step_delta, Mark, ReplayIndex};

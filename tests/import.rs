@@ -454,7 +454,7 @@ mod ply_fast_path {
 
 #[test]
 fn gltf_positions_under_identity_nodes_keep_their_bits() {
-    // -0.0 is a distinct face key (SPEC §3 uses the raw bits); with no node transform the
+    // -0.0 is a distinct face key (ALGORITHM.md §3 uses the raw bits); with no node transform the
     // positions are taken exactly as stored, and a real transform is still applied.
     let mut bin = Vec::new();
     for p in [[-0.0f32, 0., 0.], [1., 0., 0.], [0., 1., 0.]] {
@@ -518,4 +518,42 @@ fn the_whole_archive_cap_names_its_own_flag() {
         "{m}"
     );
     assert!(!m.contains("--max-entry-mib"), "{m}");
+}
+
+/// The summary file reads back to the same merges and levels; a malformed or mismatched
+/// one is an error, never a panic or a silent 0.
+#[test]
+fn summary_file_round_trips_and_refuses_bad_merges() {
+    use threedflow::io::summary_json::{to_json, SummaryFile};
+    let s = read_zip(zip_of(&[
+        ("0.obj", QUAD.as_bytes()),
+        ("1.obj", QUAD_UP.as_bytes()),
+        ("2.obj", QUAD.as_bytes()),
+    ]))
+    .expect("session");
+    let sum = Summary::compute(&s, Weights::default(), &mut Control::quiet()).expect("summary");
+    let json = to_json(&s, &sum);
+    let f = SummaryFile::parse(&json).expect("reads back");
+    assert_eq!(f.to_json(), json, "same bytes");
+    assert_eq!(f.merges(), sum.merges);
+    let levels = f.levels(s.num_deltas()).expect("levels");
+    assert_eq!(levels.order(), sum.levels.order());
+    // Mismatched or malformed.
+    assert!(f
+        .levels(5)
+        .expect_err("count")
+        .contains("2 merges for 5 snapshots"));
+    let mut bad = f.clone();
+    bad.merges[0].second = 9;
+    assert!(bad.levels(3).expect_err("range").contains("merge 1"));
+    let mut bad = f.clone();
+    bad.merges[1] = bad.merges[0];
+    if bad.merges[0].first.max(bad.merges[0].second) != 0 {
+        assert!(bad.levels(3).is_err(), "a node merged twice");
+    }
+    let e = SummaryFile::parse(&json.replace("\"cost\":", "\"cost\": \"x\", \"c\":"))
+        .expect_err("type");
+    assert!(e.contains("not a summary file"), "{e}");
+    let e = SummaryFile::parse(&json.replace("\"version\": 1", "\"version\": 2")).expect_err("v");
+    assert!(e.contains("version 2"), "{e}");
 }

@@ -1,4 +1,4 @@
-//! SPEC §11, the worked example, exactly.
+//! ALGORITHM.md §11, the worked example, exactly.
 
 mod common;
 use common::*;

@@ -9,7 +9,7 @@ use super::theme;
 use super::weights::{self, WeightFields};
 use crate::flow::levels::Levels;
 use crate::flow::view::{shown_span, span_delta, Mark, ReplayIndex, StepDelta};
-use crate::flow::{Merge, Session};
+use crate::flow::Session;
 use crate::io::session_bin;
 use crate::render::camera::OrbitCamera;
 use crate::render::mesh_renderer::{self, MeshCallback, MeshUniforms, PendingMesh};
@@ -961,6 +961,14 @@ impl ThreeFlowApp {
             "distance",
             &JsValue::from_f64(self.camera.distance as f64),
         );
+        let (lo, hi) = self.camera.distance_limits();
+        set(&cam, "minDistance", &JsValue::from_f64(lo as f64));
+        set(&cam, "maxDistance", &JsValue::from_f64(hi as f64));
+        set(
+            &cam,
+            "modelRadius",
+            &JsValue::from_f64(self.camera.model_radius as f64),
+        );
         set(&o, "camera", &cam);
         set(
             &o,
@@ -1173,30 +1181,12 @@ fn rect_js(r: Rect) -> JsValue {
     o.into()
 }
 
-/// Merges and levels from a summary file.
+/// The levels of a summary file from the worker (read back with serde: a malformed field
+/// is an error that reaches the page).
 fn parse_summary(json: &str, n: usize) -> Result<Levels, String> {
-    let v: serde_json::Value =
-        serde_json::from_str(json).map_err(|e| format!("bad summary from the worker: {e}"))?;
-    let merges: Vec<Merge> = v["merges"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .map(|m| Merge {
-                    first: m["first"].as_u64().unwrap_or(0) as u32,
-                    second: m["second"].as_u64().unwrap_or(0) as u32,
-                    cost: m["cost"].as_f64().unwrap_or(0.0),
-                    terms: [0, 1, 2, 3].map(|k| m["terms"][k].as_f64().unwrap_or(0.0)),
-                })
-                .collect()
-        })
-        .unwrap_or_default();
-    if merges.len() + 1 != n {
-        return Err(format!(
-            "summary has {} merges for {n} snapshots",
-            merges.len()
-        ));
-    }
-    Ok(Levels::new(n, &merges))
+    crate::io::summary_json::SummaryFile::parse(json)
+        .and_then(|f| f.levels(n))
+        .map_err(|e| format!("the summary from the worker is unusable: {e}; reload the page"))
 }
 
 async fn download(
@@ -1761,11 +1751,11 @@ impl ThreeFlowApp {
                 .max_rect(rect.shrink(8.0))
                 .layout(egui::Layout::left_to_right(egui::Align::Min).with_main_wrap(true)),
         );
-        if child
+        let frame = child
             .add_enabled(has, egui::Button::new("Frame"))
-            .on_hover_text("Fit the model to the view")
-            .clicked()
-        {
+            .on_hover_text("Fit the model to the view");
+        self.controls.push(("frameButton", frame.rect));
+        if frame.clicked() {
             self.frame_drawn();
         }
         if child
@@ -2256,7 +2246,10 @@ impl eframe::App for ThreeFlowApp {
                 c.request_repaint();
             });
         }
-        if !self.fullscreen {
+        if self.fullscreen {
+            self.timeline_rows.clear();
+            self.timeline_rect = None;
+        } else {
             if !self.embed {
                 egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
                 if self.page.side_panel {

@@ -1,6 +1,6 @@
 //! Exact, order-independent sums of face areas.
 //!
-//! Areas are added and cancelled incrementally while merging (SPEC §6: `Δx+ = (A+ ∪ B+) − C`).
+//! Areas are added and cancelled incrementally while merging (ALGORITHM.md §6: `Δx+ = (A+ ∪ B+) − C`).
 //! Summing f64 in different orders leaves residues such as `1e-17` where the true area is 0,
 //! which would flip `Sx` between 0 and 1. Each face area is therefore converted once to a
 //! fixed-point integer with 2^-90 resolution and summed in `i128`: exact, associative, and
@@ -52,7 +52,7 @@ impl std::ops::AddAssign for AreaSum {
     }
 }
 
-/// `Sx` of SPEC §6 from the merged added and deleted areas.
+/// `Sx` of ALGORITHM.md §6 from the merged added and deleted areas.
 pub fn size_balance(plus: AreaSum, minus: AreaSum) -> f64 {
     let hi = plus.max(minus);
     if hi.is_zero() {

@@ -4,7 +4,7 @@ use super::error::FlowError;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What the engine is doing.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {
     /// Reading and diffing snapshots.
     Reading,
@@ -26,7 +26,7 @@ impl Phase {
 }
 
 /// One progress report: `done` of `total` units of `phase`.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Progress {
     /// The phase.
     pub phase: Phase,

@@ -1,4 +1,4 @@
-//! The dependency graph of SPEC §5: the full spatial dependence relation (with the count
+//! The dependency graph of ALGORITHM.md §5: the full spatial dependence relation (with the count
 //! and area of the instances behind each dependence, needed for cancellation), its
 //! transitive reduction, and the temporal edges.
 
@@ -9,9 +9,8 @@ use super::geometry::Aabb;
 use super::session::Session;
 use rustc_hash::FxHashMap;
 
-/// Edge kind (SPEC §5).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+/// Edge kind (ALGORITHM.md §5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum EdgeKind {
     /// `to` deletes an instance that `from` added (directly or through merged members).
     Spatial,
@@ -20,7 +19,7 @@ pub enum EdgeKind {
 }
 
 /// An edge of the initial depgraph.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct Edge {
     /// Earlier delta (the one depended upon, for spatial edges).
     pub from: u32,

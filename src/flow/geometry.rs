@@ -1,4 +1,4 @@
-//! Exact geometry in normalized f64 space (SPEC §4): polygon vector areas and exact
+//! Exact geometry in normalized f64 space (ALGORITHM.md §4): polygon vector areas and exact
 //! minimum distances between triangles.
 //!
 //! Triangle–triangle distance: 0 when an edge of either triangle crosses the other,
@@ -81,7 +81,7 @@ impl Aabb {
     }
 }
 
-/// Vector area of a polygon: `0.5 * |Σ v_k × v_{k+1}|` (SPEC §4).
+/// Vector area of a polygon: `0.5 * |Σ v_k × v_{k+1}|` (ALGORITHM.md §4).
 pub fn polygon_area(points: &[DVec3]) -> f64 {
     let mut s = DVec3::ZERO;
     for k in 0..points.len() {
@@ -267,7 +267,7 @@ pub fn triangle_triangle_dist2(s: &Tri, t: &Tri) -> f64 {
     best
 }
 
-/// Fan triangulation of a polygon from its first vertex (SPEC §4), as index triples into
+/// Fan triangulation of a polygon from its first vertex (ALGORITHM.md §4), as index triples into
 /// the polygon.
 pub fn fan(len: usize) -> impl Iterator<Item = [usize; 3]> {
     (1..len.saturating_sub(1)).map(|k| [0, k, k + 1])

@@ -1,4 +1,4 @@
-//! Levels of detail (SPEC §8): the merges, undone in reverse, form a binary tree; level
+//! Levels of detail (ALGORITHM.md §8): the merges, undone in reverse, form a binary tree; level
 //! `k` holds `k` nodes. Every tree node covers a contiguous run of the finest order, so a
 //! level is a list of runs and needs no storage of its own.
 
@@ -121,7 +121,7 @@ impl Levels {
         &self.order[n.lo as usize..n.hi as usize]
     }
 
-    /// The default levels to offer (SPEC §8): the log-scale list n+1, half, quarter, …
+    /// The default levels to offer (ALGORITHM.md §8): the log-scale list n+1, half, quarter, …
     /// (always starting with every edit, level n+1), every level of 1–20 nodes, and the
     /// odd levels between 20 and 50. Ascending, without repeats, all within `1..=n+1`.
     pub fn default_levels(num_levels: usize) -> Vec<usize> {

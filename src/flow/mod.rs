@@ -1,4 +1,4 @@
-//! The 3DFlow algorithm (SPEC §2–§9): pure Rust, no I/O, no UI, no web.
+//! The 3DFlow algorithm (ALGORITHM.md §2–§9): pure Rust, no I/O, no UI, no web.
 //!
 //! Snapshots enter a [`SessionBuilder`] one at a time and become face instances and mesh
 //! deltas ([`Session`]); [`DepGraph`] holds the spatial/temporal edges; [`summarize`] runs

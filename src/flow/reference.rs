@@ -1,5 +1,5 @@
 //! The slow twin of [`super::summarize`] and [`super::depgraph`]: recomputes every cost,
-//! dependence and path from the instance sets at every step, straight from SPEC §5–§7.
+//! dependence and path from the instance sets at every step, straight from ALGORITHM.md §5–§7.
 //! For tests only (O(n² · faces²) per step).
 
 use super::area::{size_balance, AreaSum};

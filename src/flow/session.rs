@@ -1,4 +1,4 @@
-//! Snapshots → faces, instances and mesh deltas (SPEC §1–§3), built one snapshot at a
+//! Snapshots → faces, instances and mesh deltas (ALGORITHM.md §1–§3), built one snapshot at a
 //! time so that no more than two snapshots are ever held.
 //!
 //! Storage is compact: one shared vertex table (positions deduplicated by their f32 bits),
@@ -35,8 +35,8 @@ impl PolyMesh {
     }
 }
 
-/// One brush stroke from a sidecar (SPEC §1), in the snapshot's own space.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+/// One brush stroke from a sidecar (ALGORITHM.md §1), in the snapshot's own space.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Stroke {
     /// Brush name as recorded (draw, smooth, crease, grab, …; unknown names are kept).
     pub brush: String,
@@ -47,7 +47,7 @@ pub struct Stroke {
 }
 
 /// The edit that produced a snapshot, from its JSON sidecar.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Annotation {
     /// The tool or operator name.
     pub tool: Option<String>,
@@ -56,7 +56,7 @@ pub struct Annotation {
 }
 
 /// What importing one snapshot found.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct SnapshotReport {
     /// The entry or file name.
     pub name: String,
@@ -67,7 +67,6 @@ pub struct SnapshotReport {
     /// Anything else worth telling the user.
     pub warnings: Vec<String>,
     /// The sidecar, when there was one.
-    #[serde(skip)]
     pub annotation: Option<Annotation>,
 }
 
@@ -240,7 +239,7 @@ impl SessionBuilder {
                     vertices: mesh.positions.len(),
                 });
             }
-            // Fewer than 3 distinct positions: dropped (SPEC §1).
+            // Fewer than 3 distinct positions: dropped (ALGORITHM.md §1).
             let mut distinct = 0;
             for (k, &i) in idx.iter().enumerate() {
                 let pi = bits(mesh.positions[i as usize]);
@@ -368,7 +367,7 @@ impl SessionBuilder {
         f
     }
 
-    /// Multiset difference of `prev_faces` and `cur_faces` on keys (SPEC §3).
+    /// Multiset difference of `prev_faces` and `cur_faces` on keys (ALGORITHM.md §3).
     ///
     /// Equal keys at the same position in both snapshots are paired first (removing equal
     /// elements from both multisets leaves their difference unchanged); the rest go through
@@ -435,7 +434,7 @@ impl SessionBuilder {
         std::mem::swap(&mut self.prev_faces, &mut self.cur_faces);
     }
 
-    /// Normalizes (SPEC §2) and returns the session. Errors when no snapshot was pushed.
+    /// Normalizes (ALGORITHM.md §2) and returns the session. Errors when no snapshot was pushed.
     pub fn finish(self) -> Result<Session, FlowError> {
         if self.reports.is_empty() {
             return Err(FlowError::NoSnapshots);
@@ -745,7 +744,7 @@ impl Session {
         (p - self.normalize_min) / self.normalize_extent
     }
 
-    /// The similarity of SPEC §2 as (min corner, max extent).
+    /// The similarity of ALGORITHM.md §2 as (min corner, max extent).
     pub fn normalization(&self) -> (DVec3, f64) {
         (self.normalize_min, self.normalize_extent)
     }

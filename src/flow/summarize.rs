@@ -1,4 +1,4 @@
-//! Greedy contraction (SPEC §6–§7), fast.
+//! Greedy contraction (ALGORITHM.md §6–§7), fast.
 //!
 //! Per step the cost of every live edge is `w0·St + w1·Dt + w2·Sx + w3·Dx` with the
 //! current `avg`; everything but `avg` is cached per edge and refreshed only when an
@@ -6,7 +6,7 @@
 //! a lower bound (0 across spatial edges, where it is exact; otherwise the distance of the
 //! two nodes' bounding boxes), and its exact value is computed only when it reaches the
 //! top. Costs are monotone in `Dx` (weights are ≥ 0), so the first exact, contractible edge
-//! popped is the true minimum, ties broken as SPEC §7 says. `flow::reference` is the slow
+//! popped is the true minimum, ties broken as ALGORITHM.md §7 says. `flow::reference` is the slow
 //! twin that recomputes everything from scratch; tests compare them merge for merge.
 
 use super::area::{size_balance, AreaSum};
@@ -21,7 +21,7 @@ use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
 
 /// The four cost weights `(w0, w1, w2, w3)` for `(St, Dt, Sx, Dx)`.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Weights(pub [f64; 4]);
 
 impl Default for Weights {
@@ -40,14 +40,14 @@ impl Weights {
         }
     }
 
-    /// The cost of SPEC §6 from its four terms, evaluated in the order written there.
+    /// The cost of ALGORITHM.md §6 from its four terms, evaluated in the order written there.
     pub fn cost(&self, terms: [f64; 4]) -> f64 {
         self.0[0] * terms[0] + self.0[1] * terms[1] + self.0[2] * terms[2] + self.0[3] * terms[3]
     }
 }
 
-/// One contraction (SPEC §7.5).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+/// One contraction (ALGORITHM.md §7.5).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Merge {
     /// The node the other depends on, or the one with the smaller `min Δt`.
     pub first: u32,

@@ -1,4 +1,4 @@
-//! Queries for viewers (SPEC §8–§9): what a level's step adds and deletes, the live mesh
+//! Queries for viewers (ALGORITHM.md §8–§9): what a level's step adds and deletes, the live mesh
 //! after a step, and per-vertex highlight magnitudes.
 
 use super::bvh::Bvh;
@@ -109,7 +109,7 @@ pub fn shown_span(levels: &Levels, node: u32) -> ShownSpan {
     }
 }
 
-/// Highlight of one added face corner (SPEC §9).
+/// Highlight of one added face corner (ALGORITHM.md §9).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Mark {
     /// The step deleted nothing: the face is simply added (green).

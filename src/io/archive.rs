@@ -1,5 +1,5 @@
 //! Where snapshots come from: a zip archive, a folder, or loose files (e.g. dropped in the
-//! page). Entries are listed in natural order (SPEC §1) and read one at a time, with a cap
+//! page). Entries are listed in natural order (ALGORITHM.md §1) and read one at a time, with a cap
 //! on inflated bytes so that a zip bomb is stopped with a clear message.
 
 use super::error::{plain_zip_detail, ImportError, ONE_ENTRY, WHOLE_ARCHIVE};

@@ -1,4 +1,4 @@
-//! Natural sort of entry paths (SPEC §1): digit runs compare numerically, the rest
+//! Natural sort of entry paths (ALGORITHM.md §1): digit runs compare numerically, the rest
 //! byte-wise. Equal under that rule (e.g. `01` vs `1`) falls back to plain bytes, so the
 //! order is total and deterministic.
 

@@ -56,7 +56,7 @@ pub fn encode(session: &Session) -> Vec<u8> {
     for a in &p.annotations {
         let j = a
             .as_ref()
-            .and_then(|a| serde_json::to_vec(a).ok())
+            .map(|a| super::sidecar::write_sidecar(a).into_bytes())
             .unwrap_or_default();
         out.extend((j.len() as u32).to_le_bytes());
         out.extend(&j);
@@ -142,7 +142,12 @@ pub fn decode(bytes: &[u8]) -> Result<Session, FlowError> {
         annotations.push(if len == 0 {
             None
         } else {
-            serde_json::from_slice(s).ok()
+            let r: super::sidecar::SidecarRecord =
+                serde_json::from_slice(s).map_err(|e| FlowError::Malformed {
+                    snapshot: names.get(annotations.len()).cloned().unwrap_or_default(),
+                    what: format!("its annotation does not decode ({e}); reload the page"),
+                })?;
+            Some(r.into())
         });
     }
     Session::from_parts(SessionParts {

@@ -1,4 +1,4 @@
-//! The triangles to draw for one summarized step (SPEC §9): the mesh after the step (or
+//! The triangles to draw for one summarized step (ALGORITHM.md §9): the mesh after the step (or
 //! before it), its added faces highlighted — green where the step deleted nothing, a gold
 //! intensity for the magnitude of change — and the faces about to be deleted tinted in
 //! the "before" view. Pure CPU work, shared by every renderer.

@@ -436,20 +436,27 @@ await test("zoom stays within the model's size; Frame fits the model", async () 
     const view = (await layoutOf(page)).view;
     const [cx, cy] = center(view);
     await page.mouse.click(cx, cy + 40); // engage the wheel
-    const d0 = (await status(page)).camera.distance;
-    for (let i = 0; i < 40; i++) await page.mouse.wheel(0, -400);
-    const near = (await waitFor(page, (s) => s.camera.distance < d0 * 0.5, "zooming in", 10000)).camera.distance;
-    for (let i = 0; i < 10; i++) await page.mouse.wheel(0, -400);
-    await page.waitForTimeout(300);
-    const nearest = (await status(page)).camera.distance;
-    assert(nearest > d0 * 0.05, `zoom in stops short of the inside of the model: ${d0} -> ${nearest}`);
-    for (let i = 0; i < 80; i++) await page.mouse.wheel(0, 400);
-    const far = (await waitFor(page, (s) => s.camera.distance > d0 * 2, "zooming out", 10000)).camera.distance;
-    for (let i = 0; i < 20; i++) await page.mouse.wheel(0, 400);
-    await page.waitForTimeout(300);
-    const farthest = (await status(page)).camera.distance;
-    assert(farthest < d0 * 15, `zoom out stops before the model is lost: ${d0} -> ${farthest}`);
-    console.log(`     framed at ${d0.toFixed(3)}; zoom limits ${nearest.toFixed(3)} … ${farthest.toFixed(3)} (near ${near.toFixed(3)}, far ${far.toFixed(3)})`);
+    const c0 = (await status(page)).camera;
+    const d0 = c0.distance;
+    assert(c0.minDistance >= 0.05 * c0.modelRadius && c0.minDistance < d0 && c0.maxDistance > d0 && c0.maxDistance <= 15 * c0.modelRadius,
+      `zoom limits follow the model's size: ${JSON.stringify(c0)}`);
+    // Wheel in batches, each answered before the next, until the limit holds.
+    const wheelTo = async (dy, atLimit, what) => {
+      for (let batch = 0; batch < 12; batch++) {
+        for (let i = 0; i < 5; i++) await page.mouse.wheel(0, dy);
+        const s = await waitFor(page, () => true, what, 5000);
+        if (atLimit(s.camera)) return s.camera;
+      }
+      throw new Error(`${what}: no limit reached: ${JSON.stringify((await status(page)).camera)}`);
+    };
+    const near = await wheelTo(-400, (c) => Math.abs(c.distance - c.minDistance) < 1e-6, "zooming in to the limit");
+    const far = await wheelTo(400, (c) => Math.abs(c.distance - c.maxDistance) < 1e-5, "zooming out to the limit");
+    console.log(`     framed at ${d0.toFixed(3)} (model radius ${c0.modelRadius.toFixed(3)}); zoom stops at ${near.distance.toFixed(3)} and ${far.distance.toFixed(3)}`);
+    // Frame brings the model back.
+    const f0 = (await status(page)).framed;
+    await page.mouse.click(...center((await layoutOf(page)).frameButton));
+    const back = await waitFor(page, (s) => s.framed > f0, "Frame", 10000);
+    assert(Math.abs(back.camera.distance - d0) < 0.05 * d0, `Frame fits the model again: ${back.camera.distance} vs ${d0}`);
   } finally { await browser.close(); }
 });
 
@@ -597,6 +604,22 @@ await test("screenshot: saved at once, the 3D view only, and said so", async () 
       `the PNG is the 3D view: ${img.width}×${img.height} vs ${layout.view.w}×${layout.view.h}`);
     const s = await waitFor(page, (s) => s.notice && s.notice.startsWith("saved 3dflow.png"), "the notice", 10000);
     console.log(`     ${s.notice}`);
+  } finally { await browser.close(); }
+});
+
+await test("fullscreen shows the 3D view alone, and leaving it brings the page back", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1200, height: 800 });
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    const before = await layoutOf(page);
+    await page.mouse.click(...center(before.fullscreenButton));
+    await waitFor(page, (s) => s.fullscreen, "fullscreen", 10000);
+    await page.waitForFunction(() => window.threedflow.layout().view.w >= 1190 && window.threedflow.layout().view.h >= 790);
+    await page.screenshot({ path: path.join(out, "fullscreen.png") });
+    const full = await layoutOf(page);
+    await page.mouse.click(...center(full.fullscreenButton));
+    await waitFor(page, (s) => !s.fullscreen, "leaving fullscreen", 10000);
   } finally { await browser.close(); }
 });
 

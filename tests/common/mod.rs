@@ -18,7 +18,7 @@ pub fn summarize(s: &Session) -> Summary {
     Summary::compute(s, Weights::default(), &mut Control::quiet()).expect("summary")
 }
 
-/// SPEC §11: two 4×4 grids, six edits raising one vertex each.
+/// ALGORITHM.md §11: two 4×4 grids, six edits raising one vertex each.
 pub fn spec_example() -> Vec<PolyMesh> {
     let raise = [
         (0usize, 1usize, 1usize),

@@ -392,7 +392,7 @@ def _start_tracer():
 
 
 def _sidecar(context, obj, op, label, traced=None, stroke=False):
-    """SPEC §1 sidecar: what produced this snapshot. `op` is the newly registered operator
+    """ALGORITHM.md §1 sidecar: what produced this snapshot. `op` is the newly registered operator
     (None when the change came without one: a sculpt stroke, a scripted change); `label` is
     "undo"/"redo" when the change came from undo history; `traced` the points of the
     stroke the tracer followed, if any."""
