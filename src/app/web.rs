@@ -473,19 +473,24 @@ fn rgb(c: theme::Rgb) -> Color32 {
     Color32::from_rgb(c[0], c[1], c[2])
 }
 
-/// The legend was shown on an earlier visit (it then starts folded).
-fn legend_seen() -> bool {
+/// Whether the legend starts unfolded: on the first visit to the page itself (noted in
+/// the browser's storage once shown); an embed starts with it folded (its frame is small,
+/// and the Legend button is there) and does not count as the visit.
+fn legend_first_visit(embed: bool) -> bool {
+    if embed {
+        return false;
+    }
     let storage = window().local_storage().ok().flatten();
     let seen = storage
         .as_ref()
         .and_then(|s| s.get_item("threedflow-legend-seen").ok().flatten())
         .is_some();
-    if let Some(s) = storage {
+    if let (false, Some(s)) = (seen, storage) {
         if let Err(e) = s.set_item("threedflow-legend-seen", "1") {
             warn(&format!("could not remember the legend was seen: {e:?}"));
         }
     }
-    seen
+    !seen
 }
 
 impl ThreeFlowApp {
@@ -541,7 +546,7 @@ impl ThreeFlowApp {
             drawn: Arc::new(Vec::new()),
             page,
             settings_open: false,
-            legend_open: !legend_seen(),
+            legend_open: legend_first_visit(embed),
             fullscreen: false,
             drop_hover: false,
             view_rect: None,
