@@ -415,13 +415,18 @@ await test("touch: one finger orbits, two fingers pinch to zoom", async () => {
     const c0 = await cam();
     // One finger: a horizontal drag across the view.
     await touch("touchStart", [[400, 300]]);
-    for (let i = 1; i <= 10; i++) { await touch("touchMove", [[400 + 20 * i, 300]]); await page.waitForTimeout(30); }
+    // Each move is answered by a frame before the next (on a loaded machine a burst of
+    // moves could otherwise land in one frame, with the finger already up).
+    const frame = () => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+    await frame();
+    for (let i = 1; i <= 10; i++) { await touch("touchMove", [[400 + 20 * i, 300]]); await frame(); }
     await touch("touchEnd", []);
     const c1 = (await waitFor(page, (s) => Math.abs(s.camera.yaw - c0.yaw) > 0.5, "the orbit", 10000)).camera;
     assert(Math.abs(c1.distance - c0.distance) < 1e-3 * c0.distance, `a one-finger drag orbits: ${JSON.stringify({ c0, c1 })}`);
     // Two fingers moving apart: zoom in (the camera comes closer).
     await touch("touchStart", [[450, 300], [550, 300]]);
-    for (let i = 1; i <= 10; i++) { await touch("touchMove", [[450 - 10 * i, 300], [550 + 10 * i, 300]]); await page.waitForTimeout(30); }
+    await frame();
+    for (let i = 1; i <= 10; i++) { await touch("touchMove", [[450 - 10 * i, 300], [550 + 10 * i, 300]]); await frame(); }
     await touch("touchEnd", []);
     const c2 = (await waitFor(page, (s) => s.camera.distance < 0.8 * c1.distance, "the pinch zoom", 10000)).camera;
     console.log(`     orbit ${(c1.yaw - c0.yaw).toFixed(2)} rad; pinch distance ${c1.distance.toFixed(2)} -> ${c2.distance.toFixed(2)}`);
