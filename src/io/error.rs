@@ -95,32 +95,14 @@ pub fn plain_zip_detail(detail: &str) -> String {
 impl ImportError {
     /// The same error with the entry it names qualified by the archive or folder it is
     /// in (`where_` maps an entry name to, e.g., `session.zip › 1.obj`).
-    pub fn qualified(self, where_: impl Fn(&str) -> String) -> ImportError {
-        match self {
-            ImportError::Entry { entry, detail } => ImportError::Entry {
-                entry: where_(&entry),
-                detail,
-            },
-            ImportError::TooLarge {
-                entry,
-                limit_mib,
-                scope,
-            } => ImportError::TooLarge {
-                entry: where_(&entry),
-                limit_mib,
-                scope,
-            },
-            ImportError::Parse {
-                entry,
-                line,
-                detail,
-            } => ImportError::Parse {
-                entry: where_(&entry),
-                line,
-                detail,
-            },
-            other => other,
+    pub fn qualified(mut self, where_: impl Fn(&str) -> String) -> ImportError {
+        match &mut self {
+            ImportError::Entry { entry, .. }
+            | ImportError::TooLarge { entry, .. }
+            | ImportError::Parse { entry, .. } => *entry = where_(entry),
+            _ => {}
         }
+        self
     }
 
     /// A parse error; the detail is put on one line (a reader's own message may span

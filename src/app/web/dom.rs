@@ -1,0 +1,220 @@
+//! Web-only glue: DOM and browser helpers (property access, the clock, the URL's
+//! parameters, downloads in and out, the file picker, PNG encoding, local storage).
+
+use super::*;
+
+pub(super) fn set(o: &Object, k: &str, v: &JsValue) {
+    let _ = Reflect::set(o, &JsValue::from_str(k), v);
+}
+
+pub(super) fn get(o: &JsValue, k: &str) -> JsValue {
+    Reflect::get(o, &JsValue::from_str(k)).unwrap_or(JsValue::UNDEFINED)
+}
+
+pub(super) fn window() -> web_sys::Window {
+    web_sys::window().expect("a window")
+}
+
+pub(super) fn base_url(rel: &str) -> String {
+    let doc = window().document();
+    let base = doc
+        .and_then(|d| d.base_uri().ok().flatten())
+        .unwrap_or_default();
+    web_sys::Url::new_with_base(rel, &base)
+        .map(|u| u.href())
+        .unwrap_or_else(|_| rel.to_string())
+}
+
+pub(super) fn now_ms() -> f64 {
+    window().performance().map(|p| p.now()).unwrap_or(0.0)
+}
+
+pub(super) fn param(name: &str) -> Option<String> {
+    let search = window().location().search().ok()?;
+    web_sys::UrlSearchParams::new_with_str(&search)
+        .ok()?
+        .get(name)
+}
+
+pub(super) fn warn(msg: &str) {
+    web_sys::console::warn_1(&JsValue::from_str(msg));
+}
+
+/// Whether the legend starts unfolded: on the first visit to the page itself (noted in
+/// the browser's storage once shown); an embed starts with it folded (its frame is small,
+/// and the Legend button is there) and does not count as the visit.
+pub(super) fn legend_first_visit(embed: bool) -> bool {
+    if embed {
+        return false;
+    }
+    let storage = window().local_storage().ok().flatten();
+    let seen = storage
+        .as_ref()
+        .and_then(|s| s.get_item("threedflow-legend-seen").ok().flatten())
+        .is_some();
+    if let (false, Some(s)) = (seen, storage) {
+        if let Err(e) = s.set_item("threedflow-legend-seen", "1") {
+            warn(&format!("could not remember the legend was seen: {e:?}"));
+        }
+    }
+    !seen
+}
+
+pub(super) fn rect_js(r: Rect) -> JsValue {
+    let o = Object::new();
+    for (k, v) in [
+        ("x", r.min.x),
+        ("y", r.min.y),
+        ("width", r.width()),
+        ("height", r.height()),
+    ] {
+        set(&o, k, &JsValue::from_f64(v as f64));
+    }
+    o.into()
+}
+
+pub(super) async fn download(
+    url: &str,
+    signal: Option<web_sys::AbortSignal>,
+    inbox: &Inbox,
+    ctx: &egui::Context,
+) -> Result<Vec<u8>, String> {
+    use wasm_bindgen_futures::JsFuture;
+    let fail = |e: JsValue| {
+        format!(
+            "could not download {url}: {} (a network error, or the server does not allow cross-origin requests: CORS)",
+            e.as_string().or_else(|| get(&e, "message").as_string()).unwrap_or_default()
+        )
+    };
+    let init = web_sys::RequestInit::new();
+    init.set_signal(signal.as_ref());
+    let resp: web_sys::Response = JsFuture::from(window().fetch_with_str_and_init(url, &init))
+        .await
+        .map_err(fail)?
+        .unchecked_into();
+    if !resp.ok() {
+        return Err(format!(
+            "could not download {url}: the server answered {} {}",
+            resp.status(),
+            resp.status_text()
+        ));
+    }
+    let total = resp
+        .headers()
+        .get("content-length")
+        .ok()
+        .flatten()
+        .and_then(|s| s.parse::<f64>().ok());
+    let Some(body) = resp.body() else {
+        let buf = JsFuture::from(resp.array_buffer().map_err(fail)?)
+            .await
+            .map_err(fail)?;
+        return Ok(Uint8Array::new(&buf).to_vec());
+    };
+    let reader: web_sys::ReadableStreamDefaultReader = body.get_reader().unchecked_into();
+    let mut out = Vec::new();
+    loop {
+        let chunk = JsFuture::from(reader.read()).await.map_err(fail)?;
+        if get(&chunk, "done").as_bool().unwrap_or(true) {
+            break;
+        }
+        let v = Uint8Array::new(&get(&chunk, "value"));
+        out.extend(v.to_vec());
+        inbox
+            .borrow_mut()
+            .push_back(Msg::Download(out.len() as f64, total));
+        ctx.request_repaint_after(std::time::Duration::from_millis(200));
+    }
+    Ok(out)
+}
+
+/// Offers `bytes` as a download named `name`; returns the name, or what went wrong.
+pub(super) fn save_bytes(name: &str, bytes: &[u8], mime: &str) -> Result<String, String> {
+    let fail = |e: JsValue| format!("could not save {name}: {e:?}");
+    let arr = Array::new();
+    arr.push(&Uint8Array::from(bytes));
+    let opts = web_sys::BlobPropertyBag::new();
+    opts.set_type(mime);
+    let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&arr, &opts).map_err(fail)?;
+    let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(fail)?;
+    let doc = window()
+        .document()
+        .ok_or_else(|| format!("could not save {name}: no document"))?;
+    let a: web_sys::HtmlAnchorElement = doc.create_element("a").map_err(fail)?.unchecked_into();
+    a.set_href(&url);
+    a.set_download(name);
+    a.click();
+    web_sys::Url::revoke_object_url(&url).map_err(fail)?;
+    Ok(name.to_string())
+}
+
+pub(super) fn pick_files(inbox: Inbox, ctx: egui::Context) {
+    let Some(doc) = window().document() else {
+        return;
+    };
+    let Ok(input) = doc.create_element("input") else {
+        return;
+    };
+    let input: web_sys::HtmlInputElement = input.unchecked_into();
+    input.set_type("file");
+    input.set_multiple(true);
+    input.set_accept(".zip,.obj,.gltf,.glb,.ply,.stl,.json");
+    let inp = input.clone();
+    let on_change = Closure::<dyn FnMut(JsValue)>::new(move |_| {
+        let Some(files) = inp.files() else { return };
+        let list: Vec<web_sys::File> = (0..files.length()).filter_map(|i| files.get(i)).collect();
+        let (inbox, ctx) = (inbox.clone(), ctx.clone());
+        wasm_bindgen_futures::spawn_local(async move {
+            let mut out = Vec::new();
+            for f in list {
+                match wasm_bindgen_futures::JsFuture::from(f.array_buffer()).await {
+                    Ok(buf) => out.push((f.name(), Uint8Array::new(&buf).to_vec())),
+                    Err(_) => {
+                        inbox
+                            .borrow_mut()
+                            .push_back(Msg::Error(format!("{}: could not be read", f.name())));
+                        return;
+                    }
+                }
+            }
+            if !out.is_empty() {
+                let name = if out.len() == 1 {
+                    out[0].0.clone()
+                } else {
+                    format!("{} files", out.len())
+                };
+                inbox.borrow_mut().push_back(Msg::Open(name, out));
+                ctx.request_repaint();
+            }
+        });
+    });
+    input.set_onchange(Some(on_change.as_ref().unchecked_ref()));
+    on_change.forget();
+    input.click();
+}
+
+pub(super) fn encode_png(img: &egui::ColorImage) -> Result<Vec<u8>, String> {
+    let fail = |e: png::EncodingError| format!("could not encode the screenshot: {e}");
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, img.size[0] as u32, img.size[1] as u32);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut w = enc.write_header().map_err(fail)?;
+        w.write_image_data(img.as_raw()).map_err(fail)?;
+    }
+    Ok(out)
+}
+
+/// The page's own address without `embed=1`, for the embed's link to the full page.
+pub(super) fn full_page_url() -> String {
+    let loc = window().location();
+    let href = loc.href().unwrap_or_default();
+    match web_sys::Url::new(&href) {
+        Ok(u) => {
+            u.search_params().delete("embed");
+            u.href()
+        }
+        Err(_) => href,
+    }
+}

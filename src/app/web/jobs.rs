@@ -1,0 +1,246 @@
+//! Jobs: opening a session (URL, drop, picker), re-summarizing, cancelling, and what
+//! the worker sends back; a new session replaces the one on screen only when ready.
+
+use super::*;
+
+impl ThreeFlowApp {
+    pub(super) fn load_url(&mut self, url: String, ctx: &egui::Context) {
+        self.start_job(State::Loading, format!("downloading {url}"));
+        self.load_token += 1;
+        let token = self.load_token;
+        let inbox = self.inbox.clone();
+        let ctx = ctx.clone();
+        // Cancel (or a newer load) stops the download itself, not just its result.
+        self.abort = web_sys::AbortController::new().ok();
+        let signal = self.abort.as_ref().map(|a| a.signal());
+        wasm_bindgen_futures::spawn_local(async move {
+            let msg = match download(&url, signal, &inbox, &ctx).await {
+                Ok(bytes) => {
+                    let name = url
+                        .rsplit('/')
+                        .next()
+                        .unwrap_or("session.zip")
+                        .split('?')
+                        .next()
+                        .unwrap_or("session.zip")
+                        .to_string();
+                    Msg::Downloaded(token, Ok((name, bytes)))
+                }
+                Err(e) => Msg::Downloaded(token, Err(e)),
+            };
+            inbox.borrow_mut().push_back(msg);
+            ctx.request_repaint();
+        });
+    }
+
+    pub(super) fn open(&mut self, name: String, files: Vec<(String, Vec<u8>)>) {
+        if self.link.is_none() {
+            return self.set_error("the summarizing worker is not running; reload the page".into());
+        }
+        self.start_job(State::Loading, format!("reading {name}"));
+        let Some(link) = &mut self.link else { return };
+        let msg = Object::new();
+        let weights = Array::new();
+        for w in self.weights.values.0 {
+            weights.push(&JsValue::from_f64(w));
+        }
+        set(&msg, "weights", &weights);
+        set(&msg, "name", &JsValue::from_str(&name));
+        let is_zip = files.len() == 1 && files[0].0.to_ascii_lowercase().ends_with(".zip");
+        if is_zip {
+            let buf = Uint8Array::from(files[0].1.as_slice()).buffer();
+            set(&msg, "kind", &JsValue::from_str("open"));
+            set(&msg, "data", &buf);
+            link.send(msg.into(), Some(Array::of1(&buf)));
+        } else {
+            let arr = Array::new();
+            let transfer = Array::new();
+            for (n, b) in &files {
+                let f = Object::new();
+                let buf = Uint8Array::from(b.as_slice()).buffer();
+                set(&f, "name", &JsValue::from_str(n));
+                set(&f, "data", &buf);
+                transfer.push(&buf);
+                arr.push(&f);
+            }
+            set(&msg, "kind", &JsValue::from_str("files"));
+            set(&msg, "files", &arr);
+            link.send(msg.into(), Some(transfer));
+        }
+        // The previous session stays on screen (and comes back on cancel) until the new
+        // one's summary arrives.
+    }
+
+    pub(super) fn resummarize(&mut self) {
+        if !self.has_summary() || self.link.is_none() {
+            return;
+        }
+        self.moment = self
+            .loaded
+            .as_mut()
+            .and_then(|l| l.summary.as_mut())
+            .map(|s| s.view.moment(&s.levels));
+        let msg = Object::new();
+        set(&msg, "kind", &JsValue::from_str("summarize"));
+        let weights = Array::new();
+        for w in self.weights.values.0 {
+            weights.push(&JsValue::from_f64(w));
+        }
+        set(&msg, "weights", &weights);
+        if let Some(link) = &mut self.link {
+            link.send(msg.into(), None);
+        }
+        self.start_job(State::Summarizing, "summarizing".into());
+    }
+
+    pub(super) fn cancel(&mut self) {
+        self.load_token += 1; // a download still running is dropped when it ends
+        if let Some(a) = self.abort.take() {
+            a.abort();
+        }
+        self.incoming = None;
+        self.arrived = None;
+        if let Some(link) = &mut self.link {
+            if let Err(e) = link.restart() {
+                return self.set_error(e);
+            }
+            // The new worker has no session: hand it the one the page shows, so that
+            // re-summarizing still works after a cancel.
+            if let Some(l) = self.loaded.as_ref().filter(|l| l.summary.is_some()) {
+                let buf = Uint8Array::from(session_bin::encode(&l.session).as_slice()).buffer();
+                let msg = Object::new();
+                set(&msg, "kind", &JsValue::from_str("adopt"));
+                set(&msg, "data", &buf);
+                link.send(msg.into(), Some(Array::of1(&buf)));
+            }
+        }
+        // A cancel goes back to the summary on screen, if any; else the page is idle.
+        self.state = if self.has_summary() {
+            State::Ready
+        } else {
+            self.loaded = None;
+            State::Idle
+        };
+        self.moment = None;
+        self.phase = "cancelled".into();
+    }
+
+    pub(super) fn handle(&mut self, msg: Msg) {
+        match msg {
+            Msg::Ready => {
+                if let Some(l) = &mut self.link {
+                    l.on_ready();
+                }
+            }
+            Msg::Download(done, total) => {
+                if self.state == State::Loading {
+                    self.progress = total.map_or(0.0, |t| if t > 0.0 { done / t } else { 0.0 });
+                }
+            }
+            Msg::Progress { phase, done, total } => {
+                let label = match phase.as_str() {
+                    "reading" => "reading snapshots",
+                    "graph" => "building the dependency graph",
+                    _ => "summarizing",
+                };
+                if label != self.phase {
+                    self.phase = label.to_string();
+                    self.phase_started = now_ms();
+                }
+                self.state = if phase == "reading" {
+                    State::Loading
+                } else {
+                    State::Summarizing
+                };
+                self.progress = if total > 0.0 { done / total } else { 0.0 };
+                // Each phase is announced as it starts, even one shorter than a frame.
+                self.publish_status();
+            }
+            Msg::Session { data, info } => match session_bin::decode(&data) {
+                Ok(session) => {
+                    let v: serde_json::Value = serde_json::from_str(&info).unwrap_or_default();
+                    self.read_seconds = v["seconds"].as_f64();
+                    let name = session
+                        .snapshots
+                        .first()
+                        .map(|s| s.name.clone())
+                        .unwrap_or_default();
+                    self.incoming = Some(Loaded {
+                        name,
+                        session,
+                        summary: None,
+                    });
+                    self.state = State::Summarizing;
+                }
+                Err(e) => self.set_error(e.to_string()),
+            },
+            Msg::Summary { json, seconds } => {
+                self.arrived = Some((json, seconds));
+                self.state = State::Summarizing;
+                self.phase = "building the levels of detail".into();
+                self.phase_started = now_ms();
+                self.progress = 0.0;
+                self.publish_status();
+            }
+            Msg::Error(e) => self.set_error(e),
+            Msg::Open(name, files) => self.open(name, files),
+            // A cancelled (or superseded) download's end, or failure, is not news.
+            Msg::Downloaded(token, _) if token != self.load_token => {}
+            Msg::Downloaded(_, Ok((name, bytes))) => self.open(name.clone(), vec![(name, bytes)]),
+            Msg::Downloaded(_, Err(e)) => self.set_error(e),
+            Msg::Notice(text) => self.notice = Some((text, now_ms())),
+        }
+    }
+
+    /// Turns the summary that arrived into levels, and shows it: a new session replaces
+    /// the one on screen only now.
+    pub(super) fn finish_summary(&mut self, json: String, seconds: f64) {
+        self.worker_seconds = Some(seconds);
+        let fresh = self.incoming.is_some();
+        let keep_simplify = self
+            .loaded
+            .as_ref()
+            .and_then(|l| l.summary.as_ref())
+            .map(|s| s.view.simplify)
+            .unwrap_or(true);
+        let Some(loaded) = self.incoming.as_mut().or(self.loaded.as_mut()) else {
+            return;
+        };
+        match parse_summary(&json, loaded.session.num_deltas()) {
+            Ok(levels) => {
+                let index = ReplayIndex::new(&loaded.session, &levels);
+                let mut view = ViewState::new(&levels, keep_simplify);
+                // A re-summarize keeps the level and the moment on screen.
+                if let Some(m) = self.moment.take().filter(|_| !fresh) {
+                    view.go_to(&levels, m);
+                }
+                loaded.summary = Some(ViewSummary {
+                    levels,
+                    json,
+                    index,
+                    view,
+                    marks: HashMap::new(),
+                    global_max: HashMap::new(),
+                });
+                if fresh {
+                    self.loaded = self.incoming.take();
+                    self.frame_pending = true;
+                    self.camera = OrbitCamera::default();
+                }
+                self.generation += 1;
+                self.state = State::Ready;
+                self.phase = "ready".into();
+                self.progress = 1.0;
+            }
+            Err(e) => self.set_error(e),
+        }
+    }
+}
+
+/// The levels of a summary file from the worker (read back with serde: a malformed field
+/// is an error that reaches the page).
+pub(super) fn parse_summary(json: &str, n: usize) -> Result<Levels, String> {
+    crate::io::summary_json::SummaryFile::parse(json)
+        .and_then(|f| f.levels(n))
+        .map_err(|e| format!("the summary from the worker is unusable: {e}; reload the page"))
+}

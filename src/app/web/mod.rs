@@ -1,0 +1,439 @@
+//! The page (wasm32, `web` feature): eframe/egui on wgpu (WebGPU, else WebGL2). This file
+//! holds the app's state and its start; the rest is one file per responsibility:
+//! [`jobs`] (opening, re-summarizing, cancelling, the worker's answers), [`step_cache`]
+//! (the selected step's mesh), [`frame`] (the frame loop), one file per panel
+//! ([`top_bar`], [`settings`], [`view3d`], [`timeline`]), [`style`] (look and legend),
+//! and the web-only glue: [`worker_link`], [`js_api`] (`window.threedflow`), [`dom`].
+//! The logic that needs no browser is in `src/app/{state,layout,weights,theme}.rs`.
+
+use super::layout::{self, PageLayout};
+use super::state::{Command, Moment, ViewState};
+use super::theme;
+use super::weights::{self, WeightFields};
+use crate::flow::levels::Levels;
+use crate::flow::view::{shown_span, span_delta, Mark, ReplayIndex, StepDelta};
+use crate::flow::Session;
+use crate::io::session_bin;
+use crate::render::camera::OrbitCamera;
+use crate::render::mesh_renderer::{self, MeshCallback, MeshUniforms, PendingMesh};
+use crate::render::step_mesh::{self, StepView};
+use crate::words::count;
+use eframe::egui::{self, Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Vec2};
+use eframe::egui_wgpu::{self, wgpu};
+use js_sys::{Array, Object, Reflect, Uint8Array};
+use std::cell::RefCell;
+use std::collections::{HashMap, VecDeque};
+use std::rc::Rc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
+
+mod dom;
+mod frame;
+mod jobs;
+mod js_api;
+mod settings;
+mod step_cache;
+mod style;
+mod timeline;
+mod top_bar;
+mod view3d;
+mod worker_link;
+
+use dom::*;
+use js_api::*;
+use style::*;
+use worker_link::*;
+
+/// The bundled demo session.
+const DEMO: &str = "static/demo.zip";
+
+/// Set once the user has clicked into the canvas: until then the page leaves wheel
+/// events to the host page (embedding).
+static ENGAGED: AtomicBool = AtomicBool::new(false);
+
+/// Messages arriving from the worker, downloads and the file picker.
+enum Msg {
+    Ready,
+    Progress {
+        phase: String,
+        done: f64,
+        total: f64,
+    },
+    Session {
+        data: Vec<u8>,
+        info: String,
+    },
+    Summary {
+        json: String,
+        seconds: f64,
+    },
+    Error(String),
+    /// Bytes to open: (name, files); one `.zip` is opened as an archive.
+    Open(String, Vec<(String, Vec<u8>)>),
+    /// Download progress (bytes so far, total if known).
+    Download(f64, Option<f64>),
+    /// A finished download for load number `token` (ignored if cancelled since): the
+    /// file's name and bytes, or what went wrong.
+    Downloaded(u64, Result<(String, Vec<u8>), String>),
+    /// Something to tell the visitor for a few seconds (e.g. "saved 3dflow.png").
+    Notice(String),
+}
+
+type Inbox = Rc<RefCell<VecDeque<Msg>>>;
+
+/// What the JS API and the status event report.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum State {
+    Idle,
+    Loading,
+    Summarizing,
+    Ready,
+    Error,
+}
+
+impl State {
+    fn name(self) -> &'static str {
+        match self {
+            State::Idle => "idle",
+            State::Loading => "loading",
+            State::Summarizing => "summarizing",
+            State::Ready => "ready",
+            State::Error => "error",
+        }
+    }
+}
+
+/// A step's merged delta and the highlight marks of its added faces.
+type StepMarks = (StepDelta, Vec<Vec<Mark>>);
+
+/// A summary as the page holds it.
+struct Loaded {
+    name: String,
+    session: Session,
+    summary: Option<ViewSummary>,
+}
+
+struct ViewSummary {
+    levels: Levels,
+    json: String,
+    index: ReplayIndex,
+    view: ViewState,
+    marks: HashMap<u32, Rc<StepMarks>>,
+    global_max: HashMap<usize, f64>,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+struct MeshKey {
+    node: u32,
+    strokes: bool,
+    before: bool,
+    highlight: bool,
+    global: bool,
+    wireframe: bool,
+    generation: u64,
+}
+
+/// The app.
+pub struct ThreeFlowApp {
+    inbox: Inbox,
+    /// Messages from callbacks that must be `Send` (the screenshot).
+    notices: Arc<Mutex<Vec<String>>>,
+    link: Option<WorkerLink>,
+    bridge: Rc<RefCell<Bridge>>,
+    state: State,
+    progress: f64,
+    phase: String,
+    error: Option<String>,
+    started: f64,
+    phase_started: f64,
+    /// The session on screen (with its summary).
+    loaded: Option<Loaded>,
+    /// A session read by the worker whose summary has not arrived yet: it replaces
+    /// `loaded` only then, so that a cancel in any phase keeps the session on screen.
+    incoming: Option<Loaded>,
+    /// Number of the latest job (load, open, re-summarize) started; `status().job`.
+    job: u64,
+    /// Stops the download in progress.
+    abort: Option<web_sys::AbortController>,
+    /// A summary from the worker, turned into levels on the next frame (the page's own
+    /// phase, "building the levels of detail", which a cancel can still stop).
+    arrived: Option<(String, f64)>,
+    weights: WeightFields,
+    /// Where the visitor was before a re-summarize (restored when it arrives).
+    moment: Option<Moment>,
+    /// A weight changed: re-summarize once the page is not busy.
+    resummarize_pending: bool,
+    /// A screenshot was asked for and is not saved yet.
+    screenshot_pending: bool,
+    highlight: bool,
+    wireframe: bool,
+    /// Frame the next mesh built (a new session arrived).
+    frame_pending: bool,
+    /// The 3D view's aspect ratio at the last frame.
+    view_aspect: f32,
+    /// The positions last drawn, for Frame.
+    drawn: Arc<Vec<step_mesh::Vertex>>,
+    /// Page arrangement for the current size.
+    page: PageLayout,
+    /// The folded settings are open over the view (narrow pages).
+    settings_open: bool,
+    /// The legend is unfolded.
+    legend_open: bool,
+    /// Only the 3D view is shown (browser fullscreen on the canvas).
+    fullscreen: bool,
+    /// Files are dragged over the page.
+    drop_hover: bool,
+    view_rect: Option<Rect>,
+    notice: Option<(String, f64)>,
+    /// The selected step is shown against the initial mesh (see `shown_span`).
+    from_initial: bool,
+    /// The mesh version whose frame has been drawn.
+    drawn_version: u64,
+    /// Times the camera was framed on the model (`status().framed`).
+    framed: u64,
+    /// Outline and wireframe segments drawn.
+    edge_segments: usize,
+    /// Faces the selected step adds and deletes (over its shown span).
+    step_counts: (usize, usize),
+    global_rescale: bool,
+    before: bool,
+    matcap: bool,
+    embed: bool,
+    renderer: String,
+    camera: OrbitCamera,
+    pending: PendingMesh,
+    mesh_key: Option<MeshKey>,
+    mesh_version: u64,
+    mesh_faces: usize,
+    generation: u64,
+    last_status: String,
+    select_started: Option<f64>,
+    select_to_frame_ms: Option<f64>,
+    mesh_build_ms: Option<f64>,
+    worker_seconds: Option<f64>,
+    read_seconds: Option<f64>,
+    timeline_rect: Option<Rect>,
+    timeline_rows: Vec<(usize, Rect)>,
+    addon_button: Option<Rect>,
+    /// Named controls reported by `layout()` (e.g. "settingsButton", "nextStep").
+    controls: Vec<(&'static str, Rect)>,
+    /// The selected row and the rows' height when last drawn.
+    last_row: (usize, i32),
+    load_token: u64,
+    strokes: bool,
+    stroke_segments: usize,
+    _listeners: Vec<Closure<dyn FnMut(JsValue)>>,
+}
+
+impl ThreeFlowApp {
+    fn new(cc: &eframe::CreationContext<'_>, renderer: String) -> ThreeFlowApp {
+        if let Some(rs) = &cc.wgpu_render_state {
+            mesh_renderer::init(rs, egui_wgpu::depth_format_from_bits(24, 0));
+        }
+        cc.egui_ctx.set_theme(egui::Theme::Dark);
+        let inbox: Inbox = Rc::new(RefCell::new(VecDeque::new()));
+        let mut error = None;
+        let epoch = Rc::new(std::cell::Cell::new(0));
+        let link = match WorkerLink::spawn(inbox.clone(), cc.egui_ctx.clone(), epoch) {
+            Ok(l) => Some(l),
+            Err(e) => {
+                error = Some(e);
+                None
+            }
+        };
+        let bridge = Rc::new(RefCell::new(Bridge::default()));
+        let listeners = install_js_api(&bridge, &cc.egui_ctx);
+        let embed = param("embed").as_deref() == Some("1");
+        let size = cc.egui_ctx.content_rect().size();
+        let page = PageLayout::for_size(size.x, size.y, embed);
+        apply_style(&cc.egui_ctx, page.target);
+        let mut app = ThreeFlowApp {
+            inbox,
+            notices: Arc::new(Mutex::new(Vec::new())),
+            link,
+            bridge,
+            state: if error.is_some() {
+                State::Error
+            } else {
+                State::Idle
+            },
+            progress: 0.0,
+            phase: String::new(),
+            error,
+            started: now_ms(),
+            phase_started: now_ms(),
+            loaded: None,
+            incoming: None,
+            job: 0,
+            abort: None,
+            arrived: None,
+            weights: WeightFields::default(),
+            moment: None,
+            resummarize_pending: false,
+            screenshot_pending: false,
+            highlight: true,
+            wireframe: false,
+            frame_pending: false,
+            view_aspect: 1.6,
+            drawn: Arc::new(Vec::new()),
+            page,
+            settings_open: false,
+            legend_open: legend_first_visit(embed),
+            fullscreen: false,
+            drop_hover: false,
+            view_rect: None,
+            notice: None,
+            from_initial: false,
+            drawn_version: 0,
+            framed: 0,
+            edge_segments: 0,
+            step_counts: (0, 0),
+            global_rescale: false,
+            before: false,
+            matcap: false,
+            embed,
+            renderer,
+            camera: OrbitCamera::default(),
+            pending: Arc::new(Mutex::new(None)),
+            mesh_key: None,
+            mesh_version: 0,
+            mesh_faces: 0,
+            generation: 0,
+            last_status: String::new(),
+            select_started: None,
+            select_to_frame_ms: None,
+            mesh_build_ms: None,
+            worker_seconds: None,
+            read_seconds: None,
+            timeline_rect: None,
+            timeline_rows: Vec::new(),
+            addon_button: None,
+            controls: Vec::new(),
+            last_row: (usize::MAX, 0),
+            load_token: 0,
+            strokes: true,
+            stroke_segments: 0,
+            _listeners: listeners,
+        };
+        let url = param("url").unwrap_or_else(|| DEMO.into());
+        app.load_url(url, &cc.egui_ctx);
+        app
+    }
+
+    fn set_error(&mut self, e: String) {
+        web_sys::console::error_1(&JsValue::from_str(&e));
+        self.error = Some(e);
+        self.state = State::Error;
+        // A failed load leaves the session on screen as it was.
+        self.incoming = None;
+    }
+
+    fn has_summary(&self) -> bool {
+        self.loaded.as_ref().is_some_and(|l| l.summary.is_some())
+    }
+
+    /// A new job (load, open, re-summarize) starts: `status().job` counts them, so that
+    /// a host page or a test can wait for the end of its own.
+    fn start_job(&mut self, state: State, phase: String) {
+        self.job += 1;
+        self.state = state;
+        self.error = None;
+        self.phase = phase;
+        self.progress = 0.0;
+        self.started = now_ms();
+        self.phase_started = self.started;
+    }
+}
+
+impl ThreeFlowApp {
+    fn apply(&mut self, cmd: Command) {
+        if let Some(s) = self.loaded.as_mut().and_then(|l| l.summary.as_mut()) {
+            s.view.apply(&s.levels, cmd);
+        }
+    }
+}
+
+impl ThreeFlowApp {
+    fn busy(&self) -> bool {
+        matches!(self.state, State::Loading | State::Summarizing)
+    }
+}
+
+impl ThreeFlowApp {
+    /// Tells the visitor how a save went.
+    fn report(&mut self, saved: Result<String, String>) {
+        let text = match saved {
+            Ok(name) => format!("saved {name}"),
+            Err(e) => {
+                web_sys::console::error_1(&JsValue::from_str(&e));
+                e
+            }
+        };
+        self.notice = Some((text, now_ms()));
+    }
+}
+
+/// Starts the page on the canvas `threedflow_canvas`.
+pub fn start() {
+    console_error_panic_hook::set_once();
+    let forced = param("renderer");
+    let backends = match forced.as_deref() {
+        Some("webgl") => wgpu::Backends::GL,
+        Some("webgpu") => wgpu::Backends::BROWSER_WEBGPU,
+        _ => wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL,
+    };
+    let mut options = eframe::WebOptions {
+        depth_buffer: 24,
+        ..Default::default()
+    };
+    if let egui_wgpu::WgpuSetup::CreateNew(c) = &mut options.wgpu_options.wgpu_setup {
+        c.instance_descriptor.backends = backends;
+    }
+    options.should_prevent_default = Box::new(|ev| match ev {
+        egui::Event::MouseWheel { .. } | egui::Event::Zoom(_) => ENGAGED.load(Ordering::Relaxed),
+        _ => true,
+    });
+    wasm_bindgen_futures::spawn_local(async move {
+        let doc = window().document().expect("a document");
+        let canvas: web_sys::HtmlCanvasElement = match doc.get_element_by_id("threedflow_canvas") {
+            Some(c) => c.unchecked_into(),
+            None => return,
+        };
+        let renderer = Rc::new(RefCell::new(String::new()));
+        let r2 = renderer.clone();
+        let result = eframe::WebRunner::new()
+            .start(
+                canvas,
+                options,
+                Box::new(move |cc| {
+                    let name = match &cc.wgpu_render_state {
+                        Some(rs) => match rs.adapter.get_info().backend {
+                            wgpu::Backend::BrowserWebGpu => "webgpu",
+                            wgpu::Backend::Gl => "webgl",
+                            _ => "other",
+                        },
+                        None => "none",
+                    }
+                    .to_string();
+                    *r2.borrow_mut() = name.clone();
+                    Ok(Box::new(ThreeFlowApp::new(cc, name)))
+                }),
+            )
+            .await;
+        if let Some(el) = doc.get_element_by_id("loading") {
+            match result {
+                Ok(()) => el.remove(),
+                Err(e) => el.set_text_content(Some(&format!(
+                    "3DFlow could not start: {} — this browser may lack WebGPU and WebGL2.",
+                    e.as_string().unwrap_or_else(|| format!("{e:?}"))
+                ))),
+            }
+        }
+        web_sys::console::log_1(&JsValue::from_str(&format!(
+            "3DFlow started with renderer {}",
+            renderer.borrow()
+        )));
+    });
+}

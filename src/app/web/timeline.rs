@@ -1,0 +1,263 @@
+//! The timeline: controls, the rows of the levels offered (painting, hit-testing,
+//! scrolling), the strip of recorded snapshots, keys and playback.
+
+use super::*;
+
+impl ThreeFlowApp {
+    pub(super) fn timeline_ui(&mut self, ui: &mut egui::Ui) {
+        // Fill the panel, so that it keeps its size (a panel takes its content's).
+        ui.set_min_height(ui.max_rect().height());
+        let Some(loaded) = &mut self.loaded else {
+            ui.label(if self.busy() {
+                "Opening the session…"
+            } else {
+                "No session yet: drop a zip of snapshots on the page, or use Open…"
+            });
+            return;
+        };
+        let Some(s) = &mut loaded.summary else {
+            ui.label("Summarizing…");
+            return;
+        };
+        let mut cmds: Vec<Command> = Vec::new();
+        let mut controls: Vec<(&'static str, Rect)> = Vec::new();
+        ui.horizontal_wrapped(|ui| {
+            let min = Vec2::splat(self.page.target);
+            let play = ui
+                .add(egui::Button::new(if s.view.playing { "Pause" } else { "Play" }).min_size(min))
+                .on_hover_text("Play the steps of this level (space)");
+            controls.push(("playButton", play.rect));
+            if play.clicked() {
+                cmds.push(Command::TogglePlay);
+            }
+            for (name, text, tip, cmd) in [
+                ("firstStep", "|◀", "First step (Home)", Command::Home),
+                ("prevStep", "◀", "Previous step (←)", Command::StepBy(-1)),
+                ("nextStep", "▶", "Next step (→)", Command::StepBy(1)),
+                ("lastStep", "▶|", "Last step (End)", Command::End),
+                (
+                    "coarser",
+                    "▲",
+                    "Fewer steps: coarser level (↑)",
+                    Command::LevelBy(-1),
+                ),
+                (
+                    "finer",
+                    "▼",
+                    "More steps: finer level (↓)",
+                    Command::LevelBy(1),
+                ),
+            ] {
+                let r = ui
+                    .add(egui::Button::new(text).min_size(min))
+                    .on_hover_text(tip);
+                controls.push((name, r.rect));
+                if r.clicked() {
+                    cmds.push(cmd);
+                }
+            }
+            if !self.page.side_panel {
+                // On a phone the speed goes on a line of its own.
+                ui.end_row();
+                ui.spacing_mut().slider_width = 140.0;
+            }
+            let mut speed = s.view.speed;
+            if !self.embed
+                && ui
+                    .add(
+                        egui::Slider::new(&mut speed, 0.5..=30.0)
+                            .logarithmic(true)
+                            .text("steps/s"),
+                    )
+                    .changed()
+            {
+                cmds.push(Command::SetSpeed(speed));
+            }
+            let k = s.view.rows[s.view.row];
+            let mut label = format!("Level {k} · step {} of {k}", s.view.step + 1);
+            if self.from_initial {
+                label.push_str(" · from the first snapshot");
+            }
+            ui.label(label);
+            if self.page.side_panel {
+                ui.small("←/→ step · ↑/↓ level · space play");
+            }
+        });
+        let n = s.levels.num_levels();
+        let sel_node = s.view.selected(&s.levels);
+        let sel = s.levels.node(sel_node);
+        let width = ui.available_width();
+        let strip_h = 18.0;
+        let label_w = 36.0;
+        let mut rows_out = Vec::new();
+        let rows = s.view.rows.clone();
+        let selected_row = s.view.row;
+        let caption = !self.embed;
+        let caption_h = if caption {
+            ui.text_style_height(&egui::TextStyle::Small) + 4.0
+        } else {
+            0.0
+        };
+        let max_h = (ui.available_height() - strip_h - caption_h - 8.0).max(40.0);
+        let total_rect = ui.available_rect_before_wrap();
+        // Scroll to the selection when it moved to another row or the rows' room changed.
+        let scroll_to_sel = (s.view.row, max_h.round() as i32) != self.last_row;
+        self.last_row = (s.view.row, max_h.round() as i32);
+        // Rows 1 px apart.
+        let spacing = 1.0;
+        let rl = layout::rows_layout(rows.len(), max_h, spacing, selected_row, scroll_to_sel);
+        let row_h = rl.row_h;
+        // Row numbers at least 12 px tall: on thin rows, every few rows.
+        let label_every = ((theme::MIN_TEXT_PX + 1.0) / (row_h + spacing))
+            .ceil()
+            .max(1.0) as usize;
+        let mut area = egui::ScrollArea::vertical()
+            .max_height(max_h)
+            .auto_shrink([false, true]);
+        if let Some(off) = rl.scroll_to {
+            area = area.vertical_scroll_offset(off);
+        }
+        let item_spacing = ui.spacing().item_spacing.y;
+        ui.spacing_mut().item_spacing.y = spacing;
+        area.show_rows(ui, row_h, rows.len(), |ui, range| {
+            for r in range {
+                let (full, resp) = ui.allocate_exact_size(Vec2::new(width, row_h), Sense::click());
+                let rect =
+                    Rect::from_min_max(Pos2::new(full.left() + label_w, full.top()), full.max);
+                if r % label_every == 0 {
+                    ui.painter().text(
+                        Pos2::new(full.left() + label_w - 4.0, full.center().y),
+                        egui::Align2::RIGHT_CENTER,
+                        rows[r].to_string(),
+                        egui::FontId::monospace(theme::MIN_TEXT_PX),
+                        rgb(theme::WEAK_TEXT),
+                    );
+                }
+                rows_out.push((rows[r], rect));
+                let p = ui.painter_at(rect);
+                let is_sel_row = r == selected_row;
+                p.rect_filled(
+                    rect,
+                    0.0,
+                    if is_sel_row {
+                        Color32::from_gray(60)
+                    } else {
+                        Color32::from_gray(38)
+                    },
+                );
+                let nodes = s.view.row_nodes(&s.levels, r).to_vec();
+                let x_of = |pos: u32| rect.left() + pos as f32 / n as f32 * rect.width();
+                for (k, &t) in nodes.iter().enumerate() {
+                    let node = s.levels.node(t);
+                    let nr = Rect::from_min_max(
+                        Pos2::new(x_of(node.lo), rect.top() + 1.0),
+                        Pos2::new(x_of(node.hi), rect.bottom() - 1.0),
+                    );
+                    let inside = node.lo >= sel.lo && node.hi <= sel.hi;
+                    let color = if is_sel_row && k == s.view.step {
+                        ACCENT
+                    } else if inside {
+                        Color32::from_rgb(150, 120, 40)
+                    } else {
+                        Color32::from_gray(90)
+                    };
+                    p.rect_filled(nr, 0.0, color);
+                    if nr.width() >= 3.0 {
+                        p.line_segment(
+                            [nr.left_top(), nr.left_bottom()],
+                            Stroke::new(1.0, Color32::from_gray(20)),
+                        );
+                    }
+                }
+                if resp.clicked() {
+                    if let Some(pos) = resp.interact_pointer_pos() {
+                        let at = layout::position_at((pos.x - rect.left()) / rect.width(), n);
+                        let runs: Vec<(u32, u32)> = nodes
+                            .iter()
+                            .map(|&t| {
+                                let nd = s.levels.node(t);
+                                (nd.lo, nd.hi)
+                            })
+                            .collect();
+                        if let Some(step) = layout::step_at(&runs, at) {
+                            cmds.push(Command::Select { row: r, step });
+                        }
+                    }
+                }
+            }
+        });
+        ui.spacing_mut().item_spacing.y = item_spacing;
+        // Snapshots in recorded order that the selected step covers.
+        let strip_tip = "Snapshots in recorded order held by the selected step (gold)";
+        if caption {
+            ui.horizontal(|ui| {
+                ui.add_space(label_w);
+                ui.small(strip_tip);
+            });
+        }
+        let (strip_full, strip_resp) =
+            ui.allocate_exact_size(Vec2::new(width, strip_h), Sense::hover());
+        strip_resp.on_hover_text(strip_tip);
+        let strip = Rect::from_min_max(
+            Pos2::new(strip_full.left() + label_w, strip_full.top()),
+            strip_full.max,
+        );
+        let p = ui.painter_at(strip);
+        p.rect_filled(strip, 0.0, Color32::from_gray(25));
+        let covered: std::collections::HashSet<u32> =
+            s.levels.deltas(sel_node).iter().copied().collect();
+        for d in 0..n as u32 {
+            let x0 = strip.left() + d as f32 / n as f32 * strip.width();
+            let x1 = strip.left() + (d + 1) as f32 / n as f32 * strip.width();
+            let r = Rect::from_min_max(
+                Pos2::new(x0, strip.top() + 3.0),
+                Pos2::new(x1.max(x0 + 1.0), strip.bottom() - 3.0),
+            );
+            p.rect_filled(
+                r,
+                0.0,
+                if covered.contains(&d) {
+                    ACCENT
+                } else {
+                    Color32::from_gray(70)
+                },
+            );
+        }
+        p.rect_stroke(
+            strip,
+            0.0,
+            Stroke::new(1.0, Color32::from_gray(80)),
+            StrokeKind::Inside,
+        );
+        self.timeline_rect = Some(total_rect);
+        self.timeline_rows = rows_out;
+        self.controls.extend(controls);
+        // Keys, unless a text field has focus.
+        let typing = ui.ctx().memory(|m| m.focused().is_some());
+        if !typing {
+            ui.input(|i| {
+                for (key, cmd) in [
+                    (egui::Key::ArrowLeft, Command::StepBy(-1)),
+                    (egui::Key::ArrowRight, Command::StepBy(1)),
+                    (egui::Key::ArrowUp, Command::LevelBy(-1)),
+                    (egui::Key::ArrowDown, Command::LevelBy(1)),
+                    (egui::Key::Space, Command::TogglePlay),
+                    (egui::Key::Home, Command::Home),
+                    (egui::Key::End, Command::End),
+                ] {
+                    if i.key_pressed(key) {
+                        cmds.push(cmd);
+                    }
+                }
+            });
+        }
+        let dt = ui.input(|i| i.stable_dt) as f64;
+        if s.view.playing {
+            cmds.push(Command::Tick(dt));
+            ui.ctx().request_repaint();
+        }
+        for c in cmds {
+            s.view.apply(&s.levels, c);
+        }
+    }
+}

@@ -1,0 +1,135 @@
+//! The page's end of the worker: starting it, queueing messages until it is ready,
+//! and restarting it on cancel (messages of a stopped worker are dropped).
+
+use super::*;
+
+/// The worker and its message queue. Cancel terminates it and starts a fresh one; a
+/// message the old one posted before it was stopped is dropped (each worker has its own
+/// number, `epoch`).
+pub(super) struct WorkerLink {
+    pub(super) worker: web_sys::Worker,
+    pub(super) epoch: Rc<std::cell::Cell<u64>>,
+    pub(super) ready: bool,
+    pub(super) queued: Vec<(JsValue, Option<Array>)>,
+    pub(super) inbox: Inbox,
+    pub(super) ctx: egui::Context,
+    pub(super) _on_message: Closure<dyn FnMut(web_sys::MessageEvent)>,
+    pub(super) _on_error: Closure<dyn FnMut(web_sys::ErrorEvent)>,
+}
+
+impl WorkerLink {
+    pub(super) fn spawn(
+        inbox: Inbox,
+        ctx: egui::Context,
+        epoch: Rc<std::cell::Cell<u64>>,
+    ) -> Result<WorkerLink, String> {
+        let worker = web_sys::Worker::new(&base_url("worker_loader.js"))
+            .map_err(|e| format!("could not start the worker: {e:?}"))?;
+        let mine = epoch.get();
+        let (ib, c, current) = (inbox.clone(), ctx.clone(), epoch.clone());
+        let on_message =
+            Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |ev: web_sys::MessageEvent| {
+                if current.get() != mine {
+                    return; // from a worker stopped since
+                }
+                let d = ev.data();
+                let kind = get(&d, "kind").as_string().unwrap_or_default();
+                let msg = match kind.as_str() {
+                    "ready" => Msg::Ready,
+                    "progress" => Msg::Progress {
+                        phase: get(&d, "phase").as_string().unwrap_or_default(),
+                        done: get(&d, "done").as_f64().unwrap_or(0.0),
+                        total: get(&d, "total").as_f64().unwrap_or(1.0),
+                    },
+                    "session" => Msg::Session {
+                        data: Uint8Array::new(&get(&d, "data")).to_vec(),
+                        info: get(&d, "info").as_string().unwrap_or_default(),
+                    },
+                    "summary" => Msg::Summary {
+                        json: get(&d, "json").as_string().unwrap_or_default(),
+                        seconds: get(&d, "seconds").as_f64().unwrap_or(0.0),
+                    },
+                    _ => Msg::Error(
+                        get(&d, "message")
+                            .as_string()
+                            .unwrap_or_else(|| "the worker failed".into()),
+                    ),
+                };
+                // Progress repaints at most 5 times a second: where the page renders on
+                // the CPU, every repaint competes with the worker.
+                let progress = matches!(msg, Msg::Progress { .. });
+                ib.borrow_mut().push_back(msg);
+                if progress {
+                    c.request_repaint_after(std::time::Duration::from_millis(200));
+                } else {
+                    c.request_repaint();
+                }
+            });
+        let (ib, c, current) = (inbox.clone(), ctx.clone(), epoch.clone());
+        let on_error =
+            Closure::<dyn FnMut(web_sys::ErrorEvent)>::new(move |ev: web_sys::ErrorEvent| {
+                if current.get() != mine {
+                    return;
+                }
+                ib.borrow_mut().push_back(Msg::Error(format!(
+                    "the summarizing worker crashed: {}",
+                    ev.message()
+                )));
+                c.request_repaint();
+            });
+        worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+        worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
+        Ok(WorkerLink {
+            worker,
+            epoch,
+            ready: false,
+            queued: Vec::new(),
+            inbox,
+            ctx,
+            _on_message: on_message,
+            _on_error: on_error,
+        })
+    }
+
+    /// Posts `msg`, moving (not copying) the buffers in `transfer`.
+    pub(super) fn send(&mut self, msg: JsValue, transfer: Option<Array>) {
+        if !self.ready {
+            self.queued.push((msg, transfer));
+            return;
+        }
+        let r = match transfer {
+            Some(t) => self.worker.post_message_with_transfer(&msg, &t),
+            None => self.worker.post_message(&msg),
+        };
+        if let Err(e) = r {
+            self.inbox
+                .borrow_mut()
+                .push_back(Msg::Error(format!("could not reach the worker: {e:?}")));
+        }
+    }
+
+    pub(super) fn on_ready(&mut self) {
+        self.ready = true;
+        for (m, t) in std::mem::take(&mut self.queued) {
+            self.send(m, t);
+        }
+    }
+
+    pub(super) fn restart(&mut self) -> Result<(), String> {
+        self.worker.terminate();
+        self.epoch.set(self.epoch.get() + 1);
+        // What the old worker said and the page has not read yet is void too.
+        self.inbox.borrow_mut().retain(|m| {
+            !matches!(
+                m,
+                Msg::Ready
+                    | Msg::Progress { .. }
+                    | Msg::Session { .. }
+                    | Msg::Summary { .. }
+                    | Msg::Error(_)
+            )
+        });
+        *self = WorkerLink::spawn(self.inbox.clone(), self.ctx.clone(), self.epoch.clone())?;
+        Ok(())
+    }
+}
