@@ -6,14 +6,17 @@
 //! answers what a viewer asks of a step. [`reference`] is the slow twin used by tests.
 
 pub mod area;
+pub mod builder;
 pub mod bvh;
 pub mod control;
 pub mod depgraph;
 pub mod error;
 pub mod geometry;
 pub mod levels;
+pub mod parts;
 pub mod reference;
 pub mod session;
+pub mod snapshot;
 pub mod summarize;
 pub mod view;
 
