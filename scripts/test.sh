@@ -12,6 +12,12 @@ bash scripts/install-tools.sh
 step "format"
 cargo fmt --all -- --check
 
+step "Python lint of the Blender add-on and its tests (pyflakes from PyPI)"
+if ! python3 -m pyflakes --version 2>/dev/null | grep -q '^4\.1\.0'; then
+  python3 -m pip install --quiet --disable-pip-version-check pyflakes==4.1.0
+fi
+python3 -m pyflakes recorder/blender
+
 step "clippy (native and wasm32)"
 cargo clippy --release --all-targets -- -D warnings
 cargo clippy --release --target wasm32-unknown-unknown --features web --lib --bins -- -D warnings

@@ -47,20 +47,31 @@ fn addon_zip_holds_the_recorder_source() {
         "the same bytes every time"
     );
     let mut z = zip::ZipArchive::new(std::io::Cursor::new(bytes)).expect("a zip");
-    assert_eq!(z.len(), 1);
-    let mut text = String::new();
-    std::io::Read::read_to_string(
-        &mut z
-            .by_name("threedflow_recorder/__init__.py")
-            .expect("the module"),
-        &mut text,
-    )
-    .expect("utf-8");
-    let source = std::fs::read_to_string(concat!(
+    // Every module of the package, byte for byte, and nothing else.
+    let dir = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/recorder/blender/threedflow_recorder/__init__.py"
-    ))
-    .expect("source");
-    assert_eq!(text, source);
+        "/recorder/blender/threedflow_recorder"
+    );
+    let mut sources: Vec<String> = std::fs::read_dir(dir)
+        .expect("the package")
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".py"))
+        .collect();
+    sources.sort();
+    assert!(sources.contains(&"__init__.py".to_string()));
+    assert_eq!(z.len(), sources.len());
+    for name in &sources {
+        let mut text = String::new();
+        std::io::Read::read_to_string(
+            &mut z
+                .by_name(&format!("threedflow_recorder/{name}"))
+                .expect("the module"),
+            &mut text,
+        )
+        .expect("utf-8");
+        let source = std::fs::read_to_string(format!("{dir}/{name}")).expect("source");
+        assert_eq!(text, source, "{name}");
+    }
     std::fs::remove_file(&out).ok();
 }

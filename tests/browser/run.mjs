@@ -489,7 +489,7 @@ await test("desktop 1440×900: the coarse rows show, the model fills the view, t
     const visible = layout.rows.filter((r) => r.y >= tl.y - 1 && r.y + r.height <= tl.y + tl.height + 1).map((r) => r.level);
     assert(visible.includes(1) && visible.includes(2) && visible.includes(s.level), `rows in sight: ${visible} (selected level ${s.level})`);
     assert(s.legend === true, `the legend shows on the first visit: ${s.legend}`);
-    const shot = await page.screenshot({ path: path.join(out, "desktop-1440.png") });
+    await page.screenshot({ path: path.join(out, "desktop-1440.png") });
     // The model fills the view (the legend, bottom left, is folded for the measure).
     await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ legend: false, highlight: false })));
     const img = PNG.sync.read(await page.screenshot({ path: path.join(out, "desktop-1440-model.png") }));
@@ -502,7 +502,6 @@ await test("desktop 1440×900: the coarse rows show, the model fills the view, t
     await again.goto(`${origin}/?renderer=webgl`);
     const s2 = await waitFirstJob(again);
     assert(s2.legend === false, `the legend is folded on a later visit`);
-    void shot;
   } finally { await browser.close(); }
 });
 
