@@ -413,11 +413,15 @@ await test("touch: one finger orbits, two fingers pinch to zoom", async () => {
     const touch = (type, pts) => cdp.send("Input.dispatchTouchEvent", { type, touchPoints: pts.map(([x, y], id) => ({ x, y, id })) });
     const cam = async () => (await status(page)).camera;
     const c0 = await cam();
-    // One finger: a horizontal drag across the view.
+    // One finger: a horizontal drag across the view, after the finger rests a moment (longer
+    // than egui's long-press time: a resting finger must still orbit, as on a loaded machine
+    // where the first move comes late).
     await touch("touchStart", [[400, 300]]);
     // Each move is answered by a frame before the next (on a loaded machine a burst of
     // moves could otherwise land in one frame, with the finger already up).
     const frame = () => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+    await frame();
+    await page.waitForTimeout(1200);
     await frame();
     for (let i = 1; i <= 10; i++) { await touch("touchMove", [[400 + 20 * i, 300]]); await frame(); }
     await touch("touchEnd", []);

@@ -233,6 +233,7 @@ impl ThreeFlowApp {
             mesh_renderer::init(rs, egui_wgpu::depth_format_from_bits(24, 0));
         }
         cc.egui_ctx.set_theme(egui::Theme::Dark);
+        view3d::no_long_press(&cc.egui_ctx);
         let inbox: Inbox = Rc::new(RefCell::new(VecDeque::new()));
         let mut error = None;
         let epoch = Rc::new(std::cell::Cell::new(0));

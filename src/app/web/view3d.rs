@@ -173,6 +173,13 @@ impl ThreeFlowApp {
     }
 }
 
+/// No press-and-hold: egui turns a touch held still for `max_click_duration` into a long
+/// press (a context menu, which the page has none of) and drops its drag, so a finger that
+/// rests on the view before it moves would not orbit, and a slow press would not be a click.
+pub(super) fn no_long_press(ctx: &egui::Context) {
+    ctx.options_mut(|o| o.input_options.max_click_duration = f64::INFINITY);
+}
+
 /// Fullscreen on the canvas (the 3D view alone is then shown), or back.
 pub(super) fn toggle_fullscreen(on: bool) {
     let Some(doc) = window().document() else {
