@@ -1,9 +1,13 @@
-//! The viewer. Everything here but `web` is plain Rust, tested natively: [`state`]
-//! (timeline rows, selection, playback), [`layout`] (where things go on the page),
-//! [`weights`] (the settings' weight fields), [`theme`] (colours and their contrast).
-//! The egui/web layer (`web` feature, wasm32) reads them and pushes commands.
+//! The viewer. Everything here but `web` builds and is tested natively: [`command`]
+//! (what the page can be asked to do), [`state`] (timeline rows, selection, playback),
+//! [`panels`] (the top bar, settings and timeline in plain egui, sending commands),
+//! [`layout`] (where things go on the page), [`weights`] (the settings' weight fields),
+//! [`theme`] (colours and their contrast). The web layer (`web` feature, wasm32) holds
+//! the app, lays the panels out, runs their commands and talks to the browser.
 
+pub mod command;
 pub mod layout;
+pub mod panels;
 pub mod state;
 pub mod theme;
 #[cfg(all(feature = "web", target_arch = "wasm32"))]

@@ -12,7 +12,6 @@ impl eframe::App for ThreeFlowApp {
             apply_style(&ctx, page.target);
         }
         self.page = page;
-        self.controls.clear();
         let notes: Vec<String> = self
             .notices
             .lock()
@@ -25,36 +24,11 @@ impl eframe::App for ThreeFlowApp {
         if self.screenshot_pending {
             ctx.request_repaint_after(std::time::Duration::from_millis(30));
         }
-        let (loads, selects, cancel, settings, frame) = {
-            let mut b = self.bridge.borrow_mut();
-            (
-                std::mem::take(&mut b.load_requests),
-                std::mem::take(&mut b.select_requests),
-                std::mem::take(&mut b.cancel_requested),
-                std::mem::take(&mut b.settings),
-                std::mem::take(&mut b.frame_requested),
-            )
-        };
-        // Framed once the selected step's mesh is built (below).
-        self.frame_pending |= frame;
-        for st in settings {
-            match st {
-                Setting::Before(v) => self.before = v,
-                Setting::Wireframe(v) => self.wireframe = v,
-                Setting::Highlight(v) => self.highlight = v,
-                Setting::Strokes(v) => self.strokes = v,
-                Setting::Legend(v) => self.legend_open = v,
-                Setting::LevelRescale(v) => self.global_rescale = v,
-            }
-        }
-        for u in loads {
-            self.load_url(u, &ctx);
-        }
-        // After the loads, so that load() then cancel() in one go cancels that load, and
-        // before the worker's messages, so that a cancel asked for while a result was on
-        // its way wins over it.
-        if cancel && self.busy() {
-            self.cancel();
+        // The JS API's requests, in order, before the worker's messages: a cancel asked
+        // for while a result was on its way wins over it.
+        let asked = std::mem::take(&mut self.bridge.borrow_mut().commands);
+        for cmd in asked {
+            self.run(cmd, &ctx);
         }
         if let Some((json, seconds)) = self.arrived.take() {
             self.finish_summary(json, seconds);
@@ -65,13 +39,6 @@ impl eframe::App for ThreeFlowApp {
         }
         if self.arrived.is_some() {
             ctx.request_repaint();
-        }
-        for (level, step) in selects {
-            if let Some(s) = self.loaded.as_mut().and_then(|l| l.summary.as_mut()) {
-                if let Some(row) = s.view.row_of_level(level) {
-                    s.view.apply(&s.levels, Command::Select { row, step });
-                }
-            }
         }
         if self.resummarize_pending && !self.busy() && self.has_summary() {
             self.resummarize_pending = false;
@@ -109,22 +76,23 @@ impl eframe::App for ThreeFlowApp {
                 c.request_repaint();
             });
         }
+        let mut sent = Sent::default();
         if self.fullscreen {
-            self.timeline_rows.clear();
-            self.timeline_rect = None;
+            self.timeline = Default::default();
         } else {
-            if !self.embed {
-                egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
-                if self.page.side_panel {
-                    egui::Panel::right("settings")
-                        .resizable(true)
-                        .default_size(layout::SIDE_PANEL_W)
-                        .show(ui, |ui| {
-                            egui::ScrollArea::vertical().show(ui, |ui| self.settings_ui(ui));
-                        });
-                }
-            } else if self.error.is_some() || self.busy() {
-                egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
+            if !self.embed || self.error.is_some() || self.busy() {
+                egui::Panel::top("top").show(ui, |ui| {
+                    panels::top_bar::top_bar(ui, self.top_bar_input(), &mut sent)
+                });
+            }
+            if !self.embed && self.page.side_panel {
+                egui::Panel::right("settings")
+                    .resizable(true)
+                    .default_size(layout::SIDE_PANEL_W)
+                    .show(ui, |ui| {
+                        egui::ScrollArea::vertical()
+                            .show(ui, |ui| self.settings_panel(ui, &mut sent));
+                    });
             }
             // One panel per arrangement, so that a change (a phone turned) takes the
             // new default height.
@@ -140,9 +108,9 @@ impl eframe::App for ThreeFlowApp {
                 .min_size(self.page.timeline_min_h)
                 .default_size(self.page.timeline_h)
                 .max_size(size.y * 0.6)
-                .show(ui, |ui| self.timeline_ui(ui));
+                .show(ui, |ui| self.timeline_panel(ui, &mut sent));
         }
-        egui::CentralPanel::no_frame().show(ui, |ui| self.view_ui(ui));
+        egui::CentralPanel::no_frame().show(ui, |ui| self.view_ui(ui, &mut sent));
         if !self.page.side_panel && !self.embed && !self.fullscreen && self.settings_open {
             let mut open = true;
             let top = self.view_rect.map_or(48.0, |r| r.top() + 8.0);
@@ -155,12 +123,18 @@ impl eframe::App for ThreeFlowApp {
                 .default_width((size.x - 32.0).min(320.0))
                 .max_height(max_h)
                 .show(&ctx, |ui| {
-                    egui::ScrollArea::vertical().show(ui, |ui| self.settings_ui(ui));
+                    egui::ScrollArea::vertical().show(ui, |ui| self.settings_panel(ui, &mut sent));
                 });
             if let Some(r) = shown {
-                self.controls.push(("settingsWindow", r.response.rect));
+                sent.control("settingsWindow", r.response.rect);
             }
-            self.settings_open &= open;
+            if !open {
+                sent.send(AppCommand::SetSettingsOpen(false));
+            }
+        }
+        self.controls = sent.controls;
+        for cmd in sent.commands {
+            self.run(cmd, &ctx);
         }
         if self.drop_hover {
             let p = ctx.layer_painter(egui::LayerId::new(
@@ -199,5 +173,70 @@ impl eframe::App for ThreeFlowApp {
         if self.notice.is_some() {
             ctx.request_repaint_after(std::time::Duration::from_millis(1000));
         }
+    }
+}
+
+/// What each panel is given.
+impl ThreeFlowApp {
+    fn top_bar_input(&mut self) -> panels::top_bar::TopBar<'_> {
+        if self
+            .notice
+            .as_ref()
+            .is_some_and(|(_, at)| now_ms() - at >= 5000.0)
+        {
+            self.notice = None;
+        }
+        panels::top_bar::TopBar {
+            session: self
+                .loaded
+                .as_ref()
+                .map(|l| (l.name.as_str(), l.session.num_deltas())),
+            job: self.busy().then(|| panels::top_bar::Job {
+                phase: &self.phase,
+                progress: self.progress,
+                elapsed: (now_ms() - self.phase_started) / 1000.0,
+            }),
+            faces: (self.state == State::Ready).then_some(self.mesh_faces),
+            notice: self.notice.as_ref().map(|(t, _)| t.as_str()),
+            error: self.error.as_deref(),
+            has_summary: self.has_summary(),
+            settings_button: (!self.page.side_panel && !self.embed).then_some(self.settings_open),
+            intro: !self.embed && !self.busy(),
+        }
+    }
+
+    fn settings_panel(&mut self, ui: &mut egui::Ui, sent: &mut Sent) {
+        let input = panels::settings::Settings {
+            has_summary: self.has_summary(),
+            busy: self.busy(),
+            simplify: self
+                .loaded
+                .as_ref()
+                .and_then(|l| l.summary.as_ref())
+                .is_none_or(|s| s.view.simplify),
+            display: self.display,
+            renderer: &self.renderer,
+        };
+        panels::settings::settings(ui, input, &mut self.weights, sent);
+    }
+
+    fn timeline_panel(&mut self, ui: &mut egui::Ui, sent: &mut Sent) {
+        use panels::timeline::{timeline, Rows, Timeline};
+        let busy = self.busy();
+        let what = match &mut self.loaded {
+            None => Timeline::Empty { busy },
+            Some(Loaded { summary: None, .. }) => Timeline::Summarizing,
+            Some(Loaded {
+                summary: Some(s), ..
+            }) => Timeline::Summary(Rows {
+                levels: &s.levels,
+                view: &mut s.view,
+                target: self.page.target,
+                side_panel: self.page.side_panel,
+                embed: self.embed,
+                from_initial: self.from_initial,
+            }),
+        };
+        self.timeline = timeline(ui, what, &mut self.timeline_memory, sent);
     }
 }

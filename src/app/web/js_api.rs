@@ -6,26 +6,10 @@ use super::*;
 /// Shared with the JS API closures.
 #[derive(Default)]
 pub(super) struct Bridge {
-    pub(super) load_requests: Vec<String>,
-    pub(super) select_requests: Vec<(usize, usize)>,
-    pub(super) cancel_requested: bool,
-    pub(super) frame_requested: bool,
-    /// Display settings from `threedflow.set({...})`, applied in order.
-    pub(super) settings: Vec<Setting>,
+    /// What the JS API asked for since the last frame, in order.
+    pub(super) commands: Vec<AppCommand>,
     pub(super) status: Option<JsValue>,
     pub(super) layout: Option<JsValue>,
-}
-
-/// One display setting, as `threedflow.set` takes it.
-#[derive(Clone, Debug, PartialEq)]
-pub(super) enum Setting {
-    Before(bool),
-    Wireframe(bool),
-    Highlight(bool),
-    Strokes(bool),
-    Legend(bool),
-    /// true: rescale by the level's largest change.
-    LevelRescale(bool),
 }
 
 /// Reads `threedflow.set`'s argument; an unknown key or a wrong type is an error that
@@ -93,7 +77,7 @@ impl ThreeFlowApp {
         set(
             &o,
             "rescale",
-            &JsValue::from_str(if self.global_rescale {
+            &JsValue::from_str(if self.display.level_rescale {
                 "level"
             } else {
                 "local"
@@ -101,11 +85,11 @@ impl ThreeFlowApp {
         );
         set(&o, "renderer", &JsValue::from_str(&self.renderer));
         for (k, v) in [
-            ("wireframe", self.wireframe),
-            ("highlight", self.highlight),
-            ("strokes", self.strokes),
-            ("before", self.before),
-            ("legend", self.legend_open),
+            ("wireframe", self.display.wireframe),
+            ("highlight", self.display.highlight),
+            ("strokes", self.display.strokes),
+            ("before", self.display.before),
+            ("legend", self.display.legend),
             ("dropTarget", self.drop_hover),
             ("settingsOpen", self.page.side_panel || self.settings_open),
             ("sidePanel", self.page.side_panel),
@@ -217,11 +201,8 @@ impl ThreeFlowApp {
         let mut b = self.bridge.borrow_mut();
         b.status = Some(obj.clone());
         let layout = Object::new();
-        if let Some(r) = self.timeline_rect {
+        if let Some(r) = self.timeline.rect {
             set(&layout, "timeline", &rect_js(r));
-        }
-        if let Some(r) = self.addon_button {
-            set(&layout, "addonButton", &rect_js(r));
         }
         if let Some(r) = self.view_rect {
             let v = rect_js(r);
@@ -242,7 +223,7 @@ impl ThreeFlowApp {
             set(&layout, name, &rect_js(*r));
         }
         let rows = Array::new();
-        for (k, r) in &self.timeline_rows {
+        for (k, r) in &self.timeline.rows {
             let o = rect_js(*r);
             set(
                 &o.clone().unchecked_into(),
@@ -285,7 +266,7 @@ pub(super) fn install_js_api(
     let (b, c) = (bridge.clone(), ctx.clone());
     let load = Closure::<dyn FnMut(JsValue)>::new(move |url: JsValue| {
         if let Some(u) = url.as_string() {
-            b.borrow_mut().load_requests.push(u);
+            b.borrow_mut().commands.push(AppCommand::LoadUrl(u));
             c.request_repaint();
         }
     });
@@ -300,24 +281,21 @@ pub(super) fn install_js_api(
     let (b, c) = (bridge.clone(), ctx.clone());
     let select =
         Closure::<dyn FnMut(JsValue, JsValue)>::new(move |level: JsValue, step: JsValue| {
-            b.borrow_mut().select_requests.push((
-                level.as_f64().unwrap_or(1.0) as usize,
-                step.as_f64().unwrap_or(0.0) as usize,
-            ));
+            b.borrow_mut().commands.push(AppCommand::SelectLevel {
+                level: level.as_f64().unwrap_or(1.0) as usize,
+                step: step.as_f64().unwrap_or(0.0) as usize,
+            });
             c.request_repaint();
         });
     set(&api, "load", load.as_ref());
     set(&api, "status", status.as_ref());
     set(&api, "layout", layout.as_ref());
     set(&api, "select", select.as_ref());
-    // Calls that only flag a request for the next frame.
-    for (name, flag) in [
-        ("cancel", (|b| b.cancel_requested = true) as fn(&mut Bridge)),
-        ("frame", |b| b.frame_requested = true),
-    ] {
+    // Calls without arguments.
+    for (name, cmd) in [("cancel", AppCommand::Cancel), ("frame", AppCommand::Frame)] {
         let (b, c) = (bridge.clone(), ctx.clone());
         let f = Closure::<dyn FnMut()>::new(move || {
-            flag(&mut b.borrow_mut());
+            b.borrow_mut().commands.push(cmd.clone());
             c.request_repaint();
         });
         set(&api, name, f.as_ref());
@@ -327,7 +305,9 @@ pub(super) fn install_js_api(
     let set_fn =
         Closure::<dyn FnMut(JsValue) -> JsValue>::new(move |v: JsValue| match settings_of(&v) {
             Ok(list) => {
-                b.borrow_mut().settings.extend(list);
+                b.borrow_mut()
+                    .commands
+                    .extend(list.into_iter().map(AppCommand::Set));
                 c.request_repaint();
                 JsValue::TRUE
             }

@@ -1,15 +1,16 @@
 //! The page (wasm32, `web` feature): eframe/egui on wgpu (WebGPU, else WebGL2). This file
 //! holds the app's state and its start; the rest is one file per responsibility:
-//! [`jobs`] (opening, re-summarizing, cancelling, the worker's answers), [`step_cache`]
-//! (the selected step's mesh), [`frame`] (the frame loop), one file per panel
-//! ([`top_bar`], [`settings`], [`view3d`], [`timeline`]), [`style`] (look and legend),
-//! and the web-only glue: [`worker_link`], [`js_api`] (`window.threedflow`), [`dom`].
-//! The logic that needs no browser is in `src/app/{state,layout,weights,theme}.rs`.
+//! [`frame`] (the frame loop, laying out the panels of `app::panels`), [`commands`] (the
+//! one place that runs the `AppCommand`s they, the keys and the JS API send), [`jobs`]
+//! (opening, re-summarizing, cancelling, the worker's answers), [`step_cache`] (the
+//! selected step's mesh), [`view3d`] (the 3D view), and the web-only glue:
+//! [`worker_link`], [`js_api`] (`window.threedflow`), [`dom`]. What needs no browser is
+//! in `src/app/{command,state,layout,weights,theme}.rs` and `src/app/panels/`.
 
 use super::layout::{self, PageLayout};
 use super::state::{Command, Moment, ViewState};
 use super::theme;
-use super::weights::{self, WeightFields};
+use super::weights::WeightFields;
 use crate::flow::levels::Levels;
 use crate::flow::view::{shown_span, span_delta, Mark, ReplayIndex, StepDelta};
 use crate::flow::Session;
@@ -18,7 +19,7 @@ use crate::render::camera::OrbitCamera;
 use crate::render::mesh_renderer::{self, MeshCallback, MeshUniforms, PendingMesh};
 use crate::render::step_mesh::{self, StepView};
 use crate::words::count;
-use eframe::egui::{self, Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Vec2};
+use eframe::egui::{self, Color32, Rect, Sense, Stroke, StrokeKind, Vec2};
 use eframe::egui_wgpu::{self, wgpu};
 use js_sys::{Array, Object, Reflect, Uint8Array};
 use std::cell::RefCell;
@@ -29,21 +30,20 @@ use std::sync::{Arc, Mutex};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
+mod commands;
 mod dom;
 mod frame;
 mod jobs;
 mod js_api;
-mod settings;
 mod step_cache;
-mod style;
-mod timeline;
-mod top_bar;
 mod view3d;
 mod worker_link;
 
+use super::command::{AppCommand, Display, Setting};
+use super::panels::style::*;
+use super::panels::{self, Sent};
 use dom::*;
 use js_api::*;
-use style::*;
 use worker_link::*;
 
 /// The bundled demo session.
@@ -167,8 +167,6 @@ pub struct ThreeFlowApp {
     resummarize_pending: bool,
     /// A screenshot was asked for and is not saved yet.
     screenshot_pending: bool,
-    highlight: bool,
-    wireframe: bool,
     /// Frame the next mesh built (a new session arrived).
     frame_pending: bool,
     /// The 3D view's aspect ratio at the last frame.
@@ -179,8 +177,8 @@ pub struct ThreeFlowApp {
     page: PageLayout,
     /// The folded settings are open over the view (narrow pages).
     settings_open: bool,
-    /// The legend is unfolded.
-    legend_open: bool,
+    /// What the 3D view shows and how.
+    display: Display,
     /// Only the 3D view is shown (browser fullscreen on the canvas).
     fullscreen: bool,
     /// Files are dragged over the page.
@@ -197,9 +195,6 @@ pub struct ThreeFlowApp {
     edge_segments: usize,
     /// Faces the selected step adds and deletes (over its shown span).
     step_counts: (usize, usize),
-    global_rescale: bool,
-    before: bool,
-    matcap: bool,
     embed: bool,
     renderer: String,
     camera: OrbitCamera,
@@ -214,15 +209,13 @@ pub struct ThreeFlowApp {
     mesh_build_ms: Option<f64>,
     worker_seconds: Option<f64>,
     read_seconds: Option<f64>,
-    timeline_rect: Option<Rect>,
-    timeline_rows: Vec<(usize, Rect)>,
-    addon_button: Option<Rect>,
+    /// Where the timeline and its rows were drawn.
+    timeline: panels::timeline::Drawn,
     /// Named controls reported by `layout()` (e.g. "settingsButton", "nextStep").
     controls: Vec<(&'static str, Rect)>,
-    /// The selected row and the rows' height when last drawn.
-    last_row: (usize, i32),
+    /// What the timeline remembers between frames.
+    timeline_memory: panels::timeline::Memory,
     load_token: u64,
-    strokes: bool,
     stroke_segments: usize,
     _listeners: Vec<Closure<dyn FnMut(JsValue)>>,
 }
@@ -274,14 +267,15 @@ impl ThreeFlowApp {
             moment: None,
             resummarize_pending: false,
             screenshot_pending: false,
-            highlight: true,
-            wireframe: false,
             frame_pending: false,
             view_aspect: 1.6,
             drawn: Arc::new(Vec::new()),
             page,
             settings_open: false,
-            legend_open: legend_first_visit(embed),
+            display: Display {
+                legend: legend_first_visit(embed),
+                ..Display::default()
+            },
             fullscreen: false,
             drop_hover: false,
             view_rect: None,
@@ -291,9 +285,6 @@ impl ThreeFlowApp {
             framed: 0,
             edge_segments: 0,
             step_counts: (0, 0),
-            global_rescale: false,
-            before: false,
-            matcap: false,
             embed,
             renderer,
             camera: OrbitCamera::default(),
@@ -308,13 +299,10 @@ impl ThreeFlowApp {
             mesh_build_ms: None,
             worker_seconds: None,
             read_seconds: None,
-            timeline_rect: None,
-            timeline_rows: Vec::new(),
-            addon_button: None,
+            timeline: Default::default(),
             controls: Vec::new(),
-            last_row: (usize::MAX, 0),
+            timeline_memory: Default::default(),
             load_token: 0,
-            strokes: true,
             stroke_segments: 0,
             _listeners: listeners,
         };
@@ -345,14 +333,6 @@ impl ThreeFlowApp {
         self.progress = 0.0;
         self.started = now_ms();
         self.phase_started = self.started;
-    }
-}
-
-impl ThreeFlowApp {
-    fn apply(&mut self, cmd: Command) {
-        if let Some(s) = self.loaded.as_mut().and_then(|l| l.summary.as_mut()) {
-            s.view.apply(&s.levels, cmd);
-        }
     }
 }
 

@@ -21,11 +21,11 @@ impl ThreeFlowApp {
         let node = s.view.selected(&s.levels);
         let key = MeshKey {
             node,
-            strokes: self.strokes,
-            before: self.before,
-            highlight: self.highlight,
-            global: self.global_rescale,
-            wireframe: self.wireframe,
+            strokes: self.display.strokes,
+            before: self.display.before,
+            highlight: self.display.highlight,
+            global: self.display.level_rescale,
+            wireframe: self.display.wireframe,
             generation: self.generation,
         };
         if self.mesh_key == Some(key) {
@@ -46,7 +46,7 @@ impl ThreeFlowApp {
             .entry(node)
             .or_insert_with(|| marks_of(&s.levels, &s.index, node))
             .clone();
-        let global_max = if self.global_rescale && self.highlight {
+        let global_max = if self.display.level_rescale && self.display.highlight {
             let row = s.view.row;
             let nodes = s.view.row_nodes(&s.levels, row).to_vec();
             let (levels, index, marks) = (&s.levels, &s.index, &mut s.marks);
@@ -71,17 +71,17 @@ impl ThreeFlowApp {
             &entry.0,
             &entry.1,
             StepView {
-                before: self.before,
-                highlight: self.highlight,
+                before: self.display.before,
+                highlight: self.display.highlight,
                 global_max,
-                wireframe: self.wireframe,
+                wireframe: self.display.wireframe,
             },
         );
         self.mesh_faces = mesh.faces;
         self.mesh_version += 1;
         self.edge_segments = mesh.edges.len() / 2;
         self.step_counts = (entry.0.added.len(), entry.0.deleted.len());
-        let lines = if self.strokes {
+        let lines = if self.display.strokes {
             step_mesh::stroke_lines(session, &s.levels, node)
         } else {
             Vec::new()

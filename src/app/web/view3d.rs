@@ -4,7 +4,7 @@
 use super::*;
 
 impl ThreeFlowApp {
-    pub(super) fn view_ui(&mut self, ui: &mut egui::Ui) {
+    pub(super) fn view_ui(&mut self, ui: &mut egui::Ui, sent: &mut Sent) {
         let (rect, resp) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
         self.view_rect = Some(rect);
         self.view_aspect = rect.width() / rect.height().max(1.0);
@@ -38,7 +38,7 @@ impl ThreeFlowApp {
                 .clip_from_world(self.view_aspect)
                 .to_cols_array_2d(),
             view_from_world: self.camera.view_from_world().to_cols_array_2d(),
-            params: [if self.matcap { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
+            params: [if self.display.matcap { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
         };
         ui.painter().rect_filled(rect, 0.0, rgb(theme::VIEW_BG));
         ui.painter().add(egui_wgpu::Callback::new_paint_callback(
@@ -58,28 +58,26 @@ impl ThreeFlowApp {
         let frame = child
             .add_enabled(has, egui::Button::new("Frame"))
             .on_hover_text("Fit the model to the view");
-        self.controls.push(("frameButton", frame.rect));
+        sent.control("frameButton", frame.rect);
         if frame.clicked() {
-            self.frame_drawn();
+            sent.send(AppCommand::Frame);
         }
         if child
             .add_enabled(has, egui::Button::new("Reset"))
             .on_hover_text("Back to the first direction of view, keeping the zoom")
             .clicked()
         {
-            let d = self.camera;
-            self.camera = OrbitCamera {
-                target: d.target,
-                distance: d.distance,
-                model_radius: d.model_radius,
-                ..OrbitCamera::default()
-            };
+            sent.send(AppCommand::ResetCamera);
         }
         child.add_enabled_ui(has, |ui| {
-            ui.selectable_value(&mut self.before, false, "After")
+            let mut before = self.display.before;
+            ui.selectable_value(&mut before, false, "After")
                 .on_hover_text("The mesh after the selected step");
-            ui.selectable_value(&mut self.before, true, "Before")
+            ui.selectable_value(&mut before, true, "Before")
                 .on_hover_text("The mesh before the selected step, what it removes in red");
+            if before != self.display.before {
+                sent.send(AppCommand::Set(Setting::Before(before)));
+            }
         });
         let fs = child
             .button(if self.fullscreen {
@@ -88,22 +86,26 @@ impl ThreeFlowApp {
                 "Fullscreen"
             })
             .on_hover_text("Show only the 3D view, on the whole screen (Esc leaves)");
-        self.controls.push(("fullscreenButton", fs.rect));
+        sent.control("fullscreenButton", fs.rect);
         if fs.clicked() {
-            toggle_fullscreen(self.fullscreen);
+            sent.send(AppCommand::ToggleFullscreen);
         }
         let shot = child
             .add_enabled(has, egui::Button::new("Screenshot"))
             .on_hover_text("Save the 3D view as a PNG");
-        self.controls.push(("screenshotButton", shot.rect));
+        sent.control("screenshotButton", shot.rect);
         if shot.clicked() {
-            self.screenshot(child.ctx(), rect);
+            sent.send(AppCommand::Screenshot);
         }
+        let mut legend_open = self.display.legend;
         let legend = child
-            .toggle_value(&mut self.legend_open, "Legend")
+            .toggle_value(&mut legend_open, "Legend")
             .on_hover_text("What the colours mean");
-        self.controls.push(("legendButton", legend.rect));
-        if self.legend_open {
+        sent.control("legendButton", legend.rect);
+        if legend.changed() {
+            sent.send(AppCommand::Set(Setting::Legend(legend_open)));
+        }
+        if self.display.legend {
             egui::Area::new(egui::Id::unique("legend"))
                 .fixed_pos(rect.left_bottom() + Vec2::new(8.0, -8.0))
                 .pivot(egui::Align2::LEFT_BOTTOM)
@@ -125,7 +127,7 @@ impl ThreeFlowApp {
                         .on_hover_text("Open this summary on its own page, with the settings");
                     });
                 });
-            self.controls.push(("fullPageLink", link.response.rect));
+            sent.control("fullPageLink", link.response.rect);
             if !ENGAGED.load(Ordering::Relaxed) && has {
                 ui.painter().text(
                     rect.center_bottom() - Vec2::new(0.0, 14.0),

@@ -1,10 +1,12 @@
 //! The page's look: text sizes, colours from [`theme`], control sizes, the legend.
 
-use super::*;
+use crate::app::theme;
+use crate::render::step_mesh;
+use egui::{Color32, Sense, Vec2};
 
 /// Text sizes and colours: every text at least 12 px and at WCAG AA contrast (see
 /// [`theme`]); controls at least `target` px tall.
-pub(super) fn apply_style(ctx: &egui::Context, target: f32) {
+pub fn apply_style(ctx: &egui::Context, target: f32) {
     let c = |rgb: theme::Rgb| Color32::from_rgb(rgb[0], rgb[1], rgb[2]);
     ctx.all_styles_mut(|style| {
         use egui::{FontFamily, FontId, TextStyle};
@@ -40,20 +42,22 @@ pub(super) fn apply_style(ctx: &egui::Context, target: f32) {
     });
 }
 
-pub(super) fn rgb(c: theme::Rgb) -> Color32 {
+/// An egui colour from a theme colour.
+pub fn rgb(c: theme::Rgb) -> Color32 {
     Color32::from_rgb(c[0], c[1], c[2])
 }
 
-pub(super) const ACCENT: Color32 =
-    Color32::from_rgb(theme::ACCENT[0], theme::ACCENT[1], theme::ACCENT[2]);
+/// The accent (the selection, notices).
+pub const ACCENT: Color32 = Color32::from_rgb(theme::ACCENT[0], theme::ACCENT[1], theme::ACCENT[2]);
 
-pub(super) fn color_of(c: [f32; 4]) -> Color32 {
+/// An egui colour from a linear RGBA colour of the step mesh.
+pub fn color_of(c: [f32; 4]) -> Color32 {
     let b = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
     Color32::from_rgb(b(c[0]), b(c[1]), b(c[2]))
 }
 
 /// What the colours mean.
-pub(super) fn legend_ui(ui: &mut egui::Ui) {
+pub fn legend_ui(ui: &mut egui::Ui) {
     ui.spacing_mut().interact_size.y = 16.0;
     ui.spacing_mut().item_spacing.y = 2.0;
     let swatch = |ui: &mut egui::Ui, c: [f32; 4], text: &str| {

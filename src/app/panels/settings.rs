@@ -1,0 +1,129 @@
+//! The settings panel: the cost weights in plain words, display options, exports.
+
+use super::style::rgb;
+use super::Sent;
+use crate::app::command::{AppCommand, Display};
+use crate::app::state::Command;
+use crate::app::theme;
+use crate::app::weights::{self, WeightFields};
+
+/// What the settings show.
+#[derive(Clone, Copy, Debug)]
+pub struct Settings<'a> {
+    /// A summary is on screen.
+    pub has_summary: bool,
+    /// A job is running (no re-summarize until it ends).
+    pub busy: bool,
+    /// "Fewer rows": only the default levels are offered.
+    pub simplify: bool,
+    /// The display options.
+    pub display: Display,
+    /// The renderer in use ("webgpu", "webgl").
+    pub renderer: &'a str,
+}
+
+/// Draws the settings. The weight fields are the panel's own (text being typed); a
+/// committed weight sends [`AppCommand::WeightsChanged`].
+pub fn settings(ui: &mut egui::Ui, s: Settings<'_>, fields: &mut WeightFields, out: &mut Sent) {
+    ui.heading("Settings");
+    ui.label(weights::HEADING)
+        .on_hover_text(weights::HEADING_TOOLTIP);
+    for k in 0..4 {
+        let info = weights::WEIGHTS[k];
+        ui.horizontal(|ui| {
+            let field = ui
+                .add_enabled(
+                    s.has_summary,
+                    egui::TextEdit::singleline(&mut fields.text[k]).desired_width(44.0),
+                )
+                .on_hover_text(info.tooltip);
+            if k == 1 {
+                out.control("weightField1", field.rect);
+            }
+            ui.add(egui::Label::new(info.label).wrap())
+                .on_hover_text(info.tooltip);
+            // Committed on Enter or when the field loses focus; never while typing
+            // or dragging across it.
+            if field.lost_focus() && fields.commit(k).is_some() {
+                out.send(AppCommand::WeightsChanged);
+            }
+        });
+        if let Some(e) = &fields.errors[k] {
+            ui.colored_label(rgb(theme::ERROR_TEXT), e);
+        }
+    }
+    ui.horizontal_wrapped(|ui| {
+        if ui
+            .add_enabled(s.has_summary && !s.busy, egui::Button::new("Re-summarize"))
+            .on_hover_text("Summarize the session again with these weights")
+            .clicked()
+        {
+            out.send(AppCommand::Resummarize);
+        }
+        if ui
+            .add_enabled(s.has_summary, egui::Button::new("Default weights"))
+            .on_hover_text("The paper's weights: 2, 1, 4, 14")
+            .clicked()
+            && fields.reset().is_some()
+        {
+            out.send(AppCommand::WeightsChanged);
+        }
+    });
+    ui.separator();
+    let mut simplify = s.simplify;
+    if ui
+        .add_enabled(
+            s.has_summary,
+            egui::Checkbox::new(&mut simplify, "Fewer rows"),
+        )
+        .on_hover_text(
+            "Offer every level of 1–20 steps, the odd ones to 49, and every edit, half, \
+             a quarter… of them; off: every level",
+        )
+        .changed()
+    {
+        out.send(AppCommand::View(Command::SetSimplify(simplify)));
+    }
+    let mut d = s.display;
+    ui.checkbox(&mut d.highlight, "Highlight changes")
+        .on_hover_text("Colour what the selected step changed");
+    ui.checkbox(&mut d.wireframe, "Wireframe")
+        .on_hover_text("Draw every edge, the step's new faces' edges in gold");
+    ui.checkbox(&mut d.strokes, "Brush strokes")
+        .on_hover_text("Strokes recorded in the sidecars of the steps shown");
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Colour strength")
+            .on_hover_text("How far a face moved, relative to the largest move of…");
+        ui.radio_value(&mut d.level_rescale, false, "this step")
+            .on_hover_text("…the selected step");
+        ui.radio_value(&mut d.level_rescale, true, "this level")
+            .on_hover_text("…every step of the selected level");
+    });
+    ui.horizontal(|ui| {
+        ui.label("Shading");
+        ui.radio_value(&mut d.matcap, false, "lit");
+        ui.radio_value(&mut d.matcap, true, "matcap");
+    });
+    for c in s.display.changes_to(&d) {
+        out.send(AppCommand::Set(c));
+    }
+    ui.separator();
+    let export = ui
+        .add_enabled(s.has_summary, egui::Button::new("Export summary.json"))
+        .on_hover_text("The summary as data: merges, levels, the order of every level");
+    out.control("exportButton", export.rect);
+    if export.clicked() {
+        out.send(AppCommand::ExportSummary);
+    }
+    let addon = ui.button("Blender recorder add-on").on_hover_text(
+        "Record your own sessions: install this zip in Blender \
+         (Edit › Preferences › Add-ons › Install), then Start in the 3DFlow sidebar tab",
+    );
+    out.control("addonButton", addon.rect);
+    if addon.clicked() {
+        out.send(AppCommand::SaveAddon);
+    }
+    ui.separator();
+    ui.small(format!("renderer: {}", s.renderer));
+    ui.small("Files never leave this computer.");
+}

@@ -1,0 +1,140 @@
+//! The top bar: the session's name, Open, the folded settings' button, progress and
+//! Cancel, notices, the error banner and the one-line introduction.
+
+use super::style::{rgb, ACCENT};
+use super::Sent;
+use crate::app::command::AppCommand;
+use crate::app::theme;
+use crate::words::count;
+
+/// A job in progress.
+#[derive(Clone, Copy, Debug)]
+pub struct Job<'a> {
+    /// What it is doing ("reading session.zip", "summarizing"…).
+    pub phase: &'a str,
+    /// 0..1.
+    pub progress: f64,
+    /// Seconds since the phase began.
+    pub elapsed: f64,
+}
+
+impl Job<'_> {
+    /// "summarizing 40% · 3 s left" (the time left once there is enough progress to
+    /// tell).
+    pub fn text(&self) -> String {
+        let eta = if self.progress > 0.02 {
+            self.elapsed * (1.0 - self.progress) / self.progress
+        } else {
+            f64::NAN
+        };
+        let pct = self.progress * 100.0;
+        if eta.is_finite() {
+            format!("{} {pct:.0}% · {:.0} s left", self.phase, eta.ceil())
+        } else {
+            format!("{} {pct:.0}%", self.phase)
+        }
+    }
+}
+
+/// What the top bar shows.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TopBar<'a> {
+    /// The session on screen: its name and number of snapshots.
+    pub session: Option<(&'a str, usize)>,
+    /// The job in progress.
+    pub job: Option<Job<'a>>,
+    /// Faces on screen, once ready.
+    pub faces: Option<usize>,
+    /// A notice to show ("saved 3dflow.png").
+    pub notice: Option<&'a str>,
+    /// The error banner's text.
+    pub error: Option<&'a str>,
+    /// A summary is on screen (else the banner offers the demo).
+    pub has_summary: bool,
+    /// The settings are folded (narrow page): their button, and whether they are open.
+    pub settings_button: Option<bool>,
+    /// Show the one-line introduction.
+    pub intro: bool,
+}
+
+/// Draws the top bar.
+pub fn top_bar(ui: &mut egui::Ui, t: TopBar<'_>, out: &mut Sent) {
+    ui.horizontal_wrapped(|ui| {
+        ui.strong("3DFlow");
+        if let Some((name, snapshots)) = t.session {
+            ui.label(format!(
+                "{} · {}",
+                name.split('/').next().unwrap_or(""),
+                count(snapshots, "snapshot")
+            ));
+        }
+        let open = ui
+            .button("Open…")
+            .on_hover_text("Open a zip of snapshots, or several snapshot files");
+        out.control("openButton", open.rect);
+        if open.clicked() {
+            out.send(AppCommand::Open);
+        }
+        if let Some(mut open) = t.settings_button {
+            let r = ui
+                .toggle_value(&mut open, "☰ Settings")
+                .on_hover_text("Show or hide the settings");
+            out.control("settingsButton", r.rect);
+            if r.changed() {
+                out.send(AppCommand::SetSettingsOpen(open));
+            }
+        }
+        if let Some(job) = t.job {
+            let w = ui.available_width().clamp(120.0, 300.0);
+            ui.add(
+                egui::ProgressBar::new(job.progress as f32)
+                    .desired_width(w)
+                    .text(job.text()),
+            );
+            let c = ui
+                .button("Cancel")
+                .on_hover_text("Stop; the session on screen stays");
+            out.control("cancelButton", c.rect);
+            if c.clicked() {
+                out.send(AppCommand::Cancel);
+            }
+        } else if let Some(faces) = t.faces {
+            ui.label(format!("{} on screen", count(faces, "face")));
+        }
+        if let Some(text) = t.notice {
+            ui.colored_label(ACCENT, text);
+        }
+    });
+    if let Some(e) = t.error {
+        egui::Frame::new()
+            .fill(rgb(theme::ERROR_BG))
+            .inner_margin(6.0)
+            .show(ui, |ui| {
+                ui.horizontal_wrapped(|ui| {
+                    ui.colored_label(rgb(theme::ERROR_TEXT), format!("⚠ {e}"));
+                    if ui.button("Dismiss").clicked() {
+                        out.send(AppCommand::DismissError);
+                    }
+                    if !t.has_summary {
+                        let demo = ui.button("Open the demo session");
+                        out.control("demoButton", demo.rect);
+                        if demo.clicked() {
+                            out.send(AppCommand::LoadDemo);
+                        }
+                    }
+                });
+            });
+    }
+    if t.intro {
+        ui.add(
+            egui::Label::new(
+                egui::RichText::new(
+                    "A sculpting session, summarized: pick a row of the timeline to see \
+                     the session in fewer or more steps.",
+                )
+                .weak(),
+            )
+            .wrap(),
+        );
+    }
+}

@@ -1,0 +1,76 @@
+//! The one place that runs what the panels, the keys, a drop and the JS API ask for.
+
+use super::view3d::toggle_fullscreen;
+use super::*;
+
+impl ThreeFlowApp {
+    /// Runs `cmd`.
+    pub(super) fn run(&mut self, cmd: AppCommand, ctx: &egui::Context) {
+        match cmd {
+            AppCommand::Open => pick_files(self.inbox.clone(), ctx.clone()),
+            AppCommand::LoadUrl(url) => self.load_url(url, ctx),
+            AppCommand::LoadDemo => self.load_url(DEMO.into(), ctx),
+            AppCommand::Cancel => {
+                if self.busy() {
+                    self.cancel();
+                }
+            }
+            AppCommand::Resummarize => self.resummarize(),
+            AppCommand::WeightsChanged => self.resummarize_pending = true,
+            AppCommand::ExportSummary => {
+                let json = self
+                    .loaded
+                    .as_ref()
+                    .and_then(|l| l.summary.as_ref())
+                    .map(|s| s.json.clone());
+                if let Some(j) = json {
+                    self.report(save_bytes("summary.json", j.as_bytes(), "application/json"));
+                }
+            }
+            AppCommand::SaveAddon => self.report(save_bytes(
+                "threedflow_recorder.zip",
+                crate::io::addon::addon_zip(),
+                "application/zip",
+            )),
+            AppCommand::Screenshot => {
+                if let Some(rect) = self.view_rect {
+                    self.screenshot(ctx, rect);
+                }
+            }
+            // Framed once the selected step's mesh is built (the frame loop).
+            AppCommand::Frame => self.frame_pending = true,
+            AppCommand::ResetCamera => {
+                let d = self.camera;
+                self.camera = OrbitCamera {
+                    target: d.target,
+                    distance: d.distance,
+                    model_radius: d.model_radius,
+                    ..OrbitCamera::default()
+                };
+            }
+            AppCommand::ToggleFullscreen => toggle_fullscreen(self.fullscreen),
+            AppCommand::View(c) => {
+                if let Some(s) = self.loaded.as_mut().and_then(|l| l.summary.as_mut()) {
+                    s.view.apply(&s.levels, c);
+                }
+            }
+            AppCommand::SelectLevel { level, step } => {
+                if let Some(s) = self.loaded.as_mut().and_then(|l| l.summary.as_mut()) {
+                    if let Some(row) = s.view.row_of_level(level) {
+                        s.view.apply(&s.levels, Command::Select { row, step });
+                    }
+                }
+            }
+            AppCommand::Set(s) => self.display = self.display.with(s),
+            AppCommand::SetSettingsOpen(open) => self.settings_open = open,
+            AppCommand::DismissError => {
+                self.error = None;
+                self.state = if self.has_summary() {
+                    State::Ready
+                } else {
+                    State::Idle
+                };
+            }
+        }
+    }
+}

@@ -1,0 +1,395 @@
+//! The page's panels driven as a visitor would, without a browser: egui_kittest clicks
+//! and types into the same egui code the page runs, and the tests read what the panels
+//! sent (`AppCommand`s) and, applied to the view state, what they change.
+#![cfg(not(target_arch = "wasm32"))]
+
+use egui::{Pos2, Vec2};
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use threedflow::app::command::{AppCommand, Display, Setting};
+use threedflow::app::panels::settings::{settings, Settings};
+use threedflow::app::panels::timeline::{timeline, Drawn, Memory, Rows, Timeline};
+use threedflow::app::panels::top_bar::{top_bar, Job, TopBar};
+use threedflow::app::panels::Sent;
+use threedflow::app::state::{Command, ViewState};
+use threedflow::app::weights::WeightFields;
+use threedflow::flow::{Levels, Merge};
+
+/// A chain of `n` snapshots merged last to first: level k holds k−1 single snapshots
+/// and one step with the rest.
+fn chain(n: u32) -> Levels {
+    let merges: Vec<Merge> = (0..n - 1)
+        .rev()
+        .map(|i| Merge {
+            first: i,
+            second: i + 1,
+            cost: 0.0,
+            terms: [0.0; 4],
+        })
+        .collect();
+    Levels::new(n as usize, &merges)
+}
+
+struct Page {
+    levels: Levels,
+    view: ViewState,
+    memory: Memory,
+    sent: Sent,
+    drawn: Drawn,
+}
+
+impl Page {
+    fn new(n: u32, simplify: bool) -> Page {
+        let levels = chain(n);
+        let view = ViewState::new(&levels, simplify);
+        Page {
+            levels,
+            view,
+            memory: Memory::default(),
+            sent: Sent::default(),
+            drawn: Drawn::default(),
+        }
+    }
+
+    /// Runs what the timeline sent, as the page does.
+    fn apply_sent(&mut self) -> Vec<AppCommand> {
+        let cmds = std::mem::take(&mut self.sent.commands);
+        for c in &cmds {
+            if let AppCommand::View(c) = c {
+                self.view.apply(&self.levels, *c);
+            }
+        }
+        cmds
+    }
+}
+
+fn timeline_harness(page: Page) -> Harness<'static, Page> {
+    Harness::builder()
+        // The page draws "◀ ▶ ▲ ▼ ☰" with the browser's fonts (eframe's canvas glyph
+        // rasterizer); egui's bundled fonts lack them, so here they are boxes.
+        .allow_missing_glyphs()
+        .with_size(Vec2::new(900.0, 420.0))
+        .build_ui_state(
+            |ui, p: &mut Page| {
+                p.sent.controls.clear();
+                let rows = Rows {
+                    levels: &p.levels,
+                    view: &mut p.view,
+                    target: 24.0,
+                    side_panel: true,
+                    embed: false,
+                    from_initial: false,
+                };
+                p.drawn = timeline(ui, Timeline::Summary(rows), &mut p.memory, &mut p.sent);
+            },
+            page,
+        )
+}
+
+fn click_at(h: &mut Harness<'_, Page>, pos: Pos2) {
+    h.hover_at(pos);
+    h.run();
+    h.drag_at(pos);
+    h.drop_at(pos);
+    h.run();
+}
+
+#[test]
+fn clicking_a_timeline_step_selects_it() {
+    let mut h = timeline_harness(Page::new(12, false));
+    h.run();
+    let n = 12.0;
+    // Every step of every row in sight: click the middle of its run of snapshots.
+    let rows = h.state().drawn.rows.clone();
+    assert!(rows.len() >= 4, "rows in sight: {}", rows.len());
+    for (row, &(k, rect)) in rows.iter().enumerate().take(6) {
+        assert_eq!(k, row + 1, "row {row} shows level {k}");
+        for step in 0..k {
+            let node = h.state().levels.node(h.state().levels.level(k)[step]);
+            let mid = (node.lo + node.hi) as f32 / 2.0 / n;
+            click_at(
+                &mut h,
+                Pos2::new(rect.left() + mid * rect.width(), rect.center().y),
+            );
+            let sent = h.state_mut().apply_sent();
+            assert_eq!(sent, vec![AppCommand::View(Command::Select { row, step })]);
+            let v = &h.state().view;
+            assert_eq!((v.rows[v.row], v.step), (k, step));
+        }
+    }
+}
+
+#[test]
+fn step_and_level_buttons_and_keys_send_their_commands() {
+    let mut h = timeline_harness(Page::new(30, true));
+    h.run();
+    for (label, cmd) in [
+        ("▶", Command::StepBy(1)),
+        ("◀", Command::StepBy(-1)),
+        ("▶|", Command::End),
+        ("|◀", Command::Home),
+        ("▼", Command::LevelBy(1)),
+        ("▲", Command::LevelBy(-1)),
+        ("Play", Command::TogglePlay),
+    ] {
+        h.get_by_label(label).click();
+        h.run();
+        let sent = h.state_mut().apply_sent();
+        assert!(
+            sent.contains(&AppCommand::View(cmd)),
+            "{label} sent {sent:?}"
+        );
+        if label == "Play" {
+            assert!(h.state().view.playing);
+        }
+    }
+    h.step();
+    h.get_by_label("Pause").click();
+    h.step();
+    h.step();
+    h.state_mut().apply_sent();
+    assert!(!h.state().view.playing);
+    // Keys.
+    let before = (h.state().view.row, h.state().view.step);
+    h.key_press(egui::Key::ArrowDown);
+    h.run();
+    assert_eq!(
+        h.state_mut().apply_sent(),
+        vec![AppCommand::View(Command::LevelBy(1))]
+    );
+    assert_eq!(h.state().view.row, before.0 + 1);
+    // The named controls the layout reports.
+    let names: Vec<&str> = h.state().sent.controls.iter().map(|c| c.0).collect();
+    for n in ["playButton", "prevStep", "nextStep", "coarser", "finer"] {
+        assert!(names.contains(&n), "{n} in {names:?}");
+    }
+}
+
+#[test]
+fn playback_sends_ticks_and_advances() {
+    let mut page = Page::new(10, false);
+    page.view
+        .apply(&page.levels, Command::Select { row: 9, step: 0 });
+    page.view.apply(&page.levels, Command::TogglePlay);
+    let mut h = timeline_harness(page);
+    // Each frame while playing sends a tick; the page's state advances with them.
+    for _ in 0..40 {
+        h.step();
+        h.state_mut().apply_sent();
+    }
+    assert!(
+        h.state().view.step > 0,
+        "playback moved: step {}",
+        h.state().view.step
+    );
+}
+
+struct SettingsPage {
+    display: Display,
+    fields: WeightFields,
+    simplify: bool,
+    sent: Sent,
+}
+
+fn settings_harness() -> Harness<'static, SettingsPage> {
+    Harness::builder()
+        // The page draws "◀ ▶ ▲ ▼ ☰" with the browser's fonts (eframe's canvas glyph
+        // rasterizer); egui's bundled fonts lack them, so here they are boxes.
+        .allow_missing_glyphs()
+        .with_size(Vec2::new(320.0, 800.0))
+        .build_ui_state(
+            |ui, p: &mut SettingsPage| {
+                let s = Settings {
+                    has_summary: true,
+                    busy: false,
+                    simplify: p.simplify,
+                    display: p.display,
+                    renderer: "webgl",
+                };
+                settings(ui, s, &mut p.fields, &mut p.sent);
+                // The page runs what was sent before the next frame.
+                for c in &p.sent.commands {
+                    if let AppCommand::Set(s) = c {
+                        p.display = p.display.with(*s);
+                    }
+                    if let AppCommand::View(Command::SetSimplify(v)) = c {
+                        p.simplify = *v;
+                    }
+                }
+            },
+            SettingsPage {
+                display: Display::default(),
+                fields: WeightFields::default(),
+                simplify: true,
+                sent: Sent::default(),
+            },
+        )
+}
+
+#[test]
+fn a_settings_change_sends_its_command() {
+    let mut h = settings_harness();
+    h.run();
+    for (label, want) in [
+        ("Wireframe", Setting::Wireframe(true)),
+        ("Highlight changes", Setting::Highlight(false)),
+        ("Brush strokes", Setting::Strokes(false)),
+        ("this level", Setting::LevelRescale(true)),
+        ("matcap", Setting::Matcap(true)),
+    ] {
+        h.state_mut().sent.commands.clear();
+        h.get_by_label(label).click();
+        h.run();
+        assert_eq!(
+            h.state().sent.commands,
+            vec![AppCommand::Set(want)],
+            "{label}"
+        );
+    }
+    let d = h.state().display;
+    assert!(d.wireframe && !d.highlight && !d.strokes && d.level_rescale && d.matcap);
+    for (label, want) in [
+        ("Export summary.json", AppCommand::ExportSummary),
+        ("Blender recorder add-on", AppCommand::SaveAddon),
+        ("Re-summarize", AppCommand::Resummarize),
+    ] {
+        h.state_mut().sent.commands.clear();
+        h.get_by_label(label).click();
+        h.run();
+        assert_eq!(h.state().sent.commands, vec![want], "{label}");
+    }
+}
+
+#[test]
+fn a_typed_weight_is_committed_on_enter_only() {
+    let mut h = settings_harness();
+    h.run();
+    let field = h
+        .state()
+        .sent
+        .controls
+        .iter()
+        .find(|c| c.0 == "weightField1")
+        .map(|c| c.1);
+    let field = field.expect("weight field 1 drawn");
+    h.state_mut().sent.commands.clear();
+    click_at_settings(&mut h, field.center());
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.event(egui::Event::Text("3".into()));
+    h.run();
+    assert!(
+        !h.state()
+            .sent
+            .commands
+            .contains(&AppCommand::WeightsChanged),
+        "nothing is sent while typing"
+    );
+    h.key_press(egui::Key::Enter);
+    h.run();
+    assert!(h
+        .state()
+        .sent
+        .commands
+        .contains(&AppCommand::WeightsChanged));
+    assert_eq!(h.state().fields.values.0[1], 3.0);
+}
+
+fn click_at_settings(h: &mut Harness<'_, SettingsPage>, pos: Pos2) {
+    h.hover_at(pos);
+    h.run();
+    h.drag_at(pos);
+    h.drop_at(pos);
+    h.run();
+}
+
+#[test]
+fn the_level_toggle_changes_the_rows() {
+    let mut page = Page::new(60, true);
+    let fewer = page.view.rows.clone();
+    // What the settings send when "Fewer rows" is unticked, run as the page runs it.
+    let mut h = settings_harness();
+    h.run();
+    h.get_by_label("Fewer rows").click();
+    h.run();
+    let sent = h.state().sent.commands.clone();
+    assert_eq!(sent, vec![AppCommand::View(Command::SetSimplify(false))]);
+    for c in sent {
+        if let AppCommand::View(c) = c {
+            page.view.apply(&page.levels, c);
+        }
+    }
+    assert!(
+        fewer.len() < 60 && fewer.contains(&60),
+        "default rows: {fewer:?}"
+    );
+    assert_eq!(page.view.rows, (1..=60).collect::<Vec<_>>());
+    // The timeline then draws a row per level.
+    let mut t = timeline_harness(page);
+    t.run();
+    let shown: Vec<usize> = t.state().drawn.rows.iter().map(|r| r.0).collect();
+    assert_eq!(shown[0], 1);
+    assert!(shown.windows(2).all(|w| w[1] == w[0] + 1), "{shown:?}");
+}
+
+fn top_bar_harness(t: TopBar<'static>) -> Harness<'static, Sent> {
+    Harness::builder()
+        // The page draws "◀ ▶ ▲ ▼ ☰" with the browser's fonts (eframe's canvas glyph
+        // rasterizer); egui's bundled fonts lack them, so here they are boxes.
+        .allow_missing_glyphs()
+        .with_size(Vec2::new(1000.0, 120.0))
+        .build_ui_state(
+            move |ui, sent: &mut Sent| top_bar(ui, t, sent),
+            Sent::default(),
+        )
+}
+
+#[test]
+fn the_top_bar_cancels_a_job_and_offers_the_demo_after_an_error() {
+    let mut h = top_bar_harness(TopBar {
+        session: Some(("session.zip", 1)),
+        job: Some(Job {
+            phase: "summarizing",
+            progress: 0.5,
+            elapsed: 2.0,
+        }),
+        ..Default::default()
+    });
+    h.run();
+    h.get_by_label("session.zip · 1 snapshot");
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert_eq!(h.state().commands, vec![AppCommand::Cancel]);
+
+    let mut h = top_bar_harness(TopBar {
+        error: Some("a.zip: not a zip archive"),
+        settings_button: Some(false),
+        ..Default::default()
+    });
+    h.run();
+    h.get_by_label("Open the demo session").click();
+    h.run();
+    h.get_by_label("☰ Settings").click();
+    h.run();
+    h.get_by_label("Dismiss").click();
+    h.run();
+    assert_eq!(
+        h.state().commands,
+        vec![
+            AppCommand::LoadDemo,
+            AppCommand::SetSettingsOpen(true),
+            AppCommand::DismissError
+        ]
+    );
+}
+
+#[test]
+fn the_progress_line_tells_the_time_left_once_it_can() {
+    let job = |progress| Job {
+        phase: "reading a.zip",
+        progress,
+        elapsed: 3.0,
+    };
+    assert_eq!(job(0.01).text(), "reading a.zip 1%");
+    assert_eq!(job(0.5).text(), "reading a.zip 50% · 3 s left");
+    assert_eq!(job(0.75).text(), "reading a.zip 75% · 1 s left");
+}
