@@ -1,8 +1,9 @@
 //! The worker's side: reads, diffs and summarizes, posting progress at most every 50 ms.
 
-use crate::flow::{Control, Phase, Session, Summary, Weights};
+use super::protocol::{SessionInfo, ToPage, ToWorker};
+use super::wire;
+use crate::flow::{Control, Session, Summary, Weights};
 use crate::io::{read_session, session_bin, summary_json, Source};
-use js_sys::{Array, ArrayBuffer, Object, Reflect, Uint8Array};
 use std::cell::RefCell;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
@@ -16,52 +17,15 @@ fn scope() -> DedicatedWorkerGlobalScope {
     js_sys::global().unchecked_into()
 }
 
-fn set(o: &Object, k: &str, v: &JsValue) {
-    let _ = Reflect::set(o, &JsValue::from_str(k), v);
-}
-
-fn get(o: &JsValue, k: &str) -> JsValue {
-    Reflect::get(o, &JsValue::from_str(k)).unwrap_or(JsValue::UNDEFINED)
-}
-
-fn post(kind: &str, fields: &[(&str, JsValue)], transfer: Option<&JsValue>) {
-    let o = Object::new();
-    set(&o, "kind", &JsValue::from_str(kind));
-    for (k, v) in fields {
-        set(&o, k, v);
-    }
-    let r = match transfer {
-        Some(t) => scope().post_message_with_transfer(&o, &Array::of1(t)),
-        None => scope().post_message(&o),
-    };
-    if let Err(e) = r {
+fn post(msg: &ToPage, buffers: &[&[u8]]) {
+    let (v, transfer) = wire::envelope(msg, buffers);
+    if let Err(e) = scope().post_message_with_transfer(&v, &transfer) {
         web_sys::console::error_2(&JsValue::from_str("worker: postMessage failed"), &e);
     }
 }
 
-fn post_error(message: &str) {
-    post("error", &[("message", JsValue::from_str(message))], None);
-}
-
-fn bytes_of(v: &JsValue) -> Vec<u8> {
-    if v.is_instance_of::<ArrayBuffer>() {
-        Uint8Array::new(v).to_vec()
-    } else if v.is_instance_of::<Uint8Array>() {
-        v.clone().unchecked_into::<Uint8Array>().to_vec()
-    } else {
-        Vec::new()
-    }
-}
-
-fn weights_of(msg: &JsValue) -> Weights {
-    let w = get(msg, "weights");
-    if let Some(arr) = w.dyn_ref::<Array>() {
-        let v: Vec<f64> = arr.iter().filter_map(|x| x.as_f64()).collect();
-        if let Some(w) = super::weights_from(&v) {
-            return w;
-        }
-    }
-    Weights::default()
+fn post_error(message: String) {
+    post(&ToPage::Error { message }, &[]);
 }
 
 /// A control that posts progress at most every 50 ms.
@@ -72,20 +36,12 @@ fn control<'a>(last: &'a RefCell<f64>) -> Control<'a> {
             let mut l = last.borrow_mut();
             if now - *l >= 50.0 || p.done == p.total {
                 *l = now;
-                let phase = match p.phase {
-                    Phase::Reading => "reading",
-                    Phase::Graph => "graph",
-                    Phase::Summarizing => "summarizing",
+                let msg = ToPage::Progress {
+                    phase: p.phase.into(),
+                    done: p.done,
+                    total: p.total,
                 };
-                post(
-                    "progress",
-                    &[
-                        ("phase", JsValue::from_str(phase)),
-                        ("done", JsValue::from_f64(p.done as f64)),
-                        ("total", JsValue::from_f64(p.total as f64)),
-                    ],
-                    None,
-                );
+                post(&msg, &[]);
             }
         },
         None,
@@ -101,90 +57,70 @@ fn summarize_and_post(session: &Session, weights: Weights) {
     match result {
         Ok(sum) => {
             let json = summary_json::to_json(session, &sum);
-            let secs = (js_sys::Date::now() - t0) / 1000.0;
-            post(
-                "summary",
-                &[
-                    ("json", JsValue::from_str(&json)),
-                    ("seconds", JsValue::from_f64(secs)),
-                ],
-                None,
-            );
+            let seconds = (js_sys::Date::now() - t0) / 1000.0;
+            post(&ToPage::Summary { json, seconds }, &[]);
         }
-        Err(e) => post_error(&e.to_string()),
+        Err(e) => post_error(e.to_string()),
     }
 }
 
-fn handle(msg: JsValue) {
-    let kind = get(&msg, "kind").as_string().unwrap_or_default();
-    let name = get(&msg, "name")
-        .as_string()
-        .unwrap_or_else(|| "session".into());
-    let weights = weights_of(&msg);
-    match kind.as_str() {
-        "open" | "files" => {
-            let source = if kind == "open" {
-                Source::zip_bytes(&name, bytes_of(&get(&msg, "data")))
-            } else {
-                let files: Vec<(String, Vec<u8>)> = get(&msg, "files")
-                    .dyn_into::<Array>()
-                    .map(|a| {
-                        a.iter()
-                            .map(|f| {
-                                (
-                                    get(&f, "name").as_string().unwrap_or_default(),
-                                    bytes_of(&get(&f, "data")),
-                                )
-                            })
-                            .collect()
-                    })
-                    .unwrap_or_default();
-                Ok(Source::files(&name, files))
-            };
-            let mut source = match source {
-                Ok(s) => s,
-                Err(e) => return post_error(&e.to_string()),
-            };
-            let last = RefCell::new(0.0);
-            let t0 = js_sys::Date::now();
-            let mut ctl = control(&last);
-            let read = read_session(&mut source, &mut ctl);
-            drop(ctl);
-            let (session, import) = match read {
-                Ok(r) => r,
-                Err(e) => return post_error(&e.to_string()),
-            };
-            drop(source);
-            let read_secs = (js_sys::Date::now() - t0) / 1000.0;
-            let bin = session_bin::encode(&session);
-            let buf = Uint8Array::from(bin.as_slice()).buffer();
-            let info = serde_json::json!({
-                "skipped": import.skipped,
-                "seconds": read_secs,
-                "snapshots": session.num_deltas(),
-            })
-            .to_string();
-            post(
-                "session",
-                &[
-                    ("data", buf.clone().into()),
-                    ("info", JsValue::from_str(&info)),
-                ],
-                Some(&buf.into()),
+/// Reads `source`, posts the session and then its summary, and keeps the session.
+fn read_and_summarize(source: Result<Source, String>, weights: Weights) {
+    let mut source = match source {
+        Ok(s) => s,
+        Err(e) => return post_error(e),
+    };
+    let last = RefCell::new(0.0);
+    let t0 = js_sys::Date::now();
+    let mut ctl = control(&last);
+    let read = read_session(&mut source, &mut ctl);
+    drop(ctl);
+    let (session, import) = match read {
+        Ok(r) => r,
+        Err(e) => return post_error(e.to_string()),
+    };
+    drop(source);
+    let info = SessionInfo {
+        snapshots: session.num_deltas(),
+        skipped: import.skipped,
+        seconds: (js_sys::Date::now() - t0) / 1000.0,
+    };
+    post(&ToPage::Session { info }, &[&session_bin::encode(&session)]);
+    summarize_and_post(&session, weights);
+    SESSION.with(|s| *s.borrow_mut() = Some(session));
+}
+
+fn handle(data: JsValue) {
+    let (msg, mut buffers) = match wire::open::<ToWorker>(&data, "the page") {
+        Ok(m) => m,
+        Err(e) => return post_error(e),
+    };
+    let weights = match msg.weights() {
+        Some(Ok(w)) => w,
+        Some(Err(e)) => return post_error(e),
+        None => Weights::default(),
+    };
+    match msg {
+        ToWorker::Open { name, .. } => {
+            let zip = buffers.pop().unwrap_or_default();
+            read_and_summarize(
+                Source::zip_bytes(&name, zip).map_err(|e| e.to_string()),
+                weights,
             );
-            summarize_and_post(&session, weights);
-            SESSION.with(|s| *s.borrow_mut() = Some(session));
+        }
+        ToWorker::Files { name, names, .. } => {
+            let files = names.into_iter().zip(buffers).collect();
+            read_and_summarize(Ok(Source::files(&name, files)), weights);
         }
         // A fresh worker (after a cancel) takes over the page's session.
-        "adopt" => match session_bin::decode(&bytes_of(&get(&msg, "data"))) {
+        ToWorker::Adopt => match session_bin::decode(&buffers.pop().unwrap_or_default()) {
             Ok(session) => SESSION.with(|s| *s.borrow_mut() = Some(session)),
-            Err(e) => post_error(&e.to_string()),
+            Err(e) => post_error(e.to_string()),
         },
-        "summarize" => SESSION.with(|s| match &*s.borrow() {
+        ToWorker::Summarize { .. } => SESSION.with(|s| match &*s.borrow() {
             Some(session) => summarize_and_post(session, weights),
-            None => post_error("no session is loaded; open one first"),
+            None => post_error("no session is loaded; open one first".into()),
         }),
-        other => post_error(&format!("worker: unknown message '{other}'")),
     }
 }
 
@@ -195,5 +131,5 @@ pub fn start() {
         Closure::<dyn FnMut(MessageEvent)>::new(move |ev: MessageEvent| handle(ev.data()));
     scope().set_onmessage(Some(on_message.as_ref().unchecked_ref()));
     on_message.forget();
-    post("ready", &[], None);
+    post(&ToPage::Ready, &[]);
 }

@@ -39,33 +39,21 @@ impl ThreeFlowApp {
         }
         self.start_job(State::Loading, format!("reading {name}"));
         let Some(link) = &mut self.link else { return };
-        let msg = Object::new();
-        let weights = Array::new();
-        for w in self.weights.values.0 {
-            weights.push(&JsValue::from_f64(w));
-        }
-        set(&msg, "weights", &weights);
-        set(&msg, "name", &JsValue::from_str(&name));
+        let weights = self.weights.values.0;
         let is_zip = files.len() == 1 && files[0].0.to_ascii_lowercase().ends_with(".zip");
         if is_zip {
-            let buf = Uint8Array::from(files[0].1.as_slice()).buffer();
-            set(&msg, "kind", &JsValue::from_str("open"));
-            set(&msg, "data", &buf);
-            link.send(msg.into(), Some(Array::of1(&buf)));
+            link.send(&ToWorker::Open { name, weights }, &[&files[0].1]);
         } else {
-            let arr = Array::new();
-            let transfer = Array::new();
-            for (n, b) in &files {
-                let f = Object::new();
-                let buf = Uint8Array::from(b.as_slice()).buffer();
-                set(&f, "name", &JsValue::from_str(n));
-                set(&f, "data", &buf);
-                transfer.push(&buf);
-                arr.push(&f);
-            }
-            set(&msg, "kind", &JsValue::from_str("files"));
-            set(&msg, "files", &arr);
-            link.send(msg.into(), Some(transfer));
+            let names = files.iter().map(|f| f.0.clone()).collect();
+            let buffers: Vec<&[u8]> = files.iter().map(|f| f.1.as_slice()).collect();
+            link.send(
+                &ToWorker::Files {
+                    name,
+                    names,
+                    weights,
+                },
+                &buffers,
+            );
         }
         // The previous session stays on screen (and comes back on cancel) until the new
         // one's summary arrives.
@@ -80,15 +68,9 @@ impl ThreeFlowApp {
             .as_mut()
             .and_then(|l| l.summary.as_mut())
             .map(|s| s.view.moment(&s.levels));
-        let msg = Object::new();
-        set(&msg, "kind", &JsValue::from_str("summarize"));
-        let weights = Array::new();
-        for w in self.weights.values.0 {
-            weights.push(&JsValue::from_f64(w));
-        }
-        set(&msg, "weights", &weights);
+        let weights = self.weights.values.0;
         if let Some(link) = &mut self.link {
-            link.send(msg.into(), None);
+            link.send(&ToWorker::Summarize { weights }, &[]);
         }
         self.start_job(State::Summarizing, "summarizing".into());
     }
@@ -107,11 +89,7 @@ impl ThreeFlowApp {
             // The new worker has no session: hand it the one the page shows, so that
             // re-summarizing still works after a cancel.
             if let Some(l) = self.loaded.as_ref().filter(|l| l.summary.is_some()) {
-                let buf = Uint8Array::from(session_bin::encode(&l.session).as_slice()).buffer();
-                let msg = Object::new();
-                set(&msg, "kind", &JsValue::from_str("adopt"));
-                set(&msg, "data", &buf);
-                link.send(msg.into(), Some(Array::of1(&buf)));
+                link.send(&ToWorker::Adopt, &[&session_bin::encode(&l.session)]);
             }
         }
         // A cancel goes back to the summary on screen, if any; else the page is idle.
@@ -127,7 +105,7 @@ impl ThreeFlowApp {
 
     pub(super) fn handle(&mut self, msg: Msg) {
         match msg {
-            Msg::Ready => {
+            Msg::Worker(ToPage::Ready, _) => {
                 if let Some(l) = &mut self.link {
                     l.on_ready();
                 }
@@ -137,44 +115,46 @@ impl ThreeFlowApp {
                     self.progress = total.map_or(0.0, |t| if t > 0.0 { done / t } else { 0.0 });
                 }
             }
-            Msg::Progress { phase, done, total } => {
-                let label = match phase.as_str() {
-                    "reading" => "reading snapshots",
-                    "graph" => "building the dependency graph",
-                    _ => "summarizing",
-                };
+            Msg::Worker(ToPage::Progress { phase, done, total }, _) => {
+                let phase = crate::flow::Phase::from(phase);
+                let label = phase.label();
                 if label != self.phase {
                     self.phase = label.to_string();
                     self.phase_started = now_ms();
                 }
-                self.state = if phase == "reading" {
+                self.state = if phase == crate::flow::Phase::Reading {
                     State::Loading
                 } else {
                     State::Summarizing
                 };
-                self.progress = if total > 0.0 { done / total } else { 0.0 };
+                self.progress = if total > 0 {
+                    done as f64 / total as f64
+                } else {
+                    0.0
+                };
                 // Each phase is announced as it starts, even one shorter than a frame.
                 self.publish_status();
             }
-            Msg::Session { data, info } => match session_bin::decode(&data) {
-                Ok(session) => {
-                    let v: serde_json::Value = serde_json::from_str(&info).unwrap_or_default();
-                    self.read_seconds = v["seconds"].as_f64();
-                    let name = session
-                        .snapshots
-                        .first()
-                        .map(|s| s.name.clone())
-                        .unwrap_or_default();
-                    self.incoming = Some(Loaded {
-                        name,
-                        session,
-                        summary: None,
-                    });
-                    self.state = State::Summarizing;
+            Msg::Worker(ToPage::Session { info }, buffers) => {
+                match session_bin::decode(buffers.first().map_or(&[][..], |b| b.as_slice())) {
+                    Ok(session) => {
+                        self.read_seconds = Some(info.seconds);
+                        let name = session
+                            .snapshots
+                            .first()
+                            .map(|s| s.name.clone())
+                            .unwrap_or_default();
+                        self.incoming = Some(Loaded {
+                            name,
+                            session,
+                            summary: None,
+                        });
+                        self.state = State::Summarizing;
+                    }
+                    Err(e) => self.set_error(e.to_string()),
                 }
-                Err(e) => self.set_error(e.to_string()),
-            },
-            Msg::Summary { json, seconds } => {
+            }
+            Msg::Worker(ToPage::Summary { json, seconds }, _) => {
                 self.arrived = Some((json, seconds));
                 self.state = State::Summarizing;
                 self.phase = "building the levels of detail".into();
@@ -182,6 +162,7 @@ impl ThreeFlowApp {
                 self.progress = 0.0;
                 self.publish_status();
             }
+            Msg::Worker(ToPage::Error { message }, _) => self.set_error(message),
             Msg::Error(e) => self.set_error(e),
             Msg::Open(name, files) => self.open(name, files),
             // A cancelled (or superseded) download's end, or failure, is not news.

@@ -10,7 +10,7 @@ pub(super) struct WorkerLink {
     pub(super) worker: web_sys::Worker,
     pub(super) epoch: Rc<std::cell::Cell<u64>>,
     pub(super) ready: bool,
-    pub(super) queued: Vec<(JsValue, Option<Array>)>,
+    pub(super) queued: Vec<(JsValue, Array)>,
     pub(super) inbox: Inbox,
     pub(super) ctx: egui::Context,
     pub(super) _on_message: Closure<dyn FnMut(web_sys::MessageEvent)>,
@@ -32,32 +32,13 @@ impl WorkerLink {
                 if current.get() != mine {
                     return; // from a worker stopped since
                 }
-                let d = ev.data();
-                let kind = get(&d, "kind").as_string().unwrap_or_default();
-                let msg = match kind.as_str() {
-                    "ready" => Msg::Ready,
-                    "progress" => Msg::Progress {
-                        phase: get(&d, "phase").as_string().unwrap_or_default(),
-                        done: get(&d, "done").as_f64().unwrap_or(0.0),
-                        total: get(&d, "total").as_f64().unwrap_or(1.0),
-                    },
-                    "session" => Msg::Session {
-                        data: Uint8Array::new(&get(&d, "data")).to_vec(),
-                        info: get(&d, "info").as_string().unwrap_or_default(),
-                    },
-                    "summary" => Msg::Summary {
-                        json: get(&d, "json").as_string().unwrap_or_default(),
-                        seconds: get(&d, "seconds").as_f64().unwrap_or(0.0),
-                    },
-                    _ => Msg::Error(
-                        get(&d, "message")
-                            .as_string()
-                            .unwrap_or_else(|| "the worker failed".into()),
-                    ),
+                let msg = match wire::open::<ToPage>(&ev.data(), "the worker") {
+                    Ok((m, buffers)) => Msg::Worker(m, buffers),
+                    Err(e) => Msg::Error(e),
                 };
                 // Progress repaints at most 5 times a second: where the page renders on
                 // the CPU, every repaint competes with the worker.
-                let progress = matches!(msg, Msg::Progress { .. });
+                let progress = matches!(msg, Msg::Worker(ToPage::Progress { .. }, _));
                 ib.borrow_mut().push_back(msg);
                 if progress {
                     c.request_repaint_after(std::time::Duration::from_millis(200));
@@ -91,17 +72,18 @@ impl WorkerLink {
         })
     }
 
-    /// Posts `msg`, moving (not copying) the buffers in `transfer`.
-    pub(super) fn send(&mut self, msg: JsValue, transfer: Option<Array>) {
+    /// Posts `msg` with its `buffers` (copied once into JS, then moved to the worker).
+    pub(super) fn send(&mut self, msg: &ToWorker, buffers: &[&[u8]]) {
+        let (v, transfer) = wire::envelope(msg, buffers);
+        self.post(v, transfer);
+    }
+
+    fn post(&mut self, v: JsValue, transfer: Array) {
         if !self.ready {
-            self.queued.push((msg, transfer));
+            self.queued.push((v, transfer));
             return;
         }
-        let r = match transfer {
-            Some(t) => self.worker.post_message_with_transfer(&msg, &t),
-            None => self.worker.post_message(&msg),
-        };
-        if let Err(e) = r {
+        if let Err(e) = self.worker.post_message_with_transfer(&v, &transfer) {
             self.inbox
                 .borrow_mut()
                 .push_back(Msg::Error(format!("could not reach the worker: {e:?}")));
@@ -110,8 +92,8 @@ impl WorkerLink {
 
     pub(super) fn on_ready(&mut self) {
         self.ready = true;
-        for (m, t) in std::mem::take(&mut self.queued) {
-            self.send(m, t);
+        for (v, t) in std::mem::take(&mut self.queued) {
+            self.post(v, t);
         }
     }
 
@@ -119,16 +101,9 @@ impl WorkerLink {
         self.worker.terminate();
         self.epoch.set(self.epoch.get() + 1);
         // What the old worker said and the page has not read yet is void too.
-        self.inbox.borrow_mut().retain(|m| {
-            !matches!(
-                m,
-                Msg::Ready
-                    | Msg::Progress { .. }
-                    | Msg::Session { .. }
-                    | Msg::Summary { .. }
-                    | Msg::Error(_)
-            )
-        });
+        self.inbox
+            .borrow_mut()
+            .retain(|m| !matches!(m, Msg::Worker(..) | Msg::Error(_)));
         *self = WorkerLink::spawn(self.inbox.clone(), self.ctx.clone(), self.epoch.clone())?;
         Ok(())
     }

@@ -1,0 +1,310 @@
+//! The page ↔ worker protocol, one typed message each way, used by both ends.
+//!
+//! A message travels as `{msg: "<JSON of the enum>", buffers: [ArrayBuffer…]}`: the
+//! enum as serde writes it (tagged by `kind`), and its bulk bytes (a zip, snapshot files,
+//! an encoded session) beside it as transferred buffers, never inside the JSON. Reading a
+//! message checks it whole: an unknown kind, a missing or mistyped field, invalid
+//! weights or the wrong number of buffers is an error that names what is wrong.
+
+use crate::flow::{Phase, Weights};
+use serde::{Deserialize, Serialize};
+
+/// Page → worker.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum ToWorker {
+    /// Read a zip (the one buffer), then summarize it.
+    Open {
+        /// The file's name, for messages.
+        name: String,
+        /// The cost weights.
+        weights: [f64; 4],
+    },
+    /// Read loose snapshot files (one buffer each, in `names`' order), then summarize.
+    Files {
+        /// What the files are called together, for messages.
+        name: String,
+        /// Each file's name.
+        names: Vec<String>,
+        /// The cost weights.
+        weights: [f64; 4],
+    },
+    /// Summarize the session the worker holds again.
+    Summarize {
+        /// The cost weights.
+        weights: [f64; 4],
+    },
+    /// A fresh worker (after a cancel) takes over the page's session (the one buffer,
+    /// `session_bin`).
+    Adopt,
+}
+
+/// What the worker is doing, as the protocol spells it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WorkPhase {
+    /// Reading and diffing snapshots.
+    Reading,
+    /// Building the dependency graph.
+    Graph,
+    /// Greedy contraction.
+    Summarizing,
+}
+
+impl From<Phase> for WorkPhase {
+    fn from(p: Phase) -> WorkPhase {
+        match p {
+            Phase::Reading => WorkPhase::Reading,
+            Phase::Graph => WorkPhase::Graph,
+            Phase::Summarizing => WorkPhase::Summarizing,
+        }
+    }
+}
+
+impl From<WorkPhase> for Phase {
+    fn from(p: WorkPhase) -> Phase {
+        match p {
+            WorkPhase::Reading => Phase::Reading,
+            WorkPhase::Graph => Phase::Graph,
+            WorkPhase::Summarizing => Phase::Summarizing,
+        }
+    }
+}
+
+/// What the worker says of a session it read.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SessionInfo {
+    /// Snapshots read.
+    pub snapshots: usize,
+    /// Files in the archive that were not snapshots.
+    pub skipped: Vec<String>,
+    /// Seconds spent reading and diffing.
+    pub seconds: f64,
+}
+
+/// Worker → page.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum ToPage {
+    /// The worker listens (messages posted before this would be lost).
+    Ready,
+    /// `done` of `total` units of `phase`.
+    Progress {
+        /// The phase.
+        phase: WorkPhase,
+        /// Units done.
+        done: u64,
+        /// Units in all.
+        total: u64,
+    },
+    /// The session was read (the one buffer, `session_bin`); its summary follows.
+    Session {
+        /// What was read.
+        info: SessionInfo,
+    },
+    /// The summary, as summary.json.
+    Summary {
+        /// summary.json's text.
+        json: String,
+        /// Seconds spent summarizing.
+        seconds: f64,
+    },
+    /// Something went wrong; the message says what and what to do.
+    Error {
+        /// For the visitor.
+        message: String,
+    },
+}
+
+/// A message's buffers: how many each kind carries.
+pub trait Buffers {
+    /// The number of buffers this message travels with.
+    fn buffers(&self) -> usize;
+}
+
+impl Buffers for ToWorker {
+    fn buffers(&self) -> usize {
+        match self {
+            ToWorker::Open { .. } | ToWorker::Adopt => 1,
+            ToWorker::Files { names, .. } => names.len(),
+            ToWorker::Summarize { .. } => 0,
+        }
+    }
+}
+
+impl Buffers for ToPage {
+    fn buffers(&self) -> usize {
+        match self {
+            ToPage::Session { .. } => 1,
+            _ => 0,
+        }
+    }
+}
+
+impl ToWorker {
+    /// The weights the message carries, checked.
+    pub fn weights(&self) -> Option<Result<Weights, String>> {
+        let w = match self {
+            ToWorker::Open { weights, .. }
+            | ToWorker::Files { weights, .. }
+            | ToWorker::Summarize { weights } => Weights(*weights),
+            ToWorker::Adopt => return None,
+        };
+        Some(
+            w.validate()
+                .map(|_| w)
+                .map_err(|e| format!("the weights sent to the worker are refused: {e}")),
+        )
+    }
+}
+
+/// The JSON a message travels as.
+pub fn encode<T: Serialize>(msg: &T) -> String {
+    // These enums hold only strings, numbers and lists: serializing cannot fail.
+    serde_json::to_string(msg).unwrap_or_default()
+}
+
+/// Reads a message and checks that it came with as many buffers as its kind carries;
+/// `from` names the sender in the error ("the worker", "the page").
+pub fn decode<T>(json: &str, buffers: usize, from: &str) -> Result<T, String>
+where
+    T: for<'de> Deserialize<'de> + Buffers,
+{
+    let msg: T = serde_json::from_str(json)
+        .map_err(|e| format!("a message from {from} is malformed ({e}); reload the page"))?;
+    if msg.buffers() != buffers {
+        return Err(format!(
+            "a message from {from} came with {buffers} buffers instead of {}; reload the page",
+            msg.buffers()
+        ));
+    }
+    Ok(msg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn every_to_worker() -> Vec<ToWorker> {
+        vec![
+            ToWorker::Open {
+                name: "a.zip".into(),
+                weights: [2.0, 1.0, 4.0, 14.0],
+            },
+            ToWorker::Files {
+                name: "2 files".into(),
+                names: vec!["1.obj".into(), "2.obj".into()],
+                weights: [1.0, 0.0, 0.0, 0.0],
+            },
+            ToWorker::Summarize {
+                weights: [2.0, 1.0, 4.0, 14.0],
+            },
+            ToWorker::Adopt,
+        ]
+    }
+
+    fn every_to_page() -> Vec<ToPage> {
+        vec![
+            ToPage::Ready,
+            ToPage::Progress {
+                phase: WorkPhase::Graph,
+                done: 3,
+                total: 9,
+            },
+            ToPage::Session {
+                info: SessionInfo {
+                    snapshots: 25,
+                    skipped: vec!["notes.txt".into()],
+                    seconds: 0.25,
+                },
+            },
+            ToPage::Summary {
+                json: "{\"merges\":[]}".into(),
+                seconds: 0.5,
+            },
+            ToPage::Error {
+                message: "a.zip › 1.obj, line 7: bad index".into(),
+            },
+        ]
+    }
+
+    #[test]
+    fn every_message_reads_back_as_sent() {
+        for m in every_to_worker() {
+            let back: ToWorker = decode(&encode(&m), m.buffers(), "the page").expect("reads");
+            assert_eq!(back, m);
+        }
+        for m in every_to_page() {
+            let back: ToPage = decode(&encode(&m), m.buffers(), "the worker").expect("reads");
+            assert_eq!(back, m);
+        }
+        assert_eq!(
+            encode(&ToPage::Progress {
+                phase: WorkPhase::Reading,
+                done: 1,
+                total: 2
+            }),
+            r#"{"kind":"progress","phase":"reading","done":1,"total":2}"#
+        );
+    }
+
+    #[test]
+    fn a_malformed_message_is_an_error_never_a_default() {
+        for (json, want) in [
+            (r#"{"kind":"progress","phase":"reading","done":1}"#, "total"),
+            (
+                r#"{"kind":"progress","phase":"dreaming","done":1,"total":2}"#,
+                "dreaming",
+            ),
+            (
+                r#"{"kind":"progress","phase":"graph","done":"1","total":2}"#,
+                "invalid type",
+            ),
+            (r#"{"kind":"summary","json":"{}"}"#, "seconds"),
+            (r#"{"kind":"hello"}"#, "hello"),
+            (
+                r#"{"kind":"summary","json":"{}","seconds":1,"extra":1}"#,
+                "extra",
+            ),
+            ("not json", "malformed"),
+        ] {
+            let e = decode::<ToPage>(json, 0, "the worker").expect_err(json);
+            assert!(e.contains(want) && e.contains("the worker"), "{json}: {e}");
+        }
+        let e = decode::<ToPage>(
+            r#"{"kind":"session","info":{"snapshots":1,"skipped":[],"seconds":0}}"#,
+            0,
+            "the worker",
+        )
+        .expect_err("no buffer");
+        assert!(e.contains("0 buffers instead of 1"), "{e}");
+        let e = decode::<ToWorker>(
+            r#"{"kind":"files","name":"x","names":["a.obj"],"weights":[1,1,1,1]}"#,
+            2,
+            "the page",
+        )
+        .expect_err("two buffers for one name");
+        assert!(e.contains("2 buffers instead of 1"), "{e}");
+    }
+
+    #[test]
+    fn weights_are_checked_where_they_arrive() {
+        let ok = ToWorker::Summarize {
+            weights: [2.0, 1.0, 4.0, 14.0],
+        };
+        assert_eq!(ok.weights(), Some(Ok(Weights([2.0, 1.0, 4.0, 14.0]))));
+        let bad = ToWorker::Summarize {
+            weights: [-1.0, 1.0, 4.0, 14.0],
+        };
+        assert!(matches!(bad.weights(), Some(Err(e)) if e.contains("refused")));
+        assert_eq!(ToWorker::Adopt.weights(), None);
+    }
+
+    #[test]
+    fn phases_map_both_ways() {
+        for p in [Phase::Reading, Phase::Graph, Phase::Summarizing] {
+            assert_eq!(Phase::from(WorkPhase::from(p)), p);
+        }
+    }
+}
