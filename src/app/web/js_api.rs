@@ -45,159 +45,64 @@ pub(super) fn settings_of(v: &JsValue) -> Result<Vec<Setting>, String> {
 }
 
 impl ThreeFlowApp {
-    pub(super) fn status_object(&self) -> JsValue {
-        let o = Object::new();
-        set(&o, "state", &JsValue::from_str(self.state.name()));
-        set(
-            &o,
-            "progress",
-            &JsValue::from_f64(self.progress.clamp(0.0, 1.0)),
-        );
-        set(
-            &o,
-            "error",
-            &self
-                .error
-                .as_deref()
-                .map(JsValue::from_str)
-                .unwrap_or(JsValue::NULL),
-        );
-        set(&o, "phase", &JsValue::from_str(&self.phase));
-        set(&o, "job", &JsValue::from_f64(self.job as f64));
-        for (k, v) in [
-            ("meshVersion", self.mesh_version),
-            ("drawnVersion", self.drawn_version),
-            ("framed", self.framed),
-            ("edgeSegments", self.edge_segments as u64),
-            ("stepAdded", self.step_counts.0 as u64),
-            ("stepDeleted", self.step_counts.1 as u64),
-        ] {
-            set(&o, k, &JsValue::from_f64(v as f64));
-        }
-        set(
-            &o,
-            "rescale",
-            &JsValue::from_str(if self.display.level_rescale {
+    pub(super) fn status(&self) -> Status {
+        let summary = self.loaded.as_ref().and_then(|l| l.summary.as_ref());
+        let (lo, hi) = self.camera.distance_limits();
+        Status {
+            state: self.state,
+            progress: self.progress.clamp(0.0, 1.0),
+            error: self.error.clone(),
+            phase: self.phase.clone(),
+            job: self.job,
+            mesh_version: self.mesh_version,
+            drawn_version: self.drawn_version,
+            framed: self.framed,
+            edge_segments: self.edge_segments,
+            step_added: self.step_counts.0,
+            step_deleted: self.step_counts.1,
+            rescale: if self.display.level_rescale {
                 "level"
             } else {
                 "local"
-            }),
-        );
-        set(&o, "renderer", &JsValue::from_str(&self.renderer));
-        for (k, v) in [
-            ("wireframe", self.display.wireframe),
-            ("highlight", self.display.highlight),
-            ("strokes", self.display.strokes),
-            ("before", self.display.before),
-            ("legend", self.display.legend),
-            ("dropTarget", self.drop_hover),
-            ("settingsOpen", self.page.side_panel || self.settings_open),
-            ("sidePanel", self.page.side_panel),
-            ("fullscreen", self.fullscreen),
-            ("fromInitial", self.from_initial),
-        ] {
-            set(&o, k, &JsValue::from_bool(v));
+            },
+            renderer: self.renderer.clone(),
+            wireframe: self.display.wireframe,
+            highlight: self.display.highlight,
+            strokes: self.display.strokes,
+            before: self.display.before,
+            legend: self.display.legend,
+            drop_target: self.drop_hover,
+            settings_open: self.page.side_panel || self.settings_open,
+            side_panel: self.page.side_panel,
+            fullscreen: self.fullscreen,
+            from_initial: self.from_initial,
+            notice: self.notice.as_ref().map(|(t, _)| t.clone()),
+            weights: self.weights.values.0,
+            snapshots: self.loaded.as_ref().map_or(0, |l| l.session.num_deltas()),
+            levels: summary.map_or(0, |s| s.levels.num_levels()),
+            faces: self.mesh_faces,
+            level: summary.map(|s| s.view.rows[s.view.row]),
+            step: summary.map(|s| s.view.step),
+            select_to_frame_ms: self.select_to_frame_ms,
+            stroke_segments: self.stroke_segments,
+            camera: CameraStatus {
+                yaw: self.camera.yaw,
+                pitch: self.camera.pitch,
+                distance: self.camera.distance,
+                min_distance: lo,
+                max_distance: hi,
+                model_radius: self.camera.model_radius,
+            },
+            mesh_build_ms: self.mesh_build_ms,
+            worker_summarize_seconds: self.worker_seconds,
+            worker_read_seconds: self.read_seconds,
         }
-        set(
-            &o,
-            "notice",
-            &self
-                .notice
-                .as_ref()
-                .map(|(t, _)| JsValue::from_str(t))
-                .unwrap_or(JsValue::NULL),
-        );
-        let w = Array::new();
-        for v in self.weights.values.0 {
-            w.push(&JsValue::from_f64(v));
-        }
-        set(&o, "weights", &w);
-        let (snaps, levels) = match &self.loaded {
-            Some(l) => (
-                l.session.num_deltas() as f64,
-                l.summary
-                    .as_ref()
-                    .map_or(0.0, |s| s.levels.num_levels() as f64),
-            ),
-            None => (0.0, 0.0),
-        };
-        set(&o, "snapshots", &JsValue::from_f64(snaps));
-        set(&o, "levels", &JsValue::from_f64(levels));
-        set(&o, "faces", &JsValue::from_f64(self.mesh_faces as f64));
-        if let Some(s) = self.loaded.as_ref().and_then(|l| l.summary.as_ref()) {
-            set(
-                &o,
-                "level",
-                &JsValue::from_f64(s.view.rows[s.view.row] as f64),
-            );
-            set(&o, "step", &JsValue::from_f64(s.view.step as f64));
-        }
-        set(
-            &o,
-            "selectToFrameMs",
-            &self
-                .select_to_frame_ms
-                .map(JsValue::from_f64)
-                .unwrap_or(JsValue::NULL),
-        );
-        set(
-            &o,
-            "strokeSegments",
-            &JsValue::from_f64(self.stroke_segments as f64),
-        );
-        let cam = Object::new();
-        set(&cam, "yaw", &JsValue::from_f64(self.camera.yaw as f64));
-        set(&cam, "pitch", &JsValue::from_f64(self.camera.pitch as f64));
-        set(
-            &cam,
-            "distance",
-            &JsValue::from_f64(self.camera.distance as f64),
-        );
-        let (lo, hi) = self.camera.distance_limits();
-        set(&cam, "minDistance", &JsValue::from_f64(lo as f64));
-        set(&cam, "maxDistance", &JsValue::from_f64(hi as f64));
-        set(
-            &cam,
-            "modelRadius",
-            &JsValue::from_f64(self.camera.model_radius as f64),
-        );
-        set(&o, "camera", &cam);
-        set(
-            &o,
-            "meshBuildMs",
-            &self
-                .mesh_build_ms
-                .map(JsValue::from_f64)
-                .unwrap_or(JsValue::NULL),
-        );
-        set(
-            &o,
-            "workerSummarizeSeconds",
-            &self
-                .worker_seconds
-                .map(JsValue::from_f64)
-                .unwrap_or(JsValue::NULL),
-        );
-        set(
-            &o,
-            "workerReadSeconds",
-            &self
-                .read_seconds
-                .map(JsValue::from_f64)
-                .unwrap_or(JsValue::NULL),
-        );
-        o.into()
     }
 
     pub(super) fn publish_status(&mut self) {
-        let obj = self.status_object();
-        let key = format!(
-            "{}|{}|{:?}|{}",
-            self.state.name(),
-            self.phase,
-            self.error,
-            self.job
-        );
+        let status = self.status();
+        let obj = js_sys::JSON::parse(&status.to_json()).unwrap_or(JsValue::NULL);
+        let key = status.event_key();
         let mut b = self.bridge.borrow_mut();
         b.status = Some(obj.clone());
         let layout = Object::new();
@@ -235,8 +140,8 @@ impl ThreeFlowApp {
         set(&layout, "rows", &rows);
         b.layout = Some(layout.into());
         drop(b);
-        if key != self.last_status {
-            self.last_status = key;
+        if Some(&key) != self.last_status.as_ref() {
+            self.last_status = Some(key);
             let text = match &self.error {
                 Some(e) => format!("error: {e}"),
                 None => format!("{}: {}", self.state.name(), self.phase),

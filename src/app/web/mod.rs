@@ -9,6 +9,7 @@
 
 use super::layout::{self, PageLayout};
 use super::state::{Command, Moment, ViewState};
+use super::status::{CameraStatus, State, Status};
 use super::theme;
 use super::weights::WeightFields;
 use crate::flow::levels::Levels;
@@ -19,6 +20,8 @@ use crate::render::camera::OrbitCamera;
 use crate::render::mesh_renderer::{self, MeshCallback, MeshUniforms, PendingMesh};
 use crate::render::step_mesh::{self, StepView};
 use crate::words::count;
+use crate::worker::protocol::{ToPage, ToWorker};
+use crate::worker::wire;
 use eframe::egui::{self, Color32, Rect, Sense, Stroke, StrokeKind, Vec2};
 use eframe::egui_wgpu::{self, wgpu};
 use js_sys::{Array, Object, Reflect, Uint8Array};
@@ -55,20 +58,8 @@ static ENGAGED: AtomicBool = AtomicBool::new(false);
 
 /// Messages arriving from the worker, downloads and the file picker.
 enum Msg {
-    Ready,
-    Progress {
-        phase: String,
-        done: f64,
-        total: f64,
-    },
-    Session {
-        data: Vec<u8>,
-        info: String,
-    },
-    Summary {
-        json: String,
-        seconds: f64,
-    },
+    /// From the worker, with the buffers it sent.
+    Worker(ToPage, Vec<Vec<u8>>),
     Error(String),
     /// Bytes to open: (name, files); one `.zip` is opened as an archive.
     Open(String, Vec<(String, Vec<u8>)>),
@@ -82,28 +73,6 @@ enum Msg {
 }
 
 type Inbox = Rc<RefCell<VecDeque<Msg>>>;
-
-/// What the JS API and the status event report.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum State {
-    Idle,
-    Loading,
-    Summarizing,
-    Ready,
-    Error,
-}
-
-impl State {
-    fn name(self) -> &'static str {
-        match self {
-            State::Idle => "idle",
-            State::Loading => "loading",
-            State::Summarizing => "summarizing",
-            State::Ready => "ready",
-            State::Error => "error",
-        }
-    }
-}
 
 /// A step's merged delta and the highlight marks of its added faces.
 type StepMarks = (StepDelta, Vec<Vec<Mark>>);
@@ -203,7 +172,7 @@ pub struct ThreeFlowApp {
     mesh_version: u64,
     mesh_faces: usize,
     generation: u64,
-    last_status: String,
+    last_status: Option<(State, String, Option<String>, u64)>,
     select_started: Option<f64>,
     select_to_frame_ms: Option<f64>,
     mesh_build_ms: Option<f64>,
@@ -293,7 +262,7 @@ impl ThreeFlowApp {
             mesh_version: 0,
             mesh_faces: 0,
             generation: 0,
-            last_status: String::new(),
+            last_status: None,
             select_started: None,
             select_to_frame_ms: None,
             mesh_build_ms: None,
@@ -338,7 +307,7 @@ impl ThreeFlowApp {
 
 impl ThreeFlowApp {
     fn busy(&self) -> bool {
-        matches!(self.state, State::Loading | State::Summarizing)
+        self.state.busy()
     }
 }
 

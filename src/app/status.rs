@@ -1,0 +1,309 @@
+//! What `window.threedflow.status()` returns and the `threedflow-status` event carries:
+//! one serializable struct, built by the page each frame and handed to JavaScript as
+//! JSON, so that its field names are fixed here and tested natively.
+
+use serde::Serialize;
+
+/// Where the page is with its job.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum State {
+    /// Nothing on screen, nothing running.
+    Idle,
+    /// Downloading or reading a session.
+    Loading,
+    /// Building the graph, contracting, building the levels.
+    Summarizing,
+    /// A summary on screen, nothing running.
+    Ready,
+    /// The last job failed (`error` says why).
+    Error,
+}
+
+impl State {
+    /// Its name, as the status spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            State::Idle => "idle",
+            State::Loading => "loading",
+            State::Summarizing => "summarizing",
+            State::Ready => "ready",
+            State::Error => "error",
+        }
+    }
+
+    /// A job is running.
+    pub fn busy(self) -> bool {
+        matches!(self, State::Loading | State::Summarizing)
+    }
+}
+
+/// The camera, as the status reports it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct CameraStatus {
+    /// Yaw (radians).
+    pub yaw: f32,
+    /// Pitch (radians).
+    pub pitch: f32,
+    /// Distance to the target.
+    pub distance: f32,
+    /// The closest zoom.
+    pub min_distance: f32,
+    /// The farthest zoom.
+    pub max_distance: f32,
+    /// The radius of the model framed.
+    pub model_radius: f32,
+}
+
+/// The page's status.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Status {
+    /// Where the page is.
+    pub state: State,
+    /// The phase's progress, 0..1.
+    pub progress: f64,
+    /// The last error, if the page shows one.
+    pub error: Option<String>,
+    /// What the job is doing ("reading snapshots", "cancelled", "ready"…).
+    pub phase: String,
+    /// Number of the latest job (load, open, re-summarize) started.
+    pub job: u64,
+    /// Meshes built for the view.
+    pub mesh_version: u64,
+    /// The mesh version whose frame has been drawn.
+    pub drawn_version: u64,
+    /// Times the camera was framed on the model.
+    pub framed: u64,
+    /// Outline and wireframe segments drawn.
+    pub edge_segments: usize,
+    /// Faces the selected step adds (over its shown span).
+    pub step_added: usize,
+    /// Faces the selected step deletes.
+    pub step_deleted: usize,
+    /// "local" (the step's largest change) or "level".
+    pub rescale: &'static str,
+    /// "webgpu" or "webgl".
+    pub renderer: String,
+    /// Wireframe on.
+    pub wireframe: bool,
+    /// Highlight on.
+    pub highlight: bool,
+    /// Brush strokes on.
+    pub strokes: bool,
+    /// Showing the mesh before the step.
+    pub before: bool,
+    /// The legend is unfolded.
+    pub legend: bool,
+    /// Files are dragged over the page.
+    pub drop_target: bool,
+    /// The settings are in sight (side panel, or open over the view).
+    pub settings_open: bool,
+    /// The page has room for the side panel.
+    pub side_panel: bool,
+    /// Only the 3D view is shown.
+    pub fullscreen: bool,
+    /// The selected step is shown against the first snapshot.
+    pub from_initial: bool,
+    /// A notice shown for a few seconds ("saved 3dflow.png").
+    pub notice: Option<String>,
+    /// The cost weights in use.
+    pub weights: [f64; 4],
+    /// Snapshots of the session on screen (0: none).
+    pub snapshots: usize,
+    /// Levels of its summary (0: none).
+    pub levels: usize,
+    /// Faces on screen.
+    pub faces: usize,
+    /// The selected level (number of steps), with a summary.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub level: Option<usize>,
+    /// The selected step (0-based), with a summary.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step: Option<usize>,
+    /// From a selection to its frame drawn (ms).
+    pub select_to_frame_ms: Option<f64>,
+    /// Stroke segments drawn.
+    pub stroke_segments: usize,
+    /// The camera.
+    pub camera: CameraStatus,
+    /// Building the last step mesh (ms).
+    pub mesh_build_ms: Option<f64>,
+    /// The worker's summarize time (s).
+    pub worker_summarize_seconds: Option<f64>,
+    /// The worker's read time (s).
+    pub worker_read_seconds: Option<f64>,
+}
+
+impl Status {
+    /// The JSON handed to JavaScript.
+    pub fn to_json(&self) -> String {
+        // Plain numbers, strings and booleans: serializing cannot fail (a NaN becomes null).
+        serde_json::to_string(self).unwrap_or_else(|_| "null".into())
+    }
+
+    /// What changes the `threedflow-status` event is sent for: the state, phase, error
+    /// and job (not every frame's numbers).
+    pub fn event_key(&self) -> (State, String, Option<String>, u64) {
+        (self.state, self.phase.clone(), self.error.clone(), self.job)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Status {
+        Status {
+            state: State::Ready,
+            progress: 1.0,
+            error: None,
+            phase: "ready".into(),
+            job: 2,
+            mesh_version: 1,
+            drawn_version: 1,
+            framed: 1,
+            edge_segments: 10,
+            step_added: 3,
+            step_deleted: 4,
+            rescale: "local",
+            renderer: "webgl".into(),
+            wireframe: false,
+            highlight: true,
+            strokes: true,
+            before: false,
+            legend: true,
+            drop_target: false,
+            settings_open: true,
+            side_panel: true,
+            fullscreen: false,
+            from_initial: false,
+            notice: None,
+            weights: [2.0, 1.0, 4.0, 14.0],
+            snapshots: 25,
+            levels: 25,
+            faces: 6144,
+            level: Some(8),
+            step: Some(7),
+            select_to_frame_ms: None,
+            stroke_segments: 88,
+            camera: CameraStatus::default(),
+            mesh_build_ms: Some(39.0),
+            worker_summarize_seconds: Some(0.03),
+            worker_read_seconds: Some(0.24),
+        }
+    }
+
+    #[test]
+    fn the_keys_are_the_documented_ones() {
+        let v: serde_json::Value = serde_json::from_str(&sample().to_json()).expect("json");
+        let keys: Vec<&str> = v
+            .as_object()
+            .expect("object")
+            .keys()
+            .map(|k| k.as_str())
+            .collect();
+        let mut want = vec![
+            "state",
+            "progress",
+            "error",
+            "phase",
+            "job",
+            "meshVersion",
+            "drawnVersion",
+            "framed",
+            "edgeSegments",
+            "stepAdded",
+            "stepDeleted",
+            "rescale",
+            "renderer",
+            "wireframe",
+            "highlight",
+            "strokes",
+            "before",
+            "legend",
+            "dropTarget",
+            "settingsOpen",
+            "sidePanel",
+            "fullscreen",
+            "fromInitial",
+            "notice",
+            "weights",
+            "snapshots",
+            "levels",
+            "faces",
+            "level",
+            "step",
+            "selectToFrameMs",
+            "strokeSegments",
+            "camera",
+            "meshBuildMs",
+            "workerSummarizeSeconds",
+            "workerReadSeconds",
+        ];
+        let mut got = keys.clone();
+        got.sort_unstable();
+        want.sort_unstable();
+        assert_eq!(got, want);
+        assert_eq!(v["state"], "ready");
+        assert_eq!(v["error"], serde_json::Value::Null);
+        assert_eq!(v["weights"], serde_json::json!([2.0, 1.0, 4.0, 14.0]));
+        let cam: Vec<&str> = v["camera"]
+            .as_object()
+            .expect("camera")
+            .keys()
+            .map(|k| k.as_str())
+            .collect();
+        for k in [
+            "yaw",
+            "pitch",
+            "distance",
+            "minDistance",
+            "maxDistance",
+            "modelRadius",
+        ] {
+            assert!(cam.contains(&k), "camera.{k}");
+        }
+    }
+
+    #[test]
+    fn state_names_are_what_serde_writes() {
+        for st in [
+            State::Idle,
+            State::Loading,
+            State::Summarizing,
+            State::Ready,
+            State::Error,
+        ] {
+            assert_eq!(
+                serde_json::to_string(&st).expect("json"),
+                format!("\"{}\"", st.name())
+            );
+        }
+    }
+
+    #[test]
+    fn without_a_summary_there_is_no_level_or_step() {
+        let mut s = sample();
+        s.level = None;
+        s.step = None;
+        s.state = State::Error;
+        s.error = Some("a.zip: not a zip".into());
+        let v: serde_json::Value = serde_json::from_str(&s.to_json()).expect("json");
+        assert!(v.get("level").is_none() && v.get("step").is_none());
+        assert_eq!(v["state"], "error");
+        assert_eq!(v["error"], "a.zip: not a zip");
+    }
+
+    #[test]
+    fn the_event_follows_state_phase_error_and_job_only() {
+        let a = sample();
+        let mut b = sample();
+        b.faces = 1;
+        b.camera.yaw = 2.0;
+        assert_eq!(a.event_key(), b.event_key());
+        b.job = 3;
+        assert_ne!(a.event_key(), b.event_key());
+    }
+}
