@@ -1,11 +1,12 @@
-//! The wgpu mesh pipeline inside egui's paint callback: built once at start-up and kept in
-//! `callback_resources`; `prepare` uploads the uniforms (and a new vertex buffer when the
-//! step changed), `paint` draws into egui's render pass, which has a depth buffer.
+//! The wgpu mesh pipelines (mesh, depth-tested edges, strokes): built once at start-up;
+//! [`MeshRenderer::prepare`] uploads the uniforms (and new vertex buffers when the step
+//! changed), [`MeshRenderer::paint`] draws into a render pass that has a depth buffer.
+//! Plain wgpu: the page hands it to egui in its 3D view (`app::web::paint`).
 
 use super::step_mesh::Vertex;
 use bytemuck::{Pod, Zeroable};
-use eframe::egui_wgpu::{self, wgpu};
-use std::sync::{Arc, Mutex};
+use eframe::egui_wgpu::wgpu;
+use std::sync::Arc;
 
 /// Keep in sync with `Uniforms` in shaders/mesh.wgsl.
 #[repr(C)]
@@ -20,7 +21,7 @@ pub struct MeshUniforms {
 }
 
 /// GPU resources, created once.
-pub struct MeshResources {
+pub struct MeshRenderer {
     pipeline: wgpu::RenderPipeline,
     line_pipeline: wgpu::RenderPipeline,
     edge_pipeline: wgpu::RenderPipeline,
@@ -46,9 +47,6 @@ pub struct Upload {
     /// Outline and wireframe segments (depth-tested).
     pub edges: Arc<Vec<Vertex>>,
 }
-
-/// New geometry waiting for upload.
-pub type PendingMesh = Arc<Mutex<Option<Upload>>>;
 
 fn vertex_buffer(
     device: &wgpu::Device,
@@ -146,54 +144,54 @@ fn pipeline(
     })
 }
 
-/// Builds the pipelines for egui's target and depth formats.
-pub fn init(rs: &egui_wgpu::RenderState, depth: Option<wgpu::TextureFormat>) {
-    let device = &rs.device;
-    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("mesh.wgsl"),
-        source: wgpu::ShaderSource::Wgsl(include_str!("shaders/mesh.wgsl").into()),
-    });
-    let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("mesh uniforms"),
-        entries: &[wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        }],
-    });
-    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("mesh"),
-        bind_group_layouts: &[Some(&bgl)],
-        immediate_size: 0,
-    });
-    let target = rs.target_format;
-    let build = |pass: PassKind| pipeline(device, &layout, &shader, target, depth, pass);
-    let pipeline = build(PassKind::Mesh);
-    let line_pipeline = build(PassKind::Strokes);
-    let edge_pipeline = build(PassKind::Edges);
-    let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("mesh uniforms"),
-        size: std::mem::size_of::<MeshUniforms>() as u64,
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("mesh uniforms"),
-        layout: &bgl,
-        entries: &[wgpu::BindGroupEntry {
-            binding: 0,
-            resource: uniforms.as_entire_binding(),
-        }],
-    });
-    rs.renderer
-        .write()
-        .callback_resources
-        .insert(MeshResources {
+impl MeshRenderer {
+    /// Builds the pipelines for the target's colour and depth formats.
+    pub fn new(
+        device: &wgpu::Device,
+        target: wgpu::TextureFormat,
+        depth: Option<wgpu::TextureFormat>,
+    ) -> MeshRenderer {
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("mesh.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shaders/mesh.wgsl").into()),
+        });
+        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("mesh uniforms"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("mesh"),
+            bind_group_layouts: &[Some(&bgl)],
+            immediate_size: 0,
+        });
+        let build = |pass: PassKind| pipeline(device, &layout, &shader, target, depth, pass);
+        let pipeline = build(PassKind::Mesh);
+        let line_pipeline = build(PassKind::Strokes);
+        let edge_pipeline = build(PassKind::Edges);
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("mesh uniforms"),
+            size: std::mem::size_of::<MeshUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("mesh uniforms"),
+            layout: &bgl,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniforms.as_entire_binding(),
+            }],
+        });
+        MeshRenderer {
             pipeline,
             line_pipeline,
             edge_pipeline,
@@ -206,32 +204,20 @@ pub fn init(rs: &egui_wgpu::RenderState, depth: Option<wgpu::TextureFormat>) {
             vertices: None,
             count: 0,
             uploaded: 0,
-        });
-}
+        }
+    }
 
-/// The per-frame callback: uniforms, and a handle to geometry waiting for upload.
-pub struct MeshCallback {
-    /// This frame's uniforms.
-    pub uniforms: MeshUniforms,
-    /// Geometry to upload when its version is new.
-    pub pending: PendingMesh,
-}
-
-impl egui_wgpu::CallbackTrait for MeshCallback {
-    fn prepare(
-        &self,
+    /// Writes this frame's uniforms and uploads `upload` when its version is new.
+    pub fn prepare(
+        &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        _screen: &egui_wgpu::ScreenDescriptor,
-        _encoder: &mut wgpu::CommandEncoder,
-        resources: &mut egui_wgpu::CallbackResources,
-    ) -> Vec<wgpu::CommandBuffer> {
-        let Some(r) = resources.get_mut::<MeshResources>() else {
-            return Vec::new();
-        };
-        queue.write_buffer(&r.uniforms, 0, bytemuck::bytes_of(&self.uniforms));
-        let next = self.pending.lock().ok().and_then(|mut p| p.take());
-        if let Some(up) = next {
+        uniforms: &MeshUniforms,
+        upload: Option<Upload>,
+    ) {
+        let r = self;
+        queue.write_buffer(&r.uniforms, 0, bytemuck::bytes_of(uniforms));
+        if let Some(up) = upload {
             if up.version != r.uploaded {
                 r.uploaded = up.version;
                 r.count = up.triangles.len() as u32;
@@ -242,18 +228,11 @@ impl egui_wgpu::CallbackTrait for MeshCallback {
                 r.edges = vertex_buffer(device, queue, "edges", &up.edges);
             }
         }
-        Vec::new()
     }
 
-    fn paint(
-        &self,
-        _info: egui::PaintCallbackInfo,
-        pass: &mut wgpu::RenderPass<'static>,
-        resources: &egui_wgpu::CallbackResources,
-    ) {
-        let Some(r) = resources.get::<MeshResources>() else {
-            return;
-        };
+    /// Draws the mesh, its edges, then the strokes.
+    pub fn paint(&self, pass: &mut wgpu::RenderPass<'static>) {
+        let r = self;
         pass.set_bind_group(0, &r.bind_group, &[]);
         if let Some(vb) = &r.vertices {
             pass.set_pipeline(&r.pipeline);
@@ -272,5 +251,3 @@ impl egui_wgpu::CallbackTrait for MeshCallback {
         }
     }
 }
-
-use eframe::egui;

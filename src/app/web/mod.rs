@@ -3,7 +3,8 @@
 //! [`frame`] (the frame loop, laying out the panels of `app::panels`), [`commands`] (the
 //! one place that runs the `AppCommand`s they, the keys and the JS API send), [`jobs`]
 //! (opening, re-summarizing, cancelling, the worker's answers), [`step_cache`] (the
-//! selected step's mesh), [`view3d`] (the 3D view), and the web-only glue:
+//! selected step's mesh), [`view3d`] (the 3D view) and [`paint`] (its bridge to the
+//! mesh renderer), and the web-only glue:
 //! [`worker_link`], [`js_api`] (`window.threedflow`), [`dom`]. What needs no browser is
 //! in `src/app/{command,state,layout,weights,theme}.rs` and `src/app/panels/`.
 
@@ -17,7 +18,7 @@ use crate::flow::view::{shown_span, span_delta, Mark, ReplayIndex, StepDelta};
 use crate::flow::Session;
 use crate::io::session_bin;
 use crate::render::camera::OrbitCamera;
-use crate::render::mesh_renderer::{self, MeshCallback, MeshUniforms, PendingMesh};
+use crate::render::mesh_renderer::MeshUniforms;
 use crate::render::step_mesh::{self, StepView};
 use crate::words::count;
 use crate::worker::protocol::{ToPage, ToWorker};
@@ -38,6 +39,7 @@ mod dom;
 mod frame;
 mod jobs;
 mod js_api;
+mod paint;
 mod step_cache;
 mod view3d;
 mod worker_link;
@@ -47,6 +49,7 @@ use super::panels::style::*;
 use super::panels::{self, Sent};
 use dom::*;
 use js_api::*;
+use paint::{MeshCallback, PendingMesh};
 use worker_link::*;
 
 /// The bundled demo session.
@@ -192,7 +195,7 @@ pub struct ThreeFlowApp {
 impl ThreeFlowApp {
     fn new(cc: &eframe::CreationContext<'_>, renderer: String) -> ThreeFlowApp {
         if let Some(rs) = &cc.wgpu_render_state {
-            mesh_renderer::init(rs, egui_wgpu::depth_format_from_bits(24, 0));
+            paint::init(rs);
         }
         cc.egui_ctx.set_theme(egui::Theme::Dark);
         view3d::no_long_press(&cc.egui_ctx);

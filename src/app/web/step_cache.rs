@@ -89,7 +89,7 @@ impl ThreeFlowApp {
         self.stroke_segments = lines.len() / 2;
         self.drawn = Arc::new(mesh.vertices);
         if let Ok(mut p) = self.pending.lock() {
-            *p = Some(mesh_renderer::Upload {
+            *p = Some(crate::render::mesh_renderer::Upload {
                 version: self.mesh_version,
                 triangles: self.drawn.clone(),
                 lines: Arc::new(lines),
