@@ -6,7 +6,7 @@ mod cli {
     use std::fmt::Write as _;
     use std::io::IsTerminal;
     use std::path::PathBuf;
-    use threedflow::flow::{Control, Phase, Progress, Summary, Weights};
+    use threedflow::flow::{Control, Progress, Summary, Weights};
     use threedflow::io::{read_session, summary_json, Limits, Source};
     use threedflow::words::count;
 
@@ -174,7 +174,6 @@ mod cli {
                     (t0.elapsed() - t1).as_secs_f64(),
                     output.display()
                 );
-                let _ = Phase::Reading;
             }
             Cmd::Info { input } => {
                 let mut src = open(&input)?;
