@@ -16,12 +16,12 @@ if ! "$env/bin/python" -c "import bpy" >/dev/null 2>&1; then
 fi
 set -e
 out=$(mktemp -d)
-timeout 300 "$env/bin/python" recorder/blender/test_background.py "$out" > "$out/log" 2>&1 || {
+timeout 600 "$env/bin/python" recorder/blender/test_background.py "$out" > "$out/log" 2>&1 || {
   echo "the recorder failed on Blender $BPY_VERSION:"; tail -30 "$out/log"; exit 1; }
 grep "BACKGROUND" "$out/log"
 grep -q "BACKGROUND CHECKS PASSED" "$out/log" || { echo "the checks did not run"; tail -30 "$out/log"; exit 1; }
 bash recorder/blender/build-addon.sh "$out/addon.zip" >/dev/null
-BLENDER_USER_SCRIPTS="$out/user-scripts" timeout 120 "$env/bin/python" recorder/blender/test_install.py "$out/addon.zip" > "$out/install.log" 2>&1 || {
+BLENDER_USER_SCRIPTS="$out/user-scripts" timeout 300 "$env/bin/python" recorder/blender/test_install.py "$out/addon.zip" > "$out/install.log" 2>&1 || {
   echo "installing the add-on zip failed on Blender $BPY_VERSION:"; tail -30 "$out/install.log"; exit 1; }
 grep "INSTALL" "$out/install.log"
 grep -q "INSTALL CHECKS PASSED" "$out/install.log" || { echo "the install checks did not run"; exit 1; }

@@ -15,17 +15,22 @@ if ! command -v blender >/dev/null || ! command -v xvfb-run >/dev/null; then
 fi
 set -e
 out=$(mktemp -d)
-timeout 300 xvfb-run -a -s "-screen 0 1280x800x24" blender --factory-startup --enable-event-simulate --python-exit-code 1 \
-  --python recorder/blender/test_recorder.py -- "$out" > "$out/blender.log" 2>&1 || {
-  echo "blender run failed:"; tail -40 "$out/blender.log"; exit 1; }
+# Time limits guard against a hang; a busy 2-core machine with software GL needs minutes.
+rc=0
+timeout 900 xvfb-run -a -s "-screen 0 1280x800x24" blender --factory-startup --enable-event-simulate --python-exit-code 1 \
+  --python recorder/blender/test_recorder.py -- "$out" > "$out/blender.log" 2>&1 || rc=$?
+if [ "$rc" != 0 ]; then
+  if [ "$rc" = 124 ]; then echo "blender run timed out after 900 s:"; else echo "blender run failed (exit $rc):"; fi
+  tail -40 "$out/blender.log"; exit 1
+fi
 grep "RECORDER" "$out/blender.log"
 grep -q "RECORDER CHECKS PASSED" "$out/blender.log" || { echo "the recorder's checks did not run:"; tail -40 "$out/blender.log"; exit 1; }
 if grep -q "^Traceback" "$out/blender.log"; then echo "Python raised in Blender:"; grep -A12 "^Traceback" "$out/blender.log" | head -40; exit 1; fi
-timeout 120 blender -b --factory-startup --python-exit-code 1 --python recorder/blender/test_background.py -- "$out/bg" > "$out/bg.log" 2>&1 || {
+timeout 300 blender -b --factory-startup --python-exit-code 1 --python recorder/blender/test_background.py -- "$out/bg" > "$out/bg.log" 2>&1 || {
   echo "windowless recorder checks failed:"; tail -30 "$out/bg.log"; exit 1; }
 grep "BACKGROUND" "$out/bg.log"
 bash recorder/blender/build-addon.sh "$out/addon.zip" >/dev/null
-BLENDER_USER_SCRIPTS="$out/user-scripts" timeout 120 blender -b --factory-startup --python-exit-code 1 \
+BLENDER_USER_SCRIPTS="$out/user-scripts" timeout 300 blender -b --factory-startup --python-exit-code 1 \
   --python recorder/blender/test_install.py -- "$out/addon.zip" > "$out/install.log" 2>&1 || {
   echo "installing the add-on zip failed:"; tail -30 "$out/install.log"; exit 1; }
 grep "INSTALL" "$out/install.log"
