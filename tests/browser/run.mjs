@@ -671,6 +671,8 @@ if (fs.existsSync(path.join(sharedData, "blender_polymodel_mug.zip"))) {
       console.log(`     ${checked - unseen.length} of ${checked} edits changed the view; wireframe draws ${w.edgeSegments} segments`);
     } finally { await browser.close(); }
   });
+} else {
+  console.log(`skip polygon modelling: the mug (no ${path.join(sharedData, "blender_polymodel_mug.zip")}; set SHARED_DATA)`);
 }
 
 await test("works under a sub-path, and offline after the first visit", async () => {
