@@ -86,7 +86,8 @@ fn timeline_harness(page: Page) -> Harness<'static, Page> {
         )
 }
 
-fn click_at(h: &mut Harness<'_, Page>, pos: Pos2) {
+/// A press and release at `pos`, as a mouse click.
+fn click_at<S>(h: &mut Harness<'_, S>, pos: Pos2) {
     h.hover_at(pos);
     h.run();
     h.drag_at(pos);
@@ -273,7 +274,7 @@ fn a_typed_weight_is_committed_on_enter_only() {
         .map(|c| c.1);
     let field = field.expect("weight field 1 drawn");
     h.state_mut().sent.commands.clear();
-    click_at_settings(&mut h, field.center());
+    click_at(&mut h, field.center());
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
     h.event(egui::Event::Text("3".into()));
     h.run();
@@ -292,14 +293,6 @@ fn a_typed_weight_is_committed_on_enter_only() {
         .commands
         .contains(&AppCommand::WeightsChanged));
     assert_eq!(h.state().fields.values.0[1], 3.0);
-}
-
-fn click_at_settings(h: &mut Harness<'_, SettingsPage>, pos: Pos2) {
-    h.hover_at(pos);
-    h.run();
-    h.drag_at(pos);
-    h.drop_at(pos);
-    h.run();
 }
 
 #[test]

@@ -27,6 +27,14 @@ impl Sent {
         self.commands.push(cmd);
     }
 
+    /// Names the button `resp` and sends `cmd` when it was clicked.
+    pub fn button(&mut self, name: &'static str, resp: &egui::Response, cmd: AppCommand) {
+        self.control(name, resp.rect);
+        if resp.clicked() {
+            self.send(cmd);
+        }
+    }
+
     /// Names the control drawn at `rect`.
     pub fn control(&mut self, name: &'static str, rect: Rect) {
         self.controls.push((name, rect));

@@ -111,18 +111,12 @@ pub fn settings(ui: &mut egui::Ui, s: Settings<'_>, fields: &mut WeightFields, o
     let export = ui
         .add_enabled(s.has_summary, egui::Button::new("Export summary.json"))
         .on_hover_text("The summary as data: merges, levels, the order of every level");
-    out.control("exportButton", export.rect);
-    if export.clicked() {
-        out.send(AppCommand::ExportSummary);
-    }
+    out.button("exportButton", &export, AppCommand::ExportSummary);
     let addon = ui.button("Blender recorder add-on").on_hover_text(
         "Record your own sessions: install this zip in Blender \
          (Edit › Preferences › Add-ons › Install), then Start in the 3DFlow sidebar tab",
     );
-    out.control("addonButton", addon.rect);
-    if addon.clicked() {
-        out.send(AppCommand::SaveAddon);
-    }
+    out.button("addonButton", &addon, AppCommand::SaveAddon);
     ui.separator();
     ui.small(format!("renderer: {}", s.renderer));
     ui.small("Files never leave this computer.");

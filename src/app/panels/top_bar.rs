@@ -71,10 +71,7 @@ pub fn top_bar(ui: &mut egui::Ui, t: TopBar<'_>, out: &mut Sent) {
         let open = ui
             .button("Open…")
             .on_hover_text("Open a zip of snapshots, or several snapshot files");
-        out.control("openButton", open.rect);
-        if open.clicked() {
-            out.send(AppCommand::Open);
-        }
+        out.button("openButton", &open, AppCommand::Open);
         if let Some(mut open) = t.settings_button {
             let r = ui
                 .toggle_value(&mut open, "☰ Settings")
@@ -94,10 +91,7 @@ pub fn top_bar(ui: &mut egui::Ui, t: TopBar<'_>, out: &mut Sent) {
             let c = ui
                 .button("Cancel")
                 .on_hover_text("Stop; the session on screen stays");
-            out.control("cancelButton", c.rect);
-            if c.clicked() {
-                out.send(AppCommand::Cancel);
-            }
+            out.button("cancelButton", &c, AppCommand::Cancel);
         } else if let Some(faces) = t.faces {
             ui.label(format!("{} on screen", count(faces, "face")));
         }
@@ -117,10 +111,7 @@ pub fn top_bar(ui: &mut egui::Ui, t: TopBar<'_>, out: &mut Sent) {
                     }
                     if !t.has_summary {
                         let demo = ui.button("Open the demo session");
-                        out.control("demoButton", demo.rect);
-                        if demo.clicked() {
-                            out.send(AppCommand::LoadDemo);
-                        }
+                        out.button("demoButton", &demo, AppCommand::LoadDemo);
                     }
                 });
             });

@@ -21,6 +21,14 @@ impl eframe::App for ThreeFlowApp {
             self.screenshot_pending = false;
             self.handle(Msg::Notice(n));
         }
+        // A notice shows for 5 s.
+        if self
+            .notice
+            .as_ref()
+            .is_some_and(|(_, at)| now_ms() - at >= 5000.0)
+        {
+            self.notice = None;
+        }
         if self.screenshot_pending {
             ctx.request_repaint_after(std::time::Duration::from_millis(30));
         }
@@ -178,14 +186,7 @@ impl eframe::App for ThreeFlowApp {
 
 /// What each panel is given.
 impl ThreeFlowApp {
-    fn top_bar_input(&mut self) -> panels::top_bar::TopBar<'_> {
-        if self
-            .notice
-            .as_ref()
-            .is_some_and(|(_, at)| now_ms() - at >= 5000.0)
-        {
-            self.notice = None;
-        }
+    fn top_bar_input(&self) -> panels::top_bar::TopBar<'_> {
         panels::top_bar::TopBar {
             session: self
                 .loaded

@@ -8,7 +8,8 @@ use super::*;
 pub(super) struct Bridge {
     /// What the JS API asked for since the last frame, in order.
     pub(super) commands: Vec<AppCommand>,
-    pub(super) status: Option<JsValue>,
+    /// The last status and the JS object made of it.
+    pub(super) status: Option<(Status, JsValue)>,
     pub(super) layout: Option<JsValue>,
 }
 
@@ -101,10 +102,14 @@ impl ThreeFlowApp {
 
     pub(super) fn publish_status(&mut self) {
         let status = self.status();
-        let obj = js_sys::JSON::parse(&status.to_json()).unwrap_or(JsValue::NULL);
         let key = status.event_key();
         let mut b = self.bridge.borrow_mut();
-        b.status = Some(obj.clone());
+        // Turned into a JS object only when it changed (most frames change nothing).
+        if b.status.as_ref().is_none_or(|(last, _)| *last != status) {
+            let obj = js_sys::JSON::parse(&status.to_json()).unwrap_or(JsValue::NULL);
+            b.status = Some((status, obj));
+        }
+        let obj = b.status.as_ref().map_or(JsValue::NULL, |(_, o)| o.clone());
         let layout = Object::new();
         if let Some(r) = self.timeline.rect {
             set(&layout, "timeline", &rect_js(r));
@@ -177,7 +182,10 @@ pub(super) fn install_js_api(
     });
     let b = bridge.clone();
     let status = Closure::<dyn FnMut() -> JsValue>::new(move || {
-        b.borrow().status.clone().unwrap_or(JsValue::NULL)
+        b.borrow()
+            .status
+            .as_ref()
+            .map_or(JsValue::NULL, |(_, o)| o.clone())
     });
     let b = bridge.clone();
     let layout = Closure::<dyn FnMut() -> JsValue>::new(move || {

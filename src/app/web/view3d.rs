@@ -58,10 +58,7 @@ impl ThreeFlowApp {
         let frame = child
             .add_enabled(has, egui::Button::new("Frame"))
             .on_hover_text("Fit the model to the view");
-        sent.control("frameButton", frame.rect);
-        if frame.clicked() {
-            sent.send(AppCommand::Frame);
-        }
+        sent.button("frameButton", &frame, AppCommand::Frame);
         if child
             .add_enabled(has, egui::Button::new("Reset"))
             .on_hover_text("Back to the first direction of view, keeping the zoom")
@@ -86,17 +83,11 @@ impl ThreeFlowApp {
                 "Fullscreen"
             })
             .on_hover_text("Show only the 3D view, on the whole screen (Esc leaves)");
-        sent.control("fullscreenButton", fs.rect);
-        if fs.clicked() {
-            sent.send(AppCommand::ToggleFullscreen);
-        }
+        sent.button("fullscreenButton", &fs, AppCommand::ToggleFullscreen);
         let shot = child
             .add_enabled(has, egui::Button::new("Screenshot"))
             .on_hover_text("Save the 3D view as a PNG");
-        sent.control("screenshotButton", shot.rect);
-        if shot.clicked() {
-            sent.send(AppCommand::Screenshot);
-        }
+        sent.button("screenshotButton", &shot, AppCommand::Screenshot);
         let mut legend_open = self.display.legend;
         let legend = child
             .toggle_value(&mut legend_open, "Legend")
