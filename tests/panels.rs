@@ -3,6 +3,9 @@
 //! sent (`AppCommand`s) and, applied to the view state, what they change.
 #![cfg(not(target_arch = "wasm32"))]
 
+mod common;
+
+use common::chain;
 use egui::{Pos2, Vec2};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
@@ -13,22 +16,7 @@ use threedflow::app::panels::top_bar::{top_bar, Job, TopBar};
 use threedflow::app::panels::Sent;
 use threedflow::app::state::{Command, ViewState};
 use threedflow::app::weights::WeightFields;
-use threedflow::flow::{Levels, Merge};
-
-/// A chain of `n` snapshots merged last to first: level k holds k−1 single snapshots
-/// and one step with the rest.
-fn chain(n: u32) -> Levels {
-    let merges: Vec<Merge> = (0..n - 1)
-        .rev()
-        .map(|i| Merge {
-            first: i,
-            second: i + 1,
-            cost: 0.0,
-            terms: [0.0; 4],
-        })
-        .collect();
-    Levels::new(n as usize, &merges)
-}
+use threedflow::flow::Levels;
 
 struct Page {
     levels: Levels,

@@ -1,6 +1,7 @@
 //! The viewer. Everything here but `web` builds and is tested natively: [`command`]
 //! (what the page can be asked to do), [`state`] (timeline rows, selection, playback),
-//! [`status`] (what `threedflow.status()` returns),
+//! [`status`] (what `threedflow.status()` returns), [`step_cache`] (the selected step as
+//! drawn, cached per step and display, with its from-scratch twin),
 //! [`panels`] (the top bar, settings and timeline in plain egui, sending commands),
 //! [`layout`] (where things go on the page), [`weights`] (the settings' weight fields),
 //! [`theme`] (colours and their contrast). The web layer (`web` feature, wasm32) holds
@@ -11,6 +12,7 @@ pub mod layout;
 pub mod panels;
 pub mod state;
 pub mod status;
+pub mod step_cache;
 pub mod theme;
 #[cfg(all(feature = "web", target_arch = "wasm32"))]
 pub mod web;

@@ -3,6 +3,8 @@
 //! uncached twin, [`SessionBuilder::without_caches`], for the tests).
 
 use super::error::FlowError;
+use super::lists::Lists;
+use super::parts::Columns;
 use super::session::{Session, NONE};
 use super::snapshot::{Annotation, PolyMesh, SnapshotReport};
 use hashbrown::HashTable;
@@ -16,8 +18,7 @@ pub struct SessionBuilder {
     vert_map: FxHashMap<[u32; 3], u32>,
     verts: Vec<[f32; 3]>,
     face_table: HashTable<u32>,
-    face_start: Vec<u32>,
-    face_verts: Vec<u32>,
+    faces: Lists,
     prev_faces: Vec<u32>,
     count: Vec<u32>,
     fifo_head: Vec<u32>,
@@ -26,10 +27,8 @@ pub struct SessionBuilder {
     inst_face: Vec<u32>,
     inst_add: Vec<u32>,
     inst_del: Vec<u32>,
-    add_start: Vec<u32>,
-    add: Vec<u32>,
-    del_start: Vec<u32>,
-    del: Vec<u32>,
+    adds: Lists,
+    dels: Lists,
     reports: Vec<SnapshotReport>,
     local: Vec<u32>,
     cur_faces: Vec<u32>,
@@ -39,10 +38,8 @@ pub struct SessionBuilder {
     // hash lookups; a miss falls back to them, so results never depend on the caches.
     prev_local: Vec<u32>,
     prev_bits: Vec<[u32; 3]>,
-    prev_cycles: Vec<u32>,
-    prev_cycle_start: Vec<u32>,
-    cur_cycles: Vec<u32>,
-    cur_cycle_start: Vec<u32>,
+    prev_cycles: Lists,
+    cur_cycles: Lists,
     // The previous snapshot's faces as given (sizes and local indices) and, for each, its
     // slot in `prev_faces` (NONE when it was dropped as degenerate): a face with the same
     // indices over unchanged vertices is that face again, with no per-face work.
@@ -62,11 +59,7 @@ fn bits(p: [f32; 3]) -> [u32; 3] {
 impl SessionBuilder {
     /// A builder with no snapshot yet.
     pub fn new() -> Self {
-        let mut b = Self::default();
-        b.face_start.push(0);
-        b.add_start.push(0);
-        b.del_start.push(0);
-        b
+        Self::default()
     }
 
     /// A builder that never uses its positional caches (every vertex and face goes through
@@ -128,9 +121,6 @@ impl SessionBuilder {
         }
         self.cur_faces.clear();
         self.cur_slot.clear();
-        if self.cur_cycle_start.is_empty() {
-            self.cur_cycle_start.push(0);
-        }
         let mut report = SnapshotReport {
             name: name.to_string(),
             annotation,
@@ -157,14 +147,8 @@ impl SessionBuilder {
                         report.dropped_degenerate += 1;
                         self.cur_slot.push(NONE);
                     } else {
-                        let (from, to) = (
-                            self.prev_cycle_start[slot as usize] as usize,
-                            self.prev_cycle_start[slot as usize + 1] as usize,
-                        );
                         self.cur_slot.push(self.cur_faces.len() as u32);
-                        self.cur_cycles
-                            .extend_from_slice(&self.prev_cycles[from..to]);
-                        self.cur_cycle_start.push(self.cur_cycles.len() as u32);
+                        self.cur_cycles.push(self.prev_cycles.get(slot as usize));
                         self.cur_faces.push(self.prev_faces[slot as usize]);
                     }
                     continue;
@@ -204,13 +188,10 @@ impl SessionBuilder {
             }
             let k = self.cur_faces.len();
             self.cur_slot.push(k as u32);
-            self.cur_cycles.extend_from_slice(&self.scratch);
-            self.cur_cycle_start.push(self.cur_cycles.len() as u32);
+            self.cur_cycles.push(&self.scratch);
             let same = !self.no_caches
-                && k + 1 < self.prev_cycle_start.len()
-                && self.prev_cycles
-                    [self.prev_cycle_start[k] as usize..self.prev_cycle_start[k + 1] as usize]
-                    == self.scratch[..];
+                && k < self.prev_cycles.len()
+                && self.prev_cycles.get(k) == &self.scratch[..];
             let f = if same {
                 self.prev_faces[k]
             } else {
@@ -221,10 +202,7 @@ impl SessionBuilder {
         report.faces = self.cur_faces.len();
         // This snapshot becomes the positional cache of the next.
         std::mem::swap(&mut self.prev_cycles, &mut self.cur_cycles);
-        std::mem::swap(&mut self.prev_cycle_start, &mut self.cur_cycle_start);
         self.cur_cycles.clear();
-        self.cur_cycle_start.clear();
-        self.cur_cycle_start.push(0);
         std::mem::swap(&mut self.prev_local, &mut self.local);
         self.prev_bits.clear();
         self.prev_bits
@@ -285,21 +263,18 @@ impl SessionBuilder {
         self.scratch.rotate_left(best);
         let seq = &self.scratch;
         let hash = self.hasher.hash_one(seq.as_slice());
-        let (fs, fv) = (&self.face_start, &self.face_verts);
-        let slice_of = |f: u32| &fv[fs[f as usize] as usize..fs[f as usize + 1] as usize];
+        let faces = &self.faces;
         if let Some(&f) = self
             .face_table
-            .find(hash, |&f| slice_of(f) == seq.as_slice())
+            .find(hash, |&f| faces.get(f as usize) == seq.as_slice())
         {
             return f;
         }
-        let f = (self.face_start.len() - 1) as u32;
-        self.face_verts.extend_from_slice(seq);
-        self.face_start.push(self.face_verts.len() as u32);
-        let (hasher, fs, fv) = (&self.hasher, &self.face_start, &self.face_verts);
-        self.face_table.insert_unique(hash, f, |&g| {
-            hasher.hash_one(&fv[fs[g as usize] as usize..fs[g as usize + 1] as usize])
-        });
+        let f = self.faces.len() as u32;
+        self.faces.push(seq);
+        let (hasher, faces) = (&self.hasher, &self.faces);
+        self.face_table
+            .insert_unique(hash, f, |&g| hasher.hash_one(faces.get(g as usize)));
         self.count.push(0);
         self.fifo_head.push(NONE);
         self.fifo_tail.push(NONE);
@@ -312,7 +287,7 @@ impl SessionBuilder {
     /// elements from both multisets leaves their difference unchanged); the rest go through
     /// per-key counts.
     fn record_delta(&mut self) {
-        let delta = (self.add_start.len() - 1) as u32;
+        let delta = self.adds.len() as u32;
         let common = self.prev_faces.len().min(self.cur_faces.len());
         self.matched.clear();
         self.matched
@@ -347,7 +322,7 @@ impl SessionBuilder {
                     self.inst_next[tail as usize] = inst;
                 }
                 self.fifo_tail[f as usize] = inst;
-                self.add.push(inst);
+                self.adds.push_item(inst);
             }
         }
         for (k, &f) in self.prev_faces.iter().enumerate() {
@@ -365,11 +340,11 @@ impl SessionBuilder {
                     self.fifo_tail[f as usize] = NONE;
                 }
                 self.inst_del[inst as usize] = delta;
-                self.del.push(inst);
+                self.dels.push_item(inst);
             }
         }
-        self.add_start.push(self.add.len() as u32);
-        self.del_start.push(self.del.len() as u32);
+        self.adds.end_list();
+        self.dels.end_list();
         std::mem::swap(&mut self.prev_faces, &mut self.cur_faces);
     }
 
@@ -378,18 +353,15 @@ impl SessionBuilder {
         if self.reports.is_empty() {
             return Err(FlowError::NoSnapshots);
         }
-        Ok(Session::assemble(
-            self.verts,
-            self.face_start,
-            self.face_verts,
-            self.inst_face,
-            self.inst_add,
-            self.inst_del,
-            self.add_start,
-            self.add,
-            self.del_start,
-            self.del,
-            self.reports,
-        ))
+        Ok(Session::assemble(Columns {
+            verts: self.verts,
+            faces: self.faces,
+            inst_face: self.inst_face,
+            inst_add: self.inst_add,
+            inst_del: self.inst_del,
+            adds: self.adds,
+            dels: self.dels,
+            reports: self.reports,
+        }))
     }
 }

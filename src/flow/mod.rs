@@ -13,6 +13,7 @@ pub mod depgraph;
 pub mod error;
 pub mod geometry;
 pub mod levels;
+pub mod lists;
 pub mod parts;
 pub mod reference;
 pub mod session;

@@ -3,25 +3,42 @@
 
 use super::error::FlowError;
 use super::geometry::polygon_area;
+use super::lists::Lists;
 use super::session::{Session, NONE};
 use super::snapshot::{Annotation, SnapshotReport};
 use glam::DVec3;
 
+/// What a session is made of before normalization: the builder's output, or
+/// [`SessionParts`] after its indices were checked.
+pub(super) struct Columns {
+    /// Distinct positions as parsed.
+    pub verts: Vec<[f32; 3]>,
+    /// Each face's vertex ids in canonical rotation.
+    pub faces: Lists,
+    /// Face, adding delta and deleting delta (or `NONE`) of each instance.
+    pub inst_face: Vec<u32>,
+    pub inst_add: Vec<u32>,
+    pub inst_del: Vec<u32>,
+    /// The instances each delta adds, and deletes.
+    pub adds: Lists,
+    pub dels: Lists,
+    /// One report per snapshot.
+    pub reports: Vec<SnapshotReport>,
+}
+
 impl Session {
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn assemble(
-        verts: Vec<[f32; 3]>,
-        face_start: Vec<u32>,
-        face_verts: Vec<u32>,
-        inst_face: Vec<u32>,
-        inst_add: Vec<u32>,
-        inst_del: Vec<u32>,
-        add_start: Vec<u32>,
-        add: Vec<u32>,
-        del_start: Vec<u32>,
-        del: Vec<u32>,
-        reports: Vec<SnapshotReport>,
-    ) -> Session {
+    /// Normalizes the positions (ALGORITHM.md §2) and computes each face's area.
+    pub(super) fn assemble(c: Columns) -> Session {
+        let Columns {
+            verts,
+            faces,
+            inst_face,
+            inst_add,
+            inst_del,
+            adds,
+            dels,
+            reports,
+        } = c;
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
         for p in &verts {
@@ -40,30 +57,27 @@ impl Session {
             .iter()
             .map(|p| (DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) - min) / extent)
             .collect();
-        let n_faces = face_start.len() - 1;
-        let mut face_area = Vec::with_capacity(n_faces);
         let mut pts = Vec::new();
-        for f in 0..n_faces {
-            pts.clear();
-            let (a, b) = (face_start[f] as usize, face_start[f + 1] as usize);
-            pts.extend(face_verts[a..b].iter().map(|&v| positions[v as usize]));
-            face_area.push(polygon_area(&pts));
-        }
+        let face_area = faces
+            .iter()
+            .map(|face| {
+                pts.clear();
+                pts.extend(face.iter().map(|&v| positions[v as usize]));
+                polygon_area(&pts)
+            })
+            .collect();
         Session {
             raw_positions: verts,
             positions,
             normalize_min: min,
             normalize_extent: extent,
-            face_start,
-            face_verts,
+            faces,
             face_area,
             inst_face,
             inst_add,
             inst_del,
-            add_start,
-            add,
-            del_start,
-            del,
+            adds,
+            dels,
             snapshots: reports,
         }
     }
@@ -72,8 +86,8 @@ impl Session {
     pub fn to_parts(&self) -> SessionParts {
         SessionParts {
             raw_positions: self.raw_positions.clone(),
-            face_start: self.face_start.clone(),
-            face_verts: self.face_verts.clone(),
+            face_start: self.faces.starts().to_vec(),
+            face_verts: self.faces.items().to_vec(),
             inst_face: self.inst_face.clone(),
             inst_add: self.inst_add.clone(),
             inst_del: self.inst_del.clone(),
@@ -102,20 +116,12 @@ impl Session {
         if n == 0 {
             return Err(FlowError::NoSnapshots);
         }
-        let nf = p
-            .face_start
-            .len()
-            .checked_sub(1)
-            .ok_or_else(|| bad("no face table"))?;
-        if p.face_start
-            .windows(2)
-            .any(|w| w[0] > w[1] || w[1] - w[0] < 3)
-            || p.face_start.last().copied() != Some(p.face_verts.len() as u32)
-            || p.face_start.first().copied() != Some(0)
-        {
-            return Err(bad("face table is inconsistent"));
-        }
-        if p.face_verts
+        let faces = Lists::from_raw(p.face_start, p.face_verts)
+            .filter(|f| f.iter().all(|face| face.len() >= 3))
+            .ok_or_else(|| bad("face table is inconsistent"))?;
+        let nf = faces.len();
+        if faces
+            .items()
             .iter()
             .any(|&v| v as usize >= p.raw_positions.len())
         {
@@ -137,17 +143,6 @@ impl Session {
                 del_lists[d as usize].push(i as u32);
             }
         }
-        let flatten = |lists: Vec<Vec<u32>>| {
-            let mut start = vec![0u32];
-            let mut flat = Vec::new();
-            for l in lists {
-                flat.extend(l);
-                start.push(flat.len() as u32);
-            }
-            (start, flat)
-        };
-        let (add_start, add) = flatten(add_lists);
-        let (del_start, del) = flatten(del_lists);
         let mut annotations = p.annotations;
         annotations.resize(n, None);
         let reports = p
@@ -163,19 +158,16 @@ impl Session {
                 ..Default::default()
             })
             .collect();
-        Ok(Session::assemble(
-            p.raw_positions,
-            p.face_start,
-            p.face_verts,
-            p.inst_face,
-            p.inst_add,
-            p.inst_del,
-            add_start,
-            add,
-            del_start,
-            del,
+        Ok(Session::assemble(Columns {
+            verts: p.raw_positions,
+            faces,
+            inst_face: p.inst_face,
+            inst_add: p.inst_add,
+            inst_del: p.inst_del,
+            adds: Lists::from_lists(add_lists),
+            dels: Lists::from_lists(del_lists),
             reports,
-        ))
+        }))
     }
 }
 

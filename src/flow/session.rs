@@ -10,6 +10,7 @@
 //! are equal, because vertex ids are in bijection with position bit patterns.
 
 use super::geometry::{Aabb, Tri};
+use super::lists::Lists;
 use glam::DVec3;
 
 /// "No such id" in u32 columns.
@@ -26,16 +27,16 @@ pub struct Session {
     pub(super) positions: Vec<DVec3>,
     pub(super) normalize_min: DVec3,
     pub(super) normalize_extent: f64,
-    pub(super) face_start: Vec<u32>,
-    pub(super) face_verts: Vec<u32>,
+    /// Each face's vertex ids in canonical rotation.
+    pub(super) faces: Lists,
     pub(super) face_area: Vec<f64>,
     pub(super) inst_face: Vec<u32>,
     pub(super) inst_add: Vec<u32>,
     pub(super) inst_del: Vec<u32>,
-    pub(super) add_start: Vec<u32>,
-    pub(super) add: Vec<u32>,
-    pub(super) del_start: Vec<u32>,
-    pub(super) del: Vec<u32>,
+    /// The instances each delta adds, in the snapshot's face order.
+    pub(super) adds: Lists,
+    /// The instances each delta deletes.
+    pub(super) dels: Lists,
     /// One import report per snapshot, in order.
     pub snapshots: Vec<SnapshotReport>,
 }
@@ -43,7 +44,7 @@ pub struct Session {
 impl Session {
     /// Number of deltas, `n + 1`.
     pub fn num_deltas(&self) -> usize {
-        self.add_start.len() - 1
+        self.adds.len()
     }
 
     /// Number of face instances ever created.
@@ -53,7 +54,7 @@ impl Session {
 
     /// Number of distinct face keys.
     pub fn num_faces(&self) -> usize {
-        self.face_start.len() - 1
+        self.faces.len()
     }
 
     /// Number of distinct vertex positions.
@@ -63,12 +64,12 @@ impl Session {
 
     /// Instances added by delta `d`, in the snapshot's face order.
     pub fn added(&self, d: usize) -> &[u32] {
-        &self.add[self.add_start[d] as usize..self.add_start[d + 1] as usize]
+        self.adds.get(d)
     }
 
     /// Instances deleted by delta `d`.
     pub fn deleted(&self, d: usize) -> &[u32] {
-        &self.del[self.del_start[d] as usize..self.del_start[d + 1] as usize]
+        self.dels.get(d)
     }
 
     /// The face key of an instance.
@@ -88,8 +89,7 @@ impl Session {
 
     /// Vertex ids of a face, in canonical rotation.
     pub fn face_vertices(&self, f: u32) -> &[u32] {
-        &self.face_verts
-            [self.face_start[f as usize] as usize..self.face_start[f as usize + 1] as usize]
+        self.faces.get(f as usize)
     }
 
     /// Normalized position of a vertex.
@@ -182,14 +182,10 @@ impl Session {
     pub fn heap_bytes(&self) -> usize {
         self.raw_positions.capacity() * 12
             + self.positions.capacity() * 24
-            + (self.face_start.capacity()
-                + self.face_verts.capacity()
-                + self.inst_face.capacity()
-                + self.inst_add.capacity()
-                + self.inst_del.capacity()
-                + self.add.capacity()
-                + self.del.capacity())
-                * 4
+            + self.faces.heap_bytes()
+            + self.adds.heap_bytes()
+            + self.dels.heap_bytes()
+            + (self.inst_face.capacity() + self.inst_add.capacity() + self.inst_del.capacity()) * 4
             + self.face_area.capacity() * 8
     }
 }

@@ -52,7 +52,7 @@ pub struct StepView {
 }
 
 /// The mesh of a step plus what it was built from.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct StepMesh {
     /// Triangles, three vertices each.
     pub vertices: Vec<Vertex>,

@@ -1,7 +1,9 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code, clippy::needless_range_loop)]
 
-use threedflow::flow::{Control, PolyMesh, Session, SessionBuilder, Summary, Weights};
+use threedflow::flow::{
+    Control, Levels, Merge, PolyMesh, Session, SessionBuilder, Summary, Weights,
+};
 
 /// Builds a session from in-memory snapshots.
 pub fn session_of(snaps: &[PolyMesh]) -> Session {
@@ -96,4 +98,19 @@ pub fn level_groups(sum: &Summary, k: usize) -> Vec<Vec<u32>> {
             d
         })
         .collect()
+}
+
+/// The levels of `n` snapshots merged last to first: level k holds k−1 single snapshots
+/// and one step with the rest.
+pub fn chain(n: u32) -> Levels {
+    let merges: Vec<Merge> = (0..n - 1)
+        .rev()
+        .map(|i| Merge {
+            first: i,
+            second: i + 1,
+            cost: 0.0,
+            terms: [0.0; 4],
+        })
+        .collect();
+    Levels::new(n as usize, &merges)
 }

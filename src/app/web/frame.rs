@@ -160,14 +160,13 @@ impl eframe::App for ThreeFlowApp {
                 rgb(theme::TEXT),
             );
         }
-        let had = self.mesh_key;
-        self.ensure_mesh();
-        if self.frame_pending && self.has_summary() && self.mesh_key == had {
+        let rebuilt = self.ensure_mesh();
+        if self.frame_pending && self.has_summary() && !rebuilt {
             self.frame_pending = false;
             self.frame_drawn();
             ctx.request_repaint();
         }
-        if self.mesh_key != had {
+        if rebuilt {
             ctx.request_repaint();
         } else if let Some(t0) = self.select_started.take() {
             // The frame after the upload was requested has been drawn.
@@ -197,7 +196,7 @@ impl ThreeFlowApp {
                 progress: self.progress,
                 elapsed: (now_ms() - self.phase_started) / 1000.0,
             }),
-            faces: (self.state == State::Ready).then_some(self.mesh_faces),
+            faces: (self.state == State::Ready).then_some(self.shown.faces),
             notice: self.notice.as_ref().map(|(t, _)| t.as_str()),
             error: self.error.as_deref(),
             has_summary: self.has_summary(),
@@ -235,7 +234,7 @@ impl ThreeFlowApp {
                 target: self.page.target,
                 side_panel: self.page.side_panel,
                 embed: self.embed,
-                from_initial: self.from_initial,
+                from_initial: self.shown.from_initial,
             }),
         };
         self.timeline = timeline(ui, what, &mut self.timeline_memory, sent);

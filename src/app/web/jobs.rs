@@ -200,15 +200,13 @@ impl ThreeFlowApp {
                     json,
                     index,
                     view,
-                    marks: HashMap::new(),
-                    global_max: HashMap::new(),
+                    steps: StepCache::new(),
                 });
                 if fresh {
                     self.loaded = self.incoming.take();
                     self.frame_pending = true;
                     self.camera = OrbitCamera::default();
                 }
-                self.generation += 1;
                 self.state = State::Ready;
                 self.phase = "ready".into();
                 self.progress = 1.0;

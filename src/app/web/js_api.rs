@@ -58,9 +58,9 @@ impl ThreeFlowApp {
             mesh_version: self.mesh_version,
             drawn_version: self.drawn_version,
             framed: self.framed,
-            edge_segments: self.edge_segments,
-            step_added: self.step_counts.0,
-            step_deleted: self.step_counts.1,
+            edge_segments: self.shown.edge_segments,
+            step_added: self.shown.added,
+            step_deleted: self.shown.deleted,
             rescale: if self.display.level_rescale {
                 "level"
             } else {
@@ -76,16 +76,16 @@ impl ThreeFlowApp {
             settings_open: self.page.side_panel || self.settings_open,
             side_panel: self.page.side_panel,
             fullscreen: self.fullscreen,
-            from_initial: self.from_initial,
+            from_initial: self.shown.from_initial,
             notice: self.notice.as_ref().map(|(t, _)| t.clone()),
             weights: self.weights.values.0,
             snapshots: self.loaded.as_ref().map_or(0, |l| l.session.num_deltas()),
             levels: summary.map_or(0, |s| s.levels.num_levels()),
-            faces: self.mesh_faces,
+            faces: self.shown.faces,
             level: summary.map(|s| s.view.rows[s.view.row]),
             step: summary.map(|s| s.view.step),
             select_to_frame_ms: self.select_to_frame_ms,
-            stroke_segments: self.stroke_segments,
+            stroke_segments: self.shown.stroke_segments,
             camera: CameraStatus {
                 yaw: self.camera.yaw,
                 pitch: self.camera.pitch,

@@ -2,24 +2,26 @@
 //! holds the app's state and its start; the rest is one file per responsibility:
 //! [`frame`] (the frame loop, laying out the panels of `app::panels`), [`commands`] (the
 //! one place that runs the `AppCommand`s they, the keys and the JS API send), [`jobs`]
-//! (opening, re-summarizing, cancelling, the worker's answers), [`step_cache`] (the
-//! selected step's mesh), [`view3d`] (the 3D view) and [`paint`] (its bridge to the
-//! mesh renderer), and the web-only glue:
+//! (opening, re-summarizing, cancelling, the worker's answers), [`view3d`] (the 3D view)
+//! and [`paint`] (the selected step uploaded, and the bridge to the mesh renderer), and
+//! the web-only glue:
 //! [`worker_link`], [`js_api`] (`window.threedflow`), [`dom`]. What needs no browser is
-//! in `src/app/{command,state,layout,weights,theme}.rs` and `src/app/panels/`.
+//! in `src/app/{command,state,status,step_cache,layout,weights,theme}.rs` and
+//! `src/app/panels/`.
 
 use super::layout::{self, PageLayout};
 use super::state::{Command, Moment, ViewState};
 use super::status::{CameraStatus, State, Status};
+use super::step_cache::{StepCache, StepCounts};
 use super::theme;
 use super::weights::WeightFields;
 use crate::flow::levels::Levels;
-use crate::flow::view::{shown_span, span_delta, Mark, ReplayIndex, StepDelta};
+use crate::flow::view::ReplayIndex;
 use crate::flow::Session;
 use crate::io::session_bin;
 use crate::render::camera::OrbitCamera;
 use crate::render::mesh_renderer::MeshUniforms;
-use crate::render::step_mesh::{self, StepView};
+use crate::render::step_mesh;
 use crate::words::count;
 use crate::worker::protocol::{ToPage, ToWorker};
 use crate::worker::wire;
@@ -27,7 +29,7 @@ use eframe::egui::{self, Color32, Rect, Sense, Stroke, StrokeKind, Vec2};
 use eframe::egui_wgpu::{self, wgpu};
 use js_sys::{Array, Object, Reflect, Uint8Array};
 use std::cell::RefCell;
-use std::collections::{HashMap, VecDeque};
+use std::collections::VecDeque;
 use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -40,7 +42,6 @@ mod frame;
 mod jobs;
 mod js_api;
 mod paint;
-mod step_cache;
 mod view3d;
 mod worker_link;
 
@@ -77,9 +78,6 @@ enum Msg {
 
 type Inbox = Rc<RefCell<VecDeque<Msg>>>;
 
-/// A step's merged delta and the highlight marks of its added faces.
-type StepMarks = (StepDelta, Vec<Vec<Mark>>);
-
 /// A summary as the page holds it.
 struct Loaded {
     name: String,
@@ -92,19 +90,8 @@ struct ViewSummary {
     json: String,
     index: ReplayIndex,
     view: ViewState,
-    marks: HashMap<u32, Rc<StepMarks>>,
-    global_max: HashMap<usize, f64>,
-}
-
-#[derive(Clone, Copy, PartialEq)]
-struct MeshKey {
-    node: u32,
-    strokes: bool,
-    before: bool,
-    highlight: bool,
-    global: bool,
-    wireframe: bool,
-    generation: u64,
+    /// The selected step as drawn, cached.
+    steps: StepCache,
 }
 
 /// The app.
@@ -157,24 +144,17 @@ pub struct ThreeFlowApp {
     drop_hover: bool,
     view_rect: Option<Rect>,
     notice: Option<(String, f64)>,
-    /// The selected step is shown against the initial mesh (see `shown_span`).
-    from_initial: bool,
+    /// The figures of the step on screen.
+    shown: StepCounts,
     /// The mesh version whose frame has been drawn.
     drawn_version: u64,
     /// Times the camera was framed on the model (`status().framed`).
     framed: u64,
-    /// Outline and wireframe segments drawn.
-    edge_segments: usize,
-    /// Faces the selected step adds and deletes (over its shown span).
-    step_counts: (usize, usize),
     embed: bool,
     renderer: String,
     camera: OrbitCamera,
     pending: PendingMesh,
-    mesh_key: Option<MeshKey>,
     mesh_version: u64,
-    mesh_faces: usize,
-    generation: u64,
     last_status: Option<(State, String, Option<String>, u64)>,
     select_started: Option<f64>,
     select_to_frame_ms: Option<f64>,
@@ -188,7 +168,6 @@ pub struct ThreeFlowApp {
     /// What the timeline remembers between frames.
     timeline_memory: panels::timeline::Memory,
     load_token: u64,
-    stroke_segments: usize,
     _listeners: Vec<Closure<dyn FnMut(JsValue)>>,
 }
 
@@ -252,19 +231,14 @@ impl ThreeFlowApp {
             drop_hover: false,
             view_rect: None,
             notice: None,
-            from_initial: false,
+            shown: StepCounts::default(),
             drawn_version: 0,
             framed: 0,
-            edge_segments: 0,
-            step_counts: (0, 0),
             embed,
             renderer,
             camera: OrbitCamera::default(),
             pending: Arc::new(Mutex::new(None)),
-            mesh_key: None,
             mesh_version: 0,
-            mesh_faces: 0,
-            generation: 0,
             last_status: None,
             select_started: None,
             select_to_frame_ms: None,
@@ -275,7 +249,6 @@ impl ThreeFlowApp {
             controls: Vec::new(),
             timeline_memory: Default::default(),
             load_token: 0,
-            stroke_segments: 0,
             _listeners: listeners,
         };
         let url = param("url").unwrap_or_else(|| DEMO.into());

@@ -50,3 +50,52 @@ impl egui_wgpu::CallbackTrait for MeshCallback {
         }
     }
 }
+
+impl ThreeFlowApp {
+    /// Frames what is drawn: the model fills the view (the step's changes are on it).
+    pub(super) fn frame_drawn(&mut self) {
+        self.framed += 1;
+        let pts: Vec<glam::Vec3> = self.drawn.iter().map(|v| glam::Vec3::from(v.pos)).collect();
+        self.camera.frame_points(&pts, self.view_aspect, 0.9);
+    }
+
+    /// Hands the renderer the selected step when it changed (the step cache decides);
+    /// true when it did.
+    pub(super) fn ensure_mesh(&mut self) -> bool {
+        let Some(loaded) = &mut self.loaded else {
+            return false;
+        };
+        let Some(s) = &mut loaded.summary else {
+            return false;
+        };
+        let t0 = now_ms();
+        let Some(step) = s.steps.update(
+            &loaded.session,
+            &s.levels,
+            &s.index,
+            &mut s.view,
+            &self.display,
+        ) else {
+            return false;
+        };
+        self.shown = step.counts();
+        self.mesh_version += 1;
+        self.drawn = Arc::new(step.mesh.vertices);
+        if let Ok(mut p) = self.pending.lock() {
+            *p = Some(Upload {
+                version: self.mesh_version,
+                triangles: self.drawn.clone(),
+                lines: Arc::new(step.strokes),
+                edges: Arc::new(step.mesh.edges),
+            });
+        }
+        self.mesh_build_ms = Some(now_ms() - t0);
+        if self.select_started.is_none() {
+            self.select_started = Some(t0);
+        }
+        if std::mem::take(&mut self.frame_pending) {
+            self.frame_drawn();
+        }
+        true
+    }
+}

@@ -1,0 +1,226 @@
+//! The selected step as the 3D view draws it (its triangles, edges, strokes and counts),
+//! rebuilt only when the step or a display option that changes it changes. The costly
+//! part, a step's merged change and its highlight marks, is kept per tree node, and the
+//! largest change of each level once it was asked for. [`draw_step`] builds the same
+//! thing from scratch: the slow twin the cache is tested against.
+
+use super::command::Display;
+use super::state::ViewState;
+use crate::flow::levels::Levels;
+use crate::flow::view::{shown_span, span_delta, Mark, ReplayIndex, StepDelta};
+use crate::flow::Session;
+use crate::render::step_mesh::{self, StepMesh, StepView, Vertex};
+use std::collections::HashMap;
+
+/// What the 3D view draws for the selected step.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DrawnStep {
+    /// The tree node shown.
+    pub node: u32,
+    /// Triangles and edges.
+    pub mesh: StepMesh,
+    /// Brush strokes, two vertices a segment.
+    pub strokes: Vec<Vertex>,
+    /// Faces the step adds and deletes over its shown span.
+    pub added: usize,
+    /// See `added`.
+    pub deleted: usize,
+    /// The step is shown against the initial mesh (it holds it).
+    pub from_initial: bool,
+}
+
+/// The figures of a drawn step that `status()` reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepCounts {
+    /// Faces drawn.
+    pub faces: usize,
+    /// Outline and wireframe segments.
+    pub edge_segments: usize,
+    /// Brush stroke segments.
+    pub stroke_segments: usize,
+    /// Faces the step adds over its shown span.
+    pub added: usize,
+    /// Faces the step deletes over its shown span.
+    pub deleted: usize,
+    /// The step is shown against the initial mesh.
+    pub from_initial: bool,
+}
+
+impl DrawnStep {
+    /// Its figures.
+    pub fn counts(&self) -> StepCounts {
+        StepCounts {
+            faces: self.mesh.faces,
+            edge_segments: self.mesh.edges.len() / 2,
+            stroke_segments: self.strokes.len() / 2,
+            added: self.added,
+            deleted: self.deleted,
+            from_initial: self.from_initial,
+        }
+    }
+}
+
+/// What a drawn step depends on besides the summary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Key {
+    node: u32,
+    /// The level, when the colours are relative to the level's largest change (the same
+    /// node can be a step of several levels).
+    level: Option<usize>,
+    strokes: bool,
+    before: bool,
+    highlight: bool,
+    level_rescale: bool,
+    wireframe: bool,
+}
+
+impl Key {
+    fn of(node: u32, level: usize, d: &Display) -> Key {
+        Key {
+            node,
+            level: (d.level_rescale && d.highlight).then_some(level),
+            strokes: d.strokes,
+            before: d.before,
+            highlight: d.highlight,
+            level_rescale: d.level_rescale,
+            wireframe: d.wireframe,
+        }
+    }
+}
+
+type Change = (StepDelta, Vec<Vec<Mark>>);
+
+/// A step's change over its shown span (a step holding the initial mesh is shown against
+/// it) with its highlight marks.
+fn change_of(session: &Session, levels: &Levels, index: &ReplayIndex, node: u32) -> Change {
+    let sp = shown_span(levels, node);
+    let d = span_delta(session, levels, index, sp.lo, sp.hi);
+    let m = step_mesh::step_marks(session, &d);
+    (d, m)
+}
+
+fn assemble(
+    session: &Session,
+    levels: &Levels,
+    index: &ReplayIndex,
+    node: u32,
+    change: &Change,
+    level_max: Option<f64>,
+    display: &Display,
+) -> DrawnStep {
+    let span = shown_span(levels, node);
+    let mesh = step_mesh::build(
+        session,
+        index,
+        span,
+        &change.0,
+        &change.1,
+        StepView {
+            before: display.before,
+            highlight: display.highlight,
+            global_max: level_max,
+            wireframe: display.wireframe,
+        },
+    );
+    let strokes = if display.strokes {
+        step_mesh::stroke_lines(session, levels, node)
+    } else {
+        Vec::new()
+    };
+    DrawnStep {
+        node,
+        mesh,
+        strokes,
+        added: change.0.added.len(),
+        deleted: change.0.deleted.len(),
+        from_initial: span.from_initial,
+    }
+}
+
+/// The selected step, drawn from scratch (no cache): the twin of [`StepCache::update`].
+pub fn draw_step(
+    session: &Session,
+    levels: &Levels,
+    index: &ReplayIndex,
+    view: &mut ViewState,
+    display: &Display,
+) -> DrawnStep {
+    let node = view.selected(levels);
+    let level_max = (display.level_rescale && display.highlight).then(|| {
+        let row = view.row;
+        view.row_nodes(levels, row)
+            .iter()
+            .map(|&t| step_mesh::max_magnitude(&change_of(session, levels, index, t).1))
+            .fold(0.0, f64::max)
+    });
+    let change = change_of(session, levels, index, node);
+    assemble(session, levels, index, node, &change, level_max, display)
+}
+
+/// The selected step of one summary, cached (make a new one for a new summary).
+#[derive(Default)]
+pub struct StepCache {
+    changes: HashMap<u32, Change>,
+    /// Largest change of each level (by its number of steps), for "this level" colours.
+    level_max: HashMap<usize, f64>,
+    last: Option<Key>,
+}
+
+impl StepCache {
+    /// An empty cache.
+    pub fn new() -> StepCache {
+        StepCache::default()
+    }
+
+    /// The selected step when it is not the one last returned (`None`: nothing to redraw).
+    pub fn update(
+        &mut self,
+        session: &Session,
+        levels: &Levels,
+        index: &ReplayIndex,
+        view: &mut ViewState,
+        display: &Display,
+    ) -> Option<DrawnStep> {
+        let node = view.selected(levels);
+        let level = view.rows.get(view.row).copied().unwrap_or(1);
+        let key = Key::of(node, level, display);
+        if self.last == Some(key) {
+            return None;
+        }
+        let level_max = if display.level_rescale && display.highlight {
+            let nodes = view.row_nodes(levels, view.row);
+            let changes = &mut self.changes;
+            Some(*self.level_max.entry(level).or_insert_with(|| {
+                nodes
+                    .iter()
+                    .map(|&t| {
+                        let c = changes
+                            .entry(t)
+                            .or_insert_with(|| change_of(session, levels, index, t));
+                        step_mesh::max_magnitude(&c.1)
+                    })
+                    .fold(0.0, f64::max)
+            }))
+        } else {
+            None
+        };
+        let change = self
+            .changes
+            .entry(node)
+            .or_insert_with(|| change_of(session, levels, index, node));
+        self.last = Some(key);
+        Some(assemble(
+            session, levels, index, node, change, level_max, display,
+        ))
+    }
+
+    /// The next [`update`](Self::update) returns the step even if it is unchanged.
+    pub fn redraw(&mut self) {
+        self.last = None;
+    }
+
+    /// Tree nodes whose change is kept.
+    pub fn cached_nodes(&self) -> usize {
+        self.changes.len()
+    }
+}

@@ -1,0 +1,86 @@
+//! The page's step cache against its twin: on seeded random sessions and a random walk of
+//! what a visitor does (select, step, change level, toggle "fewer rows", change every
+//! display option) on sessions long enough that "fewer rows" leaves levels out, what the cache hands the 3D view equals the step drawn from scratch,
+//! and it hands nothing when nothing changed.
+#![cfg(not(target_arch = "wasm32"))]
+
+mod common;
+
+use common::{session_of, summarize};
+use threedflow::app::command::Display;
+use threedflow::app::state::{Command, ViewState};
+use threedflow::app::step_cache::{draw_step, StepCache};
+use threedflow::flow::view::ReplayIndex;
+use threedflow::flow::PolyMesh;
+use threedflow::synth::{Generator, Rng, SynthConfig};
+
+#[test]
+fn the_cache_draws_what_a_rebuild_draws() {
+    for seed in 1..=6u64 {
+        let snaps: Vec<PolyMesh> =
+            Generator::new(SynthConfig::mixed(seed, 5, 60 + 7 * seed as usize))
+                .map(|(_, m, _)| m)
+                .collect();
+        let session = session_of(&snaps);
+        let levels = summarize(&session).levels;
+        let index = ReplayIndex::new(&session, &levels);
+        let mut view = ViewState::new(&levels, seed % 2 == 0);
+        let mut display = Display::default();
+        let mut cache = StepCache::new();
+        let mut rng = Rng::new(seed);
+        let mut last = None;
+        for step in 0..300 {
+            match rng.below(9) {
+                0 | 1 => {
+                    let row = rng.below(view.rows.len());
+                    let nodes = view.row_nodes(&levels, row).len();
+                    view.apply(
+                        &levels,
+                        Command::Select {
+                            row,
+                            step: rng.below(nodes),
+                        },
+                    );
+                }
+                2 => view.apply(&levels, Command::StepBy(rng.below(5) as i64 - 2)),
+                3 => view.apply(&levels, Command::LevelBy(rng.below(3) as i64 - 1)),
+                4 => view.apply(&levels, Command::SetSimplify(rng.below(2) == 0)),
+                5 => display.before = !display.before,
+                6 => display.level_rescale = !display.level_rescale,
+                7 => display.wireframe = !display.wireframe,
+                _ => match rng.below(3) {
+                    0 => display.highlight = !display.highlight,
+                    1 => display.strokes = !display.strokes,
+                    // Options that do not change the mesh (shading, legend).
+                    _ => display.matcap = !display.matcap,
+                },
+            }
+            let want = draw_step(&session, &levels, &index, &mut view, &display);
+            match cache.update(&session, &levels, &index, &mut view, &display) {
+                Some(got) => {
+                    assert_eq!(
+                        got, want,
+                        "seed {seed}, action {step}: the cached step differs"
+                    );
+                    last = Some(got);
+                }
+                None => assert_eq!(
+                    last.as_ref(),
+                    Some(&want),
+                    "seed {seed}, action {step}: the cache kept a step that changed"
+                ),
+            }
+            assert!(cache
+                .update(&session, &levels, &index, &mut view, &display)
+                .is_none());
+        }
+        assert!(
+            cache.cached_nodes() > 1,
+            "seed {seed}: the walk visited several steps"
+        );
+        cache.redraw();
+        assert!(cache
+            .update(&session, &levels, &index, &mut view, &display)
+            .is_some());
+    }
+}
