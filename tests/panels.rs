@@ -9,10 +9,11 @@ use common::chain;
 use egui::{Pos2, Vec2};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
-use threedflow::app::command::{AppCommand, Display, Setting};
+use threedflow::app::command::{AppCommand, CameraMove, Display, Setting};
 use threedflow::app::panels::settings::{settings, Settings};
 use threedflow::app::panels::timeline::{timeline, Drawn, Memory, Rows, Timeline};
 use threedflow::app::panels::top_bar::{top_bar, Job, TopBar};
+use threedflow::app::panels::view3d::{view_input, view_overlay, View3d};
 use threedflow::app::panels::Sent;
 use threedflow::app::state::{Command, ViewState};
 use threedflow::app::weights::WeightFields;
@@ -373,4 +374,202 @@ fn the_progress_line_tells_the_time_left_once_it_can() {
     assert_eq!(job(0.01).text(), "reading a.zip 1%");
     assert_eq!(job(0.5).text(), "reading a.zip 50% · 3 s left");
     assert_eq!(job(0.75).text(), "reading a.zip 75% · 1 s left");
+}
+
+/// The 3D view's panel on its own: what it was given, and what it sent so far.
+struct ViewPage {
+    has_summary: bool,
+    engaged: bool,
+    display: Display,
+    embed: bool,
+    sent: Sent,
+    rect: egui::Rect,
+}
+
+fn view_harness(has_summary: bool, engaged: bool, embed: bool) -> Harness<'static, ViewPage> {
+    let page = ViewPage {
+        has_summary,
+        engaged,
+        display: Display::default(),
+        embed,
+        sent: Sent::default(),
+        rect: egui::Rect::NOTHING,
+    };
+    Harness::builder()
+        .allow_missing_glyphs()
+        .with_size(Vec2::new(800.0, 500.0))
+        .build_ui_state(
+            |ui, p: &mut ViewPage| {
+                p.sent.controls.clear();
+                let v = View3d {
+                    has_summary: p.has_summary,
+                    empty: !p.has_summary,
+                    display: p.display,
+                    fullscreen: false,
+                    embed: p.embed.then_some("https://example.org/?url=a.zip"),
+                    engaged: p.engaged,
+                };
+                let drawn = view_input(ui, &v, &mut p.sent);
+                p.engaged |= drawn.pressed;
+                p.rect = drawn.rect;
+                view_overlay(ui, drawn.rect, &v, &mut p.sent);
+            },
+            page,
+        )
+}
+
+fn camera_moves(sent: &mut Sent) -> Vec<CameraMove> {
+    let moves = sent
+        .commands
+        .iter()
+        .filter_map(|c| match c {
+            AppCommand::Camera(m) => Some(*m),
+            _ => None,
+        })
+        .collect();
+    sent.commands
+        .retain(|c| !matches!(c, AppCommand::Camera(_)));
+    moves
+}
+
+fn control(sent: &Sent, name: &str) -> egui::Rect {
+    sent.controls
+        .iter()
+        .find(|(n, _)| *n == name)
+        .unwrap_or_else(|| panic!("no control {name}: {:?}", sent.controls))
+        .1
+}
+
+#[test]
+fn dragging_the_view_orbits_and_shift_drag_pans() {
+    let mut h = view_harness(true, false, false);
+    h.run();
+    let c = h.state().rect.center();
+    // A drag of 100 px to the right, in steps, with the primary button.
+    h.drag_at(c);
+    h.run();
+    for i in 1..=10 {
+        h.hover_at(c + Vec2::new(10.0 * i as f32, 0.0));
+        h.run();
+    }
+    h.drop_at(c + Vec2::new(100.0, 0.0));
+    h.run();
+    let moves = camera_moves(&mut h.state_mut().sent);
+    let yaw: f32 = moves
+        .iter()
+        .map(|m| match m {
+            CameraMove::Orbit(x, y) => {
+                assert_eq!(*y, 0.0, "a horizontal drag does not pitch");
+                *x
+            }
+            other => panic!("a plain drag only orbits: {other:?}"),
+        })
+        .sum();
+    // egui starts a drag once the pointer moved a few pixels: most of the 100 px orbit.
+    assert!(
+        (0.8..=1.0001).contains(&yaw),
+        "100 px turn the camera by ~1 rad: {yaw}"
+    );
+    assert!(h.state().engaged, "a press on the view engages the wheel");
+    // The same drag with shift held pans instead.
+    let shift = egui::Modifiers::SHIFT;
+    h.event(egui::Event::ModifiersChanged(shift));
+    h.drag_at(c);
+    h.run();
+    for i in 1..=10 {
+        h.hover_at(c + Vec2::new(0.0, 10.0 * i as f32));
+        h.run();
+    }
+    h.drop_at(c + Vec2::new(0.0, 100.0));
+    h.run();
+    h.event(egui::Event::ModifiersChanged(egui::Modifiers::default()));
+    h.run();
+    let moves = camera_moves(&mut h.state_mut().sent);
+    assert!(
+        !moves.is_empty() && moves.iter().all(|m| matches!(m, CameraMove::Pan(0.0, _))),
+        "shift-drag pans: {moves:?}"
+    );
+}
+
+#[test]
+fn the_wheel_zooms_only_once_the_page_was_clicked_into() {
+    let wheel = |h: &mut Harness<'_, ViewPage>| {
+        let c = h.state().rect.center();
+        h.hover_at(c);
+        h.run();
+        h.event(egui::Event::MouseWheel {
+            unit: egui::MouseWheelUnit::Point,
+            delta: Vec2::new(0.0, 120.0),
+            phase: egui::TouchPhase::Move,
+            source: egui::MouseWheelSource::Wheel,
+            modifiers: egui::Modifiers::default(),
+        });
+        for _ in 0..30 {
+            h.step();
+        }
+        camera_moves(&mut h.state_mut().sent)
+    };
+    // Not engaged (an embed that was not clicked): the host page scrolls, the camera stays.
+    let mut h = view_harness(true, false, true);
+    h.run();
+    assert!(
+        wheel(&mut h).is_empty(),
+        "the wheel before a click does not zoom"
+    );
+    // Engaged: scrolling up zooms in.
+    let mut h = view_harness(true, true, false);
+    h.run();
+    let moves = wheel(&mut h);
+    let factor: f32 = moves
+        .iter()
+        .map(|m| match m {
+            CameraMove::Zoom(f) => *f,
+            other => panic!("the wheel only zooms: {other:?}"),
+        })
+        .product();
+    assert!(
+        !moves.is_empty() && factor < 0.9 && factor > 0.5,
+        "zoomed in by {factor}"
+    );
+}
+
+#[test]
+fn the_view_buttons_send_their_commands_and_wait_for_a_session() {
+    let mut h = view_harness(true, true, false);
+    h.run();
+    for (name, want) in [
+        ("frameButton", AppCommand::Frame),
+        ("resetButton", AppCommand::ResetCamera),
+        ("beforeButton", AppCommand::Set(Setting::Before(true))),
+        ("screenshotButton", AppCommand::Screenshot),
+        ("fullscreenButton", AppCommand::ToggleFullscreen),
+        ("legendButton", AppCommand::Set(Setting::Legend(true))),
+    ] {
+        let at = control(&h.state().sent, name).center();
+        click_at(&mut h, at);
+        let sent = std::mem::take(&mut h.state_mut().sent.commands);
+        assert_eq!(sent, vec![want], "{name}");
+    }
+    // No session: Frame, Reset, Before and Screenshot do nothing; Fullscreen still works.
+    let mut h = view_harness(false, true, false);
+    h.run();
+    for name in [
+        "frameButton",
+        "resetButton",
+        "beforeButton",
+        "screenshotButton",
+    ] {
+        let at = control(&h.state().sent, name).center();
+        click_at(&mut h, at);
+        let sent = std::mem::take(&mut h.state_mut().sent.commands);
+        assert!(sent.is_empty(), "{name} without a session sent {sent:?}");
+    }
+    let at = control(&h.state().sent, "fullscreenButton").center();
+    click_at(&mut h, at);
+    assert_eq!(h.state().sent.commands, vec![AppCommand::ToggleFullscreen]);
+    // Embed mode shows its link to the full page.
+    let mut h = view_harness(true, false, true);
+    h.run();
+    assert!(control(&h.state().sent, "fullPageLink").width() > 10.0);
+    h.get_by_label("3DFlow ↗");
 }

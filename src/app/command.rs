@@ -95,6 +95,28 @@ impl Display {
     }
 }
 
+/// A camera move, in the units [`crate::render::camera::OrbitCamera`] takes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CameraMove {
+    /// Turn around the target by these angles (radians: yaw, pitch).
+    Orbit(f32, f32),
+    /// Move the target across the view, in view heights.
+    Pan(f32, f32),
+    /// Multiply the distance to the target.
+    Zoom(f32),
+}
+
+impl CameraMove {
+    /// Applies the move.
+    pub fn apply(self, camera: &mut crate::render::camera::OrbitCamera) {
+        match self {
+            CameraMove::Orbit(x, y) => camera.orbit(x, y),
+            CameraMove::Pan(x, y) => camera.pan(x, y),
+            CameraMove::Zoom(f) => camera.zoom(f),
+        }
+    }
+}
+
 /// Something the visitor (or a host page, through the JS API) asked the page to do.
 #[derive(Clone, Debug, PartialEq)]
 pub enum AppCommand {
@@ -120,6 +142,8 @@ pub enum AppCommand {
     Frame,
     /// Back to the first direction of view, keeping the zoom.
     ResetCamera,
+    /// Turn, move or zoom the camera (a drag, a pinch or the wheel on the 3D view).
+    Camera(CameraMove),
     /// Enter or leave fullscreen.
     ToggleFullscreen,
     /// Timeline rows, selection and playback.

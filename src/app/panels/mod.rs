@@ -7,6 +7,7 @@ pub mod settings;
 pub mod style;
 pub mod timeline;
 pub mod top_bar;
+pub mod view3d;
 
 use super::command::AppCommand;
 use egui::Rect;

@@ -48,6 +48,7 @@ impl ThreeFlowApp {
                     ..OrbitCamera::default()
                 };
             }
+            AppCommand::Camera(m) => m.apply(&mut self.camera),
             AppCommand::ToggleFullscreen => toggle_fullscreen(self.fullscreen),
             AppCommand::View(c) => {
                 if let Some(s) = self.loaded.as_mut().and_then(|l| l.summary.as_mut()) {

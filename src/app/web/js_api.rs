@@ -1,5 +1,5 @@
-//! `window.threedflow`: the JS API's closures and what they ask for (the bridge), the
-//! status object and the `threedflow-status` event, and `layout()`.
+//! `window.threedflow`: a typed handle ([`ThreeFlowHandle`]) whose calls become commands
+//! (the bridge), the status object and the `threedflow-status` event, and `layout()`.
 
 use super::*;
 
@@ -168,75 +168,90 @@ impl ThreeFlowApp {
     }
 }
 
-pub(super) fn install_js_api(
-    bridge: &Rc<RefCell<Bridge>>,
-    ctx: &egui::Context,
-) -> Vec<Closure<dyn FnMut(JsValue)>> {
-    let api = Object::new();
-    let (b, c) = (bridge.clone(), ctx.clone());
-    let load = Closure::<dyn FnMut(JsValue)>::new(move |url: JsValue| {
-        if let Some(u) = url.as_string() {
-            b.borrow_mut().commands.push(AppCommand::LoadUrl(u));
-            c.request_repaint();
-        }
-    });
-    let b = bridge.clone();
-    let status = Closure::<dyn FnMut() -> JsValue>::new(move || {
-        b.borrow()
-            .status
-            .as_ref()
-            .map_or(JsValue::NULL, |(_, o)| o.clone())
-    });
-    let b = bridge.clone();
-    let layout = Closure::<dyn FnMut() -> JsValue>::new(move || {
-        b.borrow().layout.clone().unwrap_or(JsValue::NULL)
-    });
-    let (b, c) = (bridge.clone(), ctx.clone());
-    let select =
-        Closure::<dyn FnMut(JsValue, JsValue)>::new(move |level: JsValue, step: JsValue| {
-            b.borrow_mut().commands.push(AppCommand::SelectLevel {
-                level: level.as_f64().unwrap_or(1.0) as usize,
-                step: step.as_f64().unwrap_or(0.0) as usize,
-            });
-            c.request_repaint();
-        });
-    set(&api, "load", load.as_ref());
-    set(&api, "status", status.as_ref());
-    set(&api, "layout", layout.as_ref());
-    set(&api, "select", select.as_ref());
-    // Calls without arguments.
-    for (name, cmd) in [("cancel", AppCommand::Cancel), ("frame", AppCommand::Frame)] {
-        let (b, c) = (bridge.clone(), ctx.clone());
-        let f = Closure::<dyn FnMut()>::new(move || {
-            b.borrow_mut().commands.push(cmd.clone());
-            c.request_repaint();
-        });
-        set(&api, name, f.as_ref());
-        f.forget();
+/// `window.threedflow`, the page's JS API (README "JavaScript API"): each call is turned
+/// into an [`AppCommand`] for the next frame, or reads what the last frame published.
+#[wasm_bindgen]
+pub struct ThreeFlowHandle {
+    bridge: Rc<RefCell<Bridge>>,
+    ctx: egui::Context,
+}
+
+impl ThreeFlowHandle {
+    fn send(&self, commands: impl IntoIterator<Item = AppCommand>) {
+        self.bridge.borrow_mut().commands.extend(commands);
+        self.ctx.request_repaint();
     }
-    let (b, c) = (bridge.clone(), ctx.clone());
-    let set_fn =
-        Closure::<dyn FnMut(JsValue) -> JsValue>::new(move |v: JsValue| match settings_of(&v) {
+}
+
+#[wasm_bindgen]
+impl ThreeFlowHandle {
+    /// Opens the session at `url` (a zip, or one snapshot file).
+    pub fn load(&self, url: String) {
+        self.send([AppCommand::LoadUrl(url)]);
+    }
+
+    /// Selects step `step` (from 0) of level `level` (its number of steps).
+    pub fn select(&self, level: u32, step: u32) {
+        self.send([AppCommand::SelectLevel {
+            level: level as usize,
+            step: step as usize,
+        }]);
+    }
+
+    /// Stops what is running; the session on screen stays.
+    pub fn cancel(&self) {
+        self.send([AppCommand::Cancel]);
+    }
+
+    /// Fits the model to the view.
+    pub fn frame(&self) {
+        self.send([AppCommand::Frame]);
+    }
+
+    /// Changes display settings, e.g. `{wireframe: true, rescale: "level"}`: true, or the
+    /// message naming the key that is unknown or of the wrong type.
+    pub fn set(&self, settings: JsValue) -> JsValue {
+        match settings_of(&settings) {
             Ok(list) => {
-                b.borrow_mut()
-                    .commands
-                    .extend(list.into_iter().map(AppCommand::Set));
-                c.request_repaint();
+                self.send(list.into_iter().map(AppCommand::Set));
                 JsValue::TRUE
             }
             Err(e) => {
                 web_sys::console::error_1(&JsValue::from_str(&e));
                 JsValue::from_str(&e)
             }
-        });
-    set(&api, "set", set_fn.as_ref());
-    set_fn.forget();
-    set(&window(), "threedflow", &api);
-    status.forget();
-    layout.forget();
-    select.forget();
+        }
+    }
+
+    /// The page's state as of the last frame (README lists its keys), or null before it.
+    pub fn status(&self) -> JsValue {
+        self.bridge
+            .borrow()
+            .status
+            .as_ref()
+            .map_or(JsValue::NULL, |(_, o)| o.clone())
+    }
+
+    /// Where the 3D view, the timeline, its rows and the named controls were drawn, in
+    /// CSS pixels.
+    pub fn layout(&self) -> JsValue {
+        self.bridge.borrow().layout.clone().unwrap_or(JsValue::NULL)
+    }
+}
+
+/// Puts the handle on `window.threedflow` and starts listening for what engages the
+/// wheel.
+pub(super) fn install_js_api(
+    bridge: &Rc<RefCell<Bridge>>,
+    ctx: &egui::Context,
+) -> Vec<Closure<dyn FnMut(JsValue)>> {
+    let handle = ThreeFlowHandle {
+        bridge: bridge.clone(),
+        ctx: ctx.clone(),
+    };
+    set(&window(), "threedflow", &JsValue::from(handle));
+    let mut keep = Vec::new();
     // Wheel capture starts with a click into the canvas and ends when the page loses focus.
-    let mut keep = vec![load];
     if let Some(canvas) = window()
         .document()
         .and_then(|d| d.get_element_by_id("threedflow_canvas"))

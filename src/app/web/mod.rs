@@ -25,7 +25,7 @@ use crate::render::step_mesh;
 use crate::words::count;
 use crate::worker::protocol::{ToPage, ToWorker};
 use crate::worker::wire;
-use eframe::egui::{self, Color32, Rect, Sense, Stroke, StrokeKind, Vec2};
+use eframe::egui::{self, Color32, Rect, Stroke, StrokeKind, Vec2};
 use eframe::egui_wgpu::{self, wgpu};
 use js_sys::{Array, Object, Reflect, Uint8Array};
 use std::cell::RefCell;

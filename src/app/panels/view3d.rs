@@ -1,0 +1,178 @@
+//! The 3D view as a panel: camera input (drag to orbit, right/middle or shift drag to pan,
+//! pinch, and the wheel once the page was clicked into), the overlay buttons, the legend,
+//! and the hints of an empty page and of embed mode. [`view_input`] takes the view's
+//! rectangle and sends camera moves; the caller runs them and paints the picture (the
+//! page's wgpu callback) into that rectangle, then [`view_overlay`] draws over it.
+
+use super::style::{legend_ui, rgb};
+use super::Sent;
+use crate::app::command::{AppCommand, CameraMove, Display, Setting};
+use crate::app::theme;
+use egui::{Rect, Sense, Vec2};
+
+/// What the 3D view shows around the picture.
+#[derive(Clone, Debug)]
+pub struct View3d<'a> {
+    /// A summary is on screen (the buttons that need one are enabled).
+    pub has_summary: bool,
+    /// No session at all: say what to drop.
+    pub empty: bool,
+    /// Display options (before/after, the legend).
+    pub display: Display,
+    /// The page is fullscreen.
+    pub fullscreen: bool,
+    /// Embed mode: the address of the full page, for its link.
+    pub embed: Option<&'a str>,
+    /// The wheel zooms (the visitor clicked into the page, so it does not steal the
+    /// host page's scrolling).
+    pub engaged: bool,
+}
+
+/// What the 3D view did this frame, besides the commands it sent.
+#[derive(Clone, Copy, Debug)]
+pub struct ViewDrawn {
+    /// Where the picture goes.
+    pub rect: Rect,
+    /// The visitor pressed or started a drag on the view (this engages the wheel).
+    pub pressed: bool,
+}
+
+/// Takes the rest of `ui` for the view, paints its background and sends the camera moves
+/// the pointer, touch and wheel made.
+pub fn view_input(ui: &mut egui::Ui, v: &View3d, sent: &mut Sent) -> ViewDrawn {
+    let (rect, resp) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+    let pressed = resp.clicked() || resp.drag_started();
+    let (multi, scroll, shift) =
+        ui.input(|i| (i.multi_touch(), i.smooth_scroll_delta, i.modifiers.shift));
+    let h = rect.height().max(1.0);
+    if let Some(t) = multi {
+        sent.send(AppCommand::Camera(CameraMove::Zoom(
+            1.0 / t.zoom_delta.max(1e-3),
+        )));
+        let d = t.translation_delta;
+        if d != Vec2::ZERO {
+            sent.send(AppCommand::Camera(CameraMove::Pan(d.x / h, d.y / h)));
+        }
+    } else if resp.dragged_by(egui::PointerButton::Primary) && !shift {
+        let d = resp.drag_delta();
+        if d != Vec2::ZERO {
+            sent.send(AppCommand::Camera(CameraMove::Orbit(
+                d.x * 0.01,
+                d.y * 0.01,
+            )));
+        }
+    } else if resp.dragged_by(egui::PointerButton::Secondary)
+        || resp.dragged_by(egui::PointerButton::Middle)
+        || (resp.dragged() && shift)
+    {
+        let d = resp.drag_delta();
+        if d != Vec2::ZERO {
+            sent.send(AppCommand::Camera(CameraMove::Pan(d.x / h, d.y / h)));
+        }
+    }
+    if resp.hovered() && (v.engaged || pressed) && scroll.y != 0.0 {
+        sent.send(AppCommand::Camera(CameraMove::Zoom(
+            (-scroll.y * 0.002).exp(),
+        )));
+    }
+    ui.painter().rect_filled(rect, 0.0, rgb(theme::VIEW_BG));
+    ViewDrawn { rect, pressed }
+}
+
+/// Draws over the picture: the buttons, the legend, the embed link and hints.
+pub fn view_overlay(ui: &mut egui::Ui, rect: Rect, v: &View3d, sent: &mut Sent) {
+    buttons(ui, rect, v, sent);
+    if v.display.legend {
+        egui::Area::new(egui::Id::unique("legend"))
+            .fixed_pos(rect.left_bottom() + Vec2::new(8.0, -8.0))
+            .pivot(egui::Align2::LEFT_BOTTOM)
+            .interactable(false)
+            .show(ui.ctx(), |ui| {
+                egui::Frame::popup(ui.style()).show(ui, legend_ui);
+            });
+    }
+    if let Some(url) = v.embed {
+        let link = egui::Area::new(egui::Id::unique("embed-title"))
+            .fixed_pos(rect.right_top() + Vec2::new(-8.0, 8.0))
+            .pivot(egui::Align2::RIGHT_TOP)
+            .show(ui.ctx(), |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.add(
+                        egui::Hyperlink::from_label_and_url("3DFlow ↗", url).open_in_new_tab(true),
+                    )
+                    .on_hover_text("Open this summary on its own page, with the settings");
+                });
+            });
+        sent.control("fullPageLink", link.response.rect);
+        if !v.engaged && v.has_summary {
+            ui.painter().text(
+                rect.center_bottom() - Vec2::new(0.0, 14.0),
+                egui::Align2::CENTER_BOTTOM,
+                "Click to interact: drag to orbit, wheel to zoom",
+                egui::FontId::proportional(14.0),
+                rgb(theme::TEXT),
+            );
+        }
+    }
+    if v.empty {
+        ui.painter().text(
+            rect.center(),
+            egui::Align2::CENTER_CENTER,
+            "Drop a zip of snapshots (or several snapshot files) here",
+            egui::FontId::proportional(18.0),
+            rgb(theme::TEXT),
+        );
+    }
+}
+
+/// The buttons over the view, wrapping on narrow views.
+fn buttons(ui: &mut egui::Ui, rect: Rect, v: &View3d, sent: &mut Sent) {
+    let has = v.has_summary;
+    let mut row = ui.new_child(
+        egui::UiBuilder::new()
+            .max_rect(rect.shrink(8.0))
+            .layout(egui::Layout::left_to_right(egui::Align::Min).with_main_wrap(true)),
+    );
+    let frame = row
+        .add_enabled(has, egui::Button::new("Frame"))
+        .on_hover_text("Fit the model to the view");
+    sent.button("frameButton", &frame, AppCommand::Frame);
+    let reset = row
+        .add_enabled(has, egui::Button::new("Reset"))
+        .on_hover_text("Back to the first direction of view, keeping the zoom");
+    sent.button("resetButton", &reset, AppCommand::ResetCamera);
+    row.add_enabled_ui(has, |ui| {
+        let mut before = v.display.before;
+        let after = ui
+            .selectable_value(&mut before, false, "After")
+            .on_hover_text("The mesh after the selected step");
+        sent.control("afterButton", after.rect);
+        let b = ui
+            .selectable_value(&mut before, true, "Before")
+            .on_hover_text("The mesh before the selected step, what it removes in red");
+        sent.control("beforeButton", b.rect);
+        if before != v.display.before {
+            sent.send(AppCommand::Set(Setting::Before(before)));
+        }
+    });
+    let fs = row
+        .button(if v.fullscreen {
+            "Exit fullscreen"
+        } else {
+            "Fullscreen"
+        })
+        .on_hover_text("Show only the 3D view, on the whole screen (Esc leaves)");
+    sent.button("fullscreenButton", &fs, AppCommand::ToggleFullscreen);
+    let shot = row
+        .add_enabled(has, egui::Button::new("Screenshot"))
+        .on_hover_text("Save the 3D view as a PNG");
+    sent.button("screenshotButton", &shot, AppCommand::Screenshot);
+    let mut legend_open = v.display.legend;
+    let legend = row
+        .toggle_value(&mut legend_open, "Legend")
+        .on_hover_text("What the colours mean");
+    sent.control("legendButton", legend.rect);
+    if legend.changed() {
+        sent.send(AppCommand::Set(Setting::Legend(legend_open)));
+    }
+}
