@@ -9,7 +9,7 @@ use common::chain;
 use egui::{Pos2, Vec2};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
-use threedflow::app::command::{AppCommand, CameraMove, Display, Setting};
+use threedflow::app::command::{AppCommand, CameraMove, Display, Highlight, Rescale, Setting};
 use threedflow::app::panels::settings::{settings, Settings};
 use threedflow::app::panels::timeline::{timeline, Drawn, Memory, Rows, Timeline};
 use threedflow::app::panels::top_bar::{top_bar, Job, TopBar};
@@ -222,10 +222,15 @@ fn a_settings_change_sends_its_command() {
     h.run();
     for (label, want) in [
         ("Wireframe", Setting::Wireframe(true)),
-        ("Highlight changes", Setting::Highlight(false)),
         ("Brush strokes", Setting::Strokes(false)),
-        ("this level", Setting::LevelRescale(true)),
+        ("this level", Setting::Rescale(Rescale::Level)),
+        ("whole session", Setting::Rescale(Rescale::Session)),
         ("matcap", Setting::Matcap(true)),
+        ("out blue, in orange", Setting::Highlight(Highlight::Signed)),
+        ("grey, yellow, white", Setting::Highlight(Highlight::Gyw)),
+        ("rainbow", Setting::Highlight(Highlight::Multi)),
+        ("two matcaps", Setting::Highlight(Highlight::Matcap)),
+        ("off", Setting::Highlight(Highlight::Off)),
     ] {
         h.state_mut().sent.commands.clear();
         h.get_by_label(label).click();
@@ -237,7 +242,13 @@ fn a_settings_change_sends_its_command() {
         );
     }
     let d = h.state().display;
-    assert!(d.wireframe && !d.highlight && !d.strokes && d.level_rescale && d.matcap);
+    assert!(
+        d.wireframe
+            && d.highlight == Highlight::Off
+            && !d.strokes
+            && d.rescale == Rescale::Session
+            && d.matcap
+    );
     for (label, want) in [
         ("Export summary.json", AppCommand::ExportSummary),
         ("Blender recorder add-on", AppCommand::SaveAddon),

@@ -7,7 +7,7 @@
 mod common;
 
 use common::{session_of, summarize};
-use threedflow::app::command::Display;
+use threedflow::app::command::{Display, Highlight, Rescale};
 use threedflow::app::state::{Command, ViewState};
 use threedflow::app::step_cache::{draw_step, StepCache};
 use threedflow::flow::view::ReplayIndex;
@@ -46,10 +46,10 @@ fn the_cache_draws_what_a_rebuild_draws() {
                 3 => view.apply(&levels, Command::LevelBy(rng.below(3) as i64 - 1)),
                 4 => view.apply(&levels, Command::SetSimplify(rng.below(2) == 0)),
                 5 => display.before = !display.before,
-                6 => display.level_rescale = !display.level_rescale,
+                6 => display.rescale = Rescale::ALL[rng.below(3)],
                 7 => display.wireframe = !display.wireframe,
                 _ => match rng.below(3) {
-                    0 => display.highlight = !display.highlight,
+                    0 => display.highlight = Highlight::ALL[rng.below(6)],
                     1 => display.strokes = !display.strokes,
                     // Options that do not change the mesh (shading, legend).
                     _ => display.matcap = !display.matcap,

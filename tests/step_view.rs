@@ -5,7 +5,7 @@ mod common;
 use common::{session_of, summarize};
 use threedflow::flow::view::{shown_span, span_delta, ReplayIndex};
 use threedflow::flow::PolyMesh;
-use threedflow::render::step_mesh::{self, StepView, GOLD, MIN_TINT, NEUTRAL, OUTLINE};
+use threedflow::render::step_mesh::{self, Highlight, StepView, GOLD, MIN_TINT, NEUTRAL, OUTLINE};
 
 /// An n×n grid of quads over the unit square, flat (z = 0), optionally triangulated.
 fn grid(n: u32, triangulate: bool) -> PolyMesh {
@@ -31,10 +31,14 @@ fn grid(n: u32, triangulate: bool) -> PolyMesh {
     m
 }
 
+fn rgb(c: [f32; 4]) -> [f32; 3] {
+    [c[0], c[1], c[2]]
+}
+
 fn view(before: bool) -> StepView {
     StepView {
         before,
-        highlight: true,
+        highlight: Highlight::Gold,
         global_max: None,
         wireframe: false,
     }
@@ -52,11 +56,19 @@ fn a_change_of_topology_at_distance_zero_is_tinted_and_outlined() {
         .find(|&&t| sum.levels.deltas(t) == [1])
         .expect("the triangulation's step");
     let mesh = step_mesh::build_node(&s, &sum.levels, &index, node, view(false));
-    let tinted = mesh.vertices.iter().filter(|v| v.color != NEUTRAL).count();
+    let tinted = mesh
+        .vertices
+        .iter()
+        .filter(|v| rgb(v.color) != rgb(NEUTRAL))
+        .count();
     // 8 quads became 16 triangles: 48 corners, each at least MIN_TINT towards gold.
     assert_eq!(tinted, 48, "every corner of the new triangles is tinted");
     let expect = NEUTRAL[0] + (GOLD[0] - NEUTRAL[0]) * MIN_TINT;
-    for v in mesh.vertices.iter().filter(|v| v.color != NEUTRAL) {
+    for v in mesh
+        .vertices
+        .iter()
+        .filter(|v| rgb(v.color) != rgb(NEUTRAL))
+    {
         assert!((v.color[0] - expect).abs() < 1e-5, "{:?}", v.color);
     }
     // The outline of the new faces: the boundary of a 2×4 block of the grid, 12 edges.
@@ -117,5 +129,93 @@ fn the_step_holding_the_initial_mesh_is_shown_against_it() {
         after.max_magnitude > 0.1,
         "the raises show as moved, not as added"
     );
-    assert!(after.vertices.iter().all(|v| v.color != step_mesh::ADDED));
+    assert!(after
+        .vertices
+        .iter()
+        .all(|v| rgb(v.color) != rgb(step_mesh::ADDED)));
+}
+
+#[test]
+fn every_highlight_mode_colours_the_change_and_signed_tells_out_from_in() {
+    // Initial grid; then one vertex raised (outward: the grid faces +z); then another
+    // pushed in.
+    let mut a = grid(4, false);
+    let s0 = a.clone();
+    a.positions[6][2] = 0.3;
+    let s1 = a.clone();
+    a.positions[18][2] = -0.2;
+    let s = session_of(&[s0, s1, a]);
+    let sum = summarize(&s);
+    let index = ReplayIndex::new(&s, &sum.levels);
+    let finest = sum.levels.level(3);
+    let step_of = |d: u32| {
+        *finest
+            .iter()
+            .find(|&&t| sum.levels.deltas(t) == [d])
+            .expect("step")
+    };
+    let colours = |node: u32, h: Highlight| {
+        let m = step_mesh::build_node(
+            &s,
+            &sum.levels,
+            &index,
+            node,
+            StepView {
+                highlight: h,
+                ..view(false)
+            },
+        );
+        let changed: Vec<[f32; 4]> = m
+            .vertices
+            .iter()
+            .map(|v| v.color)
+            .filter(|c| rgb(*c) != rgb(NEUTRAL) || c[3] > 0.0)
+            .collect();
+        changed
+    };
+    let (raise, push) = (step_of(1), step_of(2));
+    // Off: nothing coloured, no outline.
+    assert!(colours(raise, Highlight::Off).is_empty());
+    // Each ramp colours the raised corners, each differently.
+    let mut seen = Vec::new();
+    for h in [
+        Highlight::Gold,
+        Highlight::Gyw,
+        Highlight::Multi,
+        Highlight::Signed,
+    ] {
+        let c = colours(raise, h);
+        assert!(!c.is_empty(), "{h:?} colours the change");
+        assert!(c.iter().all(|c| c[3] == 0.0), "{h:?}: no matcap weight");
+        let brightest = c
+            .iter()
+            .copied()
+            .max_by(|a, b| (a[0] + a[1] + a[2]).total_cmp(&(b[0] + b[1] + b[2])))
+            .expect("some");
+        assert!(
+            !seen.contains(&rgb(brightest)),
+            "{h:?} looks like another mode"
+        );
+        seen.push(rgb(brightest));
+    }
+    // Signed: the raise is blue (outward), the push orange (inward).
+    let bluish = |c: &[f32; 4]| c[2] > c[0] + 0.05;
+    let orangish = |c: &[f32; 4]| c[0] > c[2] + 0.05;
+    let out = colours(raise, Highlight::Signed);
+    let inn = colours(push, Highlight::Signed);
+    assert!(
+        out.iter().any(bluish) && !out.iter().any(orangish),
+        "raised: {out:?}"
+    );
+    assert!(
+        inn.iter().any(orangish) && !inn.iter().any(bluish),
+        "pushed: {inn:?}"
+    );
+    // Matcap: the colour stays clay, the weight of the change matcap is in alpha.
+    let m = colours(raise, Highlight::Matcap);
+    assert!(
+        !m.is_empty()
+            && m.iter()
+                .all(|c| rgb(*c) == rgb(NEUTRAL) && c[3] >= step_mesh::MIN_TINT)
+    );
 }

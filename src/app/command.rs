@@ -3,18 +3,59 @@
 //! order they were sent.
 
 use super::state::Command;
+pub use crate::render::step_mesh::Highlight;
+
+/// What a step's colours are relative to.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Rescale {
+    /// The step's own largest change.
+    #[default]
+    Step,
+    /// The largest change of any step of the level on screen.
+    Level,
+    /// The largest change of any single edit of the session.
+    Session,
+}
+
+impl Rescale {
+    /// Every choice, in the order the settings list them.
+    pub const ALL: [Rescale; 3] = [Rescale::Step, Rescale::Level, Rescale::Session];
+
+    /// The name `threedflow.set` and `status()` use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Rescale::Step => "local",
+            Rescale::Level => "level",
+            Rescale::Session => "session",
+        }
+    }
+
+    /// The choice named `name`.
+    pub fn from_name(name: &str) -> Option<Rescale> {
+        Rescale::ALL.into_iter().find(|r| r.name() == name)
+    }
+
+    /// What the settings call it.
+    pub fn label(self) -> &'static str {
+        match self {
+            Rescale::Step => "this step",
+            Rescale::Level => "this level",
+            Rescale::Session => "whole session",
+        }
+    }
+}
 
 /// The display options: what the 3D view shows and how.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Display {
-    /// Colour what the selected step changed.
-    pub highlight: bool,
+    /// How what the selected step changed is coloured.
+    pub highlight: Highlight,
     /// Draw every edge.
     pub wireframe: bool,
     /// Draw the brush strokes of the steps shown.
     pub strokes: bool,
-    /// Colour strength relative to the level's largest change (false: the step's).
-    pub level_rescale: bool,
+    /// What the colour strength is relative to.
+    pub rescale: Rescale,
     /// Matcap shading (false: lit).
     pub matcap: bool,
     /// Show the mesh before the selected step (false: after).
@@ -26,10 +67,10 @@ pub struct Display {
 impl Default for Display {
     fn default() -> Display {
         Display {
-            highlight: true,
+            highlight: Highlight::Gold,
             wireframe: false,
             strokes: true,
-            level_rescale: false,
+            rescale: Rescale::Step,
             matcap: false,
             before: false,
             legend: false,
@@ -45,13 +86,13 @@ pub enum Setting {
     /// [`Display::wireframe`].
     Wireframe(bool),
     /// [`Display::highlight`].
-    Highlight(bool),
+    Highlight(Highlight),
     /// [`Display::strokes`].
     Strokes(bool),
     /// [`Display::legend`].
     Legend(bool),
-    /// [`Display::level_rescale`].
-    LevelRescale(bool),
+    /// [`Display::rescale`].
+    Rescale(Rescale),
     /// [`Display::matcap`].
     Matcap(bool),
 }
@@ -65,7 +106,7 @@ impl Display {
             Setting::Highlight(v) => self.highlight = v,
             Setting::Strokes(v) => self.strokes = v,
             Setting::Legend(v) => self.legend = v,
-            Setting::LevelRescale(v) => self.level_rescale = v,
+            Setting::Rescale(v) => self.rescale = v,
             Setting::Matcap(v) => self.matcap = v,
         }
         self
@@ -75,19 +116,24 @@ impl Display {
     /// after the visitor changed a checkbox or a radio button).
     pub fn changes_to(&self, other: &Display) -> Vec<Setting> {
         let mut out = Vec::new();
+        if self.highlight != other.highlight {
+            out.push(Setting::Highlight(other.highlight));
+        }
         let mut push = |a: bool, b: bool, s: fn(bool) -> Setting| {
             if a != b {
                 out.push(s(b));
             }
         };
-        push(self.highlight, other.highlight, Setting::Highlight);
         push(self.wireframe, other.wireframe, Setting::Wireframe);
         push(self.strokes, other.strokes, Setting::Strokes);
-        push(
-            self.level_rescale,
-            other.level_rescale,
-            Setting::LevelRescale,
-        );
+        if self.rescale != other.rescale {
+            out.push(Setting::Rescale(other.rescale));
+        }
+        let mut push = |a: bool, b: bool, s: fn(bool) -> Setting| {
+            if a != b {
+                out.push(s(b));
+            }
+        };
         push(self.matcap, other.matcap, Setting::Matcap);
         push(self.before, other.before, Setting::Before);
         push(self.legend, other.legend, Setting::Legend);
@@ -169,21 +215,36 @@ mod tests {
 
     #[test]
     fn changes_to_gives_back_the_other_display() {
-        // Every combination of two displays: applying the changes turns one into the other.
-        let of = |bits: u32| Display {
-            highlight: bits & 1 != 0,
-            wireframe: bits & 2 != 0,
-            strokes: bits & 4 != 0,
-            level_rescale: bits & 8 != 0,
-            matcap: bits & 16 != 0,
-            before: bits & 32 != 0,
-            legend: bits & 64 != 0,
+        // Displays over every highlight, rescale and on/off option; for pairs of them,
+        // applying the changes turns one into the other, one change per differing field.
+        let of = |i: usize| Display {
+            highlight: Highlight::ALL[i % 6],
+            rescale: Rescale::ALL[(i / 6) % 3],
+            wireframe: i & 32 != 0,
+            strokes: i & 64 != 0,
+            matcap: i & 128 != 0,
+            before: i & 256 != 0,
+            legend: i & 512 != 0,
         };
-        for a in 0..128 {
-            for b in [0, 1, 37, 64, 127, a ^ 5] {
-                let (da, db) = (of(a), of(b));
+        let fields = |a: &Display, b: &Display| {
+            [
+                a.highlight != b.highlight,
+                a.rescale != b.rescale,
+                a.wireframe != b.wireframe,
+                a.strokes != b.strokes,
+                a.matcap != b.matcap,
+                a.before != b.before,
+                a.legend != b.legend,
+            ]
+            .iter()
+            .filter(|&&d| d)
+            .count()
+        };
+        for a in 0..1024 {
+            for b in [0, 1, 7, 37, 64, 511, 1023, a ^ 5, a ^ 300] {
+                let (da, db) = (of(a), of(b % 1024));
                 let ch = da.changes_to(&db);
-                assert_eq!(ch.len(), (a ^ b).count_ones() as usize);
+                assert_eq!(ch.len(), fields(&da, &db));
                 assert_eq!(ch.iter().fold(da, |d, s| d.with(*s)), db);
             }
         }

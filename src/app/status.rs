@@ -82,14 +82,15 @@ pub struct Status {
     pub step_added: usize,
     /// Faces the selected step deletes.
     pub step_deleted: usize,
-    /// "local" (the step's largest change) or "level".
+    /// What colours are relative to: "local" (the step's largest change), "level" or
+    /// "session".
     pub rescale: &'static str,
     /// "webgpu" or "webgl".
     pub renderer: String,
     /// Wireframe on.
     pub wireframe: bool,
-    /// Highlight on.
-    pub highlight: bool,
+    /// How changes are coloured: "gold", "gyw", "multi", "signed", "matcap" or "off".
+    pub highlight: &'static str,
     /// Brush strokes on.
     pub strokes: bool,
     /// Showing the mesh before the step.
@@ -170,7 +171,7 @@ mod tests {
             rescale: "local",
             renderer: "webgl".into(),
             wireframe: false,
-            highlight: true,
+            highlight: "gold",
             strokes: true,
             before: false,
             legend: true,

@@ -4,7 +4,7 @@
 //! largest change of each level once it was asked for. [`draw_step`] builds the same
 //! thing from scratch: the slow twin the cache is tested against.
 
-use super::command::Display;
+use super::command::{Display, Highlight, Rescale};
 use super::state::ViewState;
 use crate::flow::levels::Levels;
 use crate::flow::view::{shown_span, span_delta, Mark, ReplayIndex, StepDelta};
@@ -69,8 +69,8 @@ struct Key {
     level: Option<usize>,
     strokes: bool,
     before: bool,
-    highlight: bool,
-    level_rescale: bool,
+    highlight: Highlight,
+    rescale: Rescale,
     wireframe: bool,
 }
 
@@ -78,11 +78,11 @@ impl Key {
     fn of(node: u32, level: usize, d: &Display) -> Key {
         Key {
             node,
-            level: (d.level_rescale && d.highlight).then_some(level),
+            level: (d.rescale == Rescale::Level && d.highlight.is_on()).then_some(level),
             strokes: d.strokes,
             before: d.before,
             highlight: d.highlight,
-            level_rescale: d.level_rescale,
+            rescale: d.rescale,
             wireframe: d.wireframe,
         }
     }
@@ -146,13 +146,21 @@ pub fn draw_step(
     display: &Display,
 ) -> DrawnStep {
     let node = view.selected(levels);
-    let level_max = (display.level_rescale && display.highlight).then(|| {
-        let row = view.row;
-        view.row_nodes(levels, row)
+    let largest = |nodes: &[u32]| {
+        nodes
             .iter()
             .map(|&t| step_mesh::max_magnitude(&change_of(session, levels, index, t).1))
             .fold(0.0, f64::max)
-    });
+    };
+    let level_max = match display.rescale {
+        _ if !display.highlight.is_on() => None,
+        Rescale::Step => None,
+        Rescale::Level => {
+            let row = view.row;
+            Some(largest(view.row_nodes(levels, row)))
+        }
+        Rescale::Session => Some(largest(&levels.level(levels.num_levels()))),
+    };
     let change = change_of(session, levels, index, node);
     assemble(session, levels, index, node, &change, level_max, display)
 }
@@ -163,6 +171,8 @@ pub struct StepCache {
     changes: HashMap<u32, Change>,
     /// Largest change of each level (by its number of steps), for "this level" colours.
     level_max: HashMap<usize, f64>,
+    /// Largest change of any single edit, for "whole session" colours.
+    session_max: Option<f64>,
     last: Option<Key>,
 }
 
@@ -187,22 +197,35 @@ impl StepCache {
         if self.last == Some(key) {
             return None;
         }
-        let level_max = if display.level_rescale && display.highlight {
-            let nodes = view.row_nodes(levels, view.row);
-            let changes = &mut self.changes;
-            Some(*self.level_max.entry(level).or_insert_with(|| {
-                nodes
-                    .iter()
-                    .map(|&t| {
-                        let c = changes
-                            .entry(t)
-                            .or_insert_with(|| change_of(session, levels, index, t));
-                        step_mesh::max_magnitude(&c.1)
-                    })
-                    .fold(0.0, f64::max)
-            }))
-        } else {
-            None
+        let changes = &mut self.changes;
+        let mut largest = |nodes: &[u32]| {
+            nodes
+                .iter()
+                .map(|&t| {
+                    let c = changes
+                        .entry(t)
+                        .or_insert_with(|| change_of(session, levels, index, t));
+                    step_mesh::max_magnitude(&c.1)
+                })
+                .fold(0.0, f64::max)
+        };
+        let level_max = match display.rescale {
+            _ if !display.highlight.is_on() => None,
+            Rescale::Step => None,
+            Rescale::Level => {
+                let nodes = view.row_nodes(levels, view.row);
+                Some(
+                    *self
+                        .level_max
+                        .entry(level)
+                        .or_insert_with(|| largest(nodes)),
+                )
+            }
+            Rescale::Session => Some(
+                *self
+                    .session_max
+                    .get_or_insert_with(|| largest(&levels.level(levels.num_levels()))),
+            ),
         };
         let change = self
             .changes

@@ -18,8 +18,95 @@ pub struct Vertex {
     pub pos: [f32; 3],
     /// Face normal (unit).
     pub normal: [f32; 3],
-    /// Linear RGBA.
+    /// Linear RGB; for mesh triangles the alpha is not opacity but the weight of the
+    /// "change" matcap in [`Highlight::Matcap`] (0 elsewhere is ignored by the shader).
     pub color: [f32; 4],
+}
+
+/// How a step's change is coloured (paper Fig. 5).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Highlight {
+    /// No colouring.
+    Off,
+    /// Neutral to gold by the size of the change (the page's default).
+    #[default]
+    Gold,
+    /// Grey → yellow → white.
+    Gyw,
+    /// A multi-colour ramp: blue → cyan → green → yellow → red.
+    Multi,
+    /// Blue where the surface moved outward, orange where it moved inward.
+    Signed,
+    /// Two matcaps (clay, and a glossy gold) blended by the size of the change.
+    Matcap,
+}
+
+impl Highlight {
+    /// Every mode, in the order the settings list them.
+    pub const ALL: [Highlight; 6] = [
+        Highlight::Gold,
+        Highlight::Gyw,
+        Highlight::Multi,
+        Highlight::Signed,
+        Highlight::Matcap,
+        Highlight::Off,
+    ];
+
+    /// The name `threedflow.set` and `status()` use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Highlight::Off => "off",
+            Highlight::Gold => "gold",
+            Highlight::Gyw => "gyw",
+            Highlight::Multi => "multi",
+            Highlight::Signed => "signed",
+            Highlight::Matcap => "matcap",
+        }
+    }
+
+    /// The mode named `name`.
+    pub fn from_name(name: &str) -> Option<Highlight> {
+        Highlight::ALL.into_iter().find(|h| h.name() == name)
+    }
+
+    /// What the settings call it.
+    pub fn label(self) -> &'static str {
+        match self {
+            Highlight::Off => "off",
+            Highlight::Gold => "gold",
+            Highlight::Gyw => "grey, yellow, white",
+            Highlight::Multi => "rainbow",
+            Highlight::Signed => "out blue, in orange",
+            Highlight::Matcap => "two matcaps",
+        }
+    }
+
+    /// True unless off.
+    pub fn is_on(self) -> bool {
+        self != Highlight::Off
+    }
+
+    /// The colour of a moved corner at strength `t` (0..=1), moved outward (`d > 0`) or
+    /// inward; with its matcap weight in alpha.
+    pub fn moved(self, t: f32, outward: bool) -> [f32; 4] {
+        let c = match self {
+            Highlight::Off => NEUTRAL,
+            Highlight::Gold => lerp(NEUTRAL, GOLD, t),
+            Highlight::Gyw => ramp(&[NEUTRAL, YELLOW, WHITE], t),
+            Highlight::Multi => ramp(&MULTI, t),
+            Highlight::Signed => lerp(NEUTRAL, if outward { OUTWARD } else { INWARD }, t),
+            Highlight::Matcap => NEUTRAL,
+        };
+        let w = if self == Highlight::Matcap { t } else { 0.0 };
+        [c[0], c[1], c[2], w]
+    }
+}
+
+/// `t` (0..=1) along the piecewise-linear ramp through `stops`.
+fn ramp(stops: &[[f32; 4]], t: f32) -> [f32; 4] {
+    let x = t.clamp(0.0, 1.0) * (stops.len() - 1) as f32;
+    let i = (x.floor() as usize).min(stops.len() - 2);
+    lerp(stops[i], stops[i + 1], x - i as f32)
 }
 
 /// Base surface colour.
@@ -32,6 +119,22 @@ pub const GOLD: [f32; 4] = [1.00, 0.72, 0.08, 1.0];
 pub const DELETED: [f32; 4] = [0.86, 0.30, 0.28, 1.0];
 /// Outline of the step's added faces.
 pub const OUTLINE: [f32; 4] = [1.00, 0.80, 0.20, 1.0];
+/// The yellow and white of the grey → yellow → white ramp.
+pub const YELLOW: [f32; 4] = [1.00, 0.86, 0.10, 1.0];
+/// See [`YELLOW`].
+pub const WHITE: [f32; 4] = [1.00, 1.00, 0.97, 1.0];
+/// The multi-colour ramp.
+pub const MULTI: [[f32; 4]; 5] = [
+    [0.20, 0.35, 0.95, 1.0],
+    [0.10, 0.80, 0.90, 1.0],
+    [0.25, 0.85, 0.30, 1.0],
+    [1.00, 0.85, 0.10, 1.0],
+    [0.95, 0.20, 0.15, 1.0],
+];
+/// Surface moved outward (signed mode).
+pub const OUTWARD: [f32; 4] = [0.15, 0.45, 1.00, 1.0];
+/// Surface moved inward (signed mode).
+pub const INWARD: [f32; 4] = [1.00, 0.50, 0.05, 1.0];
 /// Wireframe edges.
 pub const WIRE: [f32; 4] = [0.12, 0.13, 0.15, 0.85];
 /// The least gold an added face that moved gets, so that a change of topology that
@@ -43,8 +146,8 @@ pub const MIN_TINT: f32 = 0.3;
 pub struct StepView {
     /// Show the mesh before the step instead of after.
     pub before: bool,
-    /// Colour the changes.
-    pub highlight: bool,
+    /// How the changes are coloured.
+    pub highlight: Highlight,
     /// Rescale magnitudes by this maximum (global), or by the step's own (None: local).
     pub global_max: Option<f64>,
     /// Draw every edge of the mesh.
@@ -102,7 +205,7 @@ pub fn build(
     let scale = view.global_max.unwrap_or(local_max);
     // Per-instance highlight lookup.
     let mut special: rustc_hash::FxHashMap<u32, usize> = rustc_hash::FxHashMap::default();
-    if view.highlight {
+    if view.highlight.is_on() {
         if view.before {
             for (k, &i) in delta.deleted.iter().enumerate() {
                 special.insert(i, k);
@@ -126,19 +229,39 @@ pub fn build(
         let n = crate::flow::view::newell_normal(session, f)
             .as_vec3()
             .normalize_or_zero();
+        // The direction of a face's largest move (outward when it has none).
+        let face_outward = |idx: usize| {
+            marks.get(idx).is_none_or(|m| {
+                m.iter()
+                    .filter_map(|k| match k {
+                        Mark::Moved(d) => Some(*d),
+                        Mark::Added => None,
+                    })
+                    .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+                    .is_none_or(|d| d >= 0.0)
+            })
+        };
+        // Colours other than a moved corner's carry no matcap weight.
+        let plain = |c: [f32; 4]| [c[0], c[1], c[2], 0.0];
         let corner_color = |k: usize| -> [f32; 4] {
             match special.get(&inst) {
-                None => NEUTRAL,
-                Some(_) if view.before => DELETED,
+                None => plain(NEUTRAL),
+                Some(_) if view.before => plain(DELETED),
                 Some(&idx) => match marks.get(idx).and_then(|m| m.get(k)) {
-                    Some(Mark::Added) | None => ADDED,
+                    Some(Mark::Added) | None => plain(ADDED),
                     Some(Mark::Moved(d)) => {
                         let t = if scale > 0.0 {
                             (d.abs() / scale).min(1.0) as f32
                         } else {
                             0.0
                         };
-                        lerp(NEUTRAL, GOLD, t.sqrt().max(MIN_TINT))
+                        // A corner left on the old surface takes its face's direction.
+                        let outward = if *d != 0.0 {
+                            *d > 0.0
+                        } else {
+                            face_outward(idx)
+                        };
+                        view.highlight.moved(t.sqrt().max(MIN_TINT), outward)
                     }
                 },
             }
@@ -156,7 +279,7 @@ pub fn build(
     if view.wireframe {
         push_edges(session, &live, &mut out.edges, WIRE, false);
     }
-    if view.highlight {
+    if view.highlight.is_on() {
         if view.before {
             push_edges(session, &delta.deleted, &mut out.edges, DELETED, true);
         } else {
@@ -280,7 +403,7 @@ pub fn build_node(
 ) -> StepMesh {
     let span = shown_span(levels, node);
     let delta = span_delta(session, levels, index, span.lo, span.hi);
-    let marks = if view.highlight {
+    let marks = if view.highlight.is_on() {
         step_marks(session, &delta)
     } else {
         Vec::new()

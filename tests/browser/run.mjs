@@ -598,6 +598,53 @@ await test("settings: plain-word weights, a drag changes nothing, a negative val
   } finally { await browser.close(); }
 });
 
+await test("colours: each highlight mode, picked in the settings, changes the view; signed tells out from in", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1440, height: 900 });
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ legend: false, strokes: false })));
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(1, 0)));
+    const view = rectOf((await layoutOf(page)).view);
+    const count = (img, pred) => {
+      let n = 0;
+      for (let y = Math.floor(view.y + 60); y < view.y + view.height; y += 2)
+        for (let x = Math.floor(view.x); x < view.x + view.width; x += 2) {
+          const i = (y * img.width + x) * 4;
+          if (pred(img.data[i], img.data[i + 1], img.data[i + 2])) n++;
+        }
+      return n;
+    };
+    const shots = {};
+    for (const [mode, control] of [["off", "highlightOff"], ["gold", "highlightGold"], ["gyw", "highlightGyw"],
+      ["multi", "highlightMulti"], ["signed", "highlightSigned"], ["matcap", "highlightMatcap"]]) {
+      const at = (await layoutOf(page))[control];
+      assert(at, `the ${mode} radio is in the settings`);
+      const s = await afterDraw(page, () => page.mouse.click(...center(at)));
+      assert(s.highlight === mode, `clicking ${control} chose ${mode}: ${s.highlight}`);
+      await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+      shots[mode] = PNG.sync.read(await page.screenshot({ path: path.join(out, `highlight-${mode}.png`) }));
+    }
+    for (const mode of ["gold", "gyw", "multi", "signed", "matcap"]) {
+      const d = diffFraction(shots.off, shots[mode], view);
+      assert(d > 0.01, `${mode} colours the change: ${(100 * d).toFixed(1)}% of the view differs from no colours`);
+      if (mode !== "gold") {
+        const g = diffFraction(shots.gold, shots[mode], view);
+        assert(g > 0.005, `${mode} looks unlike gold: ${(100 * g).toFixed(1)}%`);
+      }
+    }
+    const blue = count(shots.signed, (r, g, b) => b > r + 50 && b > g + 10);
+    const orange = count(shots.signed, (r, g, b) => r > b + 80 && r > g + 30);
+    const blueOff = count(shots.off, (r, g, b) => b > r + 50 && b > g + 10);
+    assert(blue > 200 && blue > 5 * (blueOff + 1), `signed: outward in blue (${blue} samples; ${blueOff} without colours)`);
+    assert(orange > 50, `signed: inward in orange (${orange} samples)`);
+    // Colour strength over the whole session.
+    const r = await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ highlight: "gold", rescale: "session" })));
+    assert(r.rescale === "session" && r.highlight === "gold", JSON.stringify(r));
+    console.log(`     signed: ${blue} blue and ${orange} orange samples; every mode differs from the others`);
+  } finally { await browser.close(); }
+});
+
 await test("screenshot: saved at once, the 3D view only, and said so", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl");
   try {

@@ -2,7 +2,7 @@
 
 use super::style::rgb;
 use super::Sent;
-use crate::app::command::{AppCommand, Display};
+use crate::app::command::{AppCommand, Display, Highlight, Rescale};
 use crate::app::state::Command;
 use crate::app::theme;
 use crate::app::weights::{self, WeightFields};
@@ -85,8 +85,16 @@ pub fn settings(ui: &mut egui::Ui, s: Settings<'_>, fields: &mut WeightFields, o
         out.send(AppCommand::View(Command::SetSimplify(simplify)));
     }
     let mut d = s.display;
-    ui.checkbox(&mut d.highlight, "Highlight changes")
-        .on_hover_text("Colour what the selected step changed");
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Colours")
+            .on_hover_text("How what the selected step changed is coloured");
+        for h in Highlight::ALL {
+            let r = ui
+                .radio_value(&mut d.highlight, h, h.label())
+                .on_hover_text(highlight_tip(h));
+            out.control(highlight_control(h), r.rect);
+        }
+    });
     ui.checkbox(&mut d.wireframe, "Wireframe")
         .on_hover_text("Draw every edge, the step's new faces' edges in gold");
     ui.checkbox(&mut d.strokes, "Brush strokes")
@@ -94,10 +102,14 @@ pub fn settings(ui: &mut egui::Ui, s: Settings<'_>, fields: &mut WeightFields, o
     ui.horizontal_wrapped(|ui| {
         ui.label("Colour strength")
             .on_hover_text("How far a face moved, relative to the largest move of…");
-        ui.radio_value(&mut d.level_rescale, false, "this step")
-            .on_hover_text("…the selected step");
-        ui.radio_value(&mut d.level_rescale, true, "this level")
-            .on_hover_text("…every step of the selected level");
+        for r in Rescale::ALL {
+            ui.radio_value(&mut d.rescale, r, r.label())
+                .on_hover_text(match r {
+                    Rescale::Step => "…the selected step",
+                    Rescale::Level => "…every step of the selected level",
+                    Rescale::Session => "…any single edit of the session",
+                });
+        }
     });
     ui.horizontal(|ui| {
         ui.label("Shading");
@@ -120,4 +132,28 @@ pub fn settings(ui: &mut egui::Ui, s: Settings<'_>, fields: &mut WeightFields, o
     ui.separator();
     ui.small(format!("renderer: {}", s.renderer));
     ui.small("Files never leave this computer.");
+}
+
+/// What each colouring shows.
+fn highlight_tip(h: Highlight) -> &'static str {
+    match h {
+        Highlight::Gold => "Grey to gold: the brighter, the farther the surface moved",
+        Highlight::Gyw => "Grey, then yellow, then white as the surface moved farther",
+        Highlight::Multi => "Blue for small moves through green and yellow to red for the largest",
+        Highlight::Signed => "Blue where the surface moved outward, orange where it moved inward",
+        Highlight::Matcap => "Clay where nothing moved, glossy gold blended in by how far it moved",
+        Highlight::Off => "No colours: the model as it is",
+    }
+}
+
+/// The name `layout()` gives each colouring's radio button.
+fn highlight_control(h: Highlight) -> &'static str {
+    match h {
+        Highlight::Gold => "highlightGold",
+        Highlight::Gyw => "highlightGyw",
+        Highlight::Multi => "highlightMulti",
+        Highlight::Signed => "highlightSigned",
+        Highlight::Matcap => "highlightMatcap",
+        Highlight::Off => "highlightOff",
+    }
 }

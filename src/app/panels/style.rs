@@ -56,8 +56,9 @@ pub fn color_of(c: [f32; 4]) -> Color32 {
     Color32::from_rgb(b(c[0]), b(c[1]), b(c[2]))
 }
 
-/// What the colours mean.
-pub fn legend_ui(ui: &mut egui::Ui) {
+/// What the colours mean, for the colouring `h`.
+pub fn legend_ui(ui: &mut egui::Ui, h: step_mesh::Highlight) {
+    use step_mesh::Highlight;
     ui.spacing_mut().interact_size.y = 16.0;
     ui.spacing_mut().item_spacing.y = 2.0;
     let swatch = |ui: &mut egui::Ui, c: [f32; 4], text: &str| {
@@ -68,11 +69,39 @@ pub fn legend_ui(ui: &mut egui::Ui) {
         });
     };
     ui.strong("What the colours mean");
-    swatch(
-        ui,
-        step_mesh::GOLD,
-        "Moved: the brighter, the farther it moved",
-    );
+    match h {
+        Highlight::Off => {
+            ui.label("Changes are not coloured (Settings › Colours)");
+        }
+        Highlight::Signed => {
+            swatch(ui, step_mesh::OUTWARD, "Moved outward");
+            swatch(ui, step_mesh::INWARD, "Moved inward");
+        }
+        Highlight::Matcap => {
+            swatch(
+                ui,
+                step_mesh::GOLD,
+                "Glossy gold: the more, the farther it moved",
+            );
+        }
+        Highlight::Gold | Highlight::Gyw | Highlight::Multi => {
+            // The ramp as a bar, little to much.
+            ui.horizontal(|ui| {
+                let (r, _) = ui.allocate_exact_size(Vec2::new(60.0, 12.0), Sense::hover());
+                for k in 0..20 {
+                    let t = k as f32 / 19.0;
+                    let x0 = r.left() + r.width() * k as f32 / 20.0;
+                    let seg = egui::Rect::from_min_max(
+                        egui::pos2(x0, r.top()),
+                        egui::pos2(x0 + r.width() / 20.0 + 0.5, r.bottom()),
+                    );
+                    ui.painter()
+                        .rect_filled(seg, 0.0, color_of(h.moved(t, true)));
+                }
+                ui.label("Moved: little … far");
+            });
+        }
+    }
     swatch(ui, step_mesh::OUTLINE, "Outline of the faces the step made");
     swatch(ui, step_mesh::ADDED, "Added where nothing was removed");
     swatch(

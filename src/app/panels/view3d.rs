@@ -88,7 +88,7 @@ pub fn view_overlay(ui: &mut egui::Ui, rect: Rect, v: &View3d, sent: &mut Sent) 
             .pivot(egui::Align2::LEFT_BOTTOM)
             .interactable(false)
             .show(ui.ctx(), |ui| {
-                egui::Frame::popup(ui.style()).show(ui, legend_ui);
+                egui::Frame::popup(ui.style()).show(ui, |ui| legend_ui(ui, v.display.highlight));
             });
     }
     if let Some(url) = v.embed {

@@ -31,18 +31,53 @@ pub(super) fn settings_of(v: &JsValue) -> Result<Vec<Setting>, String> {
         out.push(match key.as_str() {
             "before" => Setting::Before(flag()?),
             "wireframe" => Setting::Wireframe(flag()?),
-            "highlight" => Setting::Highlight(flag()?),
+            // true and false as well as a mode's name (true: the default colours).
+            "highlight" => Setting::Highlight(match (val.as_bool(), val.as_string()) {
+                (Some(on), _) => {
+                    if on {
+                        Highlight::default()
+                    } else {
+                        Highlight::Off
+                    }
+                }
+                (_, Some(name)) => Highlight::from_name(&name).ok_or_else(|| {
+                    format!(
+                        "threedflow.set: 'highlight' takes one of {}",
+                        names(Highlight::ALL.map(Highlight::name))
+                    )
+                })?,
+                _ => {
+                    return Err(
+                        "threedflow.set: 'highlight' takes a mode's name or true/false".into(),
+                    )
+                }
+            }),
             "strokes" => Setting::Strokes(flag()?),
             "legend" => Setting::Legend(flag()?),
-            "rescale" => match val.as_string().as_deref() {
-                Some("local") => Setting::LevelRescale(false),
-                Some("level") => Setting::LevelRescale(true),
-                _ => return Err("threedflow.set: 'rescale' takes \"local\" or \"level\"".into()),
-            },
+            "rescale" => Setting::Rescale(
+                val.as_string()
+                    .as_deref()
+                    .and_then(Rescale::from_name)
+                    .ok_or_else(|| {
+                        format!(
+                            "threedflow.set: 'rescale' takes one of {}",
+                            names(Rescale::ALL.map(Rescale::name))
+                        )
+                    })?,
+            ),
             other => return Err(format!("threedflow.set: unknown setting '{other}'")),
         });
     }
     Ok(out)
+}
+
+/// `"a", "b" or "c"`.
+fn names<const N: usize>(all: [&str; N]) -> String {
+    let quoted: Vec<String> = all.iter().map(|n| format!("\"{n}\"")).collect();
+    match quoted.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+        _ => quoted.join(""),
+    }
 }
 
 impl ThreeFlowApp {
@@ -61,14 +96,10 @@ impl ThreeFlowApp {
             edge_segments: self.shown.edge_segments,
             step_added: self.shown.added,
             step_deleted: self.shown.deleted,
-            rescale: if self.display.level_rescale {
-                "level"
-            } else {
-                "local"
-            },
+            rescale: self.display.rescale.name(),
             renderer: self.renderer.clone(),
             wireframe: self.display.wireframe,
-            highlight: self.display.highlight,
+            highlight: self.display.highlight.name(),
             strokes: self.display.strokes,
             before: self.display.before,
             legend: self.display.legend,

@@ -45,7 +45,7 @@ mod paint;
 mod view3d;
 mod worker_link;
 
-use super::command::{AppCommand, Display, Setting};
+use super::command::{AppCommand, Display, Highlight, Rescale, Setting};
 use super::panels::style::*;
 use super::panels::{self, Sent};
 use dom::*;

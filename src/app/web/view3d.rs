@@ -34,7 +34,16 @@ impl ThreeFlowApp {
                 .clip_from_world(self.view_aspect)
                 .to_cols_array_2d(),
             view_from_world: self.camera.view_from_world().to_cols_array_2d(),
-            params: [if self.display.matcap { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
+            params: [
+                if self.display.matcap { 1.0 } else { 0.0 },
+                if self.display.highlight == Highlight::Matcap {
+                    1.0
+                } else {
+                    0.0
+                },
+                0.0,
+                0.0,
+            ],
         };
         ui.painter().add(egui_wgpu::Callback::new_paint_callback(
             rect,

@@ -5,7 +5,8 @@
 struct Uniforms {
     clip_from_world: mat4x4<f32>,
     view_from_world: mat4x4<f32>,
-    // x: shading mode (0 lit, 1 matcap), yzw: unused.
+    // x: shading mode (0 lit, 1 matcap); y: 1 blends the "change" matcap in by the
+    // vertex colour's alpha (the Matcap highlight); zw: unused.
     params: vec4<f32>,
 };
 
@@ -61,7 +62,19 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
         let rim = pow(1.0 - max(n.z, 0.0), 3.0);
         shade = 0.35 + 0.55 * (0.5 + 0.5 * n.y) * max(n.z, 0.0) + 0.35 * rim;
     }
-    return vec4<f32>(in.color.rgb * shade, in.color.a);
+    var rgb = in.color.rgb * shade;
+    if (u.params.y > 0.5) {
+        // Two matcaps: the surface as clay (above), and where it changed a glossy gold
+        // one (a warm base, a tight highlight towards the upper light, a bright rim),
+        // blended by how much it changed.
+        let h = normalize(vec3<f32>(-0.35, 0.55, 1.0));
+        let spec = pow(max(dot(n, h), 0.0), 24.0);
+        let rim = pow(1.0 - max(n.z, 0.0), 2.0);
+        let gold = vec3<f32>(0.95, 0.62, 0.12) * (0.35 + 0.65 * max(n.z, 0.0))
+            + vec3<f32>(1.0, 0.95, 0.8) * spec + vec3<f32>(0.9, 0.5, 0.1) * 0.5 * rim;
+        rgb = mix(rgb, gold, clamp(in.color.a, 0.0, 1.0));
+    }
+    return vec4<f32>(rgb, 1.0);
 }
 
 // Brush strokes (no depth test) and edges (depth-tested): flat colour.
