@@ -10,7 +10,7 @@ use egui::{Pos2, Vec2};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use threedflow::app::command::{AppCommand, CameraMove, Display, Highlight, Rescale, Setting};
-use threedflow::app::panels::settings::{settings, Settings};
+use threedflow::app::panels::settings::{settings, FilterSettings, Settings};
 use threedflow::app::panels::timeline::{timeline, Drawn, Memory, Rows, Timeline};
 use threedflow::app::panels::top_bar::{top_bar, Job, TopBar};
 use threedflow::app::panels::view3d::{view_input, view_overlay, View3d};
@@ -178,6 +178,7 @@ struct SettingsPage {
     display: Display,
     fields: WeightFields,
     simplify: bool,
+    regions: usize,
     sent: Sent,
 }
 
@@ -195,6 +196,11 @@ fn settings_harness() -> Harness<'static, SettingsPage> {
                     simplify: p.simplify,
                     display: p.display,
                     renderer: "webgl",
+                    filter: FilterSettings {
+                        radius: 0.1,
+                        extent: 2.0,
+                        regions: p.regions,
+                    },
                 };
                 settings(ui, s, &mut p.fields, &mut p.sent);
                 // The page runs what was sent before the next frame.
@@ -211,6 +217,7 @@ fn settings_harness() -> Harness<'static, SettingsPage> {
                 display: Display::default(),
                 fields: WeightFields::default(),
                 simplify: true,
+                regions: 0,
                 sent: Sent::default(),
             },
         )
@@ -583,4 +590,45 @@ fn the_view_buttons_send_their_commands_and_wait_for_a_session() {
     h.run();
     assert!(control(&h.state().sent, "fullPageLink").width() > 10.0);
     h.get_by_label("3DFlow ↗");
+}
+
+#[test]
+fn the_filter_radius_and_clear_send_their_commands() {
+    let mut h = settings_harness();
+    h.run();
+    // Clear waits for a region.
+    let clear = control(&h.state().sent, "clearFilterButton").center();
+    h.state_mut().sent.commands.clear();
+    click_at(&mut h, clear);
+    assert!(
+        h.state().sent.commands.is_empty(),
+        "no region: Clear sends nothing"
+    );
+    h.state_mut().regions = 2;
+    h.run();
+    h.state_mut().sent.commands.clear();
+    click_at(&mut h, clear);
+    assert_eq!(h.state().sent.commands, vec![AppCommand::ClearFilter]);
+    // Dragging the radius slider to its right end sends the largest radius (normalized:
+    // half the model's size), whatever the session's units.
+    let r = control(&h.state().sent, "filterRadius");
+    h.state_mut().sent.commands.clear();
+    h.drag_at(egui::pos2(r.left() + 20.0, r.center().y));
+    h.run();
+    h.hover_at(egui::pos2(r.right() + 200.0, r.center().y));
+    h.run();
+    h.drop_at(egui::pos2(r.right() + 200.0, r.center().y));
+    h.run();
+    let last = h
+        .state()
+        .sent
+        .commands
+        .iter()
+        .rev()
+        .find_map(|c| match c {
+            AppCommand::SetFilterRadius(v) => Some(*v),
+            _ => None,
+        })
+        .expect("the slider sent a radius");
+    assert!((last - 0.5).abs() < 1e-9, "largest radius: {last}");
 }

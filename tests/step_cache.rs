@@ -1,15 +1,17 @@
 //! The page's step cache against its twin: on seeded random sessions and a random walk of
 //! what a visitor does (select, step, change level, toggle "fewer rows", change every
-//! display option) on sessions long enough that "fewer rows" leaves levels out, what the cache hands the 3D view equals the step drawn from scratch,
+//! display option, pick and clear the spatial filter) on sessions long enough that "fewer rows" leaves levels out, what the cache hands the 3D view equals the step drawn from scratch,
 //! and it hands nothing when nothing changed.
 #![cfg(not(target_arch = "wasm32"))]
 
 mod common;
 
 use common::{session_of, summarize};
+use glam::DVec3;
 use threedflow::app::command::{Display, Highlight, Rescale};
+use threedflow::app::filter::SpatialFilter;
 use threedflow::app::state::{Command, ViewState};
-use threedflow::app::step_cache::{draw_step, StepCache};
+use threedflow::app::step_cache::{draw_step, drawn_faces, StepCache};
 use threedflow::flow::view::ReplayIndex;
 use threedflow::flow::PolyMesh;
 use threedflow::synth::{Generator, Rng, SynthConfig};
@@ -29,6 +31,8 @@ fn the_cache_draws_what_a_rebuild_draws() {
         let mut cache = StepCache::new();
         let mut rng = Rng::new(seed);
         let mut last = None;
+        let mut filter = SpatialFilter::new();
+        let mut picks = 0;
         for step in 0..300 {
             match rng.below(9) {
                 0 | 1 => {
@@ -45,7 +49,27 @@ fn the_cache_draws_what_a_rebuild_draws() {
                 2 => view.apply(&levels, Command::StepBy(rng.below(5) as i64 - 2)),
                 3 => view.apply(&levels, Command::LevelBy(rng.below(3) as i64 - 1)),
                 4 => view.apply(&levels, Command::SetSimplify(rng.below(2) == 0)),
-                5 => display.before = !display.before,
+                5 => match rng.below(3) {
+                    0 => display.before = !display.before,
+                    // The spatial filter: a region picked on the mesh on screen, or cleared.
+                    1 => {
+                        let node = view.selected(&levels);
+                        let drawn = drawn_faces(&session, &levels, &index, node, display.before);
+                        let o = DVec3::new(0.5, 0.5, 3.0);
+                        let at = DVec3::new(rng.f32() as f64, rng.f32() as f64, 0.0);
+                        if filter
+                            .pick(&session, &drawn, o, at - o, 0.2, rng.below(2) == 0)
+                            .is_some()
+                        {
+                            picks += 1;
+                        }
+                        view.set_filter(filter.touched());
+                    }
+                    _ => {
+                        filter.clear();
+                        view.set_filter(None);
+                    }
+                },
                 6 => display.rescale = Rescale::ALL[rng.below(3)],
                 7 => display.wireframe = !display.wireframe,
                 _ => match rng.below(3) {
@@ -55,8 +79,22 @@ fn the_cache_draws_what_a_rebuild_draws() {
                     _ => display.matcap = !display.matcap,
                 },
             }
-            let want = draw_step(&session, &levels, &index, &mut view, &display);
-            match cache.update(&session, &levels, &index, &mut view, &display) {
+            let want = draw_step(
+                &session,
+                &levels,
+                &index,
+                &mut view,
+                &display,
+                filter.selection(),
+            );
+            match cache.update(
+                &session,
+                &levels,
+                &index,
+                &mut view,
+                &display,
+                filter.selection(),
+            ) {
                 Some(got) => {
                     assert_eq!(
                         got, want,
@@ -71,16 +109,31 @@ fn the_cache_draws_what_a_rebuild_draws() {
                 ),
             }
             assert!(cache
-                .update(&session, &levels, &index, &mut view, &display)
+                .update(
+                    &session,
+                    &levels,
+                    &index,
+                    &mut view,
+                    &display,
+                    filter.selection()
+                )
                 .is_none());
         }
         assert!(
             cache.cached_nodes() > 1,
             "seed {seed}: the walk visited several steps"
         );
+        assert!(picks > 0, "seed {seed}: the walk picked a region");
         cache.redraw();
         assert!(cache
-            .update(&session, &levels, &index, &mut view, &display)
+            .update(
+                &session,
+                &levels,
+                &index,
+                &mut view,
+                &display,
+                filter.selection()
+            )
             .is_some());
     }
 }

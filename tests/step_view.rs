@@ -35,12 +35,13 @@ fn rgb(c: [f32; 4]) -> [f32; 3] {
     [c[0], c[1], c[2]]
 }
 
-fn view(before: bool) -> StepView {
+fn view(before: bool) -> StepView<'static> {
     StepView {
         before,
         highlight: Highlight::Gold,
         global_max: None,
         wireframe: false,
+        selected: None,
     }
 }
 

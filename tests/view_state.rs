@@ -87,3 +87,64 @@ fn simplify_toggle_keeps_the_level_when_offered() {
     v.apply(&l, Command::SetSimplify(true));
     assert_eq!(v.rows[v.row], 25);
 }
+
+#[test]
+fn the_spatial_filter_is_skipped_over_by_arrows_and_playback() {
+    // Level 10 of a 10-snapshot chain: one delta per step. Deltas 2, 5 and 6 touch the
+    // selection.
+    let l = chain(10);
+    let mut v = ViewState::new(&l, false);
+    let row = v.row_of_level(10).expect("level 10");
+    let mut touched = vec![false; 10];
+    for d in [2, 5, 6] {
+        touched[d] = true;
+    }
+    v.set_filter(Some(touched.clone()));
+    assert_eq!(v.dimmed_steps(&l, row), 7);
+    let passing: Vec<usize> = {
+        let nodes = v.row_nodes(&l, row).to_vec();
+        (0..10).filter(|&k| v.passes(&l, nodes[k])).collect()
+    };
+    // The brute-force answer: the steps whose deltas include a touched one.
+    let nodes = v.row_nodes(&l, row).to_vec();
+    let want: Vec<usize> = (0..10)
+        .filter(|&k| l.deltas(nodes[k]).iter().any(|&d| touched[d as usize]))
+        .collect();
+    assert_eq!(passing, want);
+    v.apply(&l, Command::Select { row, step: 0 });
+    let mut seen = Vec::new();
+    for _ in 0..5 {
+        v.apply(&l, Command::StepBy(1));
+        seen.push(v.step);
+    }
+    assert_eq!(
+        seen,
+        vec![want[0], want[1], want[2], want[2], want[2]],
+        "→ stops on the last step it may show"
+    );
+    v.apply(&l, Command::StepBy(-2));
+    assert_eq!(v.step, want[0]);
+    // Playback from the end starts at the first passing step and shows only passing ones.
+    v.apply(&l, Command::Select { row, step: 9 });
+    v.apply(&l, Command::TogglePlay);
+    let mut played = vec![v.step];
+    for _ in 0..10 {
+        v.apply(&l, Command::Tick(1.0 / v.speed));
+        if !played.contains(&v.step) {
+            played.push(v.step);
+        }
+    }
+    assert_eq!(played, want);
+    assert!(!v.playing, "playback stops after the last passing step");
+    // A coarse level: a step passes when any of its deltas is touched.
+    let r3 = v.row_of_level(3).expect("level 3");
+    let n3 = v.row_nodes(&l, r3).to_vec();
+    for &t in &n3 {
+        assert_eq!(
+            v.passes(&l, t),
+            l.deltas(t).iter().any(|&d| touched[d as usize])
+        );
+    }
+    v.set_filter(None);
+    assert_eq!(v.dimmed_steps(&l, row), 0);
+}

@@ -192,6 +192,22 @@ pub enum AppCommand {
     Camera(CameraMove),
     /// Enter or leave fullscreen.
     ToggleFullscreen,
+    /// The spatial filter at a point of the page (CSS pixels): the region around the face
+    /// under it replaces the filter's regions, or joins them with `add`; empty space
+    /// clears the filter.
+    Pick {
+        /// Page x, CSS pixels.
+        x: f32,
+        /// Page y, CSS pixels.
+        y: f32,
+        /// Add a region (shift-click) instead of replacing them.
+        add: bool,
+    },
+    /// Remove the spatial filter's regions.
+    ClearFilter,
+    /// The spatial filter's radius for the next region, in normalized session units
+    /// (the model's largest extent is 1).
+    SetFilterRadius(f64),
     /// Timeline rows, selection and playback.
     View(Command),
     /// Select step `step` (0-based) of the level with `level` steps (`threedflow.select`).

@@ -61,6 +61,9 @@ pub struct ViewState {
     pub speed: f64,
     play_accum: f64,
     cache: HashMap<usize, Vec<u32>>,
+    /// The spatial filter: the original deltas that touch its selection. Steps holding
+    /// none of them are skipped by ←/→ and playback (a click still selects them).
+    filter: Option<Vec<bool>>,
 }
 
 impl ViewState {
@@ -76,6 +79,7 @@ impl ViewState {
             speed: 4.0,
             play_accum: 0.0,
             cache: HashMap::new(),
+            filter: None,
         };
         v.set_rows(levels);
         v.row = v.rows.iter().rposition(|&k| k <= 8).unwrap_or(0);
@@ -113,6 +117,48 @@ impl ViewState {
         nodes[step.min(nodes.len() - 1)]
     }
 
+    /// Sets the spatial filter (the deltas touching its selection), or clears it.
+    pub fn set_filter(&mut self, touched: Option<Vec<bool>>) {
+        self.filter = touched;
+    }
+
+    /// The spatial filter's deltas, if one is set.
+    pub fn filter(&self) -> Option<&[bool]> {
+        self.filter.as_deref()
+    }
+
+    /// True unless a spatial filter is set and the step `node` touches none of it.
+    pub fn passes(&self, levels: &Levels, node: u32) -> bool {
+        self.filter.as_ref().is_none_or(|t| {
+            levels
+                .deltas(node)
+                .iter()
+                .any(|&d| t.get(d as usize).copied().unwrap_or(true))
+        })
+    }
+
+    /// The steps of a row that the spatial filter leaves out.
+    pub fn dimmed_steps(&mut self, levels: &Levels, row: usize) -> usize {
+        if self.filter.is_none() {
+            return 0;
+        }
+        let nodes = self.row_nodes(levels, row).to_vec();
+        nodes.iter().filter(|&&t| !self.passes(levels, t)).count()
+    }
+
+    /// The next step from `from` in direction `dir` (±1) that the filter lets through.
+    fn next_passing(&mut self, levels: &Levels, from: usize, dir: i64) -> Option<usize> {
+        let nodes = self.row_nodes(levels, self.row).to_vec();
+        let mut k = from as i64 + dir;
+        while k >= 0 && (k as usize) < nodes.len() {
+            if self.passes(levels, nodes[k as usize]) {
+                return Some(k as usize);
+            }
+            k += dir;
+        }
+        None
+    }
+
     /// The row showing level `k`, if offered.
     pub fn row_of_level(&self, k: usize) -> Option<usize> {
         self.rows.iter().position(|&r| r == k)
@@ -124,6 +170,15 @@ impl ViewState {
             Command::Select { row, step } => {
                 self.row = row.min(self.rows.len() - 1);
                 self.step = step.min(self.row_len(levels, self.row) - 1);
+            }
+            Command::StepBy(d) if self.filter.is_some() => {
+                // |d| passing steps in d's direction, as far as there are any.
+                for _ in 0..d.unsigned_abs() {
+                    match self.next_passing(levels, self.step, d.signum()) {
+                        Some(k) => self.step = k,
+                        None => break,
+                    }
+                }
             }
             Command::StepBy(d) => {
                 let len = self.row_len(levels, self.row) as i64;
@@ -154,8 +209,14 @@ impl ViewState {
             Command::TogglePlay => {
                 self.playing = !self.playing;
                 self.play_accum = 0.0;
-                if self.playing && self.step + 1 >= self.row_len(levels, self.row) {
-                    self.step = 0;
+                if self.playing && self.next_passing(levels, self.step, 1).is_none() {
+                    // From the start again (the first step the filter lets through).
+                    let t0 = self.row_nodes(levels, self.row)[0];
+                    self.step = if self.passes(levels, t0) {
+                        0
+                    } else {
+                        self.next_passing(levels, 0, 1).unwrap_or(0)
+                    };
                 }
             }
             Command::SetSpeed(s) => self.speed = s.clamp(0.1, 120.0),
@@ -166,11 +227,13 @@ impl ViewState {
                 self.play_accum += dt * self.speed;
                 while self.play_accum >= 1.0 {
                     self.play_accum -= 1.0;
-                    if self.step + 1 >= self.row_len(levels, self.row) {
-                        self.playing = false;
-                        break;
+                    match self.next_passing(levels, self.step, 1) {
+                        Some(k) => self.step = k,
+                        None => {
+                            self.playing = false;
+                            break;
+                        }
                     }
-                    self.step += 1;
                 }
             }
         }

@@ -56,6 +56,22 @@ pub struct CameraStatus {
     pub model_radius: f32,
 }
 
+/// The spatial filter, as the status reports it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct FilterStatus {
+    /// Regions picked (0: no filter).
+    pub regions: usize,
+    /// The radius of the next region, in the session's units.
+    pub radius: f64,
+    /// Faces of the whole session selected.
+    pub faces: usize,
+    /// Steps of the level on screen that the filter leaves out (darkened, skipped).
+    pub dimmed_steps: usize,
+    /// The last pick, from the click to the filter set (ms).
+    pub pick_ms: Option<f64>,
+}
+
 /// The page's status.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "camelCase")]
@@ -129,6 +145,8 @@ pub struct Status {
     pub stroke_segments: usize,
     /// The camera.
     pub camera: CameraStatus,
+    /// The spatial filter.
+    pub filter: FilterStatus,
     /// Building the last step mesh (ms).
     pub mesh_build_ms: Option<f64>,
     /// The worker's summarize time (s).
@@ -190,6 +208,7 @@ mod tests {
             select_to_frame_ms: None,
             stroke_segments: 88,
             camera: CameraStatus::default(),
+            filter: FilterStatus::default(),
             mesh_build_ms: Some(39.0),
             worker_summarize_seconds: Some(0.03),
             worker_read_seconds: Some(0.24),
@@ -239,6 +258,7 @@ mod tests {
             "selectToFrameMs",
             "strokeSegments",
             "camera",
+            "filter",
             "meshBuildMs",
             "workerSummarizeSeconds",
             "workerReadSeconds",

@@ -72,11 +72,23 @@ struct Key {
     highlight: Highlight,
     rescale: Rescale,
     wireframe: bool,
+    /// The spatial filter's version.
+    selection: Option<u64>,
+}
+
+/// The spatial filter's faces, and a number that changes whenever they do.
+#[derive(Clone, Copy, Debug)]
+pub struct Selection<'a> {
+    /// Indexed by face id.
+    pub faces: &'a [bool],
+    /// Changes with `faces`.
+    pub version: u64,
 }
 
 impl Key {
-    fn of(node: u32, level: usize, d: &Display) -> Key {
+    fn of(node: u32, level: usize, d: &Display, sel: Option<Selection>) -> Key {
         Key {
+            selection: sel.map(|s| s.version),
             node,
             level: (d.rescale == Rescale::Level && d.highlight.is_on()).then_some(level),
             strokes: d.strokes,
@@ -99,6 +111,7 @@ fn change_of(session: &Session, levels: &Levels, index: &ReplayIndex, node: u32)
     (d, m)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn assemble(
     session: &Session,
     levels: &Levels,
@@ -107,6 +120,7 @@ fn assemble(
     change: &Change,
     level_max: Option<f64>,
     display: &Display,
+    sel: Option<Selection>,
 ) -> DrawnStep {
     let span = shown_span(levels, node);
     let mesh = step_mesh::build(
@@ -120,6 +134,7 @@ fn assemble(
             highlight: display.highlight,
             global_max: level_max,
             wireframe: display.wireframe,
+            selected: sel.map(|s| s.faces),
         },
     );
     let strokes = if display.strokes {
@@ -144,6 +159,7 @@ pub fn draw_step(
     index: &ReplayIndex,
     view: &mut ViewState,
     display: &Display,
+    sel: Option<Selection>,
 ) -> DrawnStep {
     let node = view.selected(levels);
     let largest = |nodes: &[u32]| {
@@ -162,7 +178,9 @@ pub fn draw_step(
         Rescale::Session => Some(largest(&levels.level(levels.num_levels()))),
     };
     let change = change_of(session, levels, index, node);
-    assemble(session, levels, index, node, &change, level_max, display)
+    assemble(
+        session, levels, index, node, &change, level_max, display, sel,
+    )
 }
 
 /// The selected step of one summary, cached (make a new one for a new summary).
@@ -190,10 +208,11 @@ impl StepCache {
         index: &ReplayIndex,
         view: &mut ViewState,
         display: &Display,
+        sel: Option<Selection>,
     ) -> Option<DrawnStep> {
         let node = view.selected(levels);
         let level = view.rows.get(view.row).copied().unwrap_or(1);
-        let key = Key::of(node, level, display);
+        let key = Key::of(node, level, display, sel);
         if self.last == Some(key) {
             return None;
         }
@@ -233,7 +252,7 @@ impl StepCache {
             .or_insert_with(|| change_of(session, levels, index, node));
         self.last = Some(key);
         Some(assemble(
-            session, levels, index, node, change, level_max, display,
+            session, levels, index, node, change, level_max, display, sel,
         ))
     }
 
@@ -246,4 +265,21 @@ impl StepCache {
     pub fn cached_nodes(&self) -> usize {
         self.changes.len()
     }
+}
+
+/// The faces on screen for `node` (after it, or before it), indexed by face id: what a
+/// pick may hit.
+pub fn drawn_faces(
+    session: &Session,
+    levels: &Levels,
+    index: &ReplayIndex,
+    node: u32,
+    before: bool,
+) -> Vec<bool> {
+    let span = shown_span(levels, node);
+    let mut out = vec![false; session.num_faces()];
+    for i in index.live_after(if before { span.lo } else { span.hi }) {
+        out[session.face_of(i) as usize] = true;
+    }
+    out
 }

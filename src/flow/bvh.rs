@@ -213,6 +213,79 @@ impl Bvh {
     }
 }
 
+impl Bvh {
+    /// The nearest item the ray `o + t·d` hits, and where (`t`): `hit(i, t_max)` is the
+    /// exact `t` at which the ray crosses item `i` (or `None`: it misses, or the item is
+    /// to be skipped).
+    pub fn ray_nearest(
+        &self,
+        o: DVec3,
+        d: DVec3,
+        hit: &mut impl FnMut(u32, f64) -> Option<f64>,
+    ) -> Option<(u32, f64)> {
+        if self.is_empty() {
+            return None;
+        }
+        let inv = DVec3::ONE / d;
+        let mut best: Option<(u32, f64)> = None;
+        let mut stack: Vec<(u32, f64)> = Vec::new();
+        if let Some(t) = self.nodes[0].bb.ray_enter(o, inv, f64::INFINITY) {
+            stack.push((0, t));
+        }
+        while let Some((a, enter)) = stack.pop() {
+            let t_max = best.map_or(f64::INFINITY, |b| b.1);
+            if enter > t_max {
+                continue;
+            }
+            let na = &self.nodes[a as usize];
+            if na.count > 0 {
+                for &i in &self.items[na.start as usize..(na.start + na.count) as usize] {
+                    if let Some(t) = hit(i, best.map_or(f64::INFINITY, |b| b.1)) {
+                        // Ties go to the smaller id, as a brute-force scan in id order.
+                        if best.is_none_or(|(bi, bt)| t < bt || (t == bt && i < bi)) {
+                            best = Some((i, t));
+                        }
+                    }
+                }
+            } else {
+                let (l, r) = (a + 1, na.start);
+                let tl = self.nodes[l as usize].bb.ray_enter(o, inv, t_max);
+                let tr = self.nodes[r as usize].bb.ray_enter(o, inv, t_max);
+                // The nearer child is popped first.
+                match (tl, tr) {
+                    (Some(x), Some(y)) if x <= y => stack.extend([(r, y), (l, x)]),
+                    (Some(x), Some(y)) => stack.extend([(l, x), (r, y)]),
+                    (Some(x), None) => stack.push((l, x)),
+                    (None, Some(y)) => stack.push((r, y)),
+                    (None, None) => {}
+                }
+            }
+        }
+        best
+    }
+
+    /// Calls `visit` for every item whose box is within `r2` (squared) of `p`.
+    pub fn near_point(&self, p: DVec3, r2: f64, visit: &mut impl FnMut(u32)) {
+        if self.is_empty() {
+            return;
+        }
+        let mut stack: Vec<u32> = vec![0];
+        while let Some(a) = stack.pop() {
+            let na = &self.nodes[a as usize];
+            if na.bb.dist2_point(p) > r2 {
+                continue;
+            }
+            if na.count > 0 {
+                for &i in &self.items[na.start as usize..(na.start + na.count) as usize] {
+                    visit(i);
+                }
+            } else {
+                stack.extend([a + 1, na.start]);
+            }
+        }
+    }
+}
+
 /// Pushes two pairs so that the nearer is popped first.
 fn push_sorted(stack: &mut Vec<(u32, u32)>, pairs: [(u32, u32); 2], d: [f64; 2]) {
     if d[0] <= d[1] {

@@ -79,6 +79,58 @@ impl Aabb {
     pub fn center(&self) -> DVec3 {
         (self.min + self.max) * 0.5
     }
+
+    /// Where the ray `o + t·d` (`inv_d` = 1/d per axis) enters the box, as the smallest
+    /// `t ≥ 0` inside it, or `None` when it misses or enters beyond `t_max`.
+    pub fn ray_enter(&self, o: DVec3, inv_d: DVec3, t_max: f64) -> Option<f64> {
+        if self.is_empty() {
+            return None;
+        }
+        let (mut t0, mut t1) = (0.0f64, t_max);
+        for k in 0..3 {
+            let (a, b) = (
+                (self.min[k] - o[k]) * inv_d[k],
+                (self.max[k] - o[k]) * inv_d[k],
+            );
+            // An axis the ray is parallel to gives NaN (0 · inf) when the origin lies on
+            // a face's plane: treat it as inside on that axis.
+            let (lo, hi) = if a.is_nan() || b.is_nan() {
+                (f64::NEG_INFINITY, f64::INFINITY)
+            } else {
+                (a.min(b), a.max(b))
+            };
+            t0 = t0.max(lo);
+            t1 = t1.min(hi);
+            if t0 > t1 {
+                return None;
+            }
+        }
+        Some(t0)
+    }
+}
+
+/// Where the ray `o + t·d` crosses triangle `t` (either side), as `t ≥ 0`, or `None`
+/// (Möller–Trumbore in f64; a ray in the triangle's plane misses).
+pub fn ray_triangle(o: DVec3, d: DVec3, tri: &Tri) -> Option<f64> {
+    let (e1, e2) = (tri[1] - tri[0], tri[2] - tri[0]);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-300 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = o - tri[0];
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let v = d.dot(q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = e2.dot(q) * inv;
+    (t >= 0.0).then_some(t)
 }
 
 /// Vector area of a polygon: `0.5 * |Σ v_k × v_{k+1}|` (ALGORITHM.md §4).

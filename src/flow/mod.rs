@@ -18,6 +18,7 @@ pub mod parts;
 pub mod reference;
 pub mod session;
 pub mod snapshot;
+pub mod spatial;
 pub mod summarize;
 pub mod view;
 

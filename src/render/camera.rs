@@ -63,6 +63,16 @@ impl OrbitCamera {
         proj * self.view_from_world()
     }
 
+    /// The ray from the eye through a point of the view given in normalized device
+    /// coordinates (x right, y up, both -1..1): its origin (on the near plane) and
+    /// direction (towards the far plane, not unit).
+    pub fn ray(&self, aspect: f32, ndc_x: f32, ndc_y: f32) -> (Vec3, Vec3) {
+        let inv = self.clip_from_world(aspect).inverse();
+        let near = inv.project_point3(Vec3::new(ndc_x, ndc_y, 0.0));
+        let far = inv.project_point3(Vec3::new(ndc_x, ndc_y, 1.0));
+        (near, far - near)
+    }
+
     /// The closest and farthest the camera may be from its target: from a tenth of the
     /// model's radius (closer is inside the model) to twelve radii (farther loses it).
     pub fn distance_limits(&self) -> (f32, f32) {
@@ -150,6 +160,33 @@ fn basis(up: Vec3) -> (Vec3, Vec3) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_ray_through_a_point_of_the_view_projects_back_onto_it() {
+        let c = OrbitCamera {
+            target: Vec3::new(0.3, 0.4, 0.5),
+            yaw: 0.7,
+            pitch: 0.3,
+            distance: 2.5,
+            ..OrbitCamera::default()
+        };
+        let (o, d) = c.ray(1.5, 0.0, 0.0);
+        // The centre of the view looks at the target.
+        let to_target = (c.target - o).normalize_or_zero();
+        assert!(
+            to_target.dot(d.normalize_or_zero()) > 0.9999,
+            "{to_target:?} vs {d:?}"
+        );
+        // Any point along a ray lands where the ray was cast.
+        for (x, y) in [(0.5f32, -0.25f32), (-0.9, 0.8), (0.1, 0.95)] {
+            let (o, d) = c.ray(1.5, x, y);
+            let p = c.clip_from_world(1.5).project_point3(o + d * 0.37);
+            assert!(
+                (p.x - x).abs() < 1e-4 && (p.y - y).abs() < 1e-4,
+                "{p:?} vs {x},{y}"
+            );
+        }
+    }
 
     #[test]
     fn framed_box_is_in_view() {

@@ -102,6 +102,13 @@ impl Highlight {
     }
 }
 
+/// A colour outside the spatial filter's selection: desaturated and darker (no matcap).
+pub fn greyed(c: [f32; 4]) -> [f32; 4] {
+    let l = 0.3 * c[0] + 0.59 * c[1] + 0.11 * c[2];
+    let g = |v: f32| (l + (v - l) * 0.15) * 0.55;
+    [g(c[0]), g(c[1]), g(c[2]), 0.0]
+}
+
 /// `t` (0..=1) along the piecewise-linear ramp through `stops`.
 fn ramp(stops: &[[f32; 4]], t: f32) -> [f32; 4] {
     let x = t.clamp(0.0, 1.0) * (stops.len() - 1) as f32;
@@ -143,7 +150,7 @@ pub const MIN_TINT: f32 = 0.3;
 
 /// What to show.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StepView {
+pub struct StepView<'a> {
     /// Show the mesh before the step instead of after.
     pub before: bool,
     /// How the changes are coloured.
@@ -152,6 +159,8 @@ pub struct StepView {
     pub global_max: Option<f64>,
     /// Draw every edge of the mesh.
     pub wireframe: bool,
+    /// The spatial filter's faces (indexed by face id): the others are drawn greyed.
+    pub selected: Option<&'a [bool]>,
 }
 
 /// The mesh of a step plus what it was built from.
@@ -197,7 +206,7 @@ pub fn build(
     span: ShownSpan,
     delta: &StepDelta,
     marks: &[Vec<Mark>],
-    view: StepView,
+    view: StepView<'_>,
 ) -> StepMesh {
     let prefix = if view.before { span.lo } else { span.hi };
     let live = index.live_after(prefix);
@@ -266,12 +275,14 @@ pub fn build(
                 },
             }
         };
+        let outside = view.selected.is_some_and(|sel| !sel[f as usize]);
         for k in 1..verts.len() - 1 {
             for c in [0, k, k + 1] {
+                let color = corner_color(c);
                 out.vertices.push(Vertex {
                     pos: p(c).to_array(),
                     normal: n.to_array(),
-                    color: corner_color(c),
+                    color: if outside { greyed(color) } else { color },
                 });
             }
         }
@@ -399,7 +410,7 @@ pub fn build_node(
     levels: &Levels,
     index: &ReplayIndex,
     node: u32,
-    view: StepView,
+    view: StepView<'_>,
 ) -> StepMesh {
     let span = shown_span(levels, node);
     let delta = span_delta(session, levels, index, span.lo, span.hi);

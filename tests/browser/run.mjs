@@ -645,6 +645,61 @@ await test("colours: each highlight mode, picked in the settings, changes the vi
   } finally { await browser.close(); }
 });
 
+await test("spatial filter: a click on the model keeps the steps that changed there; shift-click adds, a click beside clears", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1440, height: 900 });
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ legend: false, strokes: false })));
+    const finest = (await status(page)).levels;
+    await afterDraw(page, () => page.evaluate((k) => window.threedflow.select(k, Math.floor(k / 2)), finest));
+    const layout = await layoutOf(page);
+    const view = rectOf(layout.view);
+    const plain = PNG.sync.read(await page.screenshot());
+    // Whole pixels: a mouse event's position is (a JS pick() may be fractional).
+    const [cx, cy] = center(layout.view).map(Math.round);
+    // A click on the middle of the model.
+    const s1 = await afterDraw(page, () => page.mouse.click(cx, cy + 40));
+    const f1 = s1.filter;
+    assert(f1.regions === 1 && f1.faces > 0, `one region, faces selected: ${JSON.stringify(f1)}`);
+    assert(f1.dimmedSteps > 0 && f1.dimmedSteps < finest, `some steps of the finest level left out: ${JSON.stringify(f1)}`);
+    const filtered = PNG.sync.read(await page.screenshot({ path: path.join(out, "filter.png") }));
+    const d = diffFraction(plain, filtered, view);
+    assert(d > 0.05, `the mesh outside the region is greyed: ${(100 * d).toFixed(1)}% of the view changed`);
+    // The timeline darkens the steps left out.
+    const tl = rectOf(layout.timeline);
+    const dark = stats(PNG.sync.write(filtered), tl).mean, light = stats(PNG.sync.write(plain), tl).mean;
+    assert(dark < light - 1, `the timeline is darker where steps are left out: ${dark.toFixed(1)} vs ${light.toFixed(1)}`);
+    // → visits only the steps the filter lets through.
+    await afterDraw(page, () => page.evaluate((k) => window.threedflow.select(k, 0), finest));
+    let visited = [];
+    for (let i = 0; i < finest; i++) {
+      // Each → that moves draws another step; past the last step let through, none comes.
+      const s = await afterDraw(page, () => page.keyboard.press("ArrowRight"), 15000).catch(() => null);
+      if (!s) break;
+      visited.push(s.step);
+    }
+    assert(visited.length <= finest - f1.dimmedSteps, `→ skipped the steps left out: visited ${visited} with ${f1.dimmedSteps} of ${finest} dimmed`);
+    assert(visited.some((st, i) => st - (i ? visited[i - 1] : 0) > 1), `→ jumped over a step: ${visited}`);
+    // Shift-click adds a second region.
+    await page.keyboard.down("Shift");
+    const s2 = await afterDraw(page, () => page.mouse.click(cx - 60, cy + 80));
+    await page.keyboard.up("Shift");
+    assert(s2.filter.regions === 2 && s2.filter.faces >= f1.faces, `shift-click adds: ${JSON.stringify(s2.filter)}`);
+    // A click beside the model clears.
+    const s3 = await afterDraw(page, () => page.mouse.click(view.x + 20, view.y + view.height - 20));
+    assert(s3.filter.regions === 0 && s3.filter.dimmedSteps === 0 && s3.filter.faces === 0, `cleared: ${JSON.stringify(s3.filter)}`);
+    // The same through the JS API (on the step the click was on), and Clear in the settings.
+    await afterDraw(page, () => page.evaluate((k) => window.threedflow.select(k, Math.floor(k / 2)), finest));
+    const s4 = await afterDraw(page, () => page.evaluate(([x, y]) => window.threedflow.pick(x, y), [cx, cy + 40]));
+    assert(s4.filter.regions === 1 && s4.filter.faces === f1.faces, `pick() does what the click did: ${JSON.stringify(s4.filter)} vs ${JSON.stringify(f1)}, steps ${s1.level}/${s1.step} ${s4.level}/${s4.step}, camera ${JSON.stringify(s1.camera)} ${JSON.stringify(s4.camera)}`);
+    const clear = (await layoutOf(page)).clearFilterButton;
+    const s5 = await afterDraw(page, () => page.mouse.click(...center(clear)));
+    assert(s5.filter.regions === 0, `Clear the filter: ${JSON.stringify(s5.filter)}`);
+    console.log(`     ${f1.faces} faces within ${f1.radius.toFixed(3)}; ${f1.dimmedSteps} of ${finest} steps left out; pick took ${f1.pickMs.toFixed(1)} ms`);
+  } finally { await browser.close(); }
+});
+
 await test("screenshot: saved at once, the 3D view only, and said so", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl");
   try {

@@ -20,6 +20,19 @@ pub struct Settings<'a> {
     pub display: Display,
     /// The renderer in use ("webgpu", "webgl").
     pub renderer: &'a str,
+    /// The spatial filter.
+    pub filter: FilterSettings,
+}
+
+/// The spatial filter as the settings show it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilterSettings {
+    /// The radius of the next region, normalized (the model's size is 1).
+    pub radius: f64,
+    /// The session's size in its own units (to show the radius in them).
+    pub extent: f64,
+    /// Regions picked.
+    pub regions: usize,
 }
 
 /// Draws the settings. The weight fields are the panel's own (text being typed); a
@@ -120,6 +133,8 @@ pub fn settings(ui: &mut egui::Ui, s: Settings<'_>, fields: &mut WeightFields, o
         out.send(AppCommand::Set(c));
     }
     ui.separator();
+    filter_ui(ui, &s, out);
+    ui.separator();
     let export = ui
         .add_enabled(s.has_summary, egui::Button::new("Export summary.json"))
         .on_hover_text("The summary as data: merges, levels, the order of every level");
@@ -156,4 +171,33 @@ fn highlight_control(h: Highlight) -> &'static str {
         Highlight::Matcap => "highlightMatcap",
         Highlight::Off => "highlightOff",
     }
+}
+
+/// The spatial filter: its radius, and clearing it.
+fn filter_ui(ui: &mut egui::Ui, s: &Settings<'_>, out: &mut Sent) {
+    let f = s.filter;
+    ui.label("Where: click the model to keep the steps that changed near that point")
+        .on_hover_text(
+            "Shift-click adds a region; a click beside the model clears. Steps that touch \
+             no selected face are darkened and skipped by ←/→ and Play (the paper's spatial \
+             filter)",
+        );
+    let mut raw = f.radius * f.extent;
+    let lo = 0.005 * f.extent;
+    let slider = ui.add_enabled(
+        s.has_summary,
+        egui::Slider::new(&mut raw, lo..=0.5 * f.extent)
+            .logarithmic(true)
+            .text("radius")
+            .max_decimals(3),
+    );
+    let slider = slider.on_hover_text("The radius of the next region, in the session's units");
+    out.control("filterRadius", slider.rect);
+    if slider.changed() && f.extent > 0.0 {
+        out.send(AppCommand::SetFilterRadius(raw / f.extent));
+    }
+    let clear = ui
+        .add_enabled(f.regions > 0, egui::Button::new("Clear the filter"))
+        .on_hover_text("Show every step again");
+    out.button("clearFilterButton", &clear, AppCommand::ClearFilter);
 }

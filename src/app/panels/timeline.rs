@@ -158,12 +158,19 @@ pub fn timeline(
                     Pos2::new(x_of(node.hi), rect.bottom() - 1.0),
                 );
                 let inside = node.lo >= sel.lo && node.hi <= sel.hi;
+                // Steps the spatial filter leaves out are darkened.
+                let dim = !s.view.passes(s.levels, t);
                 let color = if is_sel_row && k == s.view.step {
                     ACCENT
                 } else if inside {
                     Color32::from_rgb(150, 120, 40)
                 } else {
                     Color32::from_gray(90)
+                };
+                let color = if dim {
+                    color.gamma_multiply(0.35)
+                } else {
+                    color
                 };
                 p.rect_filled(nr, 0.0, color);
                 if nr.width() >= 3.0 {

@@ -1,5 +1,6 @@
 //! The 3D view as a panel: camera input (drag to orbit, right/middle or shift drag to pan,
-//! pinch, and the wheel once the page was clicked into), the overlay buttons, the legend,
+//! pinch, and the wheel once the page was clicked into), a click to pick a region for the
+//! spatial filter (shift-click adds one), the overlay buttons, the legend,
 //! and the hints of an empty page and of embed mode. [`view_input`] takes the view's
 //! rectangle and sends camera moves; the caller runs them and paints the picture (the
 //! page's wgpu callback) into that rectangle, then [`view_overlay`] draws over it.
@@ -42,6 +43,18 @@ pub struct ViewDrawn {
 pub fn view_input(ui: &mut egui::Ui, v: &View3d, sent: &mut Sent) -> ViewDrawn {
     let (rect, resp) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
     let pressed = resp.clicked() || resp.drag_started();
+    // A click (or tap) on the mesh picks a region for the spatial filter; in an embed the
+    // first click only engages the view.
+    if resp.clicked() && v.has_summary && (v.engaged || v.embed.is_none()) {
+        if let Some(p) = resp.interact_pointer_pos() {
+            let add = ui.input(|i| i.modifiers.shift);
+            sent.send(AppCommand::Pick {
+                x: p.x,
+                y: p.y,
+                add,
+            });
+        }
+    }
     let (multi, scroll, shift) =
         ui.input(|i| (i.multi_touch(), i.smooth_scroll_delta, i.modifiers.shift));
     let h = rect.height().max(1.0);

@@ -49,6 +49,16 @@ impl ThreeFlowApp {
                 };
             }
             AppCommand::Camera(m) => m.apply(&mut self.camera),
+            AppCommand::Pick { x, y, add } => self.pick(x, y, add),
+            AppCommand::ClearFilter => {
+                if let Some(l) = self.loaded.as_mut() {
+                    l.filter.clear();
+                    if let Some(s) = l.summary.as_mut() {
+                        s.view.set_filter(None);
+                    }
+                }
+            }
+            AppCommand::SetFilterRadius(r) => self.filter_radius = r.clamp(1e-4, 1.0),
             AppCommand::ToggleFullscreen => toggle_fullscreen(self.fullscreen),
             AppCommand::View(c) => {
                 if let Some(s) = self.loaded.as_mut().and_then(|l| l.summary.as_mut()) {
@@ -73,5 +83,41 @@ impl ThreeFlowApp {
                 };
             }
         }
+    }
+}
+
+impl ThreeFlowApp {
+    /// The spatial filter at page point (x, y): the ray from the eye through it, against
+    /// the faces on screen.
+    fn pick(&mut self, x: f32, y: f32, add: bool) {
+        let (Some(rect), Some(l)) = (self.view_rect, self.loaded.as_mut()) else {
+            return;
+        };
+        let Some(s) = l.summary.as_mut() else { return };
+        let ndc_x = (x - rect.left()) / rect.width() * 2.0 - 1.0;
+        let ndc_y = 1.0 - (y - rect.top()) / rect.height() * 2.0;
+        if !(-1.0..=1.0).contains(&ndc_x) || !(-1.0..=1.0).contains(&ndc_y) {
+            return;
+        }
+        let t0 = now_ms();
+        let (o, d) = self.camera.ray(self.view_aspect, ndc_x, ndc_y);
+        let node = s.view.selected(&s.levels);
+        let drawn = crate::app::step_cache::drawn_faces(
+            &l.session,
+            &s.levels,
+            &s.index,
+            node,
+            self.display.before,
+        );
+        l.filter.pick(
+            &l.session,
+            &drawn,
+            o.as_dvec3(),
+            d.as_dvec3(),
+            self.filter_radius,
+            add,
+        );
+        s.view.set_filter(l.filter.touched());
+        self.pick_ms = Some(now_ms() - t0);
     }
 }

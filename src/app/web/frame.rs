@@ -173,6 +173,14 @@ impl eframe::App for ThreeFlowApp {
             self.select_to_frame_ms = Some(now_ms() - t0);
             self.drawn_version = self.mesh_version;
         }
+        self.dimmed_steps = self
+            .loaded
+            .as_mut()
+            .and_then(|l| l.summary.as_mut())
+            .map_or(0, |s| {
+                let row = s.view.row;
+                s.view.dimmed_steps(&s.levels, row)
+            });
         self.publish_status();
         if self.busy() {
             ctx.request_repaint_after(std::time::Duration::from_millis(200));
@@ -216,6 +224,14 @@ impl ThreeFlowApp {
                 .is_none_or(|s| s.view.simplify),
             display: self.display,
             renderer: &self.renderer,
+            filter: panels::settings::FilterSettings {
+                radius: self.filter_radius,
+                extent: self
+                    .loaded
+                    .as_ref()
+                    .map_or(1.0, |l| l.session.normalization().1),
+                regions: self.loaded.as_ref().map_or(0, |l| l.filter.regions().len()),
+            },
         };
         panels::settings::settings(ui, input, &mut self.weights, sent);
     }

@@ -148,6 +148,7 @@ impl ThreeFlowApp {
                             name,
                             session,
                             summary: None,
+                            filter: SpatialFilter::new(),
                         });
                         self.state = State::Summarizing;
                     }
@@ -191,6 +192,7 @@ impl ThreeFlowApp {
             Ok(levels) => {
                 let index = ReplayIndex::new(&loaded.session, &levels);
                 let mut view = ViewState::new(&levels, keep_simplify);
+                view.set_filter(loaded.filter.touched());
                 // A re-summarize keeps the level and the moment on screen.
                 if let Some(m) = self.moment.take().filter(|_| !fresh) {
                     view.go_to(&levels, m);

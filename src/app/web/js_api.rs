@@ -2,6 +2,7 @@
 //! (the bridge), the status object and the `threedflow-status` event, and `layout()`.
 
 use super::*;
+use crate::app::status::FilterStatus;
 
 /// Shared with the JS API closures.
 #[derive(Default)]
@@ -81,6 +82,24 @@ fn names<const N: usize>(all: [&str; N]) -> String {
 }
 
 impl ThreeFlowApp {
+    fn filter_status(&self) -> FilterStatus {
+        let extent = self
+            .loaded
+            .as_ref()
+            .map_or(1.0, |l| l.session.normalization().1);
+        let mut f = FilterStatus {
+            radius: self.filter_radius * extent,
+            pick_ms: self.pick_ms,
+            dimmed_steps: self.dimmed_steps,
+            ..FilterStatus::default()
+        };
+        if let Some(l) = &self.loaded {
+            f.regions = l.filter.regions().len();
+            f.faces = l.filter.faces();
+        }
+        f
+    }
+
     pub(super) fn status(&self) -> Status {
         let summary = self.loaded.as_ref().and_then(|l| l.summary.as_ref());
         let (lo, hi) = self.camera.distance_limits();
@@ -125,6 +144,7 @@ impl ThreeFlowApp {
                 max_distance: hi,
                 model_radius: self.camera.model_radius,
             },
+            filter: self.filter_status(),
             mesh_build_ms: self.mesh_build_ms,
             worker_summarize_seconds: self.worker_seconds,
             worker_read_seconds: self.read_seconds,
@@ -237,6 +257,19 @@ impl ThreeFlowHandle {
     /// Fits the model to the view.
     pub fn frame(&self) {
         self.send([AppCommand::Frame]);
+    }
+
+    /// The spatial filter at page point (x, y), CSS pixels: what a click there does
+    /// (`{add: true}`: what a shift-click does).
+    pub fn pick(&self, x: f32, y: f32, options: JsValue) {
+        let add = get(&options, "add").as_bool().unwrap_or(false);
+        self.send([AppCommand::Pick { x, y, add }]);
+    }
+
+    /// Removes the spatial filter's regions.
+    #[wasm_bindgen(js_name = clearFilter)]
+    pub fn clear_filter(&self) {
+        self.send([AppCommand::ClearFilter]);
     }
 
     /// Changes display settings, e.g. `{wireframe: true, rescale: "level"}`: true, or the

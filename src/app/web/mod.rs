@@ -46,12 +46,16 @@ mod view3d;
 mod worker_link;
 
 use super::command::{AppCommand, Display, Highlight, Rescale, Setting};
+use super::filter::SpatialFilter;
 use super::panels::style::*;
 use super::panels::{self, Sent};
 use dom::*;
 use js_api::*;
 use paint::{MeshCallback, PendingMesh};
 use worker_link::*;
+
+/// The spatial filter's first radius: a twelfth of the model's size.
+const DEFAULT_FILTER_RADIUS: f64 = 1.0 / 12.0;
 
 /// The bundled demo session.
 const DEMO: &str = "static/demo.zip";
@@ -83,6 +87,8 @@ struct Loaded {
     name: String,
     session: Session,
     summary: Option<ViewSummary>,
+    /// The spatial filter (kept across a re-summarize).
+    filter: SpatialFilter,
 }
 
 struct ViewSummary {
@@ -136,6 +142,8 @@ pub struct ThreeFlowApp {
     page: PageLayout,
     /// The folded settings are open over the view (narrow pages).
     settings_open: bool,
+    /// The spatial filter's radius for the next region (normalized units).
+    filter_radius: f64,
     /// What the 3D view shows and how.
     display: Display,
     /// Only the 3D view is shown (browser fullscreen on the canvas).
@@ -159,6 +167,10 @@ pub struct ThreeFlowApp {
     select_started: Option<f64>,
     select_to_frame_ms: Option<f64>,
     mesh_build_ms: Option<f64>,
+    /// Time the last spatial-filter pick took (ms), until its view was built.
+    pick_ms: Option<f64>,
+    /// Steps of the row on screen the spatial filter leaves out.
+    dimmed_steps: usize,
     worker_seconds: Option<f64>,
     read_seconds: Option<f64>,
     /// Where the timeline and its rows were drawn.
@@ -223,6 +235,7 @@ impl ThreeFlowApp {
             drawn: Arc::new(Vec::new()),
             page,
             settings_open: false,
+            filter_radius: DEFAULT_FILTER_RADIUS,
             display: Display {
                 legend: legend_first_visit(embed),
                 ..Display::default()
@@ -243,6 +256,8 @@ impl ThreeFlowApp {
             select_started: None,
             select_to_frame_ms: None,
             mesh_build_ms: None,
+            pick_ms: None,
+            dimmed_steps: 0,
             worker_seconds: None,
             read_seconds: None,
             timeline: Default::default(),

@@ -75,6 +75,7 @@ impl ThreeFlowApp {
             &s.index,
             &mut s.view,
             &self.display,
+            loaded.filter.selection(),
         ) else {
             return false;
         };

@@ -1,0 +1,126 @@
+//! The spatial filter (paper §4, Fig. 6) as the viewer holds it: the regions picked on
+//! the mesh (a point and a radius each, in normalized session space), the faces of the
+//! whole session within them, and the original deltas that touch those faces. Picking
+//! and the radius search are `flow::spatial`'s; the index is built on the first pick.
+
+use super::step_cache::Selection;
+use crate::flow::spatial::{deltas_touching, FaceIndex, Hit};
+use crate::flow::Session;
+use glam::DVec3;
+
+/// A region of the filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Region {
+    /// Its centre, a point on the surface (normalized space).
+    pub center: DVec3,
+    /// Its radius (normalized space).
+    pub radius: f64,
+}
+
+/// The filter's regions and what they select.
+#[derive(Clone, Debug, Default)]
+pub struct SpatialFilter {
+    index: Option<FaceIndex>,
+    regions: Vec<Region>,
+    /// Indexed by face id; empty while no region is set.
+    selected: Vec<bool>,
+    faces: usize,
+    /// The original deltas that add or delete a selected face.
+    touched: Vec<bool>,
+    version: u64,
+}
+
+impl SpatialFilter {
+    /// No filter.
+    pub fn new() -> SpatialFilter {
+        SpatialFilter::default()
+    }
+
+    /// True when a region is set.
+    pub fn is_active(&self) -> bool {
+        !self.regions.is_empty()
+    }
+
+    /// The regions.
+    pub fn regions(&self) -> &[Region] {
+        &self.regions
+    }
+
+    /// Faces of the whole session selected.
+    pub fn faces(&self) -> usize {
+        self.faces
+    }
+
+    /// The original deltas touching the selection, while a region is set.
+    pub fn touched(&self) -> Option<Vec<bool>> {
+        self.is_active().then(|| self.touched.clone())
+    }
+
+    /// The selection for drawing, while a region is set.
+    pub fn selection(&self) -> Option<Selection<'_>> {
+        self.is_active().then_some(Selection {
+            faces: &self.selected,
+            version: self.version,
+        })
+    }
+
+    /// The face the ray `o + t·d` hits first among the `drawn` faces.
+    pub fn hit(&mut self, session: &Session, drawn: &[bool], o: DVec3, d: DVec3) -> Option<Hit> {
+        self.index
+            .get_or_insert_with(|| FaceIndex::new(session))
+            .pick(session, drawn, o, d)
+    }
+
+    /// A click on the mesh: the region of `radius` around the face the ray hits replaces
+    /// the regions (or, with `add`, joins them); a click that hits nothing clears the
+    /// filter. Returns what was hit.
+    pub fn pick(
+        &mut self,
+        session: &Session,
+        drawn: &[bool],
+        o: DVec3,
+        d: DVec3,
+        radius: f64,
+        add: bool,
+    ) -> Option<Hit> {
+        let hit = self.hit(session, drawn, o, d);
+        match hit {
+            Some(h) => {
+                if !add {
+                    self.regions.clear();
+                }
+                self.regions.push(Region {
+                    center: h.point,
+                    radius,
+                });
+                self.update(session);
+            }
+            None => self.clear(),
+        }
+        hit
+    }
+
+    /// Removes every region.
+    pub fn clear(&mut self) {
+        if self.is_active() {
+            self.regions.clear();
+            self.selected.clear();
+            self.touched.clear();
+            self.faces = 0;
+            self.version += 1;
+        }
+    }
+
+    fn update(&mut self, session: &Session) {
+        let index = self.index.get_or_insert_with(|| FaceIndex::new(session));
+        self.selected = vec![false; session.num_faces()];
+        for r in &self.regions {
+            for f in index.within(session, r.center, r.radius) {
+                self.selected[f as usize] = true;
+            }
+        }
+        self.faces = self.selected.iter().filter(|&&s| s).count();
+        self.touched = deltas_touching(session, &self.selected);
+        self.version += 1;
+    }
+}
