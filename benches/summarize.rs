@@ -329,6 +329,54 @@ fn build() {
     );
 }
 
+/// The spatial filter at 100 k faces × 100 snapshots: building the face index (the first
+/// pick), then a pick as the page does it (the faces on screen, the ray, the radius
+/// search, the deltas touched), best of 5 over rays through the model.
+fn pick() {
+    use threedflow::app::filter::SpatialFilter;
+    use threedflow::app::step_cache::drawn_faces;
+    let snaps: Vec<PolyMesh> = Generator::new(SynthConfig::sculpt(5, 317, 99, 3000))
+        .map(|(_, m, _)| m)
+        .collect();
+    let mut b = SessionBuilder::new();
+    for (i, m) in snaps.iter().enumerate() {
+        b.push(&format!("{i}"), m, None).expect("valid");
+    }
+    let session = b.finish().expect("session");
+    let sum =
+        threedflow::flow::Summary::compute(&session, Weights::default(), &mut Control::quiet())
+            .expect("summary");
+    let index = threedflow::flow::view::ReplayIndex::new(&session, &sum.levels);
+    let node = sum.levels.level(8)[4];
+    let t = Instant::now();
+    let mut filter = SpatialFilter::new();
+    let o = glam::DVec3::new(0.5, 0.5, 3.0);
+    let miss = filter.hit(&session, &[], o, glam::DVec3::new(0.0, 0.0, -1.0));
+    assert!(miss.is_none());
+    let build = t.elapsed().as_secs_f64();
+    let mut best = f64::INFINITY;
+    let mut faces = 0;
+    for k in 0..5 {
+        let t = Instant::now();
+        let drawn = drawn_faces(&session, &sum.levels, &index, node, false);
+        let at = glam::DVec3::new(0.3 + 0.1 * k as f64, 0.45, 0.0);
+        let hit = filter.pick(&session, &drawn, o, at - o, 1.0 / 12.0, false);
+        assert!(hit.is_some(), "the ray hits the grid");
+        let _ = filter.touched();
+        best = best.min(t.elapsed().as_secs_f64());
+        faces = filter.faces();
+    }
+    println!(
+        "pick/100k {} snapshots, {} faces on screen, {} distinct faces | index built in {:.1} ms; a pick (faces on screen, ray, radius, deltas touched) best of 5: {:.1} ms, {} faces selected",
+        snaps.len(),
+        session.snapshots.last().map_or(0, |r| r.faces),
+        session.num_faces(),
+        build * 1e3,
+        best * 1e3,
+        faces
+    );
+}
+
 fn main() {
     let args: Vec<String> = std::env::args()
         .skip(1)
@@ -339,6 +387,9 @@ fn main() {
         if want(&format!("summarize/{}", sc.name)) {
             summarize_scale(sc);
         }
+    }
+    if want("pick/100k") {
+        pick();
     }
     if want("build/sculpt") {
         build();

@@ -26,11 +26,26 @@ pub struct Bvh {
 }
 
 impl Bvh {
-    /// Builds the tree over `boxes[i]` for the item ids `ids` (O(n log n)).
+    /// Builds the tree over `boxes[i]` for the item ids `ids` (O(n log n)): the items are
+    /// sorted once along a Morton curve through their centres, and each node splits its
+    /// run of that order in half; a node's box is the union of its children's.
     pub fn build(boxes: &[Aabb], ids: Vec<u32>) -> Bvh {
+        let mut cb = Aabb::EMPTY;
+        for &i in &ids {
+            cb.grow(boxes[i as usize].center());
+        }
+        let scale = (cb.max - cb.min).max(DVec3::splat(1e-300));
+        let mut keyed: Vec<(u64, u32)> = ids
+            .iter()
+            .map(|&i| {
+                let c = (boxes[i as usize].center() - cb.min) / scale;
+                (morton(c), i)
+            })
+            .collect();
+        keyed.sort_unstable();
         let mut bvh = Bvh {
             nodes: Vec::with_capacity(2 * ids.len() / LEAF_SIZE + 1),
-            items: ids,
+            items: keyed.into_iter().map(|(_, i)| i).collect(),
         };
         if !bvh.items.is_empty() {
             let n = bvh.items.len();
@@ -40,12 +55,12 @@ impl Bvh {
     }
 
     fn build_rec(&mut self, boxes: &[Aabb], lo: usize, hi: usize) -> usize {
-        let mut bb = Aabb::EMPTY;
-        for &i in &self.items[lo..hi] {
-            bb = bb.union(&boxes[i as usize]);
-        }
         let me = self.nodes.len();
         if hi - lo <= LEAF_SIZE {
+            let mut bb = Aabb::EMPTY;
+            for &i in &self.items[lo..hi] {
+                bb = bb.union(&boxes[i as usize]);
+            }
             self.nodes.push(Node {
                 bb,
                 start: lo as u32,
@@ -54,27 +69,15 @@ impl Bvh {
             return me;
         }
         self.nodes.push(Node {
-            bb,
+            bb: Aabb::EMPTY,
             start: 0,
             count: 0,
         });
-        let ext = bb.max - bb.min;
-        let axis = if ext.x >= ext.y && ext.x >= ext.z {
-            0
-        } else if ext.y >= ext.z {
-            1
-        } else {
-            2
-        };
         let mid = (lo + hi) / 2;
-        self.items[lo..hi].select_nth_unstable_by(mid - lo, |&a, &b| {
-            let ca = boxes[a as usize].center()[axis];
-            let cb = boxes[b as usize].center()[axis];
-            ca.total_cmp(&cb).then(a.cmp(&b))
-        });
-        self.build_rec(boxes, lo, mid);
+        let left = self.build_rec(boxes, lo, mid);
         let right = self.build_rec(boxes, mid, hi);
         self.nodes[me].start = right as u32;
+        self.nodes[me].bb = self.nodes[left].bb.union(&self.nodes[right].bb);
         me
     }
 
@@ -284,6 +287,19 @@ impl Bvh {
             }
         }
     }
+}
+
+/// The Morton code of a point of the unit cube: 21 bits a coordinate, interleaved.
+fn morton(p: DVec3) -> u64 {
+    let q = |v: f64| ((v.clamp(0.0, 1.0) * ((1u64 << 21) - 1) as f64) as u64) & 0x1f_ffff;
+    let spread = |mut x: u64| {
+        x = (x | x << 32) & 0x1f00000000ffff;
+        x = (x | x << 16) & 0x1f0000ff0000ff;
+        x = (x | x << 8) & 0x100f00f00f00f00f;
+        x = (x | x << 4) & 0x10c30c30c30c30c3;
+        (x | x << 2) & 0x1249249249249249
+    };
+    spread(q(p.x)) | spread(q(p.y)) << 1 | spread(q(p.z)) << 2
 }
 
 /// Pushes two pairs so that the nearer is popped first.
