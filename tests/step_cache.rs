@@ -74,7 +74,13 @@ fn the_cache_draws_what_a_rebuild_draws() {
                 7 => display.wireframe = !display.wireframe,
                 _ => match rng.below(3) {
                     0 => display.highlight = Highlight::ALL[rng.below(6)],
-                    1 => display.strokes = !display.strokes,
+                    1 => {
+                        if rng.below(2) == 0 {
+                            display.strokes = !display.strokes;
+                        } else {
+                            display.strokes_kept = [0, 30, 50, 100][rng.below(4)];
+                        }
+                    }
                     // Options that do not change the mesh (shading, legend).
                     _ => display.matcap = !display.matcap,
                 },

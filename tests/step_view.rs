@@ -220,3 +220,71 @@ fn every_highlight_mode_colours_the_change_and_signed_tells_out_from_in() {
                 .all(|c| rgb(*c) == rgb(NEUTRAL) && c[3] >= step_mesh::MIN_TINT)
     );
 }
+
+#[test]
+fn the_annotation_filter_keeps_the_strokes_of_the_edits_that_change_the_mesh_most() {
+    use threedflow::flow::view::{annotation_weight, kept_annotations};
+    let mut b = threedflow::flow::SessionBuilder::new();
+    for (name, mesh, ann) in
+        threedflow::synth::Generator::new(threedflow::synth::SynthConfig::mixed(11, 6, 40))
+    {
+        b.push(&name, &mesh, ann).expect("valid");
+    }
+    let s = b.finish().expect("session");
+    let all: Vec<u32> = (0..s.num_deltas() as u32).collect();
+    let with: Vec<u32> = all
+        .iter()
+        .copied()
+        .filter(|&d| {
+            s.snapshots[d as usize]
+                .annotation
+                .as_ref()
+                .is_some_and(|a| !a.strokes.is_empty())
+        })
+        .collect();
+    assert!(with.len() >= 10, "deltas with strokes: {}", with.len());
+    // Eq. 4 of each delta, from plain f64 sums of its faces' areas.
+    for &d in &with {
+        let area = |inst: &[u32]| inst.iter().map(|&i| s.face_area(s.face_of(i))).sum::<f64>();
+        let (p, m) = (area(s.added(d as usize)), area(s.deleted(d as usize)));
+        let want = if p.max(m) > 0.0 {
+            (p - m).abs() / p.max(m)
+        } else {
+            0.0
+        };
+        assert!(
+            (annotation_weight(&s, d as usize) - want).abs() < 1e-9,
+            "delta {d}"
+        );
+    }
+    assert_eq!(
+        kept_annotations(&s, &all, 1.0),
+        with,
+        "100 %: every delta with strokes"
+    );
+    assert!(kept_annotations(&s, &all, 0.0).is_empty(), "0 %: none");
+    for keep in [0.1, 0.25, 0.5, 0.8] {
+        let kept = kept_annotations(&s, &all, keep);
+        assert_eq!(
+            kept.len(),
+            (keep * with.len() as f64).round() as usize,
+            "{keep}"
+        );
+        let lowest_kept = kept
+            .iter()
+            .map(|&d| annotation_weight(&s, d as usize))
+            .fold(f64::INFINITY, f64::min);
+        for &d in with.iter().filter(|d| !kept.contains(d)) {
+            assert!(
+                annotation_weight(&s, d as usize) <= lowest_kept,
+                "{keep}: dropped delta {d} outweighs a kept one"
+            );
+        }
+        // Fewer kept, a subset of more kept.
+        let more = kept_annotations(&s, &all, (keep + 0.2f64).min(1.0));
+        assert!(
+            kept.iter().all(|d| more.contains(d)),
+            "{keep}: the kept set only grows"
+        );
+    }
+}

@@ -54,6 +54,9 @@ pub struct Display {
     pub wireframe: bool,
     /// Draw the brush strokes of the steps shown.
     pub strokes: bool,
+    /// The share of the shown step's strokes drawn, in percent (100: all): those of the
+    /// edits that change the mesh most (the paper's annotation filter).
+    pub strokes_kept: u8,
     /// What the colour strength is relative to.
     pub rescale: Rescale,
     /// Matcap shading (false: lit).
@@ -70,6 +73,7 @@ impl Default for Display {
             highlight: Highlight::Gold,
             wireframe: false,
             strokes: true,
+            strokes_kept: 100,
             rescale: Rescale::Step,
             matcap: false,
             before: false,
@@ -91,6 +95,8 @@ pub enum Setting {
     Strokes(bool),
     /// [`Display::legend`].
     Legend(bool),
+    /// [`Display::strokes_kept`].
+    StrokesKept(u8),
     /// [`Display::rescale`].
     Rescale(Rescale),
     /// [`Display::matcap`].
@@ -106,6 +112,7 @@ impl Display {
             Setting::Highlight(v) => self.highlight = v,
             Setting::Strokes(v) => self.strokes = v,
             Setting::Legend(v) => self.legend = v,
+            Setting::StrokesKept(v) => self.strokes_kept = v.min(100),
             Setting::Rescale(v) => self.rescale = v,
             Setting::Matcap(v) => self.matcap = v,
         }
@@ -126,6 +133,9 @@ impl Display {
         };
         push(self.wireframe, other.wireframe, Setting::Wireframe);
         push(self.strokes, other.strokes, Setting::Strokes);
+        if self.strokes_kept != other.strokes_kept {
+            out.push(Setting::StrokesKept(other.strokes_kept));
+        }
         if self.rescale != other.rescale {
             out.push(Setting::Rescale(other.rescale));
         }
@@ -238,6 +248,7 @@ mod tests {
             rescale: Rescale::ALL[(i / 6) % 3],
             wireframe: i & 32 != 0,
             strokes: i & 64 != 0,
+            strokes_kept: [100, 50, 0][(i / 18) % 3],
             matcap: i & 128 != 0,
             before: i & 256 != 0,
             legend: i & 512 != 0,
@@ -248,6 +259,7 @@ mod tests {
                 a.rescale != b.rescale,
                 a.wireframe != b.wireframe,
                 a.strokes != b.strokes,
+                a.strokes_kept != b.strokes_kept,
                 a.matcap != b.matcap,
                 a.before != b.before,
                 a.legend != b.legend,

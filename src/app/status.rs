@@ -109,6 +109,8 @@ pub struct Status {
     pub highlight: &'static str,
     /// Brush strokes on.
     pub strokes: bool,
+    /// The share of the step's strokes kept by the annotation filter, 0 to 1.
+    pub annotations: f64,
     /// Showing the mesh before the step.
     pub before: bool,
     /// The legend is unfolded.
@@ -191,6 +193,7 @@ mod tests {
             wireframe: false,
             highlight: "gold",
             strokes: true,
+            annotations: 1.0,
             before: false,
             legend: true,
             drop_target: false,
@@ -241,6 +244,7 @@ mod tests {
             "wireframe",
             "highlight",
             "strokes",
+            "annotations",
             "before",
             "legend",
             "dropTarget",

@@ -68,6 +68,7 @@ struct Key {
     /// node can be a step of several levels).
     level: Option<usize>,
     strokes: bool,
+    strokes_kept: u8,
     before: bool,
     highlight: Highlight,
     rescale: Rescale,
@@ -92,6 +93,7 @@ impl Key {
             node,
             level: (d.rescale == Rescale::Level && d.highlight.is_on()).then_some(level),
             strokes: d.strokes,
+            strokes_kept: d.strokes_kept,
             before: d.before,
             highlight: d.highlight,
             rescale: d.rescale,
@@ -138,7 +140,7 @@ fn assemble(
         },
     );
     let strokes = if display.strokes {
-        step_mesh::stroke_lines(session, levels, node)
+        step_mesh::stroke_lines(session, levels, node, display.strokes_kept as f64 / 100.0)
     } else {
         Vec::new()
     };

@@ -192,3 +192,39 @@ pub fn newell_normal(session: &Session, f: u32) -> DVec3 {
     }
     n
 }
+
+/// The weight of an original delta's annotation (paper §4, "Filtering annotations"): its
+/// Eq. 4 term, `Sx` of the delta alone (|added area − deleted area| / the larger of the
+/// two, ALGORITHM.md §6), computed with the exact area sums.
+pub fn annotation_weight(session: &Session, d: usize) -> f64 {
+    use super::area::{size_balance, AreaSum};
+    let sum = |inst: &[u32]| {
+        inst.iter().fold(AreaSum::ZERO, |a, &i| {
+            a + AreaSum::from_f64(session.face_area(session.face_of(i)))
+        })
+    };
+    size_balance(sum(session.added(d)), sum(session.deleted(d)))
+}
+
+/// Which of `deltas` keep their strokes when only the fraction `keep` (0..=1) of them is
+/// shown: the deltas with strokes ordered by [`annotation_weight`], largest first (ties:
+/// the earlier delta), and the first `round(keep × count)` of them kept. Ascending.
+pub fn kept_annotations(session: &Session, deltas: &[u32], keep: f64) -> Vec<u32> {
+    let mut with: Vec<(f64, u32)> = deltas
+        .iter()
+        .copied()
+        .filter(|&d| {
+            session
+                .snapshots
+                .get(d as usize)
+                .and_then(|s| s.annotation.as_ref())
+                .is_some_and(|a| !a.strokes.is_empty())
+        })
+        .map(|d| (annotation_weight(session, d as usize), d))
+        .collect();
+    with.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let n = (keep.clamp(0.0, 1.0) * with.len() as f64).round() as usize;
+    let mut out: Vec<u32> = with.into_iter().take(n).map(|(_, d)| d).collect();
+    out.sort_unstable();
+    out
+}

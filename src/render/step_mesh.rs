@@ -366,11 +366,19 @@ pub fn brush_color(brush: &str) -> [f32; 4] {
     }
 }
 
-/// Line segments (pairs of vertices) of the brush strokes of every original delta a node
-/// covers, mapped into normalized space like the mesh.
-pub fn stroke_lines(session: &Session, levels: &Levels, node: u32) -> Vec<Vertex> {
+/// Line segments (pairs of vertices) of the brush strokes of the original deltas a node
+/// holds, in normalized space; with `keep` below 1, only that fraction of the deltas with
+/// strokes keep theirs, those that change the mesh most ([`kept_annotations`]).
+///
+/// [`kept_annotations`]: crate::flow::view::kept_annotations
+pub fn stroke_lines(session: &Session, levels: &Levels, node: u32, keep: f64) -> Vec<Vertex> {
     let mut out = Vec::new();
-    for &d in levels.deltas(node) {
+    let kept = if keep >= 1.0 {
+        levels.deltas(node).to_vec()
+    } else {
+        crate::flow::view::kept_annotations(session, levels.deltas(node), keep)
+    };
+    for &d in &kept {
         let Some(ann) = session
             .snapshots
             .get(d as usize)

@@ -700,6 +700,34 @@ await test("spatial filter: a click on the model keeps the steps that changed th
   } finally { await browser.close(); }
 });
 
+{
+  await test("annotation filter: the strokes slider keeps the strokes of the edits that change the mesh most", async () => {
+    const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1440, height: 900 });
+    try {
+      await waitFirstJob(page);
+      await drawn(page);
+      const all = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(1, 0)));
+      assert(all.strokeSegments > 0 && all.annotations === 1, `level 1 draws every stroke: ${all.strokeSegments}`);
+      // The slider, dragged to its left end with the pointer: no strokes.
+      const sl = (await layoutOf(page)).strokesKept;
+      const none = await afterDraw(page, async () => {
+        await page.mouse.move(sl.x + sl.width * 0.3, sl.y + sl.height / 2);
+        await page.mouse.down();
+        await page.mouse.move(sl.x - 200, sl.y + sl.height / 2, { steps: 5 });
+        await page.mouse.up();
+      });
+      assert(none.annotations === 0 && none.strokeSegments === 0, `0 %: no strokes: ${none.annotations} ${none.strokeSegments}`);
+      const half = await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ annotations: 0.5 })));
+      assert(half.strokeSegments > 0 && half.strokeSegments < all.strokeSegments,
+        `50 % keeps some strokes: ${half.strokeSegments} of ${all.strokeSegments} segments`);
+      await page.screenshot({ path: path.join(out, "strokes-half.png") });
+      const bad = await page.evaluate(() => window.threedflow.set({ annotations: 2 }));
+      assert(typeof bad === "string" && /annotations/.test(bad), `a share above 1 is refused: ${bad}`);
+      console.log(`     level 1: ${all.strokeSegments} stroke segments, ${half.strokeSegments} at 50 %, none at 0 %`);
+    } finally { await browser.close(); }
+  });
+}
+
 await test("screenshot: saved at once, the 3D view only, and said so", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl");
   try {

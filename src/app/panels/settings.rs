@@ -112,6 +112,19 @@ pub fn settings(ui: &mut egui::Ui, s: Settings<'_>, fields: &mut WeightFields, o
         .on_hover_text("Draw every edge, the step's new faces' edges in gold");
     ui.checkbox(&mut d.strokes, "Brush strokes")
         .on_hover_text("Strokes recorded in the sidecars of the steps shown");
+    let kept = ui
+        .add_enabled(
+            d.strokes,
+            egui::Slider::new(&mut d.strokes_kept, 0..=100)
+                .suffix(" %")
+                .text("of the strokes"),
+        )
+        .on_hover_text(
+            "Show only the strokes of the edits that change the mesh most (the paper's \
+             annotation filter, by its Eq. 4): at the coarsest levels a few strokes say \
+             more than hundreds",
+        );
+    out.control("strokesKept", kept.rect);
     ui.horizontal_wrapped(|ui| {
         ui.label("Colour strength")
             .on_hover_text("How far a face moved, relative to the largest move of…");

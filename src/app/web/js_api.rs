@@ -55,6 +55,17 @@ pub(super) fn settings_of(v: &JsValue) -> Result<Vec<Setting>, String> {
             }),
             "strokes" => Setting::Strokes(flag()?),
             "legend" => Setting::Legend(flag()?),
+            "annotations" => match val.as_f64() {
+                Some(f) if (0.0..=1.0).contains(&f) => {
+                    Setting::StrokesKept((f * 100.0).round() as u8)
+                }
+                _ => {
+                    return Err(
+                        "threedflow.set: 'annotations' takes the share of strokes kept, 0 to 1"
+                            .into(),
+                    )
+                }
+            },
             "rescale" => Setting::Rescale(
                 val.as_string()
                     .as_deref()
@@ -120,6 +131,7 @@ impl ThreeFlowApp {
             wireframe: self.display.wireframe,
             highlight: self.display.highlight.name(),
             strokes: self.display.strokes,
+            annotations: self.display.strokes_kept as f64 / 100.0,
             before: self.display.before,
             legend: self.display.legend,
             drop_target: self.drop_hover,
