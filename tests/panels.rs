@@ -20,6 +20,7 @@ use threedflow::app::weights::WeightFields;
 use threedflow::flow::Levels;
 
 struct Page {
+    labels: Vec<String>,
     levels: Levels,
     view: ViewState,
     memory: Memory,
@@ -32,6 +33,15 @@ impl Page {
         let levels = chain(n);
         let view = ViewState::new(&levels, simplify);
         Page {
+            labels: (0..n)
+                .map(|d| {
+                    if d % 2 == 0 {
+                        "draw".into()
+                    } else {
+                        "smooth".into()
+                    }
+                })
+                .collect(),
             levels,
             view,
             memory: Memory::default(),
@@ -68,6 +78,7 @@ fn timeline_harness(page: Page) -> Harness<'static, Page> {
                     side_panel: true,
                     embed: false,
                     from_initial: false,
+                    labels: &p.labels,
                 };
                 p.drawn = timeline(ui, Timeline::Summary(rows), &mut p.memory, &mut p.sent);
             },
@@ -426,6 +437,7 @@ fn view_harness(has_summary: bool, engaged: bool, embed: bool) -> Harness<'stati
                     fullscreen: false,
                     embed: p.embed.then_some("https://example.org/?url=a.zip"),
                     engaged: p.engaged,
+                    caption: Some("snapshots 2–4 · draw ×3"),
                 };
                 let drawn = view_input(ui, &v, &mut p.sent);
                 p.engaged |= drawn.pressed;
@@ -557,6 +569,7 @@ fn the_view_buttons_send_their_commands_and_wait_for_a_session() {
     h.run();
     for (name, want) in [
         ("frameButton", AppCommand::Frame),
+        ("centreButton", AppCommand::CentreOnEdit),
         ("resetButton", AppCommand::ResetCamera),
         ("beforeButton", AppCommand::Set(Setting::Before(true))),
         ("screenshotButton", AppCommand::Screenshot),
@@ -573,6 +586,7 @@ fn the_view_buttons_send_their_commands_and_wait_for_a_session() {
     h.run();
     for name in [
         "frameButton",
+        "centreButton",
         "resetButton",
         "beforeButton",
         "screenshotButton",
@@ -590,6 +604,7 @@ fn the_view_buttons_send_their_commands_and_wait_for_a_session() {
     h.run();
     assert!(control(&h.state().sent, "fullPageLink").width() > 10.0);
     h.get_by_label("3DFlow ↗");
+    h.get_by_label("snapshots 2–4 · draw ×3");
 }
 
 #[test]
@@ -631,4 +646,24 @@ fn the_filter_radius_and_clear_send_their_commands() {
         })
         .expect("the slider sent a radius");
     assert!((last - 0.5).abs() < 1e-9, "largest radius: {last}");
+}
+
+#[test]
+fn hovering_a_step_tells_its_snapshots_and_tools() {
+    let mut h = timeline_harness(Page::new(12, false));
+    h.run();
+    let rows = h.state().drawn.rows.clone();
+    // Row 3 (level 3): its second step.
+    let (k, rect) = rows[2];
+    let node = h.state().levels.node(h.state().levels.level(k)[1]);
+    let mid = (node.lo + node.hi) as f32 / 2.0 / 12.0;
+    h.hover_at(Pos2::new(rect.left() + mid * rect.width(), rect.center().y));
+    for _ in 0..60 {
+        h.step();
+    }
+    let tip = "Level 3 · step 2 of 3\nsnapshot 2 · smooth";
+    assert!(
+        h.query_all_by_label_contains(tip).next().is_some(),
+        "the tooltip says: {tip}"
+    );
 }

@@ -65,6 +65,8 @@ pub struct Display {
     pub before: bool,
     /// The colour legend is unfolded.
     pub legend: bool,
+    /// Centre the camera on each step's edit as the selection changes.
+    pub follow: bool,
 }
 
 impl Default for Display {
@@ -78,6 +80,7 @@ impl Default for Display {
             matcap: false,
             before: false,
             legend: false,
+            follow: false,
         }
     }
 }
@@ -97,6 +100,8 @@ pub enum Setting {
     Legend(bool),
     /// [`Display::strokes_kept`].
     StrokesKept(u8),
+    /// [`Display::follow`].
+    Follow(bool),
     /// [`Display::rescale`].
     Rescale(Rescale),
     /// [`Display::matcap`].
@@ -113,6 +118,7 @@ impl Display {
             Setting::Strokes(v) => self.strokes = v,
             Setting::Legend(v) => self.legend = v,
             Setting::StrokesKept(v) => self.strokes_kept = v.min(100),
+            Setting::Follow(v) => self.follow = v,
             Setting::Rescale(v) => self.rescale = v,
             Setting::Matcap(v) => self.matcap = v,
         }
@@ -147,6 +153,7 @@ impl Display {
         push(self.matcap, other.matcap, Setting::Matcap);
         push(self.before, other.before, Setting::Before);
         push(self.legend, other.legend, Setting::Legend);
+        push(self.follow, other.follow, Setting::Follow);
         out
     }
 }
@@ -196,6 +203,8 @@ pub enum AppCommand {
     Screenshot,
     /// Fit the model to the view.
     Frame,
+    /// Fly the camera to the selected step's edit.
+    CentreOnEdit,
     /// Back to the first direction of view, keeping the zoom.
     ResetCamera,
     /// Turn, move or zoom the camera (a drag, a pinch or the wheel on the 3D view).
@@ -252,6 +261,7 @@ mod tests {
             matcap: i & 128 != 0,
             before: i & 256 != 0,
             legend: i & 512 != 0,
+            follow: i & 64 == 0,
         };
         let fields = |a: &Display, b: &Display| {
             [
@@ -263,6 +273,7 @@ mod tests {
                 a.matcap != b.matcap,
                 a.before != b.before,
                 a.legend != b.legend,
+                a.follow != b.follow,
             ]
             .iter()
             .filter(|&&d| d)

@@ -1,5 +1,5 @@
 //! The viewer. Everything here but `web` builds and is tested natively: [`command`]
-//! (what the page can be asked to do), [`filter`] (the spatial filter), [`state`] (timeline rows, selection, playback),
+//! (what the page can be asked to do), [`describe`] (a step in words), [`filter`] (the spatial filter), [`state`] (timeline rows, selection, playback),
 //! [`status`] (what `threedflow.status()` returns), [`step_cache`] (the selected step as
 //! drawn, cached per step and display, with its from-scratch twin),
 //! [`panels`] (the top bar, settings and timeline in plain egui, sending commands),
@@ -8,6 +8,7 @@
 //! the app, lays the panels out, runs their commands and talks to the browser.
 
 pub mod command;
+pub mod describe;
 pub mod filter;
 pub mod layout;
 pub mod panels;

@@ -54,6 +54,8 @@ pub struct CameraStatus {
     pub max_distance: f32,
     /// The radius of the model framed.
     pub model_radius: f32,
+    /// The point looked at.
+    pub target: [f32; 3],
 }
 
 /// The spatial filter, as the status reports it.
@@ -109,6 +111,8 @@ pub struct Status {
     pub highlight: &'static str,
     /// Brush strokes on.
     pub strokes: bool,
+    /// The camera follows each step's edit.
+    pub follow: bool,
     /// The share of the step's strokes kept by the annotation filter, 0 to 1.
     pub annotations: f64,
     /// Showing the mesh before the step.
@@ -194,6 +198,7 @@ mod tests {
             highlight: "gold",
             strokes: true,
             annotations: 1.0,
+            follow: false,
             before: false,
             legend: true,
             drop_target: false,
@@ -245,6 +250,7 @@ mod tests {
             "highlight",
             "strokes",
             "annotations",
+            "follow",
             "before",
             "legend",
             "dropTarget",
@@ -287,6 +293,7 @@ mod tests {
             "minDistance",
             "maxDistance",
             "modelRadius",
+            "target",
         ] {
             assert!(cam.contains(&k), "camera.{k}");
         }

@@ -27,6 +27,8 @@ pub struct DrawnStep {
     pub deleted: usize,
     /// The step is shown against the initial mesh (it holds it).
     pub from_initial: bool,
+    /// The corners of the faces the step adds and deletes: its edit, to centre on.
+    pub edit: Vec<[f32; 3]>,
 }
 
 /// The figures of a drawn step that `status()` reports.
@@ -144,10 +146,19 @@ fn assemble(
     } else {
         Vec::new()
     };
+    let edit = change
+        .0
+        .added
+        .iter()
+        .chain(&change.0.deleted)
+        .flat_map(|&i| session.face_vertices(session.face_of(i)))
+        .map(|&v| session.position(v).as_vec3().to_array())
+        .collect();
     DrawnStep {
         node,
         mesh,
         strokes,
+        edit,
         added: change.0.added.len(),
         deleted: change.0.deleted.len(),
         from_initial: span.from_initial,

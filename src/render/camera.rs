@@ -113,20 +113,33 @@ impl OrbitCamera {
     /// Frames `points` as seen from the current direction, for a view of `aspect`
     /// (width / height): the target is their bounding box's centre and the distance the
     /// least at which every point lies inside `fill` of the view's width and height
-    /// (e.g. 0.9), as model-viewer frames a model. Returns false (and changes nothing)
-    /// when there is no finite point.
+    /// (e.g. 0.9), as model-viewer frames a model. The model's radius (and so the zoom
+    /// limits) becomes theirs. Returns false (and changes nothing) when there is no
+    /// finite point.
     pub fn frame_points(&mut self, points: &[Vec3], aspect: f32, fill: f32) -> bool {
+        let Some((target, distance, radius)) = self.fit(points, aspect, fill) else {
+            return false;
+        };
+        self.target = target;
+        self.model_radius = radius;
+        // Never inside the model's bounding sphere.
+        self.distance = distance.max(radius * 1.05);
+        true
+    }
+
+    /// Where the camera would look from, and how far, to frame `points` from the current
+    /// direction (see [`frame_points`](Self::frame_points)), with their bounding radius.
+    pub fn fit(&self, points: &[Vec3], aspect: f32, fill: f32) -> Option<(Vec3, f32, f32)> {
         let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
         for p in points.iter().filter(|p| p.is_finite()) {
             lo = lo.min(*p);
             hi = hi.max(*p);
         }
         if !lo.is_finite() {
-            return false;
+            return None;
         }
         let c = (lo + hi) * 0.5;
-        self.target = c;
-        self.model_radius = ((hi - lo).length() * 0.5).max(1e-3);
+        let radius = ((hi - lo).length() * 0.5).max(1e-3);
         // Eye direction (target → eye) and the view's right and up axes.
         let back = (self.eye() - self.target).normalize_or_zero();
         let right = self.up.cross(back).normalize_or_zero();
@@ -143,9 +156,32 @@ impl OrbitCamera {
                 .max(q.dot(right).abs() / tx + along)
                 .max(q.dot(up).abs() / ty + along);
         }
-        // Never inside the model's bounding sphere.
-        self.distance = d.max(self.model_radius * 1.05);
-        true
+        Some((c, d, radius))
+    }
+
+    /// Where to look to centre on an edit made of `points` (its faces' corners): its
+    /// centre, from the current direction, close enough that the edit fills most of the
+    /// view but never farther than now (a big edit is only centred), within the zoom
+    /// limits of the whole model. `None` without a finite point.
+    pub fn centre_on(&self, points: &[Vec3], aspect: f32) -> Option<(Vec3, f32)> {
+        let (target, d, _) = self.fit(points, aspect, 0.7)?;
+        let (lo, hi) = self.distance_limits();
+        Some((target, d.min(self.distance).clamp(lo, hi)))
+    }
+
+    /// Moves the target and distance a step of `dt` seconds towards `goal`, easing out
+    /// (most of the way in about a third of a second); true once there.
+    pub fn fly_towards(&mut self, goal: (Vec3, f32), dt: f32) -> bool {
+        let k = 1.0 - (-dt.max(0.0) / 0.12).exp();
+        self.target += (goal.0 - self.target) * k;
+        self.distance += (goal.1 - self.distance) * k;
+        let close = (goal.0 - self.target).length() < 1e-4 * self.model_radius.max(1e-3)
+            && (goal.1 - self.distance).abs() < 1e-4 * self.model_radius.max(1e-3);
+        if close {
+            self.target = goal.0;
+            self.distance = goal.1;
+        }
+        close
     }
 }
 
@@ -160,6 +196,32 @@ fn basis(up: Vec3) -> (Vec3, Vec3) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn centring_on_an_edit_frames_it_and_flies_there() {
+        let mut c = OrbitCamera::default();
+        let model: Vec<Vec3> = [Vec3::ZERO, Vec3::ONE].to_vec();
+        assert!(c.frame_points(&model, 1.5, 0.9));
+        let edit = [Vec3::new(0.8, 0.8, 0.8), Vec3::new(0.9, 0.85, 0.95)];
+        let (target, d) = c.centre_on(&edit, 1.5).expect("a goal");
+        assert!((target - Vec3::new(0.85, 0.825, 0.875)).length() < 1e-5);
+        let (lo, hi) = c.distance_limits();
+        assert!(
+            d >= lo && d <= hi && d < c.distance,
+            "closer than the whole model: {d}"
+        );
+        assert!(c.centre_on(&[Vec3::NAN], 1.5).is_none());
+        // The flight gets there, the model's radius (zoom limits) untouched.
+        let r = c.model_radius;
+        let mut done = false;
+        for _ in 0..120 {
+            done = c.fly_towards((target, d), 1.0 / 60.0);
+            if done {
+                break;
+            }
+        }
+        assert!(done && c.target == target && c.distance == d && c.model_radius == r);
+    }
 
     #[test]
     fn a_ray_through_a_point_of_the_view_projects_back_onto_it() {

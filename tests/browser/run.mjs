@@ -728,6 +728,41 @@ await test("spatial filter: a click on the model keeps the steps that changed th
   });
 }
 
+await test("centre on edit: the button flies to the step's change, and Follow does it at each step", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl");
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    const finest = (await status(page)).levels;
+    // A late edit of the finest level: a small stroke on the subdivided model.
+    await afterDraw(page, () => page.evaluate((k) => window.threedflow.select(k, k - 3), finest));
+    const c0 = (await status(page)).camera;
+    const moved = (c) => Math.hypot(...c.target.map((v, i) => v - c0.target[i]));
+    await page.mouse.click(...center((await layoutOf(page)).centreButton));
+    const near = await waitFor(page, (s) => moved(s.camera) > 0.01 && s.camera.distance <= c0.distance,
+      "the flight to the edit", 30000);
+    // It comes to rest there (headless, a frame of SwiftShader takes a while).
+    let rest = near;
+    for (let i = 0; i < 60; i++) {
+      await page.waitForTimeout(500);
+      const s = await status(page);
+      if (s.camera.target.every((v, k) => v === rest.camera.target[k]) && s.camera.distance === rest.camera.distance) break;
+      rest = s;
+    }
+    console.log(`     framed at ${c0.distance.toFixed(3)}; centred on step ${finest - 2}'s edit at ${rest.camera.distance.toFixed(3)}, the target moved ${moved(rest.camera).toFixed(3)}`);
+    await page.screenshot({ path: path.join(out, "centre-on-edit.png") });
+    // Frame goes back to the whole model; with Follow on, the next step is centred on.
+    const f0 = near.framed;
+    await page.mouse.click(...center((await layoutOf(page)).frameButton));
+    const back = await waitFor(page, (s) => s.framed > f0, "Frame", 10000);
+    await page.evaluate(() => window.threedflow.set({ follow: true }));
+    const s = await afterDraw(page, () => page.keyboard.press("ArrowRight"));
+    assert(s.follow === true, "status().follow");
+    await waitFor(page, (s) => Math.hypot(...s.camera.target.map((v, i) => v - back.camera.target[i])) > 0.01,
+      "Follow centres on the next step", 20000);
+  } finally { await browser.close(); }
+});
+
 await test("screenshot: saved at once, the 3D view only, and said so", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl");
   try {

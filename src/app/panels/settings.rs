@@ -108,6 +108,8 @@ pub fn settings(ui: &mut egui::Ui, s: Settings<'_>, fields: &mut WeightFields, o
             out.control(highlight_control(h), r.rect);
         }
     });
+    ui.checkbox(&mut d.follow, "Follow the edit")
+        .on_hover_text("Centre the camera on each step's edit as you step or play");
     ui.checkbox(&mut d.wireframe, "Wireframe")
         .on_hover_text("Draw every edge, the step's new faces' edges in gold");
     ui.checkbox(&mut d.strokes, "Brush strokes")

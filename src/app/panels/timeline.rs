@@ -4,6 +4,7 @@
 use super::style::{rgb, ACCENT};
 use super::Sent;
 use crate::app::command::AppCommand;
+use crate::app::describe;
 use crate::app::layout;
 use crate::app::state::{Command, ViewState};
 use crate::app::theme;
@@ -38,6 +39,8 @@ pub struct Rows<'a> {
     pub embed: bool,
     /// The selected step is shown against the first snapshot.
     pub from_initial: bool,
+    /// A label per original delta (its tool), for the steps' tooltips.
+    pub labels: &'a [String],
 }
 
 /// What the timeline remembers between frames.
@@ -180,22 +183,35 @@ pub fn timeline(
                     );
                 }
             }
+            let runs: Vec<(u32, u32)> = nodes
+                .iter()
+                .map(|&t| {
+                    let nd = s.levels.node(t);
+                    (nd.lo, nd.hi)
+                })
+                .collect();
+            let step_under = |pos: Pos2| {
+                let at = layout::position_at((pos.x - rect.left()) / rect.width(), n);
+                layout::step_at(&runs, at)
+            };
             if let Some(pos) = resp
                 .clicked()
                 .then(|| resp.interact_pointer_pos())
                 .flatten()
             {
-                let at = layout::position_at((pos.x - rect.left()) / rect.width(), n);
-                let runs: Vec<(u32, u32)> = nodes
-                    .iter()
-                    .map(|&t| {
-                        let nd = s.levels.node(t);
-                        (nd.lo, nd.hi)
-                    })
-                    .collect();
-                if let Some(step) = layout::step_at(&runs, at) {
+                if let Some(step) = step_under(pos) {
                     cmds.push(Command::Select { row: r, step });
                 }
+            }
+            // The step under the pointer, in words.
+            if let Some(step) = resp.hover_pos().and_then(step_under) {
+                let caption = describe::step_caption(s.levels, nodes[step], s.labels);
+                resp.on_hover_text_at_pointer(format!(
+                    "Level {} · step {} of {}\n{caption}",
+                    rows[r],
+                    step + 1,
+                    nodes.len()
+                ));
             }
         }
     });

@@ -27,6 +27,8 @@ pub struct View3d<'a> {
     /// The wheel zooms (the visitor clicked into the page, so it does not steal the
     /// host page's scrolling).
     pub engaged: bool,
+    /// The selected step in words (its snapshots and tools), shown in a corner.
+    pub caption: Option<&'a str>,
 }
 
 /// What the 3D view did this frame, besides the commands it sent.
@@ -127,6 +129,19 @@ pub fn view_overlay(ui: &mut egui::Ui, rect: Rect, v: &View3d, sent: &mut Sent) 
             );
         }
     }
+    if let Some(c) = v.caption {
+        let area = egui::Area::new(egui::Id::unique("step-caption"))
+            .fixed_pos(rect.right_bottom() + Vec2::new(-8.0, -8.0))
+            .pivot(egui::Align2::RIGHT_BOTTOM)
+            .interactable(false)
+            .show(ui.ctx(), |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.set_max_width((rect.width() * 0.45).max(160.0));
+                    ui.label(c);
+                });
+            });
+        sent.control("stepCaption", area.response.rect);
+    }
     if v.empty {
         ui.painter().text(
             rect.center(),
@@ -150,6 +165,16 @@ fn buttons(ui: &mut egui::Ui, rect: Rect, v: &View3d, sent: &mut Sent) {
         .add_enabled(has, egui::Button::new("Frame"))
         .on_hover_text("Fit the model to the view");
     sent.button("frameButton", &frame, AppCommand::Frame);
+    let centre = row
+        .add_enabled(has, egui::Button::new("Centre on edit"))
+        .on_hover_text("Fly to what the selected step changed (C)");
+    sent.button("centreButton", &centre, AppCommand::CentreOnEdit);
+    if has
+        && ui.ctx().memory(|m| m.focused().is_none())
+        && ui.input(|i| i.key_pressed(egui::Key::C) && !i.modifiers.any())
+    {
+        sent.send(AppCommand::CentreOnEdit);
+    }
     let reset = row
         .add_enabled(has, egui::Button::new("Reset"))
         .on_hover_text("Back to the first direction of view, keeping the zoom");

@@ -48,7 +48,15 @@ impl ThreeFlowApp {
                     ..OrbitCamera::default()
                 };
             }
-            AppCommand::Camera(m) => m.apply(&mut self.camera),
+            AppCommand::Camera(m) => {
+                // The visitor's own move ends a flight to an edit.
+                self.camera_goal = None;
+                m.apply(&mut self.camera);
+            }
+            AppCommand::CentreOnEdit => {
+                self.centre_on_edit();
+                ctx.request_repaint();
+            }
             AppCommand::Pick { x, y, add } => self.pick(x, y, add),
             AppCommand::ClearFilter => {
                 if let Some(l) = self.loaded.as_mut() {

@@ -161,6 +161,13 @@ impl eframe::App for ThreeFlowApp {
             );
         }
         let rebuilt = self.ensure_mesh();
+        if let Some(goal) = self.camera_goal {
+            let dt = ctx.input(|i| i.stable_dt).min(0.1);
+            if self.camera.fly_towards(goal, dt) {
+                self.camera_goal = None;
+            }
+            ctx.request_repaint();
+        }
         if self.frame_pending && self.has_summary() && !rebuilt {
             self.frame_pending = false;
             self.frame_drawn();
@@ -243,7 +250,9 @@ impl ThreeFlowApp {
             None => Timeline::Empty { busy },
             Some(Loaded { summary: None, .. }) => Timeline::Summarizing,
             Some(Loaded {
-                summary: Some(s), ..
+                summary: Some(s),
+                labels,
+                ..
             }) => Timeline::Summary(Rows {
                 levels: &s.levels,
                 view: &mut s.view,
@@ -251,6 +260,7 @@ impl ThreeFlowApp {
                 side_panel: self.page.side_panel,
                 embed: self.embed,
                 from_initial: self.shown.from_initial,
+                labels,
             }),
         };
         self.timeline = timeline(ui, what, &mut self.timeline_memory, sent);

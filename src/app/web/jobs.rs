@@ -146,6 +146,7 @@ impl ThreeFlowApp {
                             .unwrap_or_default();
                         self.incoming = Some(Loaded {
                             name,
+                            labels: crate::app::describe::delta_labels(&session),
                             session,
                             summary: None,
                             filter: SpatialFilter::new(),

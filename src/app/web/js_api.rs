@@ -55,6 +55,7 @@ pub(super) fn settings_of(v: &JsValue) -> Result<Vec<Setting>, String> {
             }),
             "strokes" => Setting::Strokes(flag()?),
             "legend" => Setting::Legend(flag()?),
+            "follow" => Setting::Follow(flag()?),
             "annotations" => match val.as_f64() {
                 Some(f) if (0.0..=1.0).contains(&f) => {
                     Setting::StrokesKept((f * 100.0).round() as u8)
@@ -132,6 +133,7 @@ impl ThreeFlowApp {
             highlight: self.display.highlight.name(),
             strokes: self.display.strokes,
             annotations: self.display.strokes_kept as f64 / 100.0,
+            follow: self.display.follow,
             before: self.display.before,
             legend: self.display.legend,
             drop_target: self.drop_hover,
@@ -155,6 +157,7 @@ impl ThreeFlowApp {
                 min_distance: lo,
                 max_distance: hi,
                 model_radius: self.camera.model_radius,
+                target: self.camera.target.to_array(),
             },
             filter: self.filter_status(),
             mesh_build_ms: self.mesh_build_ms,

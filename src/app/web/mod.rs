@@ -89,6 +89,8 @@ struct Loaded {
     summary: Option<ViewSummary>,
     /// The spatial filter (kept across a re-summarize).
     filter: SpatialFilter,
+    /// Each original delta's tool, for captions.
+    labels: Vec<String>,
 }
 
 struct ViewSummary {
@@ -136,6 +138,10 @@ pub struct ThreeFlowApp {
     frame_pending: bool,
     /// The 3D view's aspect ratio at the last frame.
     view_aspect: f32,
+    /// The selected step's edit (corners of the faces it adds and deletes).
+    edit_points: Vec<glam::Vec3>,
+    /// Where the camera is flying to (Centre on edit), target and distance.
+    camera_goal: Option<(glam::Vec3, f32)>,
     /// The positions last drawn, for Frame.
     drawn: Arc<Vec<step_mesh::Vertex>>,
     /// Page arrangement for the current size.
@@ -257,6 +263,8 @@ impl ThreeFlowApp {
             select_to_frame_ms: None,
             mesh_build_ms: None,
             pick_ms: None,
+            edit_points: Vec::new(),
+            camera_goal: None,
             dimmed_steps: 0,
             worker_seconds: None,
             read_seconds: None,

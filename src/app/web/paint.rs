@@ -59,6 +59,11 @@ impl ThreeFlowApp {
         self.camera.frame_points(&pts, self.view_aspect, 0.9);
     }
 
+    /// Flies the camera to the selected step's edit.
+    pub(super) fn centre_on_edit(&mut self) {
+        self.camera_goal = self.camera.centre_on(&self.edit_points, self.view_aspect);
+    }
+
     /// Hands the renderer the selected step when it changed (the step cache decides);
     /// true when it did.
     pub(super) fn ensure_mesh(&mut self) -> bool {
@@ -80,6 +85,11 @@ impl ThreeFlowApp {
             return false;
         };
         self.shown = step.counts();
+        self.edit_points = step.edit.iter().map(|&p| glam::Vec3::from(p)).collect();
+        if self.display.follow && !self.frame_pending {
+            // The frame loop flies there (it asks for the frames while the goal is set).
+            self.centre_on_edit();
+        }
         self.mesh_version += 1;
         self.drawn = Arc::new(step.mesh.vertices);
         if let Ok(mut p) = self.pending.lock() {

@@ -1,0 +1,138 @@
+//! What a step is, in words, for the timeline's tooltip and the caption beside the 3D
+//! view: the recorded snapshots it holds, and the tools their sidecars name (a Blender
+//! operator, a brush, or for sessions from version history the commit's subject).
+
+use crate::flow::{Levels, Session};
+
+/// A label per original delta: its sidecar's tool, else the brushes of its strokes, else
+/// nothing.
+pub fn delta_labels(session: &Session) -> Vec<String> {
+    session
+        .snapshots
+        .iter()
+        .map(|r| {
+            let Some(a) = &r.annotation else {
+                return String::new();
+            };
+            if let Some(t) = a.tool.as_deref().filter(|t| !t.trim().is_empty()) {
+                return t.trim().to_string();
+            }
+            let mut brushes: Vec<&str> = Vec::new();
+            for s in &a.strokes {
+                if !s.brush.is_empty() && !brushes.contains(&s.brush.as_str()) {
+                    brushes.push(&s.brush);
+                }
+            }
+            brushes.join(", ")
+        })
+        .collect()
+}
+
+/// Ascending numbers as ranges: `[1, 2, 3, 7]` → "1–3, 7".
+fn ranges(mut v: Vec<u32>) -> String {
+    v.sort_unstable();
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < v.len() {
+        let mut j = i;
+        while j + 1 < v.len() && v[j + 1] == v[j] + 1 {
+            j += 1;
+        }
+        out.push(if i == j {
+            v[i].to_string()
+        } else {
+            format!("{}–{}", v[i], v[j])
+        });
+        i = j + 1;
+    }
+    out.join(", ")
+}
+
+/// The step `node` in words: "snapshots 5–9 · sculpt: draw ×3, smooth ×2". Snapshots
+/// are numbered from 1 in recorded order; the tools are counted in the order they first
+/// come, four at most.
+pub fn step_caption(levels: &Levels, node: u32, labels: &[String]) -> String {
+    let deltas = levels.deltas(node);
+    let numbers: Vec<u32> = deltas.iter().map(|&d| d + 1).collect();
+    let what = if numbers.len() == 1 {
+        format!("snapshot {}", numbers[0])
+    } else {
+        format!("snapshots {}", ranges(numbers))
+    };
+    let mut sorted = deltas.to_vec();
+    sorted.sort_unstable();
+    let mut counts: Vec<(&str, usize)> = Vec::new();
+    for d in sorted {
+        let Some(l) = labels.get(d as usize).filter(|l| !l.is_empty()) else {
+            continue;
+        };
+        match counts.iter_mut().find(|(n, _)| n == l) {
+            Some(c) => c.1 += 1,
+            None => counts.push((l, 1)),
+        }
+    }
+    if counts.is_empty() {
+        return what;
+    }
+    let mut tools: Vec<String> = counts
+        .iter()
+        .take(4)
+        .map(|&(n, c)| {
+            if c > 1 {
+                format!("{n} ×{c}")
+            } else {
+                n.to_string()
+            }
+        })
+        .collect();
+    if counts.len() > 4 {
+        tools.push(format!("{} more", counts.len() - 4));
+    }
+    format!("{what} · {}", tools.join(", "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flow::Merge;
+
+    #[test]
+    fn a_step_names_its_snapshots_and_tools() {
+        assert_eq!(ranges(vec![7, 1, 2, 3]), "1–3, 7");
+        assert_eq!(ranges(vec![4]), "4");
+        // Five deltas; merges 3+4, then 1+(3,4) (a reordered step), then 0+2, then the two.
+        let merges = [(3, 4), (1, 3), (0, 2), (0, 1)].map(|(first, second)| Merge {
+            first,
+            second,
+            cost: 0.0,
+            terms: [0.0; 4],
+        });
+        let levels = Levels::new(5, &merges);
+        let labels: Vec<String> = ["", "draw", "git commit: handle", "draw", "smooth"]
+            .map(String::from)
+            .to_vec();
+        let caption = |k: usize| -> Vec<String> {
+            levels
+                .level(k)
+                .iter()
+                .map(|&t| step_caption(&levels, t, &labels))
+                .collect()
+        };
+        assert_eq!(caption(5).len(), 5);
+        assert!(caption(5).contains(&"snapshot 2 · draw".to_string()));
+        assert!(caption(5).contains(&"snapshot 1".to_string()));
+        let two = caption(2);
+        assert!(
+            two.contains(&"snapshots 2, 4–5 · draw ×2, smooth".to_string()),
+            "{two:?}"
+        );
+        assert!(
+            two.contains(&"snapshots 1, 3 · git commit: handle".to_string()),
+            "{two:?}"
+        );
+        assert_eq!(
+            caption(1),
+            vec!["snapshots 1–5 · draw ×2, git commit: handle, smooth".to_string()]
+        );
+    }
+}
