@@ -67,6 +67,8 @@ pub struct Display {
     pub legend: bool,
     /// Centre the camera on each step's edit as the selection changes.
     pub follow: bool,
+    /// A second, mirrored view beside the main one: the back of the model (Fig. 9).
+    pub mirror: bool,
 }
 
 impl Default for Display {
@@ -81,6 +83,7 @@ impl Default for Display {
             before: false,
             legend: false,
             follow: false,
+            mirror: false,
         }
     }
 }
@@ -102,6 +105,8 @@ pub enum Setting {
     StrokesKept(u8),
     /// [`Display::follow`].
     Follow(bool),
+    /// [`Display::mirror`].
+    Mirror(bool),
     /// [`Display::rescale`].
     Rescale(Rescale),
     /// [`Display::matcap`].
@@ -119,6 +124,7 @@ impl Display {
             Setting::Legend(v) => self.legend = v,
             Setting::StrokesKept(v) => self.strokes_kept = v.min(100),
             Setting::Follow(v) => self.follow = v,
+            Setting::Mirror(v) => self.mirror = v,
             Setting::Rescale(v) => self.rescale = v,
             Setting::Matcap(v) => self.matcap = v,
         }
@@ -154,6 +160,7 @@ impl Display {
         push(self.before, other.before, Setting::Before);
         push(self.legend, other.legend, Setting::Legend);
         push(self.follow, other.follow, Setting::Follow);
+        push(self.mirror, other.mirror, Setting::Mirror);
         out
     }
 }
@@ -262,6 +269,7 @@ mod tests {
             before: i & 256 != 0,
             legend: i & 512 != 0,
             follow: i & 64 == 0,
+            mirror: i & 128 == 0,
         };
         let fields = |a: &Display, b: &Display| {
             [
@@ -274,6 +282,7 @@ mod tests {
                 a.before != b.before,
                 a.legend != b.legend,
                 a.follow != b.follow,
+                a.mirror != b.mirror,
             ]
             .iter()
             .filter(|&&d| d)

@@ -113,6 +113,8 @@ pub struct Status {
     pub strokes: bool,
     /// The camera follows each step's edit.
     pub follow: bool,
+    /// The mirrored view is on.
+    pub mirror: bool,
     /// The share of the step's strokes kept by the annotation filter, 0 to 1.
     pub annotations: f64,
     /// Showing the mesh before the step.
@@ -199,6 +201,7 @@ mod tests {
             strokes: true,
             annotations: 1.0,
             follow: false,
+            mirror: false,
             before: false,
             legend: true,
             drop_target: false,
@@ -251,6 +254,7 @@ mod tests {
             "strokes",
             "annotations",
             "follow",
+            "mirror",
             "before",
             "legend",
             "dropTarget",

@@ -20,6 +20,9 @@ pub struct MeshUniforms {
     pub params: [f32; 4],
 }
 
+/// Views drawn with their own camera: the main one and the mirrored one.
+pub const VIEWS: usize = 2;
+
 /// GPU resources, created once.
 pub struct MeshRenderer {
     pipeline: wgpu::RenderPipeline,
@@ -29,8 +32,8 @@ pub struct MeshRenderer {
     line_count: u32,
     edges: Option<wgpu::Buffer>,
     edge_count: u32,
-    uniforms: wgpu::Buffer,
-    bind_group: wgpu::BindGroup,
+    /// One uniform buffer and bind group a view (the main view, the mirrored one).
+    views: Vec<(wgpu::Buffer, wgpu::BindGroup)>,
     vertices: Option<wgpu::Buffer>,
     count: u32,
     uploaded: u64,
@@ -177,20 +180,25 @@ impl MeshRenderer {
         let pipeline = build(PassKind::Mesh);
         let line_pipeline = build(PassKind::Strokes);
         let edge_pipeline = build(PassKind::Edges);
-        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("mesh uniforms"),
-            size: std::mem::size_of::<MeshUniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("mesh uniforms"),
-            layout: &bgl,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniforms.as_entire_binding(),
-            }],
-        });
+        let views = (0..VIEWS)
+            .map(|_| {
+                let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("mesh uniforms"),
+                    size: std::mem::size_of::<MeshUniforms>() as u64,
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("mesh uniforms"),
+                    layout: &bgl,
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: uniforms.as_entire_binding(),
+                    }],
+                });
+                (uniforms, bind_group)
+            })
+            .collect();
         MeshRenderer {
             pipeline,
             line_pipeline,
@@ -199,24 +207,26 @@ impl MeshRenderer {
             line_count: 0,
             edges: None,
             edge_count: 0,
-            uniforms,
-            bind_group,
+            views,
             vertices: None,
             count: 0,
             uploaded: 0,
         }
     }
 
-    /// Writes this frame's uniforms and uploads `upload` when its version is new.
+    /// Writes this frame's uniforms for view `view` (0: main, 1: mirrored) and uploads
+    /// `upload` when its version is new (the views share the geometry).
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
+        view: usize,
         uniforms: &MeshUniforms,
         upload: Option<Upload>,
     ) {
         let r = self;
-        queue.write_buffer(&r.uniforms, 0, bytemuck::bytes_of(uniforms));
+        let (buf, _) = &r.views[view.min(VIEWS - 1)];
+        queue.write_buffer(buf, 0, bytemuck::bytes_of(uniforms));
         if let Some(up) = upload {
             if up.version != r.uploaded {
                 r.uploaded = up.version;
@@ -230,10 +240,10 @@ impl MeshRenderer {
         }
     }
 
-    /// Draws the mesh, its edges, then the strokes.
-    pub fn paint(&self, pass: &mut wgpu::RenderPass<'static>) {
+    /// Draws the mesh, its edges, then the strokes, as view `view` sees them.
+    pub fn paint(&self, pass: &mut wgpu::RenderPass<'static>, view: usize) {
         let r = self;
-        pass.set_bind_group(0, &r.bind_group, &[]);
+        pass.set_bind_group(0, &r.views[view.min(VIEWS - 1)].1, &[]);
         if let Some(vb) = &r.vertices {
             pass.set_pipeline(&r.pipeline);
             pass.set_vertex_buffer(0, vb.slice(..));

@@ -763,6 +763,37 @@ await test("centre on edit: the button flies to the step's change, and Follow do
   } finally { await browser.close(); }
 });
 
+await test("mirror view: the back of the model beside the front, turning with it", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1440, height: 900 });
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    const before = await layoutOf(page);
+    await page.evaluate(() => window.threedflow.set({ mirror: true, legend: false }));
+    await page.waitForFunction(() => window.threedflow.layout().mirrorView && window.threedflow.status().mirror);
+    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+    const l = await layoutOf(page);
+    assert(Math.abs(l.view.w - before.view.w / 2) < 2 && Math.abs(l.mirrorView.width - before.view.w / 2) < 2,
+      `the view and the mirror share the width: ${JSON.stringify(l.view)} ${JSON.stringify(l.mirrorView)}`);
+    const img = await page.screenshot({ path: path.join(out, "mirror.png") });
+    const front = stats(img, rectOf(l.view)), back = stats(img, rectOf(l.mirrorView));
+    assert(front.std > 8 && back.std > 8, `both views draw the model: ${front.std.toFixed(1)} ${back.std.toFixed(1)}`);
+    // A drag on the front turns the back with it.
+    const a = PNG.sync.read(img);
+    const [cx, cy] = center(l.view).map(Math.round);
+    await page.mouse.move(cx, cy);
+    await page.mouse.down();
+    for (let i = 1; i <= 6; i++) { await page.mouse.move(cx + 15 * i, cy); await waitFor(page, () => true, "a frame", 5000); }
+    await page.mouse.up();
+    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+    const b = PNG.sync.read(await page.screenshot());
+    const moved = diffFraction(a, b, rectOf(l.mirrorView));
+    assert(moved > 0.02, `the mirror turned with the drag: ${(100 * moved).toFixed(1)}% of it changed`);
+    await page.evaluate(() => window.threedflow.set({ mirror: false }));
+    await page.waitForFunction(() => !window.threedflow.layout().mirrorView);
+  } finally { await browser.close(); }
+});
+
 await test("screenshot: saved at once, the 3D view only, and said so", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl");
   try {

@@ -108,6 +108,8 @@ pub fn settings(ui: &mut egui::Ui, s: Settings<'_>, fields: &mut WeightFields, o
             out.control(highlight_control(h), r.rect);
         }
     });
+    ui.checkbox(&mut d.mirror, "Mirror view")
+        .on_hover_text("A second view beside the first: the back of the model, turning with it");
     ui.checkbox(&mut d.follow, "Follow the edit")
         .on_hover_text("Centre the camera on each step's edit as you step or play");
     ui.checkbox(&mut d.wireframe, "Wireframe")

@@ -56,6 +56,7 @@ pub(super) fn settings_of(v: &JsValue) -> Result<Vec<Setting>, String> {
             "strokes" => Setting::Strokes(flag()?),
             "legend" => Setting::Legend(flag()?),
             "follow" => Setting::Follow(flag()?),
+            "mirror" => Setting::Mirror(flag()?),
             "annotations" => match val.as_f64() {
                 Some(f) if (0.0..=1.0).contains(&f) => {
                     Setting::StrokesKept((f * 100.0).round() as u8)
@@ -134,6 +135,7 @@ impl ThreeFlowApp {
             strokes: self.display.strokes,
             annotations: self.display.strokes_kept as f64 / 100.0,
             follow: self.display.follow,
+            mirror: self.display.mirror,
             before: self.display.before,
             legend: self.display.legend,
             drop_target: self.drop_hover,
@@ -194,6 +196,9 @@ impl ThreeFlowApp {
                 &JsValue::from_f64(r.height() as f64),
             );
             set(&layout, "view", &v);
+        }
+        if let Some(r) = self.mirror_rect {
+            set(&layout, "mirrorView", &rect_js(r));
         }
         for (name, r) in &self.controls {
             set(&layout, name, &rect_js(*r));

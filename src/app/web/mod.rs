@@ -157,6 +157,8 @@ pub struct ThreeFlowApp {
     /// Files are dragged over the page.
     drop_hover: bool,
     view_rect: Option<Rect>,
+    /// Where the mirrored view is drawn, when it is on.
+    mirror_rect: Option<Rect>,
     notice: Option<(String, f64)>,
     /// The figures of the step on screen.
     shown: StepCounts,
@@ -263,6 +265,7 @@ impl ThreeFlowApp {
             select_to_frame_ms: None,
             mesh_build_ms: None,
             pick_ms: None,
+            mirror_rect: None,
             edit_points: Vec::new(),
             camera_goal: None,
             dimmed_steps: 0,

@@ -19,6 +19,8 @@ pub(super) fn init(rs: &egui_wgpu::RenderState) {
 pub(super) struct MeshCallback {
     /// This frame's uniforms.
     pub(super) uniforms: MeshUniforms,
+    /// Which view: 0 the main one, 1 the mirrored one.
+    pub(super) view: usize,
     /// Geometry to upload when its version is new.
     pub(super) pending: PendingMesh,
 }
@@ -34,7 +36,7 @@ impl egui_wgpu::CallbackTrait for MeshCallback {
     ) -> Vec<wgpu::CommandBuffer> {
         if let Some(r) = resources.get_mut::<MeshRenderer>() {
             let next = self.pending.lock().ok().and_then(|mut p| p.take());
-            r.prepare(device, queue, &self.uniforms, next);
+            r.prepare(device, queue, self.view, &self.uniforms, next);
         }
         Vec::new()
     }
@@ -46,7 +48,7 @@ impl egui_wgpu::CallbackTrait for MeshCallback {
         resources: &egui_wgpu::CallbackResources,
     ) {
         if let Some(r) = resources.get::<MeshRenderer>() {
-            r.paint(pass);
+            r.paint(pass, self.view);
         }
     }
 }

@@ -33,15 +33,55 @@ impl ThreeFlowApp {
         for cmd in moves.commands {
             self.run(cmd, ui.ctx());
         }
-        let rect = drawn.rect;
+        // With the mirror on, the main view takes the left half and the back of the
+        // model (the camera turned half round, linked to the main one) the right half.
+        let full = drawn.rect;
+        let (rect, mirror) = if self.display.mirror {
+            let (l, r) = full.split_left_right_at_fraction(0.5);
+            (l, Some(r))
+        } else {
+            (full, None)
+        };
         self.view_rect = Some(rect);
+        self.mirror_rect = mirror;
         self.view_aspect = rect.width() / rect.height().max(1.0);
-        let uniforms = MeshUniforms {
-            clip_from_world: self
-                .camera
-                .clip_from_world(self.view_aspect)
-                .to_cols_array_2d(),
-            view_from_world: self.camera.view_from_world().to_cols_array_2d(),
+        let back = OrbitCamera {
+            yaw: self.camera.yaw + std::f32::consts::PI,
+            ..self.camera
+        };
+        for (view, camera, r) in [(0, self.camera, Some(rect)), (1, back, mirror)] {
+            let Some(r) = r else { continue };
+            let uniforms = self.uniforms_for(&camera);
+            ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+                r,
+                MeshCallback {
+                    uniforms,
+                    view,
+                    pending: self.pending.clone(),
+                },
+            ));
+        }
+        if let Some(m) = mirror {
+            ui.painter().vline(
+                m.left(),
+                m.y_range(),
+                Stroke::new(2.0, Color32::from_gray(15)),
+            );
+            ui.painter().text(
+                m.left_top() + Vec2::new(10.0, 40.0),
+                egui::Align2::LEFT_TOP,
+                "Mirror: the back of the model",
+                egui::FontId::proportional(14.0),
+                rgb(theme::TEXT),
+            );
+        }
+        view_overlay(ui, full, &v, sent);
+    }
+
+    fn uniforms_for(&self, camera: &OrbitCamera) -> MeshUniforms {
+        MeshUniforms {
+            clip_from_world: camera.clip_from_world(self.view_aspect).to_cols_array_2d(),
+            view_from_world: camera.view_from_world().to_cols_array_2d(),
             params: [
                 if self.display.matcap { 1.0 } else { 0.0 },
                 if self.display.highlight == Highlight::Matcap {
@@ -52,15 +92,7 @@ impl ThreeFlowApp {
                 0.0,
                 0.0,
             ],
-        };
-        ui.painter().add(egui_wgpu::Callback::new_paint_callback(
-            rect,
-            MeshCallback {
-                uniforms,
-                pending: self.pending.clone(),
-            },
-        ));
-        view_overlay(ui, rect, &v, sent);
+        }
     }
 
     /// Saves the 3D view as a PNG in the frame this requests, and says so.
