@@ -25,7 +25,15 @@ fn the_mesh_shader_validates_for_webgpu() {
         .map(|e| e.name.as_str())
         .collect();
     // Every entry point the pipelines name (src/render/mesh_renderer.rs).
-    for name in ["vs_main", "vs_edge", "fs_main", "fs_line"] {
+    for name in [
+        "vs_main",
+        "vs_edge",
+        "fs_main",
+        "fs_line",
+        "vs_stroke_glow",
+        "vs_stroke",
+        "fs_stroke_glow",
+    ] {
         assert!(
             names.contains(&name),
             "entry point {name} missing: {names:?}"

@@ -26,6 +26,7 @@ pub const VIEWS: usize = 2;
 /// GPU resources, created once.
 pub struct MeshRenderer {
     pipeline: wgpu::RenderPipeline,
+    glow_pipeline: wgpu::RenderPipeline,
     line_pipeline: wgpu::RenderPipeline,
     edge_pipeline: wgpu::RenderPipeline,
     lines: Option<wgpu::Buffer>,
@@ -70,13 +71,15 @@ fn vertex_buffer(
     Some(buf)
 }
 
-/// The three draws: the mesh (depth-tested triangles), its outline and wireframe (lines,
-/// depth-tested, pulled slightly towards the eye), and the strokes over it all (lines, no
-/// depth test).
+/// The draws: the mesh (depth-tested triangles), its outline and wireframe (lines,
+/// depth-tested, pulled slightly towards the eye), and the strokes as screen-space quads
+/// in two passes: a thick translucent band over everything, then a thin opaque line
+/// that the mesh hides where it is in front.
 #[derive(Clone, Copy, PartialEq)]
 enum PassKind {
     Mesh,
     Edges,
+    StrokeGlow,
     Strokes,
 }
 
@@ -89,33 +92,65 @@ fn pipeline(
     pass: PassKind,
 ) -> wgpu::RenderPipeline {
     let mesh = pass == PassKind::Mesh;
+    let stroke = matches!(pass, PassKind::StrokeGlow | PassKind::Strokes);
     let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4];
+    // A stroke segment is two `Vertex`es in a row: its ends' positions and the first's
+    // colour, read once an instance.
+    let vsize = std::mem::size_of::<Vertex>() as u64;
+    let segment = [
+        wgpu::VertexAttribute {
+            format: wgpu::VertexFormat::Float32x3,
+            offset: 0,
+            shader_location: 0,
+        },
+        wgpu::VertexAttribute {
+            format: wgpu::VertexFormat::Float32x3,
+            offset: vsize,
+            shader_location: 1,
+        },
+        wgpu::VertexAttribute {
+            format: wgpu::VertexFormat::Float32x4,
+            offset: 24,
+            shader_location: 2,
+        },
+    ];
+    let buffer = if stroke {
+        wgpu::VertexBufferLayout {
+            array_stride: 2 * vsize,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &segment,
+        }
+    } else {
+        wgpu::VertexBufferLayout {
+            array_stride: vsize,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &attributes,
+        }
+    };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(match pass {
             PassKind::Mesh => "mesh",
             PassKind::Edges => "edges",
+            PassKind::StrokeGlow => "strokes (through the mesh)",
             PassKind::Strokes => "strokes",
         }),
         layout: Some(layout),
         vertex: wgpu::VertexState {
             module: shader,
-            entry_point: Some(if pass == PassKind::Edges {
-                "vs_edge"
-            } else {
-                "vs_main"
+            entry_point: Some(match pass {
+                PassKind::Mesh => "vs_main",
+                PassKind::Edges => "vs_edge",
+                PassKind::StrokeGlow => "vs_stroke_glow",
+                PassKind::Strokes => "vs_stroke",
             }),
             compilation_options: Default::default(),
-            buffers: &[Some(wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<Vertex>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &attributes,
-            })],
+            buffers: &[Some(buffer)],
         },
         primitive: wgpu::PrimitiveState {
-            topology: if mesh {
-                wgpu::PrimitiveTopology::TriangleList
-            } else {
+            topology: if pass == PassKind::Edges {
                 wgpu::PrimitiveTopology::LineList
+            } else {
+                wgpu::PrimitiveTopology::TriangleList
             },
             cull_mode: None,
             ..Default::default()
@@ -125,8 +160,8 @@ fn pipeline(
             depth_write_enabled: Some(mesh),
             depth_compare: Some(match pass {
                 PassKind::Mesh => wgpu::CompareFunction::Less,
-                PassKind::Edges => wgpu::CompareFunction::LessEqual,
-                PassKind::Strokes => wgpu::CompareFunction::Always,
+                PassKind::Edges | PassKind::Strokes => wgpu::CompareFunction::LessEqual,
+                PassKind::StrokeGlow => wgpu::CompareFunction::Always,
             }),
             stencil: Default::default(),
             bias: Default::default(),
@@ -134,7 +169,11 @@ fn pipeline(
         multisample: Default::default(),
         fragment: Some(wgpu::FragmentState {
             module: shader,
-            entry_point: Some(if mesh { "fs_main" } else { "fs_line" }),
+            entry_point: Some(match pass {
+                PassKind::Mesh => "fs_main",
+                PassKind::StrokeGlow => "fs_stroke_glow",
+                PassKind::Edges | PassKind::Strokes => "fs_line",
+            }),
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
                 format: target,
@@ -178,6 +217,7 @@ impl MeshRenderer {
         });
         let build = |pass: PassKind| pipeline(device, &layout, &shader, target, depth, pass);
         let pipeline = build(PassKind::Mesh);
+        let glow_pipeline = build(PassKind::StrokeGlow);
         let line_pipeline = build(PassKind::Strokes);
         let edge_pipeline = build(PassKind::Edges);
         let views = (0..VIEWS)
@@ -201,6 +241,7 @@ impl MeshRenderer {
             .collect();
         MeshRenderer {
             pipeline,
+            glow_pipeline,
             line_pipeline,
             edge_pipeline,
             lines: None,
@@ -255,9 +296,13 @@ impl MeshRenderer {
             pass.draw(0..r.edge_count, 0..1);
         }
         if let Some(lb) = &r.lines {
-            pass.set_pipeline(&r.line_pipeline);
+            // Two vertices a segment; six corners a quad, one instance a segment.
+            let segments = r.line_count / 2;
             pass.set_vertex_buffer(0, lb.slice(..));
-            pass.draw(0..r.line_count, 0..1);
+            for p in [&r.glow_pipeline, &r.line_pipeline] {
+                pass.set_pipeline(p);
+                pass.draw(0..6, 0..segments);
+            }
         }
     }
 }

@@ -109,7 +109,7 @@ pub fn legend_ui(ui: &mut egui::Ui, h: step_mesh::Highlight) {
         step_mesh::DELETED,
         "Removed (Before; outlined in After)",
     );
-    ui.label("Brush strokes:");
+    ui.label("Brush strokes (faint where the surface hides them):");
     for (brush, text) in [
         ("draw", "draw, clay, inflate, layer"),
         ("smooth", "smooth"),

@@ -51,7 +51,8 @@ impl ThreeFlowApp {
         };
         for (view, camera, r) in [(0, self.camera, Some(rect)), (1, back, mirror)] {
             let Some(r) = r else { continue };
-            let uniforms = self.uniforms_for(&camera);
+            let px = r.size() * ui.ctx().pixels_per_point();
+            let uniforms = self.uniforms_for(&camera, [px.x, px.y]);
             ui.painter().add(egui_wgpu::Callback::new_paint_callback(
                 r,
                 MeshCallback {
@@ -78,7 +79,7 @@ impl ThreeFlowApp {
         view_overlay(ui, full, &v, sent);
     }
 
-    fn uniforms_for(&self, camera: &OrbitCamera) -> MeshUniforms {
+    fn uniforms_for(&self, camera: &OrbitCamera, size_px: [f32; 2]) -> MeshUniforms {
         MeshUniforms {
             clip_from_world: camera.clip_from_world(self.view_aspect).to_cols_array_2d(),
             view_from_world: camera.view_from_world().to_cols_array_2d(),
@@ -89,8 +90,8 @@ impl ThreeFlowApp {
                 } else {
                     0.0
                 },
-                0.0,
-                0.0,
+                size_px[0],
+                size_px[1],
             ],
         }
     }

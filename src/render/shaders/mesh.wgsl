@@ -6,7 +6,8 @@ struct Uniforms {
     clip_from_world: mat4x4<f32>,
     view_from_world: mat4x4<f32>,
     // x: shading mode (0 lit, 1 matcap); y: 1 blends the "change" matcap in by the
-    // vertex colour's alpha (the Matcap highlight); zw: unused.
+    // vertex colour's alpha (the Matcap highlight); zw: the view's size in pixels (for
+    // stroke widths).
     params: vec4<f32>,
 };
 
@@ -77,7 +78,70 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     return vec4<f32>(rgb, 1.0);
 }
 
-// Brush strokes (no depth test) and edges (depth-tested): flat colour.
+// Brush strokes as screen-space quads of a real width (WebGL2 and WebGPU draw 1-px lines
+// only), in two passes as the paper draws them: a thick translucent band without depth
+// test (seen through the mesh), then a thin opaque line with depth test. One instance a
+// segment (its two ends and colour), six vertices a quad.
+struct SegmentIn {
+    @location(0) a: vec3<f32>,
+    @location(1) b: vec3<f32>,
+    @location(2) color: vec4<f32>,
+};
+
+fn stroke_quad(s: SegmentIn, corner: u32, width_px: f32, pull: f32) -> VertexOut {
+    let ca = u.clip_from_world * vec4<f32>(s.a, 1.0);
+    let cb = u.clip_from_world * vec4<f32>(s.b, 1.0);
+    let wa = max(ca.w, 1e-5);
+    let wb = max(cb.w, 1e-5);
+    let size = max(u.params.zw, vec2<f32>(1.0, 1.0));
+    // The segment's direction on screen, in pixels.
+    let pa = ca.xy / wa * size * 0.5;
+    let pb = cb.xy / wb * size * 0.5;
+    var d = pb - pa;
+    if (length(d) < 1e-6) {
+        d = vec2<f32>(1.0, 0.0);
+    }
+    d = normalize(d);
+    let n = vec2<f32>(-d.y, d.x);
+    // Corners 0..5: (a−, a+, b−) and (b−, a+, b+).
+    var at_b = false;
+    var side = -1.0;
+    switch corner {
+        case 0u: { at_b = false; side = -1.0; }
+        case 1u: { at_b = false; side = 1.0; }
+        case 2u: { at_b = true; side = -1.0; }
+        case 3u: { at_b = true; side = -1.0; }
+        case 4u: { at_b = false; side = 1.0; }
+        default: { at_b = true; side = 1.0; }
+    }
+    var c = ca;
+    if (at_b) {
+        c = cb;
+    }
+    let offset = n * side * width_px * 0.5 / (size * 0.5);
+    var out: VertexOut;
+    out.clip = vec4<f32>(c.xy + offset * c.w, c.z - pull * c.w, c.w);
+    out.normal_view = vec3<f32>(0.0, 0.0, 1.0);
+    out.color = s.color;
+    return out;
+}
+
+@vertex
+fn vs_stroke_glow(s: SegmentIn, @builtin(vertex_index) corner: u32) -> VertexOut {
+    return stroke_quad(s, corner, 7.0, 0.0);
+}
+
+@vertex
+fn vs_stroke(s: SegmentIn, @builtin(vertex_index) corner: u32) -> VertexOut {
+    return stroke_quad(s, corner, 2.5, 0.0002);
+}
+
+@fragment
+fn fs_stroke_glow(in: VertexOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(in.color.rgb, 0.3);
+}
+
+// Strokes' thin lines and edges (depth-tested): flat colour.
 @fragment
 fn fs_line(in: VertexOut) -> @location(0) vec4<f32> {
     return in.color;
