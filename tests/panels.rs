@@ -667,3 +667,39 @@ fn hovering_a_step_tells_its_snapshots_and_tools() {
         "the tooltip says: {tip}"
     );
 }
+
+#[test]
+fn dragging_along_a_row_scrubs_through_its_steps() {
+    let mut h = timeline_harness(Page::new(12, false));
+    h.run();
+    let (k, rect) = h.state().drawn.rows[5];
+    assert_eq!(k, 6);
+    let y = rect.center().y;
+    h.drag_at(Pos2::new(rect.left() + 2.0, y));
+    h.run();
+    let mut seen = Vec::new();
+    for i in 1..=24 {
+        // Beyond the right end too: the last step stays selected.
+        h.hover_at(Pos2::new(
+            rect.left() + 2.0 + i as f32 * rect.width() / 20.0,
+            y + 30.0,
+        ));
+        h.run();
+        for c in h.state_mut().apply_sent() {
+            if let AppCommand::View(Command::Select { row, step }) = c {
+                assert_eq!(row, 5, "the drag stays on its row");
+                seen.push(step);
+            }
+        }
+    }
+    h.drop_at(Pos2::new(rect.right() + 50.0, y));
+    h.run();
+    // (The harness runs several frames before it applies what they sent.)
+    seen.dedup();
+    assert!(
+        seen.windows(2).all(|w| w[0] < w[1]),
+        "one step after another: {seen:?}"
+    );
+    assert_eq!(seen.last(), Some(&5), "to the row's last step: {seen:?}");
+    assert!(seen.len() >= 4, "the steps on the way: {seen:?}");
+}

@@ -794,6 +794,31 @@ await test("mirror view: the back of the model beside the front, turning with it
   } finally { await browser.close(); }
 });
 
+await test("timeline: a drag along a row scrubs through its steps", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1440, height: 900 });
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    // Start elsewhere (level 6), so that every wait below is for the drag's own effect.
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(6, 0)));
+    const row = (await layoutOf(page)).rows.find((r) => r.level === 8);
+    assert(row, "level 8's row is in sight");
+    const y = row.y + row.height / 2;
+    await page.mouse.move(row.x + 3, y);
+    await page.mouse.down();
+    const steps = [];
+    for (let i = 1; i <= 8; i++) {
+      await page.mouse.move(row.x + 3 + (i * (row.width - 6)) / 8, y, { steps: 2 });
+      const s = await waitFor(page, (s) => s.level === 8, "the drag's selection", 10000);
+      steps.push(s.step);
+    }
+    await page.mouse.up();
+    const last = await waitFor(page, (s) => s.level === 8 && s.step === 7, "the last step of level 8", 10000);
+    assert(new Set(steps).size >= 3, `the drag went through the steps: ${steps}`);
+    console.log(`     scrubbed through steps ${[...new Set(steps)].map((x) => x + 1).join(", ")} of level ${last.level}`);
+  } finally { await browser.close(); }
+});
+
 await test("screenshot: saved at once, the 3D view only, and said so", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl");
   try {

@@ -133,7 +133,14 @@ pub fn timeline(
     ui.spacing_mut().item_spacing.y = spacing;
     area.show_rows(ui, row_h, rows.len(), |ui, range| {
         for r in range {
-            let (full, resp) = ui.allocate_exact_size(Vec2::new(width, row_h), Sense::click());
+            // With a mouse (the side-panel layout), a drag along a row scrubs through its
+            // steps; on a phone a drag scrolls the rows instead.
+            let sense = if s.side_panel {
+                Sense::click_and_drag()
+            } else {
+                Sense::click()
+            };
+            let (full, resp) = ui.allocate_exact_size(Vec2::new(width, row_h), sense);
             let rect = Rect::from_min_max(Pos2::new(full.left() + label_w, full.top()), full.max);
             if r % label_every == 0 {
                 ui.painter().text(
@@ -201,6 +208,15 @@ pub fn timeline(
             {
                 if let Some(step) = step_under(pos) {
                     cmds.push(Command::Select { row: r, step });
+                }
+            }
+            if resp.dragged() {
+                let at = ui.input(|i| i.pointer.latest_pos());
+                let step = at.map(|p| Pos2::new(p.x.clamp(rect.left(), rect.right() - 0.5), p.y));
+                if let Some(step) = step.and_then(step_under) {
+                    if !(r == selected_row && step == s.view.step) {
+                        cmds.push(Command::Select { row: r, step });
+                    }
                 }
             }
             // The step under the pointer, in words.
