@@ -1,7 +1,8 @@
 //! The page's step cache against its twin: on seeded random sessions and a random walk of
 //! what a visitor does (select, step, change level, toggle "fewer rows", change every
-//! display option, pick and clear the spatial filter) on sessions long enough that "fewer rows" leaves levels out, what the cache hands the 3D view equals the step drawn from scratch,
-//! and it hands nothing when nothing changed.
+//! display option, pick and clear the spatial filter) on sessions long enough that "fewer
+//! rows" leaves levels out, what the cache hands the 3D view equals the step drawn from
+//! scratch, and it hands nothing when nothing changed.
 #![cfg(not(target_arch = "wasm32"))]
 
 mod common;
@@ -12,7 +13,7 @@ use threedflow::app::command::{Display, Highlight, Rescale};
 use threedflow::app::filter::SpatialFilter;
 use threedflow::app::state::{Command, ViewState};
 use threedflow::app::step_cache::{draw_step, drawn_faces, StepCache};
-use threedflow::flow::view::ReplayIndex;
+use threedflow::flow::view::{shown_span, span_delta, ReplayIndex};
 use threedflow::flow::PolyMesh;
 use threedflow::synth::{Generator, Rng, SynthConfig};
 
@@ -29,6 +30,12 @@ fn the_cache_draws_what_a_rebuild_draws() {
         let mut view = ViewState::new(&levels, seed % 2 == 0);
         let mut display = Display::default();
         let mut cache = StepCache::new();
+        let update = |cache: &mut StepCache,
+                      view: &mut ViewState,
+                      display: &Display,
+                      filter: &SpatialFilter| {
+            cache.update(&session, &levels, &index, view, display, filter.selection())
+        };
         let mut rng = Rng::new(seed);
         let mut last = None;
         let mut filter = SpatialFilter::new();
@@ -93,19 +100,24 @@ fn the_cache_draws_what_a_rebuild_draws() {
                 &display,
                 filter.selection(),
             );
-            match cache.update(
-                &session,
-                &levels,
-                &index,
-                &mut view,
-                &display,
-                filter.selection(),
-            ) {
+            match update(&mut cache, &mut view, &display, &filter) {
                 Some(got) => {
                     assert_eq!(
                         got, want,
                         "seed {seed}, action {step}: the cached step differs"
                     );
+                    // The edit to centre on: the corners of the faces the step adds and
+                    // deletes, as its change from scratch has them.
+                    let sp = shown_span(&levels, got.node);
+                    let d = span_delta(&session, &levels, &index, sp.lo, sp.hi);
+                    let corners: Vec<_> = d
+                        .added
+                        .iter()
+                        .chain(&d.deleted)
+                        .flat_map(|&i| session.face_vertices(session.face_of(i)))
+                        .map(|&v| session.position(v).as_vec3())
+                        .collect();
+                    assert_eq!(cache.edit_corners(&session, got.node), Some(corners));
                     last = Some(got);
                 }
                 None => assert_eq!(
@@ -114,16 +126,7 @@ fn the_cache_draws_what_a_rebuild_draws() {
                     "seed {seed}, action {step}: the cache kept a step that changed"
                 ),
             }
-            assert!(cache
-                .update(
-                    &session,
-                    &levels,
-                    &index,
-                    &mut view,
-                    &display,
-                    filter.selection()
-                )
-                .is_none());
+            assert!(update(&mut cache, &mut view, &display, &filter).is_none());
         }
         assert!(
             cache.cached_nodes() > 1,
@@ -131,15 +134,6 @@ fn the_cache_draws_what_a_rebuild_draws() {
         );
         assert!(picks > 0, "seed {seed}: the walk picked a region");
         cache.redraw();
-        assert!(cache
-            .update(
-                &session,
-                &levels,
-                &index,
-                &mut view,
-                &display,
-                filter.selection()
-            )
-            .is_some());
+        assert!(update(&mut cache, &mut view, &display, &filter).is_some());
     }
 }

@@ -27,8 +27,6 @@ pub struct DrawnStep {
     pub deleted: usize,
     /// The step is shown against the initial mesh (it holds it).
     pub from_initial: bool,
-    /// The corners of the faces the step adds and deletes: its edit, to centre on.
-    pub edit: Vec<[f32; 3]>,
 }
 
 /// The figures of a drawn step that `status()` reports.
@@ -146,19 +144,10 @@ fn assemble(
     } else {
         Vec::new()
     };
-    let edit = change
-        .0
-        .added
-        .iter()
-        .chain(&change.0.deleted)
-        .flat_map(|&i| session.face_vertices(session.face_of(i)))
-        .map(|&v| session.position(v).as_vec3().to_array())
-        .collect();
     DrawnStep {
         node,
         mesh,
         strokes,
-        edit,
         added: change.0.added.len(),
         deleted: change.0.deleted.len(),
         from_initial: span.from_initial,
@@ -272,6 +261,21 @@ impl StepCache {
     /// The next [`update`](Self::update) returns the step even if it is unchanged.
     pub fn redraw(&mut self) {
         self.last = None;
+    }
+
+    /// The corners of the faces the step `node` adds and deletes (its edit, to centre
+    /// on), once it was drawn; read from the kept change, so only when asked for.
+    pub fn edit_corners(&self, session: &Session, node: u32) -> Option<Vec<glam::Vec3>> {
+        let (delta, _) = self.changes.get(&node)?;
+        Some(
+            delta
+                .added
+                .iter()
+                .chain(&delta.deleted)
+                .flat_map(|&i| session.face_vertices(session.face_of(i)))
+                .map(|&v| session.position(v).as_vec3())
+                .collect(),
+        )
     }
 
     /// Tree nodes whose change is kept.

@@ -161,24 +161,43 @@ fn buttons(ui: &mut egui::Ui, rect: Rect, v: &View3d, sent: &mut Sent) {
             .max_rect(rect.shrink(8.0))
             .layout(egui::Layout::left_to_right(egui::Align::Min).with_main_wrap(true)),
     );
-    let frame = row
-        .add_enabled(has, egui::Button::new("Frame"))
-        .on_hover_text("Fit the model to the view");
-    sent.button("frameButton", &frame, AppCommand::Frame);
-    let centre = row
-        .add_enabled(has, egui::Button::new("Centre on edit"))
-        .on_hover_text("Fly to what the selected step changed (C)");
-    sent.button("centreButton", &centre, AppCommand::CentreOnEdit);
+    // A button that needs a session: named for `layout()`, sending `cmd` on a click.
+    let session_button = |row: &mut egui::Ui, sent: &mut Sent, label, tip, name, cmd| {
+        let b = row
+            .add_enabled(has, egui::Button::new(label))
+            .on_hover_text(tip);
+        sent.button(name, &b, cmd);
+    };
+    session_button(
+        &mut row,
+        sent,
+        "Frame",
+        "Fit the model to the view",
+        "frameButton",
+        AppCommand::Frame,
+    );
+    session_button(
+        &mut row,
+        sent,
+        "Centre on edit",
+        "Fly to what the selected step changed (C)",
+        "centreButton",
+        AppCommand::CentreOnEdit,
+    );
     if has
         && ui.ctx().memory(|m| m.focused().is_none())
         && ui.input(|i| i.key_pressed(egui::Key::C) && !i.modifiers.any())
     {
         sent.send(AppCommand::CentreOnEdit);
     }
-    let reset = row
-        .add_enabled(has, egui::Button::new("Reset"))
-        .on_hover_text("Back to the first direction of view, keeping the zoom");
-    sent.button("resetButton", &reset, AppCommand::ResetCamera);
+    session_button(
+        &mut row,
+        sent,
+        "Reset",
+        "Back to the first direction of view, keeping the zoom",
+        "resetButton",
+        AppCommand::ResetCamera,
+    );
     row.add_enabled_ui(has, |ui| {
         let mut before = v.display.before;
         let after = ui
@@ -201,10 +220,14 @@ fn buttons(ui: &mut egui::Ui, rect: Rect, v: &View3d, sent: &mut Sent) {
         })
         .on_hover_text("Show only the 3D view, on the whole screen (Esc leaves)");
     sent.button("fullscreenButton", &fs, AppCommand::ToggleFullscreen);
-    let shot = row
-        .add_enabled(has, egui::Button::new("Screenshot"))
-        .on_hover_text("Save the 3D view as a PNG");
-    sent.button("screenshotButton", &shot, AppCommand::Screenshot);
+    session_button(
+        &mut row,
+        sent,
+        "Screenshot",
+        "Save the 3D view as a PNG",
+        "screenshotButton",
+        AppCommand::Screenshot,
+    );
     let mut legend_open = v.display.legend;
     let legend = row
         .toggle_value(&mut legend_open, "Legend")

@@ -138,8 +138,8 @@ pub struct ThreeFlowApp {
     frame_pending: bool,
     /// The 3D view's aspect ratio at the last frame.
     view_aspect: f32,
-    /// The selected step's edit (corners of the faces it adds and deletes).
-    edit_points: Vec<glam::Vec3>,
+    /// The step on screen in words (its snapshots and tools), made when it is drawn.
+    caption: String,
     /// Where the camera is flying to (Centre on edit), target and distance.
     camera_goal: Option<(glam::Vec3, f32)>,
     /// The positions last drawn, for Frame.
@@ -266,7 +266,7 @@ impl ThreeFlowApp {
             mesh_build_ms: None,
             pick_ms: None,
             mirror_rect: None,
-            edit_points: Vec::new(),
+            caption: String::new(),
             camera_goal: None,
             dimmed_steps: 0,
             worker_seconds: None,

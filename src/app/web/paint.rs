@@ -63,7 +63,12 @@ impl ThreeFlowApp {
 
     /// Flies the camera to the selected step's edit.
     pub(super) fn centre_on_edit(&mut self) {
-        self.camera_goal = self.camera.centre_on(&self.edit_points, self.view_aspect);
+        let Some(l) = &mut self.loaded else { return };
+        let Some(s) = &mut l.summary else { return };
+        let node = s.view.selected(&s.levels);
+        if let Some(points) = s.steps.edit_corners(&l.session, node) {
+            self.camera_goal = self.camera.centre_on(&points, self.view_aspect);
+        }
     }
 
     /// Hands the renderer the selected step when it changed (the step cache decides);
@@ -87,7 +92,7 @@ impl ThreeFlowApp {
             return false;
         };
         self.shown = step.counts();
-        self.edit_points = step.edit.iter().map(|&p| glam::Vec3::from(p)).collect();
+        self.caption = crate::app::describe::step_caption(&s.levels, step.node, &loaded.labels);
         if self.display.follow && !self.frame_pending {
             // The frame loop flies there (it asks for the frames while the goal is set).
             self.centre_on_edit();

@@ -9,13 +9,7 @@ impl ThreeFlowApp {
     /// shows them), the picture, then the panel's overlay.
     pub(super) fn view_ui(&mut self, ui: &mut egui::Ui, sent: &mut Sent) {
         let url = self.embed.then(full_page_url);
-        let caption = self.loaded.as_mut().and_then(|l| {
-            let s = l.summary.as_mut()?;
-            let node = s.view.selected(&s.levels);
-            Some(crate::app::describe::step_caption(
-                &s.levels, node, &l.labels,
-            ))
-        });
+        let caption = self.has_summary().then(|| self.caption.clone());
         let v = View3d {
             has_summary: self.has_summary(),
             empty: self.loaded.is_none() && matches!(self.state, State::Idle | State::Error),
