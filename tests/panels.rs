@@ -9,9 +9,11 @@ use common::chain;
 use egui::{Pos2, Vec2};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
-use threedflow::app::command::{AppCommand, CameraMove, Display, Highlight, Rescale, Setting};
+use threedflow::app::command::{
+    AppCommand, CameraMove, Display, Highlight, Rescale, Setting, Show,
+};
 use threedflow::app::panels::settings::{settings, FilterSettings, Settings};
-use threedflow::app::panels::timeline::{timeline, Drawn, Memory, Rows, Timeline};
+use threedflow::app::panels::timeline::{timeline, Drawn, Memory, Rows, Timeline, UniformRow};
 use threedflow::app::panels::top_bar::{top_bar, Job, TopBar};
 use threedflow::app::panels::view3d::{view_input, view_overlay, View3d};
 use threedflow::app::panels::Sent;
@@ -26,6 +28,8 @@ struct Page {
     memory: Memory,
     sent: Sent,
     drawn: Drawn,
+    /// The uniform cut's edges, when comparing.
+    uniform: Option<Vec<u32>>,
 }
 
 impl Page {
@@ -47,6 +51,7 @@ impl Page {
             memory: Memory::default(),
             sent: Sent::default(),
             drawn: Drawn::default(),
+            uniform: None,
         }
     }
 
@@ -71,6 +76,7 @@ fn timeline_harness(page: Page) -> Harness<'static, Page> {
         .build_ui_state(
             |ui, p: &mut Page| {
                 p.sent.controls.clear();
+                let step = p.view.step;
                 let rows = Rows {
                     levels: &p.levels,
                     view: &mut p.view,
@@ -79,6 +85,10 @@ fn timeline_harness(page: Page) -> Harness<'static, Page> {
                     embed: false,
                     from_initial: false,
                     labels: &p.labels,
+                    uniform: p.uniform.as_deref().map(|edges| UniformRow {
+                        edges,
+                        run: step.min(edges.len() - 2),
+                    }),
                 };
                 p.drawn = timeline(ui, Timeline::Summary(rows), &mut p.memory, &mut p.sent);
             },
@@ -117,6 +127,67 @@ fn clicking_a_timeline_step_selects_it() {
             let v = &h.state().view;
             assert_eq!((v.rows[v.row], v.step), (k, step));
         }
+    }
+}
+
+#[test]
+fn the_selected_steps_coverage_runs_through_every_row() {
+    let mut h = timeline_harness(Page::new(12, false));
+    h.run();
+    let n = 12.0;
+    for (row, step) in [(2, 1), (5, 4), (0, 0)] {
+        let (k, rect) = h.state().drawn.rows[row];
+        let node = h.state().levels.node(h.state().levels.level(k)[step]);
+        let mid = (node.lo + node.hi) as f32 / 2.0 / n;
+        click_at(
+            &mut h,
+            Pos2::new(rect.left() + mid * rect.width(), rect.center().y),
+        );
+        h.state_mut().apply_sent();
+        h.run();
+        let d = &h.state().drawn;
+        let band = d.coverage.expect("a coverage band");
+        let (top, bottom) = (d.rows[0].1.top(), d.rows.last().unwrap().1.bottom());
+        assert!(
+            band.top() <= top + 0.5 && band.bottom() >= bottom - 0.5,
+            "{band:?} spans the rows"
+        );
+        let x = |p: u32| rect.left() + p as f32 / n * rect.width();
+        assert!(
+            (band.left() - x(node.lo)).abs() < 0.5,
+            "{band:?} starts at the step"
+        );
+        assert!(
+            (band.right() - x(node.hi)).abs() < 0.5,
+            "{band:?} ends at the step"
+        );
+    }
+}
+
+#[test]
+fn a_click_on_a_uniform_run_selects_the_step_beside_it() {
+    let mut page = Page::new(12, false);
+    // Level 4 selected; the recording (12 snapshots) cut into 4 runs.
+    let row = page.view.row_of_level(4).unwrap();
+    page.view
+        .apply(&page.levels, Command::Select { row, step: 0 });
+    let edges = threedflow::flow::uniform::uniform_edges(12, 4);
+    page.uniform = Some(edges.clone());
+    let mut h = timeline_harness(page);
+    h.run();
+    let rect = h.state().drawn.uniform.expect("the uniform row is drawn");
+    for j in [2, 0, 3, 1] {
+        let (a, b) = (if j == 0 { 0 } else { edges[j] }, edges[j + 1]);
+        let mid = (a + b) as f32 / 2.0 / 12.0;
+        click_at(
+            &mut h,
+            Pos2::new(rect.left() + mid * rect.width(), rect.center().y),
+        );
+        let sent = h.state_mut().apply_sent();
+        assert_eq!(
+            sent,
+            vec![AppCommand::View(Command::Select { row, step: j })]
+        );
     }
 }
 
@@ -571,7 +642,8 @@ fn the_view_buttons_send_their_commands_and_wait_for_a_session() {
         ("frameButton", AppCommand::Frame),
         ("centreButton", AppCommand::CentreOnEdit),
         ("resetButton", AppCommand::ResetCamera),
-        ("beforeButton", AppCommand::Set(Setting::Before(true))),
+        ("beforeButton", AppCommand::Set(Setting::Show(Show::Before))),
+        ("changeButton", AppCommand::Set(Setting::Show(Show::Change))),
         ("screenshotButton", AppCommand::Screenshot),
         ("fullscreenButton", AppCommand::ToggleFullscreen),
         ("legendButton", AppCommand::Set(Setting::Legend(true))),

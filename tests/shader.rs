@@ -27,8 +27,10 @@ fn the_mesh_shader_validates_for_webgpu() {
     // Every entry point the pipelines name (src/render/mesh_renderer.rs).
     for name in [
         "vs_main",
+        "vs_warp",
         "vs_edge",
         "fs_main",
+        "fs_fade",
         "fs_line",
         "vs_stroke_glow",
         "vs_stroke",

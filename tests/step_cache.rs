@@ -9,7 +9,7 @@ mod common;
 
 use common::{session_of, summarize};
 use glam::DVec3;
-use threedflow::app::command::{Display, Highlight, Rescale};
+use threedflow::app::command::{Display, Highlight, Rescale, Show};
 use threedflow::app::filter::SpatialFilter;
 use threedflow::app::state::{Command, ViewState};
 use threedflow::app::step_cache::{draw_step, drawn_faces, StepCache};
@@ -57,11 +57,11 @@ fn the_cache_draws_what_a_rebuild_draws() {
                 3 => view.apply(&levels, Command::LevelBy(rng.below(3) as i64 - 1)),
                 4 => view.apply(&levels, Command::SetSimplify(rng.below(2) == 0)),
                 5 => match rng.below(3) {
-                    0 => display.before = !display.before,
+                    0 => display.show = Show::ALL[rng.below(3)],
                     // The spatial filter: a region picked on the mesh on screen, or cleared.
                     1 => {
                         let node = view.selected(&levels);
-                        let drawn = drawn_faces(&session, &levels, &index, node, display.before);
+                        let drawn = drawn_faces(&session, &levels, &index, node, display.show);
                         let o = DVec3::new(0.5, 0.5, 3.0);
                         let at = DVec3::new(rng.f32() as f64, rng.f32() as f64, 0.0);
                         if filter

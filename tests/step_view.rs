@@ -5,7 +5,9 @@ mod common;
 use common::{session_of, summarize};
 use threedflow::flow::view::{shown_span, span_delta, ReplayIndex};
 use threedflow::flow::PolyMesh;
-use threedflow::render::step_mesh::{self, Highlight, StepView, GOLD, MIN_TINT, NEUTRAL, OUTLINE};
+use threedflow::render::step_mesh::{
+    self, Highlight, Show, StepView, DELETED, GOLD, MIN_TINT, NEUTRAL, OUTLINE,
+};
 
 /// An n×n grid of quads over the unit square, flat (z = 0), optionally triangulated.
 fn grid(n: u32, triangulate: bool) -> PolyMesh {
@@ -37,11 +39,12 @@ fn rgb(c: [f32; 4]) -> [f32; 3] {
 
 fn view(before: bool) -> StepView<'static> {
     StepView {
-        before,
+        show: if before { Show::Before } else { Show::After },
         highlight: Highlight::Gold,
         global_max: None,
         wireframe: false,
         selected: None,
+        warp: false,
     }
 }
 
@@ -287,4 +290,95 @@ fn the_annotation_filter_keeps_the_strokes_of_the_edits_that_change_the_mesh_mos
             "{keep}: the kept set only grows"
         );
     }
+}
+
+#[test]
+fn the_change_view_draws_only_what_the_step_changed() {
+    // Initial grid; a raise of one vertex (4 faces replaced); then 4 faces removed.
+    let mut a = grid(4, false);
+    let s0 = a.clone();
+    a.positions[6][2] = 0.3;
+    let s1 = a.clone();
+    let mut s2 = a.clone();
+    s2.indices.truncate(12 * 4);
+    s2.face_sizes.truncate(12);
+    let s = session_of(&[s0, s1, s2]);
+    let sum = summarize(&s);
+    let index = ReplayIndex::new(&s, &sum.levels);
+    let finest = sum.levels.level(3);
+    let step = |d: u32| {
+        *finest
+            .iter()
+            .find(|&&t| sum.levels.deltas(t) == [d])
+            .unwrap()
+    };
+    let change = StepView {
+        show: Show::Change,
+        ..view(false)
+    };
+    // The raise: its 4 added faces, every corner tinted, the outline of the 4 it removed.
+    let raise = step_mesh::build_node(&s, &sum.levels, &index, step(1), change);
+    assert_eq!(raise.faces, 4);
+    assert_eq!(raise.vertices.len(), 4 * 6);
+    assert!(raise.vertices.iter().all(|v| rgb(v.color) != rgb(NEUTRAL)));
+    assert!(raise.edges.iter().any(|v| v.color == DELETED));
+    assert!(raise.edges.iter().any(|v| v.color == OUTLINE));
+    // The removal adds nothing: its 4 removed faces are drawn, in red.
+    let removal = step_mesh::build_node(&s, &sum.levels, &index, step(2), change);
+    assert_eq!(removal.faces, 4);
+    assert!(removal
+        .vertices
+        .iter()
+        .all(|v| rgb(v.color) == rgb(DELETED)));
+    // The other views draw the whole mesh.
+    let after = step_mesh::build_node(&s, &sum.levels, &index, step(2), view(false));
+    assert_eq!(after.faces, 12);
+    let before = step_mesh::build_node(&s, &sum.levels, &index, step(2), view(true));
+    assert_eq!(before.faces, 16);
+}
+
+#[test]
+fn warp_starts_are_the_nearest_points_of_the_deleted_surface() {
+    use threedflow::flow::view::{warp_starts, warp_starts_brute};
+    use threedflow::synth::{Generator, SynthConfig};
+    let mut checked = 0;
+    for seed in 1..=4u64 {
+        let snaps: Vec<PolyMesh> = Generator::new(SynthConfig::mixed(seed, 8, 24))
+            .map(|(_, m, _)| m)
+            .collect();
+        let s = session_of(&snaps);
+        let sum = summarize(&s);
+        let index = ReplayIndex::new(&s, &sum.levels);
+        for k in [2, 5, sum.levels.num_levels()] {
+            for t in sum.levels.level(k) {
+                let sp = shown_span(&sum.levels, t);
+                let d = span_delta(&s, &sum.levels, &index, sp.lo, sp.hi);
+                let (fast, slow) = (warp_starts(&s, &d), warp_starts_brute(&s, &d));
+                assert_eq!(fast.len(), d.added.len());
+                for (j, &i) in d.added.iter().enumerate() {
+                    let corners = s.face_vertices(s.face_of(i));
+                    assert_eq!(fast[j].len(), corners.len());
+                    for (c, &v) in corners.iter().enumerate() {
+                        let p = s.position(v);
+                        let (a, b) = (fast[j][c], slow[j][c]);
+                        assert!(
+                            ((a - p).length() - (b - p).length()).abs() < 1e-12,
+                            "seed {seed} level {k}: {a} vs {b} from {p}"
+                        );
+                        if !d.deleted.is_empty() {
+                            let on = d.deleted.iter().any(|&x| {
+                                s.face_triangles(s.face_of(x)).any(|tri| {
+                                    threedflow::flow::geometry::point_triangle_dist2(a, &tri)
+                                        < 1e-20
+                                })
+                            });
+                            assert!(on, "seed {seed}: {a} lies on the deleted surface");
+                        }
+                        checked += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 1000, "corners checked: {checked}");
 }

@@ -3,7 +3,7 @@
 //! order they were sent.
 
 use super::state::Command;
-pub use crate::render::step_mesh::Highlight;
+pub use crate::render::step_mesh::{Highlight, Show};
 
 /// What a step's colours are relative to.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -61,14 +61,21 @@ pub struct Display {
     pub rescale: Rescale,
     /// Matcap shading (false: lit).
     pub matcap: bool,
-    /// Show the mesh before the selected step (false: after).
-    pub before: bool,
+    /// The mesh before the selected step, after it, or its change alone.
+    pub show: Show,
     /// The colour legend is unfolded.
     pub legend: bool,
     /// Centre the camera on each step's edit as the selection changes.
     pub follow: bool,
     /// A second, mirrored view beside the main one: the back of the model (Fig. 9).
     pub mirror: bool,
+    /// A newly selected step plays as a warp from before to after instead of jumping.
+    pub interpolate: bool,
+    /// How long that warp takes, in milliseconds (during playback at most a step's time).
+    pub warp_ms: u16,
+    /// Beside the summary, the same number of steps cut uniformly from the recording
+    /// (Fig. 8); the mirrored view waits while it is on.
+    pub compare: bool,
 }
 
 impl Default for Display {
@@ -80,10 +87,13 @@ impl Default for Display {
             strokes_kept: 100,
             rescale: Rescale::Step,
             matcap: false,
-            before: false,
+            show: Show::After,
             legend: false,
             follow: false,
             mirror: false,
+            interpolate: false,
+            warp_ms: 700,
+            compare: false,
         }
     }
 }
@@ -91,8 +101,8 @@ impl Default for Display {
 /// One display option set to a value, as `threedflow.set({...})` and the settings send it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Setting {
-    /// [`Display::before`].
-    Before(bool),
+    /// [`Display::show`].
+    Show(Show),
     /// [`Display::wireframe`].
     Wireframe(bool),
     /// [`Display::highlight`].
@@ -109,6 +119,12 @@ pub enum Setting {
     Mirror(bool),
     /// [`Display::rescale`].
     Rescale(Rescale),
+    /// [`Display::interpolate`].
+    Interpolate(bool),
+    /// [`Display::warp_ms`].
+    WarpMs(u16),
+    /// [`Display::compare`].
+    Compare(bool),
     /// [`Display::matcap`].
     Matcap(bool),
 }
@@ -117,7 +133,7 @@ impl Display {
     /// This display with `s` applied.
     pub fn with(mut self, s: Setting) -> Display {
         match s {
-            Setting::Before(v) => self.before = v,
+            Setting::Show(v) => self.show = v,
             Setting::Wireframe(v) => self.wireframe = v,
             Setting::Highlight(v) => self.highlight = v,
             Setting::Strokes(v) => self.strokes = v,
@@ -127,6 +143,9 @@ impl Display {
             Setting::Mirror(v) => self.mirror = v,
             Setting::Rescale(v) => self.rescale = v,
             Setting::Matcap(v) => self.matcap = v,
+            Setting::Interpolate(v) => self.interpolate = v,
+            Setting::Compare(v) => self.compare = v,
+            Setting::WarpMs(v) => self.warp_ms = v.clamp(MIN_WARP_MS, MAX_WARP_MS),
         }
         self
     }
@@ -151,19 +170,36 @@ impl Display {
         if self.rescale != other.rescale {
             out.push(Setting::Rescale(other.rescale));
         }
+        if self.show != other.show {
+            out.push(Setting::Show(other.show));
+        }
         let mut push = |a: bool, b: bool, s: fn(bool) -> Setting| {
             if a != b {
                 out.push(s(b));
             }
         };
         push(self.matcap, other.matcap, Setting::Matcap);
-        push(self.before, other.before, Setting::Before);
         push(self.legend, other.legend, Setting::Legend);
         push(self.follow, other.follow, Setting::Follow);
         push(self.mirror, other.mirror, Setting::Mirror);
+        push(self.interpolate, other.interpolate, Setting::Interpolate);
+        push(self.compare, other.compare, Setting::Compare);
+        if self.warp_ms != other.warp_ms {
+            out.push(Setting::WarpMs(other.warp_ms));
+        }
         out
     }
+
+    /// The selected step is built for a warp (it plays from before to after).
+    pub fn warps(&self) -> bool {
+        self.interpolate && self.show != Show::Before
+    }
 }
+
+/// The shortest warp the settings offer, in milliseconds.
+pub const MIN_WARP_MS: u16 = 100;
+/// The longest.
+pub const MAX_WARP_MS: u16 = 5000;
 
 /// A camera move, in the units [`crate::render::camera::OrbitCamera`] takes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -266,10 +302,13 @@ mod tests {
             strokes: i & 64 != 0,
             strokes_kept: [100, 50, 0][(i / 18) % 3],
             matcap: i & 128 != 0,
-            before: i & 256 != 0,
+            show: Show::ALL[(i / 256) % 3],
             legend: i & 512 != 0,
             follow: i & 64 == 0,
             mirror: i & 128 == 0,
+            interpolate: i & 16 != 0,
+            warp_ms: [700, 100, 2500][(i / 3) % 3],
+            compare: i & 8 != 0,
         };
         let fields = |a: &Display, b: &Display| {
             [
@@ -279,10 +318,13 @@ mod tests {
                 a.strokes != b.strokes,
                 a.strokes_kept != b.strokes_kept,
                 a.matcap != b.matcap,
-                a.before != b.before,
+                a.show != b.show,
                 a.legend != b.legend,
                 a.follow != b.follow,
                 a.mirror != b.mirror,
+                a.interpolate != b.interpolate,
+                a.warp_ms != b.warp_ms,
+                a.compare != b.compare,
             ]
             .iter()
             .filter(|&&d| d)

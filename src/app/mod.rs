@@ -8,6 +8,7 @@
 //! the app, lays the panels out, runs their commands and talks to the browser.
 
 pub mod command;
+pub mod compare;
 pub mod describe;
 pub mod filter;
 pub mod layout;
@@ -16,6 +17,7 @@ pub mod state;
 pub mod status;
 pub mod step_cache;
 pub mod theme;
+pub mod warp;
 #[cfg(all(feature = "web", target_arch = "wasm32"))]
 pub mod web;
 pub mod weights;

@@ -74,6 +74,22 @@ pub struct FilterStatus {
     pub pick_ms: Option<f64>,
 }
 
+/// The uniform run shown beside the summary's step (Compare).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct UniformStatus {
+    /// Runs the recording is cut into (the level's steps, or the edits when fewer).
+    pub steps: usize,
+    /// The run shown (0-based, as `step`).
+    pub step: usize,
+    /// Faces drawn.
+    pub faces: usize,
+    /// Faces the run adds.
+    pub added: usize,
+    /// Faces the run deletes.
+    pub deleted: usize,
+}
+
 /// The page's status.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "camelCase")]
@@ -115,10 +131,22 @@ pub struct Status {
     pub follow: bool,
     /// The mirrored view is on.
     pub mirror: bool,
+    /// A newly selected step plays as a warp from before to after.
+    pub interpolate: bool,
+    /// How long that warp takes (ms).
+    pub warp_ms: u16,
+    /// How far the warp on screen has played: 0 its start, 1 its end (or none plays).
+    pub warp: f32,
+    /// The uniform intervals are shown beside the summary.
+    pub compare: bool,
+    /// The uniform run on screen, while comparing.
+    pub uniform: Option<UniformStatus>,
     /// The share of the step's strokes kept by the annotation filter, 0 to 1.
     pub annotations: f64,
     /// Showing the mesh before the step.
     pub before: bool,
+    /// Which mesh of the step is shown: "before", "change" or "after".
+    pub show: &'static str,
     /// The legend is unfolded.
     pub legend: bool,
     /// Files are dragged over the page.
@@ -202,7 +230,13 @@ mod tests {
             annotations: 1.0,
             follow: false,
             mirror: false,
+            interpolate: false,
+            warp_ms: 700,
+            warp: 1.0,
+            compare: false,
+            uniform: None,
             before: false,
+            show: "after",
             legend: true,
             drop_target: false,
             settings_open: true,
@@ -255,7 +289,13 @@ mod tests {
             "annotations",
             "follow",
             "mirror",
+            "interpolate",
+            "warpMs",
+            "warp",
+            "compare",
+            "uniform",
             "before",
+            "show",
             "legend",
             "dropTarget",
             "settingsOpen",

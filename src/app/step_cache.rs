@@ -69,10 +69,11 @@ struct Key {
     level: Option<usize>,
     strokes: bool,
     strokes_kept: u8,
-    before: bool,
+    show: super::command::Show,
     highlight: Highlight,
     rescale: Rescale,
     wireframe: bool,
+    warp: bool,
     /// The spatial filter's version.
     selection: Option<u64>,
 }
@@ -94,10 +95,11 @@ impl Key {
             level: (d.rescale == Rescale::Level && d.highlight.is_on()).then_some(level),
             strokes: d.strokes,
             strokes_kept: d.strokes_kept,
-            before: d.before,
+            show: d.show,
             highlight: d.highlight,
             rescale: d.rescale,
             wireframe: d.wireframe,
+            warp: d.warps(),
         }
     }
 }
@@ -132,11 +134,12 @@ fn assemble(
         &change.0,
         &change.1,
         StepView {
-            before: display.before,
+            show: display.show,
             highlight: display.highlight,
             global_max: level_max,
             wireframe: display.wireframe,
             selected: sel.map(|s| s.faces),
+            warp: display.warps(),
         },
     );
     let strokes = if display.strokes {
@@ -284,18 +287,23 @@ impl StepCache {
     }
 }
 
-/// The faces on screen for `node` (after it, or before it), indexed by face id: what a
-/// pick may hit.
+/// The faces on screen for `node` (as `show` shows it), indexed by face id: what a pick
+/// may hit.
 pub fn drawn_faces(
     session: &Session,
     levels: &Levels,
     index: &ReplayIndex,
     node: u32,
-    before: bool,
+    show: super::command::Show,
 ) -> Vec<bool> {
     let span = shown_span(levels, node);
+    let delta = if show == super::command::Show::Change {
+        span_delta(session, levels, index, span.lo, span.hi)
+    } else {
+        StepDelta::default()
+    };
     let mut out = vec![false; session.num_faces()];
-    for i in index.live_after(if before { span.lo } else { span.hi }) {
+    for i in show.faces(index, span, &delta) {
         out[session.face_of(i) as usize] = true;
     }
     out

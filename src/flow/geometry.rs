@@ -159,6 +159,48 @@ pub fn point_segment_dist2(p: DVec3, a: DVec3, b: DVec3) -> f64 {
     (a + ab * t - p).length_squared()
 }
 
+/// The point of the segment `a`–`b` nearest to `p`.
+pub fn closest_on_segment(p: DVec3, a: DVec3, b: DVec3) -> DVec3 {
+    let ab = b - a;
+    let l2 = ab.length_squared();
+    if l2 > 0.0 {
+        a + ab * ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
+    } else {
+        a
+    }
+}
+
+/// The point of triangle `t` nearest to `p`: its projection on the plane when that falls
+/// inside, else the nearest point of its edges (where interpolation starts a corner; the
+/// exact distances of the costs use [`point_triangle_dist2`]).
+pub fn closest_on_triangle(p: DVec3, t: &Tri) -> DVec3 {
+    let [a, b, c] = *t;
+    let n = (b - a).cross(c - a);
+    let n2 = n.length_squared();
+    if n2 > 0.0 && n2.is_finite() {
+        let q = p - n * (n.dot(p - a) / n2);
+        // Inside when q is on the inner side of every edge.
+        let inside = [(a, b), (b, c), (c, a)]
+            .iter()
+            .all(|&(u, v)| (v - u).cross(q - u).dot(n) >= 0.0);
+        if inside {
+            return q;
+        }
+    }
+    [
+        closest_on_segment(p, a, b),
+        closest_on_segment(p, b, c),
+        closest_on_segment(p, c, a),
+    ]
+    .into_iter()
+    .min_by(|x, y| {
+        (*x - p)
+            .length_squared()
+            .total_cmp(&(*y - p).length_squared())
+    })
+    .unwrap_or(a)
+}
+
 /// Squared distance from `p` to triangle `t` (degenerate triangles fall back to their edges).
 pub fn point_triangle_dist2(p: DVec3, t: &Tri) -> f64 {
     let [a, b, c] = *t;
@@ -328,6 +370,29 @@ pub fn fan(len: usize) -> impl Iterator<Item = [usize; 3]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_closest_point_of_a_triangle_is_at_its_distance_and_on_it() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut f = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut r = || DVec3::new(f(), f(), f()) * 2.0 - 1.0;
+        for _ in 0..2000 {
+            let t = [r(), r(), r()];
+            let p = r() * 1.5;
+            let q = closest_on_triangle(p, &t);
+            let d2 = point_triangle_dist2(p, &t);
+            assert!(((q - p).length_squared() - d2).abs() < 1e-9, "{q} at {d2}");
+            assert!(
+                point_triangle_dist2(q, &t) < 1e-12,
+                "{q} lies on the triangle"
+            );
+        }
+    }
 
     fn tri(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> Tri {
         [DVec3::from(a), DVec3::from(b), DVec3::from(c)]

@@ -20,6 +20,7 @@ pub mod session;
 pub mod snapshot;
 pub mod spatial;
 pub mod summarize;
+pub mod uniform;
 pub mod view;
 
 pub use control::{Control, Phase, Progress};

@@ -2,7 +2,7 @@
 //! after a step, and per-vertex highlight magnitudes.
 
 use super::bvh::Bvh;
-use super::geometry::{point_triangle_dist2, Aabb};
+use super::geometry::{closest_on_triangle, point_triangle_dist2, Aabb};
 use super::levels::Levels;
 use super::session::{Session, NONE};
 use glam::DVec3;
@@ -175,6 +175,95 @@ pub fn highlight(session: &Session, delta: &StepDelta) -> Vec<Vec<Mark>> {
                     };
                     memo.insert(v, sign * d);
                     Mark::Moved(sign * d)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Where each corner of a step's added faces starts when the step is played as a warp
+/// (the viewer's interpolation), in `delta.added` order, corners in key order: the
+/// nearest point of the surface the step deleted; when it deleted nothing, the mean of
+/// the added corners (the new part grows out of its middle).
+pub fn warp_starts(session: &Session, delta: &StepDelta) -> Vec<Vec<DVec3>> {
+    let corners = |i: u32| session.face_vertices(session.face_of(i));
+    if delta.deleted.is_empty() {
+        let all: Vec<DVec3> = delta
+            .added
+            .iter()
+            .flat_map(|&i| corners(i).iter().map(|&v| session.position(v)))
+            .collect();
+        let mid = all.iter().copied().sum::<DVec3>() / all.len().max(1) as f64;
+        return delta
+            .added
+            .iter()
+            .map(|&i| vec![mid; corners(i).len()])
+            .collect();
+    }
+    let faces: Vec<u32> = delta.deleted.iter().map(|&i| session.face_of(i)).collect();
+    let boxes: Vec<Aabb> = faces.iter().map(|&f| session.face_box(f)).collect();
+    let tree = Bvh::build(&boxes, (0..faces.len() as u32).collect());
+    let mut memo: rustc_hash::FxHashMap<u32, DVec3> = rustc_hash::FxHashMap::default();
+    delta
+        .added
+        .iter()
+        .map(|&i| {
+            corners(i)
+                .iter()
+                .map(|&v| {
+                    *memo.entry(v).or_insert_with(|| {
+                        let p = session.position(v);
+                        let (_, hit) = tree.nearest_point(p, f64::INFINITY, &mut |k, _| {
+                            session
+                                .face_triangles(faces[k as usize])
+                                .map(|t| point_triangle_dist2(p, &t))
+                                .fold(f64::INFINITY, f64::min)
+                        });
+                        hit.map_or(p, |k| nearest_on_face(session, faces[k as usize], p))
+                    })
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The point of face `f` nearest to `p`.
+pub fn nearest_on_face(session: &Session, f: u32, p: DVec3) -> DVec3 {
+    session
+        .face_triangles(f)
+        .map(|t| closest_on_triangle(p, &t))
+        .min_by(|a, b| {
+            (*a - p)
+                .length_squared()
+                .total_cmp(&(*b - p).length_squared())
+        })
+        .unwrap_or(p)
+}
+
+/// [`warp_starts`] by a scan of every deleted face for every corner: its slow twin.
+pub fn warp_starts_brute(session: &Session, delta: &StepDelta) -> Vec<Vec<DVec3>> {
+    if delta.deleted.is_empty() {
+        return warp_starts(session, delta);
+    }
+    delta
+        .added
+        .iter()
+        .map(|&i| {
+            session
+                .face_vertices(session.face_of(i))
+                .iter()
+                .map(|&v| {
+                    let p = session.position(v);
+                    delta
+                        .deleted
+                        .iter()
+                        .map(|&j| nearest_on_face(session, session.face_of(j), p))
+                        .min_by(|a, b| {
+                            (*a - p)
+                                .length_squared()
+                                .total_cmp(&(*b - p).length_squared())
+                        })
+                        .unwrap_or(p)
                 })
                 .collect()
         })

@@ -16,28 +16,48 @@ pub struct MeshUniforms {
     pub clip_from_world: [[f32; 4]; 4],
     /// View.
     pub view_from_world: [[f32; 4]; 4],
-    /// x: shading mode (0 lit, 1 matcap).
+    /// x: shading mode (0 lit, 1 matcap); y: the two-matcap highlight; zw: the view's
+    /// size in pixels.
     pub params: [f32; 4],
+    /// x: how far the step's warp has played (0 its start, 1 its end: the mesh after).
+    pub warp: [f32; 4],
 }
 
-/// Views drawn with their own camera: the main one and the mirrored one.
-pub const VIEWS: usize = 2;
+/// Views drawn with their own camera: the main one, the mirrored one, and the uniform
+/// intervals beside the summary.
+pub const VIEWS: usize = 3;
 
-/// GPU resources, created once.
-pub struct MeshRenderer {
-    pipeline: wgpu::RenderPipeline,
-    glow_pipeline: wgpu::RenderPipeline,
-    line_pipeline: wgpu::RenderPipeline,
-    edge_pipeline: wgpu::RenderPipeline,
+/// Geometry slots: the selected step, and the uniform interval compared with it.
+pub const SLOTS: usize = 2;
+
+/// One step's buffers on the GPU.
+#[derive(Default)]
+struct Geometry {
+    vertices: Option<wgpu::Buffer>,
+    count: u32,
+    /// Where each vertex starts in a warp (None: the step is not built for one).
+    from: Option<wgpu::Buffer>,
+    /// The deleted faces, fading as the warp plays.
+    fading: Option<wgpu::Buffer>,
+    fading_count: u32,
     lines: Option<wgpu::Buffer>,
     line_count: u32,
     edges: Option<wgpu::Buffer>,
     edge_count: u32,
-    /// One uniform buffer and bind group a view (the main view, the mirrored one).
-    views: Vec<(wgpu::Buffer, wgpu::BindGroup)>,
-    vertices: Option<wgpu::Buffer>,
-    count: u32,
     uploaded: u64,
+}
+
+/// GPU resources, created once.
+pub struct MeshRenderer {
+    pipeline: wgpu::RenderPipeline,
+    warp_pipeline: wgpu::RenderPipeline,
+    fade_pipeline: wgpu::RenderPipeline,
+    glow_pipeline: wgpu::RenderPipeline,
+    line_pipeline: wgpu::RenderPipeline,
+    edge_pipeline: wgpu::RenderPipeline,
+    /// One uniform buffer and bind group a view.
+    views: Vec<(wgpu::Buffer, wgpu::BindGroup)>,
+    slots: Vec<Geometry>,
 }
 
 /// Geometry waiting for upload.
@@ -46,17 +66,21 @@ pub struct Upload {
     pub version: u64,
     /// Mesh triangles.
     pub triangles: Arc<Vec<Vertex>>,
+    /// Where each triangle corner starts in a warp (empty: no warp).
+    pub from: Arc<Vec<[f32; 3]>>,
+    /// Triangles that fade out as the warp plays.
+    pub fading: Arc<Vec<Vertex>>,
     /// Stroke segments.
     pub lines: Arc<Vec<Vertex>>,
     /// Outline and wireframe segments (depth-tested).
     pub edges: Arc<Vec<Vertex>>,
 }
 
-fn vertex_buffer(
+fn vertex_buffer<T: Pod>(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     label: &str,
-    verts: &[Vertex],
+    verts: &[T],
 ) -> Option<wgpu::Buffer> {
     if verts.is_empty() {
         return None;
@@ -78,6 +102,10 @@ fn vertex_buffer(
 #[derive(Clone, Copy, PartialEq)]
 enum PassKind {
     Mesh,
+    /// The mesh with each vertex moving from its start (a second buffer).
+    Warp,
+    /// The deleted faces, translucent, not writing depth.
+    Fade,
     Edges,
     StrokeGlow,
     Strokes,
@@ -91,7 +119,7 @@ fn pipeline(
     depth: Option<wgpu::TextureFormat>,
     pass: PassKind,
 ) -> wgpu::RenderPipeline {
-    let mesh = pass == PassKind::Mesh;
+    let mesh = matches!(pass, PassKind::Mesh | PassKind::Warp);
     let stroke = matches!(pass, PassKind::StrokeGlow | PassKind::Strokes);
     let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4];
     // A stroke segment is two `Vertex`es in a row: its ends' positions and the first's
@@ -114,6 +142,7 @@ fn pipeline(
             shader_location: 2,
         },
     ];
+    let from = wgpu::vertex_attr_array![3 => Float32x3];
     let buffer = if stroke {
         wgpu::VertexBufferLayout {
             array_stride: 2 * vsize,
@@ -127,9 +156,21 @@ fn pipeline(
             attributes: &attributes,
         }
     };
+    let starts = wgpu::VertexBufferLayout {
+        array_stride: 12,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &from,
+    };
+    let buffers = if pass == PassKind::Warp {
+        vec![Some(buffer), Some(starts)]
+    } else {
+        vec![Some(buffer)]
+    };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(match pass {
             PassKind::Mesh => "mesh",
+            PassKind::Warp => "mesh (warping)",
+            PassKind::Fade => "deleted faces (fading)",
             PassKind::Edges => "edges",
             PassKind::StrokeGlow => "strokes (through the mesh)",
             PassKind::Strokes => "strokes",
@@ -138,13 +179,14 @@ fn pipeline(
         vertex: wgpu::VertexState {
             module: shader,
             entry_point: Some(match pass {
-                PassKind::Mesh => "vs_main",
+                PassKind::Mesh | PassKind::Fade => "vs_main",
+                PassKind::Warp => "vs_warp",
                 PassKind::Edges => "vs_edge",
                 PassKind::StrokeGlow => "vs_stroke_glow",
                 PassKind::Strokes => "vs_stroke",
             }),
             compilation_options: Default::default(),
-            buffers: &[Some(buffer)],
+            buffers: &buffers,
         },
         primitive: wgpu::PrimitiveState {
             topology: if pass == PassKind::Edges {
@@ -159,7 +201,7 @@ fn pipeline(
             format,
             depth_write_enabled: Some(mesh),
             depth_compare: Some(match pass {
-                PassKind::Mesh => wgpu::CompareFunction::Less,
+                PassKind::Mesh | PassKind::Warp | PassKind::Fade => wgpu::CompareFunction::Less,
                 PassKind::Edges | PassKind::Strokes => wgpu::CompareFunction::LessEqual,
                 PassKind::StrokeGlow => wgpu::CompareFunction::Always,
             }),
@@ -170,7 +212,8 @@ fn pipeline(
         fragment: Some(wgpu::FragmentState {
             module: shader,
             entry_point: Some(match pass {
-                PassKind::Mesh => "fs_main",
+                PassKind::Mesh | PassKind::Warp => "fs_main",
+                PassKind::Fade => "fs_fade",
                 PassKind::StrokeGlow => "fs_stroke_glow",
                 PassKind::Edges | PassKind::Strokes => "fs_line",
             }),
@@ -217,6 +260,8 @@ impl MeshRenderer {
         });
         let build = |pass: PassKind| pipeline(device, &layout, &shader, target, depth, pass);
         let pipeline = build(PassKind::Mesh);
+        let warp_pipeline = build(PassKind::Warp);
+        let fade_pipeline = build(PassKind::Fade);
         let glow_pipeline = build(PassKind::StrokeGlow);
         let line_pipeline = build(PassKind::Strokes);
         let edge_pipeline = build(PassKind::Edges);
@@ -241,65 +286,88 @@ impl MeshRenderer {
             .collect();
         MeshRenderer {
             pipeline,
+            warp_pipeline,
+            fade_pipeline,
             glow_pipeline,
             line_pipeline,
             edge_pipeline,
-            lines: None,
-            line_count: 0,
-            edges: None,
-            edge_count: 0,
             views,
-            vertices: None,
-            count: 0,
-            uploaded: 0,
+            slots: (0..SLOTS).map(|_| Geometry::default()).collect(),
         }
     }
 
-    /// Writes this frame's uniforms for view `view` (0: main, 1: mirrored) and uploads
-    /// `upload` when its version is new (the views share the geometry).
+    /// Writes this frame's uniforms for view `view` (0: main, 1: mirrored, 2: compared)
+    /// and uploads `upload` into geometry slot `slot` when its version is new (views
+    /// share a slot's geometry).
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         view: usize,
+        slot: usize,
         uniforms: &MeshUniforms,
         upload: Option<Upload>,
     ) {
-        let r = self;
-        let (buf, _) = &r.views[view.min(VIEWS - 1)];
+        let (buf, _) = &self.views[view.min(VIEWS - 1)];
         queue.write_buffer(buf, 0, bytemuck::bytes_of(uniforms));
-        if let Some(up) = upload {
-            if up.version != r.uploaded {
-                r.uploaded = up.version;
-                r.count = up.triangles.len() as u32;
-                r.vertices = vertex_buffer(device, queue, "step mesh", &up.triangles);
-                r.line_count = up.lines.len() as u32;
-                r.lines = vertex_buffer(device, queue, "strokes", &up.lines);
-                r.edge_count = up.edges.len() as u32;
-                r.edges = vertex_buffer(device, queue, "edges", &up.edges);
-            }
+        let Some(up) = upload else { return };
+        let g = &mut self.slots[slot.min(SLOTS - 1)];
+        if up.version == g.uploaded {
+            return;
         }
+        *g = Geometry {
+            count: up.triangles.len() as u32,
+            vertices: vertex_buffer(device, queue, "step mesh", &up.triangles),
+            from: (up.from.len() == up.triangles.len())
+                .then(|| vertex_buffer(device, queue, "warp starts", &up.from))
+                .flatten(),
+            fading_count: up.fading.len() as u32,
+            fading: vertex_buffer(device, queue, "fading faces", &up.fading),
+            line_count: up.lines.len() as u32,
+            lines: vertex_buffer(device, queue, "strokes", &up.lines),
+            edge_count: up.edges.len() as u32,
+            edges: vertex_buffer(device, queue, "edges", &up.edges),
+            uploaded: up.version,
+        };
     }
 
-    /// Draws the mesh, its edges, then the strokes, as view `view` sees them.
-    pub fn paint(&self, pass: &mut wgpu::RenderPass<'static>, view: usize) {
-        let r = self;
-        pass.set_bind_group(0, &r.views[view.min(VIEWS - 1)].1, &[]);
-        if let Some(vb) = &r.vertices {
-            pass.set_pipeline(&r.pipeline);
+    /// Draws slot `slot`'s mesh (warping while `warping`), its fading faces, its edges
+    /// (once the warp is over), then its strokes, as view `view` sees them.
+    pub fn paint(
+        &self,
+        pass: &mut wgpu::RenderPass<'static>,
+        view: usize,
+        slot: usize,
+        warping: bool,
+    ) {
+        let g = &self.slots[slot.min(SLOTS - 1)];
+        pass.set_bind_group(0, &self.views[view.min(VIEWS - 1)].1, &[]);
+        if let Some(vb) = &g.vertices {
+            match (&g.from, warping) {
+                (Some(from), true) => {
+                    pass.set_pipeline(&self.warp_pipeline);
+                    pass.set_vertex_buffer(1, from.slice(..));
+                }
+                _ => pass.set_pipeline(&self.pipeline),
+            }
             pass.set_vertex_buffer(0, vb.slice(..));
-            pass.draw(0..r.count, 0..1);
+            pass.draw(0..g.count, 0..1);
         }
-        if let Some(eb) = &r.edges {
-            pass.set_pipeline(&r.edge_pipeline);
+        if let (Some(fb), true) = (&g.fading, warping) {
+            pass.set_pipeline(&self.fade_pipeline);
+            pass.set_vertex_buffer(0, fb.slice(..));
+            pass.draw(0..g.fading_count, 0..1);
+        }
+        if let (Some(eb), false) = (&g.edges, warping) {
+            pass.set_pipeline(&self.edge_pipeline);
             pass.set_vertex_buffer(0, eb.slice(..));
-            pass.draw(0..r.edge_count, 0..1);
+            pass.draw(0..g.edge_count, 0..1);
         }
-        if let Some(lb) = &r.lines {
+        if let Some(lb) = &g.lines {
             // Two vertices a segment; six corners a quad, one instance a segment.
-            let segments = r.line_count / 2;
+            let segments = g.line_count / 2;
             pass.set_vertex_buffer(0, lb.slice(..));
-            for p in [&r.glow_pipeline, &r.line_pipeline] {
+            for p in [&self.glow_pipeline, &self.line_pipeline] {
                 pass.set_pipeline(p);
                 pass.draw(0..6, 0..segments);
             }

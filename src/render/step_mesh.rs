@@ -102,6 +102,72 @@ impl Highlight {
     }
 }
 
+/// Which mesh of a step the view shows: the paper's previous-mesh, delta-only and
+/// current-mesh views.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Show {
+    /// The mesh before the step, what it deletes in red.
+    Before,
+    /// Only what the step changed: the faces it adds (the faces it deletes when it adds
+    /// none), the outline of what it deleted.
+    Change,
+    /// The mesh after the step, what it adds highlighted.
+    #[default]
+    After,
+}
+
+impl Show {
+    /// Every view, in the order the 3D view's buttons list them.
+    pub const ALL: [Show; 3] = [Show::Before, Show::Change, Show::After];
+
+    /// The name `threedflow.set({show})` and `status().show` use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Show::Before => "before",
+            Show::Change => "change",
+            Show::After => "after",
+        }
+    }
+
+    /// The view named `name`.
+    pub fn from_name(name: &str) -> Option<Show> {
+        Show::ALL.into_iter().find(|s| s.name() == name)
+    }
+
+    /// What its button says.
+    pub fn label(self) -> &'static str {
+        match self {
+            Show::Before => "Before",
+            Show::Change => "Change",
+            Show::After => "After",
+        }
+    }
+
+    /// Its button's tooltip.
+    pub fn tip(self) -> &'static str {
+        match self {
+            Show::Before => "The mesh before the selected step, what it removes in red",
+            Show::Change => "Only what the selected step changed: the faces it adds, the outline of those it removed",
+            Show::After => "The mesh after the selected step",
+        }
+    }
+
+    /// The faces drawn: those live before or after the step, or its change alone.
+    pub fn faces(self, index: &ReplayIndex, span: ShownSpan, delta: &StepDelta) -> Vec<u32> {
+        match self {
+            Show::Before => index.live_after(span.lo),
+            Show::After => index.live_after(span.hi),
+            Show::Change if delta.added.is_empty() => delta.deleted.clone(),
+            Show::Change => delta.added.clone(),
+        }
+    }
+
+    /// The faces drawn are the step's deleted ones (coloured as such).
+    pub fn shows_deleted(self, delta: &StepDelta) -> bool {
+        self == Show::Before || (self == Show::Change && delta.added.is_empty())
+    }
+}
+
 /// A colour outside the spatial filter's selection: desaturated and darker (no matcap).
 pub fn greyed(c: [f32; 4]) -> [f32; 4] {
     let l = 0.3 * c[0] + 0.59 * c[1] + 0.11 * c[2];
@@ -151,8 +217,8 @@ pub const MIN_TINT: f32 = 0.3;
 /// What to show.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepView<'a> {
-    /// Show the mesh before the step instead of after.
-    pub before: bool,
+    /// The mesh before the step, after it, or its change alone.
+    pub show: Show,
     /// How the changes are coloured.
     pub highlight: Highlight,
     /// Rescale magnitudes by this maximum (global), or by the step's own (None: local).
@@ -161,6 +227,8 @@ pub struct StepView<'a> {
     pub wireframe: bool,
     /// The spatial filter's faces (indexed by face id): the others are drawn greyed.
     pub selected: Option<&'a [bool]>,
+    /// Also build what the step's warp needs ([`StepMesh::from`], [`StepMesh::fading`]).
+    pub warp: bool,
 }
 
 /// The mesh of a step plus what it was built from.
@@ -175,6 +243,13 @@ pub struct StepMesh {
     /// Line segments (two vertices each), depth-tested: the outline of the step's added
     /// faces (and, after the step, of where its deleted faces were), and the wireframe.
     pub edges: Vec<Vertex>,
+    /// With [`StepView::warp`]: where each of `vertices` starts as the step plays (an
+    /// added face's corner at the nearest point of the surface the step deleted, every
+    /// other vertex where it is); empty otherwise.
+    pub from: Vec<[f32; 3]>,
+    /// With [`StepView::warp`], after the step: the triangles of the faces it deleted,
+    /// which fade out as it plays.
+    pub fading: Vec<Vertex>,
 }
 
 fn lerp(a: [f32; 4], b: [f32; 4], t: f32) -> [f32; 4] {
@@ -208,14 +283,14 @@ pub fn build(
     marks: &[Vec<Mark>],
     view: StepView<'_>,
 ) -> StepMesh {
-    let prefix = if view.before { span.lo } else { span.hi };
-    let live = index.live_after(prefix);
+    let live = view.show.faces(index, span, delta);
+    let before = view.show.shows_deleted(delta);
     let local_max = max_magnitude(marks);
     let scale = view.global_max.unwrap_or(local_max);
     // Per-instance highlight lookup.
     let mut special: rustc_hash::FxHashMap<u32, usize> = rustc_hash::FxHashMap::default();
     if view.highlight.is_on() {
-        if view.before {
+        if before {
             for (k, &i) in delta.deleted.iter().enumerate() {
                 special.insert(i, k);
             }
@@ -225,11 +300,29 @@ pub fn build(
             }
         }
     }
+    let warp = view.warp && !before;
+    let starts = if warp {
+        crate::flow::view::warp_starts(session, delta)
+    } else {
+        Vec::new()
+    };
+    let added_at: rustc_hash::FxHashMap<u32, usize> = if warp {
+        delta
+            .added
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| (i, k))
+            .collect()
+    } else {
+        Default::default()
+    };
     let mut out = StepMesh {
         vertices: Vec::with_capacity(live.len() * 6),
         faces: live.len(),
         max_magnitude: local_max,
         edges: Vec::new(),
+        from: Vec::new(),
+        fading: Vec::new(),
     };
     for &inst in &live {
         let f = session.face_of(inst);
@@ -255,7 +348,7 @@ pub fn build(
         let corner_color = |k: usize| -> [f32; 4] {
             match special.get(&inst) {
                 None => plain(NEUTRAL),
-                Some(_) if view.before => plain(DELETED),
+                Some(_) if before => plain(DELETED),
                 Some(&idx) => match marks.get(idx).and_then(|m| m.get(k)) {
                     Some(Mark::Added) | None => plain(ADDED),
                     Some(Mark::Moved(d)) => {
@@ -276,6 +369,7 @@ pub fn build(
             }
         };
         let outside = view.selected.is_some_and(|sel| !sel[f as usize]);
+        let start = added_at.get(&inst).map(|&k| &starts[k]);
         for k in 1..verts.len() - 1 {
             for c in [0, k, k + 1] {
                 let color = corner_color(c);
@@ -284,6 +378,32 @@ pub fn build(
                     normal: n.to_array(),
                     color: if outside { greyed(color) } else { color },
                 });
+                if warp {
+                    out.from.push(match start {
+                        Some(st) => st[c].as_vec3().to_array(),
+                        None => p(c).to_array(),
+                    });
+                }
+            }
+        }
+    }
+    if warp && view.show == Show::After {
+        for &inst in &delta.deleted {
+            let f = session.face_of(inst);
+            let verts = session.face_vertices(f);
+            let n = crate::flow::view::newell_normal(session, f)
+                .as_vec3()
+                .normalize_or_zero();
+            let outside = view.selected.is_some_and(|sel| !sel[f as usize]);
+            let color = if outside { greyed(NEUTRAL) } else { NEUTRAL };
+            for k in 1..verts.len() - 1 {
+                for c in [0, k, k + 1] {
+                    out.fading.push(Vertex {
+                        pos: session.position(verts[c]).as_vec3().to_array(),
+                        normal: n.to_array(),
+                        color,
+                    });
+                }
             }
         }
     }
@@ -291,7 +411,7 @@ pub fn build(
         push_edges(session, &live, &mut out.edges, WIRE, false);
     }
     if view.highlight.is_on() {
-        if view.before {
+        if view.show == Show::Before {
             push_edges(session, &delta.deleted, &mut out.edges, DELETED, true);
         } else {
             push_edges(session, &delta.deleted, &mut out.edges, DELETED, true);

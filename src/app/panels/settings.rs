@@ -2,7 +2,7 @@
 
 use super::style::rgb;
 use super::Sent;
-use crate::app::command::{AppCommand, Display, Highlight, Rescale};
+use crate::app::command::{AppCommand, Display, Highlight, Rescale, MAX_WARP_MS, MIN_WARP_MS};
 use crate::app::state::Command;
 use crate::app::theme;
 use crate::app::weights::{self, WeightFields};
@@ -108,8 +108,32 @@ pub fn settings(ui: &mut egui::Ui, s: Settings<'_>, fields: &mut WeightFields, o
             out.control(highlight_control(h), r.rect);
         }
     });
+    let compare = ui
+        .checkbox(&mut d.compare, "Compare with uniform intervals")
+        .on_hover_text(
+            "Beside the summary, the same number of steps made by cutting the recording \
+             into equal runs (the paper's Fig. 8): the summary's steps are more local",
+        );
+    out.control("compareBox", compare.rect);
     ui.checkbox(&mut d.mirror, "Mirror view")
         .on_hover_text("A second view beside the first: the back of the model, turning with it");
+    let warp = ui
+        .checkbox(&mut d.interpolate, "Play steps as a warp")
+        .on_hover_text(
+            "A step you select or play morphs from before to after: new faces rise from \
+             the nearest point of the surface they replace, removed ones fade",
+        );
+    out.control("interpolateBox", warp.rect);
+    let warp_ms = ui
+        .add_enabled(
+            d.interpolate,
+            egui::Slider::new(&mut d.warp_ms, MIN_WARP_MS..=MAX_WARP_MS)
+                .logarithmic(true)
+                .suffix(" ms")
+                .text("a warp"),
+        )
+        .on_hover_text("How long a step's warp takes (while playing, at most a step's time)");
+    out.control("warpMs", warp_ms.rect);
     ui.checkbox(&mut d.follow, "Follow the edit")
         .on_hover_text("Centre the camera on each step's edit as you step or play");
     ui.checkbox(&mut d.wireframe, "Wireframe")

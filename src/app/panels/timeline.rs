@@ -41,6 +41,17 @@ pub struct Rows<'a> {
     pub from_initial: bool,
     /// A label per original delta (its tool), for the steps' tooltips.
     pub labels: &'a [String],
+    /// The uniform cut compared with the level on screen, when "Compare" is on.
+    pub uniform: Option<UniformRow<'a>>,
+}
+
+/// The uniform cut's row under the strip of snapshots (recorded order, as the strip).
+#[derive(Clone, Copy, Debug)]
+pub struct UniformRow<'a> {
+    /// Where each run starts, then the end (`flow::uniform::uniform_edges`).
+    pub edges: &'a [u32],
+    /// The run beside the selected step.
+    pub run: usize,
 }
 
 /// What the timeline remembers between frames.
@@ -66,6 +77,10 @@ pub struct Drawn {
     pub rect: Option<Rect>,
     /// Each row in sight: its level and rectangle.
     pub rows: Vec<(usize, Rect)>,
+    /// The selected step's coverage band through the rows in sight.
+    pub coverage: Option<Rect>,
+    /// The uniform cut's row, when shown.
+    pub uniform: Option<Rect>,
 }
 
 /// Draws the timeline; clicks, keys and playback are sent as [`AppCommand::View`].
@@ -232,7 +247,11 @@ pub fn timeline(
         }
     });
     ui.spacing_mut().item_spacing.y = item_spacing;
+    let coverage = coverage_bar(ui, &rows_out, sel.lo, sel.hi, n);
     strip(ui, s.levels, sel_node, caption, label_w, width, strip_h);
+    let uniform = s
+        .uniform
+        .map(|u| uniform_row(ui, u, n, s.view.row, label_w, width, strip_h, &mut cmds));
     keys(ui, &mut cmds);
     if s.view.playing {
         cmds.push(Command::Tick(ui.input(|i| i.stable_dt) as f64));
@@ -244,6 +263,8 @@ pub fn timeline(
     Drawn {
         rect: Some(total_rect),
         rows: rows_out,
+        coverage,
+        uniform,
     }
 }
 
@@ -313,6 +334,25 @@ fn controls(ui: &mut egui::Ui, s: &Rows<'_>, cmds: &mut Vec<Command>, out: &mut 
     });
 }
 
+/// The selected step's run of the finest order as a band through every row in sight
+/// (paper Fig. 4): where the step's moment lies at each level.
+fn coverage_bar(ui: &egui::Ui, rows: &[(usize, Rect)], lo: u32, hi: u32, n: usize) -> Option<Rect> {
+    let all = rows.iter().map(|r| r.1).reduce(|a, b| a.union(b))?;
+    let all = all.intersect(ui.clip_rect());
+    let x = |pos: u32| all.left() + pos as f32 / n.max(1) as f32 * all.width();
+    let band = Rect::from_x_y_ranges(x(lo)..=x(hi).max(x(lo) + 2.0), all.y_range());
+    let p = ui.painter().with_clip_rect(all);
+    p.rect_filled(band, 0.0, ACCENT.gamma_multiply(0.16));
+    for edge in [band.left(), band.right()] {
+        p.vline(
+            edge,
+            all.y_range(),
+            Stroke::new(1.5, ACCENT.gamma_multiply(0.8)),
+        );
+    }
+    Some(band)
+}
+
 /// The snapshots in recorded order that the selected step covers.
 fn strip(
     ui: &mut egui::Ui,
@@ -361,6 +401,78 @@ fn strip(
         Stroke::new(1.0, Color32::from_gray(80)),
         StrokeKind::Inside,
     );
+}
+
+/// The uniform cut under the strip: its runs in recorded order, the one beside the
+/// selected step in gold; a click on a run selects the step beside it.
+#[allow(clippy::too_many_arguments)]
+fn uniform_row(
+    ui: &mut egui::Ui,
+    u: UniformRow<'_>,
+    n: usize,
+    row: usize,
+    label_w: f32,
+    width: f32,
+    h: f32,
+    cmds: &mut Vec<Command>,
+) -> Rect {
+    let (full, resp) = ui.allocate_exact_size(Vec2::new(width, h), Sense::click());
+    let rect = Rect::from_min_max(Pos2::new(full.left() + label_w, full.top()), full.max);
+    ui.painter().text(
+        Pos2::new(full.left() + label_w - 4.0, full.center().y),
+        egui::Align2::RIGHT_CENTER,
+        "=",
+        egui::FontId::monospace(theme::MIN_TEXT_PX),
+        rgb(theme::WEAK_TEXT),
+    );
+    let p = ui.painter_at(rect);
+    p.rect_filled(rect, 0.0, Color32::from_gray(25));
+    let x = |d: u32| rect.left() + d as f32 / n.max(1) as f32 * rect.width();
+    let runs = u.edges.len().saturating_sub(1);
+    // Run j covers [edges[j], edges[j + 1]) of the recorded order, the first from 0.
+    let span = |j: usize| (if j == 0 { 0 } else { u.edges[j] }, u.edges[j + 1]);
+    for j in 0..runs {
+        let (a, b) = span(j);
+        let r = Rect::from_min_max(
+            Pos2::new(x(a), rect.top() + 3.0),
+            Pos2::new(x(b).max(x(a) + 1.0), rect.bottom() - 3.0),
+        );
+        let c = if j == u.run {
+            ACCENT
+        } else if j % 2 == 0 {
+            Color32::from_gray(95)
+        } else {
+            Color32::from_gray(70)
+        };
+        p.rect_filled(r, 0.0, c);
+    }
+    let run_at = |pos: Pos2| {
+        let at = layout::position_at((pos.x - rect.left()) / rect.width(), n);
+        (0..runs).find(|&j| {
+            let (a, b) = span(j);
+            at >= a && at < b
+        })
+    };
+    if let Some(j) = resp
+        .clicked()
+        .then(|| resp.interact_pointer_pos())
+        .flatten()
+        .and_then(run_at)
+    {
+        cmds.push(Command::Select { row, step: j });
+    }
+    if let Some(j) = resp.hover_pos().and_then(run_at) {
+        let (a, b) = span(j);
+        resp.on_hover_text_at_pointer(format!(
+            "Uniform interval {} of {runs}: snapshots {}–{} of the recording, cut into equal \
+             runs (compared with step {} of the summary)",
+            j + 1,
+            a + 1,
+            b,
+            j + 1
+        ));
+    }
+    rect
 }
 
 /// The timeline's keys, unless a text field has focus.

@@ -7,7 +7,7 @@
 
 use super::style::{legend_ui, rgb};
 use super::Sent;
-use crate::app::command::{AppCommand, CameraMove, Display, Setting};
+use crate::app::command::{AppCommand, CameraMove, Display, Setting, Show};
 use crate::app::theme;
 use egui::{Rect, Sense, Vec2};
 
@@ -199,17 +199,20 @@ fn buttons(ui: &mut egui::Ui, rect: Rect, v: &View3d, sent: &mut Sent) {
         AppCommand::ResetCamera,
     );
     row.add_enabled_ui(has, |ui| {
-        let mut before = v.display.before;
-        let after = ui
-            .selectable_value(&mut before, false, "After")
-            .on_hover_text("The mesh after the selected step");
-        sent.control("afterButton", after.rect);
-        let b = ui
-            .selectable_value(&mut before, true, "Before")
-            .on_hover_text("The mesh before the selected step, what it removes in red");
-        sent.control("beforeButton", b.rect);
-        if before != v.display.before {
-            sent.send(AppCommand::Set(Setting::Before(before)));
+        let mut show = v.display.show;
+        for s in Show::ALL {
+            let b = ui
+                .selectable_value(&mut show, s, s.label())
+                .on_hover_text(s.tip());
+            let name = match s {
+                Show::Before => "beforeButton",
+                Show::Change => "changeButton",
+                Show::After => "afterButton",
+            };
+            sent.control(name, b.rect);
+        }
+        if show != v.display.show {
+            sent.send(AppCommand::Set(Setting::Show(show)));
         }
     });
     let fs = row

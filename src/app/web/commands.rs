@@ -115,7 +115,7 @@ impl ThreeFlowApp {
             &s.levels,
             &s.index,
             node,
-            self.display.before,
+            self.display.show,
         );
         l.filter.pick(
             &l.session,

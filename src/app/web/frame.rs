@@ -160,7 +160,8 @@ impl eframe::App for ThreeFlowApp {
                 rgb(theme::TEXT),
             );
         }
-        let rebuilt = self.ensure_mesh();
+        // Both run: the compared run follows the selection.
+        let rebuilt = self.ensure_mesh() | self.ensure_compare();
         if let Some(goal) = self.camera_goal {
             let dt = ctx.input(|i| i.stable_dt).min(0.1);
             if self.camera.fly_towards(goal, dt) {
@@ -244,7 +245,7 @@ impl ThreeFlowApp {
     }
 
     fn timeline_panel(&mut self, ui: &mut egui::Ui, sent: &mut Sent) {
-        use panels::timeline::{timeline, Rows, Timeline};
+        use panels::timeline::{timeline, Rows, Timeline, UniformRow};
         let busy = self.busy();
         let what = match &mut self.loaded {
             None => Timeline::Empty { busy },
@@ -252,8 +253,16 @@ impl ThreeFlowApp {
             Some(Loaded {
                 summary: Some(s),
                 labels,
+                compare,
                 ..
             }) => Timeline::Summary(Rows {
+                uniform: compare
+                    .as_ref()
+                    .filter(|_| self.display.compare)
+                    .map(|c| UniformRow {
+                        edges: c.edges(),
+                        run: c.run_of(s.view.step),
+                    }),
                 levels: &s.levels,
                 view: &mut s.view,
                 target: self.page.target,

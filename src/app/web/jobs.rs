@@ -150,6 +150,7 @@ impl ThreeFlowApp {
                             session,
                             summary: None,
                             filter: SpatialFilter::new(),
+                            compare: None,
                         });
                         self.state = State::Summarizing;
                     }

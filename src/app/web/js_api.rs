@@ -30,7 +30,17 @@ pub(super) fn settings_of(v: &JsValue) -> Result<Vec<Setting>, String> {
                 .ok_or_else(|| format!("threedflow.set: '{key}' takes true or false"))
         };
         out.push(match key.as_str() {
-            "before" => Setting::Before(flag()?),
+            "before" => Setting::Show(if flag()? { Show::Before } else { Show::After }),
+            "show" => Setting::Show(
+                val.as_string()
+                    .and_then(|n| Show::from_name(&n))
+                    .ok_or_else(|| {
+                        format!(
+                            "threedflow.set: 'show' takes one of {}",
+                            names(Show::ALL.map(Show::name))
+                        )
+                    })?,
+            ),
             "wireframe" => Setting::Wireframe(flag()?),
             // true and false as well as a mode's name (true: the default colours).
             "highlight" => Setting::Highlight(match (val.as_bool(), val.as_string()) {
@@ -57,6 +67,12 @@ pub(super) fn settings_of(v: &JsValue) -> Result<Vec<Setting>, String> {
             "legend" => Setting::Legend(flag()?),
             "follow" => Setting::Follow(flag()?),
             "mirror" => Setting::Mirror(flag()?),
+            "interpolate" => Setting::Interpolate(flag()?),
+            "compare" => Setting::Compare(flag()?),
+            "warpMs" => match val.as_f64() {
+                Some(ms) if ms.is_finite() && ms >= 0.0 => Setting::WarpMs(ms.min(u16::MAX as f64) as u16),
+                _ => return Err(format!("threedflow.set: 'warpMs' takes a duration in milliseconds ({MIN_WARP_MS} to {MAX_WARP_MS})")),
+            },
             "annotations" => match val.as_f64() {
                 Some(f) if (0.0..=1.0).contains(&f) => {
                     Setting::StrokesKept((f * 100.0).round() as u8)
@@ -136,7 +152,25 @@ impl ThreeFlowApp {
             annotations: self.display.strokes_kept as f64 / 100.0,
             follow: self.display.follow,
             mirror: self.display.mirror,
-            before: self.display.before,
+            interpolate: self.display.interpolate,
+            warp_ms: self.display.warp_ms,
+            warp: self.warp.progress(now_ms()),
+            compare: self.display.compare,
+            uniform: self
+                .compare_shown
+                .map(|(c, step)| crate::app::status::UniformStatus {
+                    steps: self
+                        .loaded
+                        .as_ref()
+                        .and_then(|l| l.compare.as_ref())
+                        .map_or(0, |c| c.runs()),
+                    step,
+                    faces: c.faces,
+                    added: c.added,
+                    deleted: c.deleted,
+                }),
+            before: self.display.show == Show::Before,
+            show: self.display.show.name(),
             legend: self.display.legend,
             drop_target: self.drop_hover,
             settings_open: self.page.side_panel || self.settings_open,
@@ -199,6 +233,9 @@ impl ThreeFlowApp {
         }
         if let Some(r) = self.mirror_rect {
             set(&layout, "mirrorView", &rect_js(r));
+        }
+        if let Some(r) = self.compare_rect {
+            set(&layout, "compareView", &rect_js(r));
         }
         for (name, r) in &self.controls {
             set(&layout, name, &rect_js(*r));

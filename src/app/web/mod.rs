@@ -45,7 +45,9 @@ mod paint;
 mod view3d;
 mod worker_link;
 
-use super::command::{AppCommand, Display, Highlight, Rescale, Setting};
+use super::command::{
+    AppCommand, Display, Highlight, Rescale, Setting, Show, MAX_WARP_MS, MIN_WARP_MS,
+};
 use super::filter::SpatialFilter;
 use super::panels::style::*;
 use super::panels::{self, Sent};
@@ -91,6 +93,9 @@ struct Loaded {
     filter: SpatialFilter,
     /// Each original delta's tool, for captions.
     labels: Vec<String>,
+    /// The uniform cut beside the summary, while "Compare" is on (it depends on the
+    /// session and the level, not on the summary).
+    compare: Option<crate::app::compare::Compare>,
 }
 
 struct ViewSummary {
@@ -140,6 +145,10 @@ pub struct ThreeFlowApp {
     view_aspect: f32,
     /// The step on screen in words (its snapshots and tools), made when it is drawn.
     caption: String,
+    /// The selected step's warp from before to after (interpolation).
+    warp: crate::app::warp::Warp,
+    /// The tree node last drawn (a new one starts a warp).
+    drawn_node: Option<u32>,
     /// Where the camera is flying to (Centre on edit), target and distance.
     camera_goal: Option<(glam::Vec3, f32)>,
     /// The positions last drawn, for Frame.
@@ -170,6 +179,12 @@ pub struct ThreeFlowApp {
     renderer: String,
     camera: OrbitCamera,
     pending: PendingMesh,
+    /// The compared run's geometry waiting for upload (slot 1).
+    pending_compare: PendingMesh,
+    /// The figures of the compared run on screen, and which run it is.
+    compare_shown: Option<(StepCounts, usize)>,
+    /// Where the compared view is drawn, when it is on.
+    compare_rect: Option<Rect>,
     mesh_version: u64,
     last_status: Option<(State, String, Option<String>, u64)>,
     select_started: Option<f64>,
@@ -259,6 +274,9 @@ impl ThreeFlowApp {
             renderer,
             camera: OrbitCamera::default(),
             pending: Arc::new(Mutex::new(None)),
+            pending_compare: Arc::new(Mutex::new(None)),
+            compare_shown: None,
+            compare_rect: None,
             mesh_version: 0,
             last_status: None,
             select_started: None,
@@ -268,6 +286,8 @@ impl ThreeFlowApp {
             mirror_rect: None,
             caption: String::new(),
             camera_goal: None,
+            warp: Default::default(),
+            drawn_node: None,
             dimmed_steps: 0,
             worker_seconds: None,
             read_seconds: None,
@@ -292,6 +312,15 @@ impl ThreeFlowApp {
 
     fn has_summary(&self) -> bool {
         self.loaded.as_ref().is_some_and(|l| l.summary.is_some())
+    }
+
+    /// The number of steps of the level on screen (1 without a summary).
+    fn current_level(&self) -> usize {
+        self.loaded
+            .as_ref()
+            .and_then(|l| l.summary.as_ref())
+            .and_then(|s| s.view.rows.get(s.view.row).copied())
+            .unwrap_or(1)
     }
 
     /// A new job (load, open, re-summarize) starts: `status().job` counts them, so that

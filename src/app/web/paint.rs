@@ -19,8 +19,12 @@ pub(super) fn init(rs: &egui_wgpu::RenderState) {
 pub(super) struct MeshCallback {
     /// This frame's uniforms.
     pub(super) uniforms: MeshUniforms,
-    /// Which view: 0 the main one, 1 the mirrored one.
+    /// Which view: 0 the main one, 1 the mirrored one, 2 the compared one.
     pub(super) view: usize,
+    /// Which geometry: 0 the selected step, 1 the uniform interval compared with it.
+    pub(super) slot: usize,
+    /// The step's warp is playing (`uniforms.warp` says how far).
+    pub(super) warping: bool,
     /// Geometry to upload when its version is new.
     pub(super) pending: PendingMesh,
 }
@@ -36,7 +40,7 @@ impl egui_wgpu::CallbackTrait for MeshCallback {
     ) -> Vec<wgpu::CommandBuffer> {
         if let Some(r) = resources.get_mut::<MeshRenderer>() {
             let next = self.pending.lock().ok().and_then(|mut p| p.take());
-            r.prepare(device, queue, self.view, &self.uniforms, next);
+            r.prepare(device, queue, self.view, self.slot, &self.uniforms, next);
         }
         Vec::new()
     }
@@ -48,7 +52,7 @@ impl egui_wgpu::CallbackTrait for MeshCallback {
         resources: &egui_wgpu::CallbackResources,
     ) {
         if let Some(r) = resources.get::<MeshRenderer>() {
-            r.paint(pass, self.view);
+            r.paint(pass, self.view, self.slot, self.warping);
         }
     }
 }
@@ -69,6 +73,51 @@ impl ThreeFlowApp {
         if let Some(points) = s.steps.edit_corners(&l.session, node) {
             self.camera_goal = self.camera.centre_on(&points, self.view_aspect);
         }
+    }
+
+    /// Hands the renderer the uniform run beside the selected step when it changed
+    /// (while "Compare" is on); true when it did.
+    pub(super) fn ensure_compare(&mut self) -> bool {
+        if !self.display.compare {
+            self.compare_shown = None;
+            return false;
+        }
+        let Some(l) = &mut self.loaded else {
+            return false;
+        };
+        let Some(s) = &mut l.summary else {
+            return false;
+        };
+        let k = s.view.rows.get(s.view.row).copied().unwrap_or(1);
+        let c = match &mut l.compare {
+            Some(c) if c.k() == k => c,
+            slot => slot.insert(crate::app::compare::Compare::new(&l.session, k)),
+        };
+        c.select(s.view.step);
+        // The compared side does not warp.
+        let display = Display {
+            interpolate: false,
+            ..self.display
+        };
+        let Some(step) = c.update(&l.session, &display, l.filter.selection()) else {
+            return false;
+        };
+        self.compare_shown = Some((step.counts(), c.run_of(s.view.step)));
+        self.mesh_version += 1;
+        if let Ok(mut p) = self.pending_compare.lock() {
+            *p = Some(Upload {
+                version: self.mesh_version,
+                triangles: Arc::new(step.mesh.vertices),
+                from: Arc::new(Vec::new()),
+                fading: Arc::new(Vec::new()),
+                lines: Arc::new(step.strokes),
+                edges: Arc::new(step.mesh.edges),
+            });
+        }
+        if self.select_started.is_none() {
+            self.select_started = Some(now_ms());
+        }
+        true
     }
 
     /// Hands the renderer the selected step when it changed (the step cache decides);
@@ -92,6 +141,14 @@ impl ThreeFlowApp {
             return false;
         };
         self.shown = step.counts();
+        // A new step (not a new look of the same one) plays as a warp.
+        if self.display.warps() && self.drawn_node.is_some_and(|n| n != step.node) {
+            let ms = crate::app::warp::duration_ms(&self.display, s.view.playing, s.view.speed);
+            self.warp.start(now_ms(), ms);
+        } else if !self.display.warps() {
+            self.warp.stop();
+        }
+        self.drawn_node = Some(step.node);
         self.caption = crate::app::describe::step_caption(&s.levels, step.node, &loaded.labels);
         if self.display.follow && !self.frame_pending {
             // The frame loop flies there (it asks for the frames while the goal is set).
@@ -103,6 +160,8 @@ impl ThreeFlowApp {
             *p = Some(Upload {
                 version: self.mesh_version,
                 triangles: self.drawn.clone(),
+                from: Arc::new(step.mesh.from),
+                fading: Arc::new(step.mesh.fading),
                 lines: Arc::new(step.strokes),
                 edges: Arc::new(step.mesh.edges),
             });

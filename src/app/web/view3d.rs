@@ -29,34 +29,68 @@ impl ThreeFlowApp {
         }
         // With the mirror on, the main view takes the left half and the back of the
         // model (the camera turned half round, linked to the main one) the right half.
+        // Comparing, the uniform cut takes the right half (the mirror waits meanwhile).
         let full = drawn.rect;
-        let (rect, mirror) = if self.display.mirror {
+        let compare = self.display.compare && self.has_summary();
+        let split = compare || self.display.mirror;
+        let (rect, right) = if split {
             let (l, r) = full.split_left_right_at_fraction(0.5);
             (l, Some(r))
         } else {
             (full, None)
         };
+        let (mirror, compared) = if compare {
+            (None, right)
+        } else {
+            (right, None)
+        };
         self.view_rect = Some(rect);
         self.mirror_rect = mirror;
+        self.compare_rect = compared;
         self.view_aspect = rect.width() / rect.height().max(1.0);
         let back = OrbitCamera {
             yaw: self.camera.yaw + std::f32::consts::PI,
             ..self.camera
         };
-        for (view, camera, r) in [(0, self.camera, Some(rect)), (1, back, mirror)] {
+        let now = now_ms();
+        let warp = self.warp.progress(now);
+        if warp < 1.0 {
+            ui.ctx().request_repaint();
+        }
+        for (view, camera, r) in [
+            (0, self.camera, Some(rect)),
+            (1, back, mirror),
+            (2, self.camera, compared),
+        ] {
             let Some(r) = r else { continue };
+            let slot = if view == 2 { 1 } else { 0 };
             let px = r.size() * ui.ctx().pixels_per_point();
-            let uniforms = self.uniforms_for(&camera, [px.x, px.y]);
+            let uniforms = self.uniforms_for(&camera, [px.x, px.y], warp);
             ui.painter().add(egui_wgpu::Callback::new_paint_callback(
                 r,
                 MeshCallback {
                     uniforms,
                     view,
-                    pending: self.pending.clone(),
+                    slot,
+                    warping: slot == 0 && warp < 1.0,
+                    pending: if slot == 0 {
+                        self.pending.clone()
+                    } else {
+                        self.pending_compare.clone()
+                    },
                 },
             ));
         }
-        if let Some(m) = mirror {
+        let k = self.current_level();
+        let labels = [
+            (mirror, "Mirror: the back of the model".to_string()),
+            (
+                compared,
+                format!("Uniform intervals: the recording cut into {k} equal runs"),
+            ),
+        ];
+        for (r, text) in labels {
+            let Some(m) = r else { continue };
             ui.painter().vline(
                 m.left(),
                 m.y_range(),
@@ -65,7 +99,16 @@ impl ThreeFlowApp {
             ui.painter().text(
                 m.left_top() + Vec2::new(10.0, 40.0),
                 egui::Align2::LEFT_TOP,
-                "Mirror: the back of the model",
+                text,
+                egui::FontId::proportional(14.0),
+                rgb(theme::TEXT),
+            );
+        }
+        if compared.is_some() {
+            ui.painter().text(
+                rect.left_bottom() + Vec2::new(10.0, -12.0),
+                egui::Align2::LEFT_BOTTOM,
+                format!("3DFlow summary: {k} steps"),
                 egui::FontId::proportional(14.0),
                 rgb(theme::TEXT),
             );
@@ -73,7 +116,7 @@ impl ThreeFlowApp {
         view_overlay(ui, full, &v, sent);
     }
 
-    fn uniforms_for(&self, camera: &OrbitCamera, size_px: [f32; 2]) -> MeshUniforms {
+    fn uniforms_for(&self, camera: &OrbitCamera, size_px: [f32; 2], warp: f32) -> MeshUniforms {
         MeshUniforms {
             clip_from_world: camera.clip_from_world(self.view_aspect).to_cols_array_2d(),
             view_from_world: camera.view_from_world().to_cols_array_2d(),
@@ -87,6 +130,7 @@ impl ThreeFlowApp {
                 size_px[0],
                 size_px[1],
             ],
+            warp: [warp, 0.0, 0.0, 0.0],
         }
     }
 

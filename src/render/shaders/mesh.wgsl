@@ -9,6 +9,8 @@ struct Uniforms {
     // vertex colour's alpha (the Matcap highlight); zw: the view's size in pixels (for
     // stroke widths).
     params: vec4<f32>,
+    // x: how far the step's warp has played (0: its start, 1: the mesh after it).
+    warp: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> u: Uniforms;
@@ -38,6 +40,27 @@ fn vs_main(v: VertexIn) -> VertexOut {
     return transform(v);
 }
 
+// The mesh as a step plays: each vertex on its way from where it starts (an added
+// face's corner at the nearest point of the surface the step deleted) to its place.
+struct WarpIn {
+    @location(0) pos: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) color: vec4<f32>,
+    @location(3) start: vec3<f32>,
+};
+
+@vertex
+fn vs_warp(v: WarpIn) -> VertexOut {
+    let t = clamp(u.warp.x, 0.0, 1.0);
+    // Ease in and out.
+    let e = t * t * (3.0 - 2.0 * t);
+    var w: VertexIn;
+    w.pos = mix(v.start, v.pos, e);
+    w.normal = v.normal;
+    w.color = v.color;
+    return transform(w);
+}
+
 // Outline and wireframe: the mesh's own edges, pulled a little towards the eye so that
 // the depth test keeps them on top of the faces they bound and hides those behind.
 @vertex
@@ -47,8 +70,7 @@ fn vs_edge(v: VertexIn) -> VertexOut {
     return out;
 }
 
-@fragment
-fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+fn shaded(in: VertexOut, front: bool) -> vec3<f32> {
     var n = normalize(in.normal_view);
     if (!front) {
         n = -n;
@@ -75,7 +97,19 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
             + vec3<f32>(1.0, 0.95, 0.8) * spec + vec3<f32>(0.9, 0.5, 0.1) * 0.5 * rim;
         rgb = mix(rgb, gold, clamp(in.color.a, 0.0, 1.0));
     }
-    return vec4<f32>(rgb, 1.0);
+    return rgb;
+}
+
+@fragment
+fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    return vec4<f32>(shaded(in, front), 1.0);
+}
+
+// The faces a step deletes, fading out as it plays.
+@fragment
+fn fs_fade(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    let t = clamp(u.warp.x, 0.0, 1.0);
+    return vec4<f32>(shaded(in, front), 1.0 - t);
 }
 
 // Brush strokes as screen-space quads of a real width (WebGL2 and WebGPU draw 1-px lines
