@@ -794,6 +794,114 @@ await test("mirror view: the back of the model beside the front, turning with it
   } finally { await browser.close(); }
 });
 
+await test("change view: Before, Change, After; the selected step's coverage runs through every row", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1440, height: 900 });
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    // A step that changes part of the mesh (not a subdivision of all of it).
+    let after = null;
+    for (let k = 5; k >= 0 && !after; k--) {
+      const s = await afterDraw(page, () => page.evaluate((k) => window.threedflow.select(6, k), k));
+      if (s.stepAdded > 0 && s.stepAdded < s.faces / 2) after = s;
+    }
+    assert(after, "a step of level 6 that changes part of the mesh");
+    const l = await layoutOf(page);
+    const a = PNG.sync.read(await page.screenshot());
+    const c = await afterDraw(page, () => page.mouse.click(...center(l.changeButton)));
+    assert(c.show === "change" && !c.before, `the Change button shows the change: ${c.show}`);
+    const want = c.stepAdded > 0 ? c.stepAdded : c.stepDeleted;
+    assert(c.faces === want && c.faces < after.faces,
+      `Change draws the step's ${want} faces only (after draws ${after.faces}): ${c.faces}`);
+    const b = PNG.sync.read(await page.screenshot({ path: path.join(out, "change-view.png") }));
+    assert(diffFraction(a, b, rectOf(l.view)) > 0.02, "the change alone looks unlike the whole mesh");
+    const bf = await afterDraw(page, () => page.mouse.click(...center(l.beforeButton)));
+    assert(bf.show === "before" && bf.before, "Before");
+    const af = await afterDraw(page, () => page.mouse.click(...center(l.afterButton)));
+    assert(af.show === "after" && af.faces === after.faces, "After again");
+    // The coverage band: through every row in sight, its edges where the step is.
+    const lay = await layoutOf(page);
+    const rows = lay.rows;
+    assert(lay.coverage && lay.coverage.y <= rows[0].y + 1 &&
+      lay.coverage.y + lay.coverage.height >= rows[rows.length - 1].y + rows[rows.length - 1].height - 1,
+      `the band runs through the rows: ${JSON.stringify(lay.coverage)}`);
+    // On the top row (the whole session, one step) the band tints only the step's part.
+    const img = PNG.sync.read(await page.screenshot({ path: path.join(out, "coverage.png") }));
+    const top = rows[0], y = Math.round(top.y + top.height / 2);
+    const px = (x) => { const i = (y * img.width + Math.round(x)) * 4; return [img.data[i], img.data[i + 1], img.data[i + 2]]; };
+    const inBand = px(lay.coverage.x + lay.coverage.width / 2);
+    const outside = [top.x + 3, top.x + top.width - 3].filter((x) => x < lay.coverage.x - 2 || x > lay.coverage.x + lay.coverage.width + 2).map(px);
+    assert(outside.length > 0 && outside.every((o) => inBand[0] - o[0] > 8 && inBand[0] > inBand[2] + 8),
+      `the band tints level 1 where the step is: ${inBand} vs ${JSON.stringify(outside)}`);
+    // Another step moves it.
+    const before = lay.coverage.x;
+    await afterDraw(page, () => page.evaluate((k) => window.threedflow.select(6, k === 0 ? 5 : 0), after.step));
+    const moved = (await layoutOf(page)).coverage;
+    assert(Math.abs(moved.x - before) > 2, `the band follows the selection: ${before} → ${moved.x}`);
+  } finally { await browser.close(); }
+});
+
+await test("warp: a new step morphs from before to after over the set time", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1200, height: 800 });
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 2)));
+    const l = await layoutOf(page);
+    // As a visitor: the settings' checkbox.
+    await page.mouse.click(...center(l.interpolateBox));
+    await waitFor(page, (s) => s.interpolate === true, "interpolate on", 10000);
+    await page.evaluate(() => window.threedflow.set({ warpMs: 5000 }));
+    await waitFor(page, (s) => s.warpMs === 5000, "warpMs", 10000);
+    const still = PNG.sync.read(await page.screenshot());
+    await page.keyboard.press("ArrowRight");
+    const mid = await waitFor(page, (s) => s.step === 3 && s.warp > 0 && s.warp < 0.6, "the warp under way", 20000);
+    const m = PNG.sync.read(await page.screenshot({ path: path.join(out, "warp-mid.png") }));
+    const end = await waitFor(page, (s) => s.step === 3 && s.warp === 1, "the warp at its end", 30000);
+    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+    const e = PNG.sync.read(await page.screenshot({ path: path.join(out, "warp-end.png") }));
+    const midVsEnd = diffFraction(m, e, rectOf(l.view));
+    assert(midVsEnd > 0.002, `mid-warp (${mid.warp.toFixed(2)}) differs from its end: ${(100 * midVsEnd).toFixed(2)}%`);
+    assert(end.faces > 0 && end.stepAdded > 0, "the step adds faces");
+    // Off: a new step jumps (no warp plays).
+    await page.evaluate(() => window.threedflow.set({ interpolate: false }));
+    await afterDraw(page, () => page.keyboard.press("ArrowRight"));
+    const off = await status(page);
+    assert(off.interpolate === false && off.warp === 1, `no warp when off: ${off.warp}`);
+    void still;
+  } finally { await browser.close(); }
+});
+
+await test("compare with uniform intervals: the same number of steps cut evenly, beside the summary", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1440, height: 900 });
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(6, 1)));
+    const before = await layoutOf(page);
+    const s = await afterDraw(page, () => page.mouse.click(...center(before.compareBox)));
+    assert(s.compare === true && s.uniform && s.uniform.steps === 6 && s.uniform.step === 1,
+      `the uniform run beside step 2 of 6: ${JSON.stringify(s.uniform)}`);
+    const l = await layoutOf(page);
+    assert(l.compareView && Math.abs(l.view.w - before.view.w / 2) < 2, "the views share the width");
+    const img = await page.screenshot({ path: path.join(out, "compare.png") });
+    const left = stats(img, rectOf(l.view)), right = stats(img, rectOf(l.compareView));
+    assert(left.std > 8 && right.std > 8, `both sides draw the model: ${left.std.toFixed(1)} ${right.std.toFixed(1)}`);
+    assert(s.uniform.faces > 0, "the uniform side draws faces");
+    // A click on a run of the uniform row selects the step beside it.
+    assert(l.uniformRow, "the uniform row under the strip");
+    const r = l.uniformRow;
+    const t = await afterDraw(page, () => page.mouse.click(Math.round(r.x + r.width * 0.95), Math.round(r.y + r.height / 2)));
+    assert(t.step === 5 && t.uniform.step === 5, `the last run selects the last step: ${t.step} ${JSON.stringify(t.uniform)}`);
+    // A finer level cuts finer; off, the view is whole again.
+    const f = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(12, 4)));
+    assert(f.uniform.steps === 12 && f.uniform.step === 4, `12 runs: ${JSON.stringify(f.uniform)}`);
+    await page.evaluate(() => window.threedflow.set({ compare: false }));
+    await page.waitForFunction(() => !window.threedflow.layout().compareView && !window.threedflow.layout().uniformRow);
+    assert((await status(page)).uniform === null, "no uniform run when off");
+  } finally { await browser.close(); }
+});
+
 await test("timeline: a drag along a row scrubs through its steps", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1440, height: 900 });
   try {

@@ -124,7 +124,9 @@ pub fn timeline(
     } else {
         0.0
     };
-    let max_h = (ui.available_height() - strip_h - caption_h - 8.0).max(40.0);
+    // Room for the strip of snapshots (and the uniform cut's row, when comparing).
+    let strips = if s.uniform.is_some() { 2.0 } else { 1.0 };
+    let max_h = (ui.available_height() - strips * (strip_h + caption_h) - 8.0).max(40.0);
     let total_rect = ui.available_rect_before_wrap();
     // Scroll to the selection when it moved to another row or the rows' room changed.
     let now = (s.view.row, max_h.round() as i32);
@@ -416,19 +418,19 @@ fn uniform_row(
     h: f32,
     cmds: &mut Vec<Command>,
 ) -> Rect {
+    let runs = u.edges.len().saturating_sub(1);
+    ui.horizontal(|ui| {
+        ui.add_space(label_w);
+        ui.small(format!(
+            "The recording cut into {runs} equal runs (compared on the right; the run beside \
+             the selected step in gold)"
+        ));
+    });
     let (full, resp) = ui.allocate_exact_size(Vec2::new(width, h), Sense::click());
     let rect = Rect::from_min_max(Pos2::new(full.left() + label_w, full.top()), full.max);
-    ui.painter().text(
-        Pos2::new(full.left() + label_w - 4.0, full.center().y),
-        egui::Align2::RIGHT_CENTER,
-        "=",
-        egui::FontId::monospace(theme::MIN_TEXT_PX),
-        rgb(theme::WEAK_TEXT),
-    );
     let p = ui.painter_at(rect);
     p.rect_filled(rect, 0.0, Color32::from_gray(25));
     let x = |d: u32| rect.left() + d as f32 / n.max(1) as f32 * rect.width();
-    let runs = u.edges.len().saturating_sub(1);
     // Run j covers [edges[j], edges[j + 1]) of the recorded order, the first from 0.
     let span = |j: usize| (if j == 0 { 0 } else { u.edges[j] }, u.edges[j + 1]);
     for j in 0..runs {

@@ -237,6 +237,12 @@ impl ThreeFlowApp {
         if let Some(r) = self.compare_rect {
             set(&layout, "compareView", &rect_js(r));
         }
+        if let Some(r) = self.timeline.uniform {
+            set(&layout, "uniformRow", &rect_js(r));
+        }
+        if let Some(r) = self.timeline.coverage {
+            set(&layout, "coverage", &rect_js(r));
+        }
         for (name, r) in &self.controls {
             set(&layout, name, &rect_js(*r));
         }

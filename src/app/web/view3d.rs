@@ -106,8 +106,8 @@ impl ThreeFlowApp {
         }
         if compared.is_some() {
             ui.painter().text(
-                rect.left_bottom() + Vec2::new(10.0, -12.0),
-                egui::Align2::LEFT_BOTTOM,
+                rect.left_top() + Vec2::new(10.0, 40.0),
+                egui::Align2::LEFT_TOP,
                 format!("3DFlow summary: {k} steps"),
                 egui::FontId::proportional(14.0),
                 rgb(theme::TEXT),
