@@ -358,7 +358,13 @@ fn pick() {
     let mut faces = 0;
     for k in 0..5 {
         let t = Instant::now();
-        let drawn = drawn_faces(&session, &sum.levels, &index, node, false);
+        let drawn = drawn_faces(
+            &session,
+            &sum.levels,
+            &index,
+            node,
+            threedflow::app::command::Show::After,
+        );
         let at = glam::DVec3::new(0.3 + 0.1 * k as f64, 0.45, 0.0);
         let hit = filter.pick(&session, &drawn, o, at - o, 1.0 / 12.0, false);
         assert!(hit.is_some(), "the ray hits the grid");

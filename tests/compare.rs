@@ -69,7 +69,7 @@ fn each_run_shows_the_recording_at_its_end_and_what_its_edits_did() {
                 let levels = c.levels();
                 let index = ReplayIndex::new(&s, levels);
                 let mut view = ViewState::new(levels, false);
-                let row = view.row_of_level(c.runs()).unwrap();
+                let row = view.row_of_level(c.runs()).expect("the cut's row");
                 view.apply(
                     levels,
                     threedflow::app::state::Command::Select { row, step: run },

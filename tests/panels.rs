@@ -147,7 +147,7 @@ fn the_selected_steps_coverage_runs_through_every_row() {
         h.run();
         let d = &h.state().drawn;
         let band = d.coverage.expect("a coverage band");
-        let (top, bottom) = (d.rows[0].1.top(), d.rows.last().unwrap().1.bottom());
+        let (top, bottom) = (d.rows[0].1.top(), d.rows[d.rows.len() - 1].1.bottom());
         assert!(
             band.top() <= top + 0.5 && band.bottom() >= bottom - 0.5,
             "{band:?} spans the rows"
@@ -168,7 +168,7 @@ fn the_selected_steps_coverage_runs_through_every_row() {
 fn a_click_on_a_uniform_run_selects_the_step_beside_it() {
     let mut page = Page::new(12, false);
     // Level 4 selected; the recording (12 snapshots) cut into 4 runs.
-    let row = page.view.row_of_level(4).unwrap();
+    let row = page.view.row_of_level(4).expect("level 4");
     page.view
         .apply(&page.levels, Command::Select { row, step: 0 });
     let edges = threedflow::flow::uniform::uniform_edges(12, 4);

@@ -310,7 +310,7 @@ fn the_change_view_draws_only_what_the_step_changed() {
         *finest
             .iter()
             .find(|&&t| sum.levels.deltas(t) == [d])
-            .unwrap()
+            .expect("each edit is a step of the finest level")
     };
     let change = StepView {
         show: Show::Change,

@@ -124,3 +124,57 @@ impl SpatialFilter {
         self.version += 1;
     }
 }
+/// `segments` points of the circle of `radius` around `center` in the plane across
+/// `normal`: the hover preview of the region a click would select.
+pub fn ring(
+    center: glam::Vec3,
+    normal: glam::Vec3,
+    radius: f32,
+    segments: usize,
+) -> Vec<glam::Vec3> {
+    let n = normal.normalize_or_zero();
+    let n = if n == glam::Vec3::ZERO {
+        glam::Vec3::Z
+    } else {
+        n
+    };
+    let (u, v) = n.any_orthonormal_pair();
+    (0..segments)
+        .map(|k| {
+            let a = k as f32 / segments as f32 * std::f32::consts::TAU;
+            center + (u * a.cos() + v * a.sin()) * radius
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ring;
+    use glam::Vec3;
+
+    #[test]
+    fn the_hover_ring_lies_in_the_plane_across_the_normal_at_the_radius() {
+        for (c, n, r) in [
+            (Vec3::new(0.2, 0.5, 0.1), Vec3::new(0.0, 0.0, 2.0), 0.1),
+            (Vec3::ZERO, Vec3::new(1.0, -1.0, 0.3), 0.04),
+            (Vec3::ONE, Vec3::ZERO, 0.2),
+        ] {
+            let pts = ring(c, n, r, 48);
+            assert_eq!(pts.len(), 48);
+            let axis = if n == Vec3::ZERO {
+                Vec3::Z
+            } else {
+                n.normalize_or_zero()
+            };
+            for p in &pts {
+                assert!(((*p - c).length() - r).abs() < 1e-5);
+                assert!((*p - c).dot(axis).abs() < 1e-5);
+            }
+            // Evenly round: neighbours equally far apart.
+            let d0 = pts[0].distance(pts[1]);
+            assert!(pts
+                .windows(2)
+                .all(|w| (w[0].distance(w[1]) - d0).abs() < 1e-4));
+        }
+    }
+}

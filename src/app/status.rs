@@ -72,6 +72,9 @@ pub struct FilterStatus {
     pub dimmed_steps: usize,
     /// The last pick, from the click to the filter set (ms).
     pub pick_ms: Option<f64>,
+    /// The point under the pointer where the hover ring (the region a click would
+    /// select) is drawn, in normalized units; null when none is.
+    pub hover: Option<[f32; 3]>,
 }
 
 /// The uniform run shown beside the summary's step (Compare).

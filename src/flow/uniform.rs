@@ -66,8 +66,11 @@ mod tests {
                 assert_eq!(e.len(), k + 1);
                 assert_eq!((e[0], e[k]), (1, n as u32));
                 let lens: Vec<u32> = e.windows(2).map(|w| w[1] - w[0]).collect();
-                let (lo, hi) = (lens.iter().min().unwrap(), lens.iter().max().unwrap());
-                assert!(*lo >= 1 && hi - lo <= 1, "n {n} k {k}: {lens:?}");
+                let (lo, hi) = (
+                    lens.iter().min().copied().unwrap_or(0),
+                    lens.iter().max().copied().unwrap_or(0),
+                );
+                assert!(lo >= 1 && hi - lo <= 1, "n {n} k {k}: {lens:?}");
                 let levels = uniform_levels(n, k);
                 let order: Vec<u32> = (0..n as u32).collect();
                 assert_eq!(levels.order(), &order[..], "recorded order");

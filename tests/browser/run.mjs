@@ -658,6 +658,18 @@ await test("spatial filter: a click on the model keeps the steps that changed th
     const plain = PNG.sync.read(await page.screenshot());
     // Whole pixels: a mouse event's position is (a JS pick() may be fractional).
     const [cx, cy] = center(layout.view).map(Math.round);
+    // Hovering shows the circle a click would select, on the surface under the pointer.
+    await page.mouse.move(cx, cy + 40);
+    const h = await waitFor(page, (s) => s.filter.hover !== null, "the hover ring", 20000);
+    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+    const ringed = PNG.sync.read(await page.screenshot({ path: path.join(out, "filter-hover.png") }));
+    const near = { x: cx - 200, y: cy + 40 - 200, width: 400, height: 400 };
+    const ringDiff = diffFraction(plain, ringed, near);
+    assert(ringDiff > 0.004 && diffFraction(plain, ringed, view) < 0.2,
+      `a ring around the pointer, the rest unchanged: ${(100 * ringDiff).toFixed(2)}% near it`);
+    assert(h.filter.regions === 0, "hovering selects nothing");
+    await page.mouse.move(view.x + 20, view.y + view.height - 20);
+    await waitFor(page, (s) => s.filter.hover === null, "no ring beside the model", 20000);
     // A click on the middle of the model.
     const s1 = await afterDraw(page, () => page.mouse.click(cx, cy + 40));
     const f1 = s1.filter;

@@ -95,37 +95,72 @@ impl ThreeFlowApp {
 }
 
 impl ThreeFlowApp {
-    /// The spatial filter at page point (x, y): the ray from the eye through it, against
-    /// the faces on screen.
-    fn pick(&mut self, x: f32, y: f32, add: bool) {
-        let (Some(rect), Some(l)) = (self.view_rect, self.loaded.as_mut()) else {
-            return;
-        };
-        let Some(s) = l.summary.as_mut() else { return };
+    /// The ray from the eye through page point (x, y) of the main view, if it is on it.
+    fn ray_at(&self, x: f32, y: f32) -> Option<(glam::DVec3, glam::DVec3)> {
+        let rect = self.view_rect?;
         let ndc_x = (x - rect.left()) / rect.width() * 2.0 - 1.0;
         let ndc_y = 1.0 - (y - rect.top()) / rect.height() * 2.0;
         if !(-1.0..=1.0).contains(&ndc_x) || !(-1.0..=1.0).contains(&ndc_y) {
+            return None;
+        }
+        let (o, d) = self.camera.ray(self.view_aspect, ndc_x, ndc_y);
+        Some((o.as_dvec3(), d.as_dvec3()))
+    }
+
+    /// Makes `drawn_faces` the faces on screen, indexed by face id (kept while the step
+    /// and the view stay); false without a summary.
+    fn faces_on_screen(&mut self) -> bool {
+        let Some(l) = self.loaded.as_mut() else {
+            return false;
+        };
+        let Some(s) = l.summary.as_mut() else {
+            return false;
+        };
+        let node = s.view.selected(&s.levels);
+        let key = (self.job, node, self.display.show);
+        if !matches!(&self.drawn_faces, Some((k, _)) if *k == key) {
+            let faces = crate::app::step_cache::drawn_faces(
+                &l.session,
+                &s.levels,
+                &s.index,
+                node,
+                self.display.show,
+            );
+            self.drawn_faces = Some((key, faces));
+        }
+        true
+    }
+
+    /// The spatial filter at page point (x, y): the ray from the eye through it, against
+    /// the faces on screen.
+    fn pick(&mut self, x: f32, y: f32, add: bool) {
+        let Some((o, d)) = self.ray_at(x, y) else {
+            return;
+        };
+        let t0 = now_ms();
+        if !self.faces_on_screen() {
             return;
         }
-        let t0 = now_ms();
-        let (o, d) = self.camera.ray(self.view_aspect, ndc_x, ndc_y);
-        let node = s.view.selected(&s.levels);
-        let drawn = crate::app::step_cache::drawn_faces(
-            &l.session,
-            &s.levels,
-            &s.index,
-            node,
-            self.display.show,
-        );
-        l.filter.pick(
-            &l.session,
-            &drawn,
-            o.as_dvec3(),
-            d.as_dvec3(),
-            self.filter_radius,
-            add,
-        );
+        let (Some(l), Some((_, drawn))) = (self.loaded.as_mut(), &self.drawn_faces) else {
+            return;
+        };
+        let Some(s) = l.summary.as_mut() else { return };
+        l.filter
+            .pick(&l.session, drawn, o, d, self.filter_radius, add);
         s.view.set_filter(l.filter.touched());
         self.pick_ms = Some(now_ms() - t0);
+    }
+
+    /// The point of the mesh under page point (x, y), and its face's normal: where the
+    /// hover ring goes.
+    pub(super) fn surface_at(&mut self, x: f32, y: f32) -> Option<(glam::Vec3, glam::Vec3)> {
+        let (o, d) = self.ray_at(x, y)?;
+        if !self.faces_on_screen() {
+            return None;
+        }
+        let (l, (_, drawn)) = (self.loaded.as_mut()?, self.drawn_faces.as_ref()?);
+        let hit = l.filter.hit(&l.session, drawn, o, d)?;
+        let n = crate::flow::view::newell_normal(&l.session, hit.face);
+        Some((hit.point.as_vec3(), n.as_vec3()))
     }
 }

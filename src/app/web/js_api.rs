@@ -120,6 +120,7 @@ impl ThreeFlowApp {
             radius: self.filter_radius * extent,
             pick_ms: self.pick_ms,
             dimmed_steps: self.dimmed_steps,
+            hover: self.hover.map(|h| h.to_array()),
             ..FilterStatus::default()
         };
         if let Some(l) = &self.loaded {

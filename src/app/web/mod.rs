@@ -145,6 +145,10 @@ pub struct ThreeFlowApp {
     view_aspect: f32,
     /// The step on screen in words (its snapshots and tools), made when it is drawn.
     caption: String,
+    /// The faces on screen (what a pick or the hover ring may hit), for (job, node, show).
+    drawn_faces: Option<((u64, u32, Show), Vec<bool>)>,
+    /// Where the hover ring is (the point under the pointer), in normalized units.
+    hover: Option<glam::Vec3>,
     /// The selected step's warp from before to after (interpolation).
     warp: crate::app::warp::Warp,
     /// The tree node last drawn (a new one starts a warp).
@@ -288,6 +292,8 @@ impl ThreeFlowApp {
             camera_goal: None,
             warp: Default::default(),
             drawn_node: None,
+            drawn_faces: None,
+            hover: None,
             dimmed_steps: 0,
             worker_seconds: None,
             read_seconds: None,

@@ -113,7 +113,53 @@ impl ThreeFlowApp {
                 rgb(theme::TEXT),
             );
         }
+        self.hover_ring(ui, rect);
         view_overlay(ui, full, &v, sent);
+    }
+
+    /// The hover preview of the spatial filter: the circle a click would select, on the
+    /// surface under the pointer (a mouse over the main view, no button down).
+    fn hover_ring(&mut self, ui: &egui::Ui, rect: Rect) {
+        self.hover = None;
+        let pos = ui.input(|i| {
+            (!i.pointer.any_down() && !i.any_touches())
+                .then(|| i.pointer.hover_pos())
+                .flatten()
+        });
+        let Some(pos) = pos.filter(|p| rect.contains(*p) && self.has_summary()) else {
+            return;
+        };
+        let Some((at, normal)) = self.surface_at(pos.x, pos.y) else {
+            return;
+        };
+        self.hover = Some(at);
+        let clip = self.camera.clip_from_world(self.view_aspect);
+        let ring: Vec<egui::Pos2> =
+            crate::app::filter::ring(at, normal, self.filter_radius as f32, 64)
+                .into_iter()
+                .filter_map(|p| {
+                    let c = clip * p.extend(1.0);
+                    (c.w > 1e-6).then(|| {
+                        egui::pos2(
+                            rect.left() + (c.x / c.w + 1.0) * 0.5 * rect.width(),
+                            rect.top() + (1.0 - c.y / c.w) * 0.5 * rect.height(),
+                        )
+                    })
+                })
+                .collect();
+        if ring.len() < 3 {
+            return;
+        }
+        let p = ui.painter().with_clip_rect(rect);
+        p.add(egui::Shape::closed_line(
+            ring.clone(),
+            Stroke::new(4.0, Color32::from_black_alpha(140)),
+        ));
+        // White over a dark band: seen on the grey surface and on the gold highlight.
+        p.add(egui::Shape::closed_line(
+            ring,
+            Stroke::new(2.0, Color32::from_gray(245)),
+        ));
     }
 
     fn uniforms_for(&self, camera: &OrbitCamera, size_px: [f32; 2], warp: f32) -> MeshUniforms {
