@@ -277,6 +277,7 @@ fn settings_harness() -> Harness<'static, SettingsPage> {
                     busy: false,
                     simplify: p.simplify,
                     display: p.display,
+                    artist_views: 0,
                     renderer: "webgl",
                     filter: FilterSettings {
                         radius: 0.1,

@@ -73,6 +73,8 @@ pub struct Display {
     pub interpolate: bool,
     /// How long that warp takes, in milliseconds (during playback at most a step's time).
     pub warp_ms: u16,
+    /// The camera takes the artist's own view of each step (the sidecars' `view`).
+    pub artist_view: bool,
     /// Beside the summary, the same number of steps cut uniformly from the recording
     /// (Fig. 8); the mirrored view waits while it is on.
     pub compare: bool,
@@ -94,6 +96,7 @@ impl Default for Display {
             interpolate: false,
             warp_ms: 700,
             compare: false,
+            artist_view: false,
         }
     }
 }
@@ -125,6 +128,8 @@ pub enum Setting {
     WarpMs(u16),
     /// [`Display::compare`].
     Compare(bool),
+    /// [`Display::artist_view`].
+    ArtistView(bool),
     /// [`Display::matcap`].
     Matcap(bool),
 }
@@ -145,6 +150,7 @@ impl Display {
             Setting::Matcap(v) => self.matcap = v,
             Setting::Interpolate(v) => self.interpolate = v,
             Setting::Compare(v) => self.compare = v,
+            Setting::ArtistView(v) => self.artist_view = v,
             Setting::WarpMs(v) => self.warp_ms = v.clamp(MIN_WARP_MS, MAX_WARP_MS),
         }
         self
@@ -184,6 +190,7 @@ impl Display {
         push(self.mirror, other.mirror, Setting::Mirror);
         push(self.interpolate, other.interpolate, Setting::Interpolate);
         push(self.compare, other.compare, Setting::Compare);
+        push(self.artist_view, other.artist_view, Setting::ArtistView);
         if self.warp_ms != other.warp_ms {
             out.push(Setting::WarpMs(other.warp_ms));
         }
@@ -309,6 +316,7 @@ mod tests {
             interpolate: i & 16 != 0,
             warp_ms: [700, 100, 2500][(i / 3) % 3],
             compare: i & 8 != 0,
+            artist_view: i & 4 != 0,
         };
         let fields = |a: &Display, b: &Display| {
             [
@@ -325,6 +333,7 @@ mod tests {
                 a.interpolate != b.interpolate,
                 a.warp_ms != b.warp_ms,
                 a.compare != b.compare,
+                a.artist_view != b.artist_view,
             ]
             .iter()
             .filter(|&&d| d)

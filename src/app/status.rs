@@ -142,6 +142,10 @@ pub struct Status {
     pub warp: f32,
     /// The uniform intervals are shown beside the summary.
     pub compare: bool,
+    /// The camera takes the artist's view of each step.
+    pub artist_view: bool,
+    /// Snapshots whose sidecar holds the artist's view.
+    pub artist_views: usize,
     /// The uniform run on screen, while comparing.
     pub uniform: Option<UniformStatus>,
     /// The share of the step's strokes kept by the annotation filter, 0 to 1.
@@ -237,6 +241,8 @@ mod tests {
             warp_ms: 700,
             warp: 1.0,
             compare: false,
+            artist_view: false,
+            artist_views: 0,
             uniform: None,
             before: false,
             show: "after",
@@ -296,6 +302,8 @@ mod tests {
             "warpMs",
             "warp",
             "compare",
+            "artistView",
+            "artistViews",
             "uniform",
             "before",
             "show",

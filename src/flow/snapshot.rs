@@ -38,6 +38,9 @@ pub struct Annotation {
     pub tool: Option<String>,
     /// Brush strokes.
     pub strokes: Vec<Stroke>,
+    /// The artist's view when the snapshot was saved: a world → view matrix, row by row
+    /// (Blender's `region_3d.view_matrix`, in the snapshot's own coordinates).
+    pub view: Option<[[f64; 4]; 4]>,
 }
 
 /// What importing one snapshot found.

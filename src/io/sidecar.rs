@@ -16,6 +16,9 @@ pub struct SidecarRecord {
     /// Brush strokes.
     #[serde(default)]
     pub strokes: Vec<StrokeRecord>,
+    /// The artist's view (world → view, row by row).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub view: Option<[[f64; 4]; 4]>,
 }
 
 /// One stroke of a [`SidecarRecord`].
@@ -43,6 +46,7 @@ impl From<&Annotation> for SidecarRecord {
                     points: s.points.clone(),
                 })
                 .collect(),
+            view: a.view,
         }
     }
 }
@@ -60,6 +64,7 @@ impl From<SidecarRecord> for Annotation {
                     points: s.points,
                 })
                 .collect(),
+            view: r.view,
         }
     }
 }
@@ -115,5 +120,53 @@ pub fn read_sidecar(entry: &str, bytes: &[u8]) -> Result<Annotation, String> {
             });
         }
     }
-    Ok(Annotation { tool, strokes })
+    // A view is kept only when it is 4 rows of 4 finite numbers.
+    let view = v.get("view").and_then(Value::as_array).and_then(|rows| {
+        let mut m = [[0.0; 4]; 4];
+        if rows.len() != 4 {
+            return None;
+        }
+        for (i, row) in rows.iter().enumerate() {
+            let row = row.as_array().filter(|r| r.len() == 4)?;
+            for (j, x) in row.iter().enumerate() {
+                m[i][j] = x.as_f64().filter(|x| x.is_finite())?;
+            }
+        }
+        Some(m)
+    });
+    Ok(Annotation {
+        tool,
+        strokes,
+        view,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_view_matrix_is_read_kept_through_a_round_trip_and_a_bad_one_dropped() {
+        let json = r#"{"tool":"sculpt.brush_stroke","view":[[1,0,0,0],[0,0,1,-0.5],[0,-1,0,-7],[0,0,0,1]],
+            "strokes":[{"brush":"Draw","points":[[0,0,0],[1,0,0]]}]}"#;
+        let a = read_sidecar("0001.json", json.as_bytes()).expect("a sidecar");
+        let want = [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, -0.5],
+            [0.0, -1.0, 0.0, -7.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ];
+        assert_eq!(a.view, Some(want));
+        assert_eq!(a.strokes.len(), 1);
+        let back = read_sidecar("x.json", write_sidecar(&a).as_bytes()).expect("written back");
+        assert_eq!(back, a);
+        for bad in [
+            r#"{"view":[[1,0,0],[0,1,0],[0,0,1]]}"#,
+            r#"{"view":[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,"x"]]}"#,
+            r#"{"view":"front"}"#,
+        ] {
+            let a = read_sidecar("bad.json", bad.as_bytes()).expect("still a sidecar");
+            assert_eq!(a.view, None, "{bad}");
+        }
+    }
 }

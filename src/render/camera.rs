@@ -186,6 +186,61 @@ impl OrbitCamera {
 }
 
 /// Two axes orthogonal to `up`.
+/// The eye and the direction of view of a world → view matrix given row by row (a
+/// sidecar's `view`, Blender's `view_matrix`: the eye looks down its view space's −Z).
+/// None when its rotation part is degenerate or a number is not finite.
+pub fn eye_of_view_matrix(rows: &[[f64; 4]; 4]) -> Option<(glam::DVec3, glam::DVec3)> {
+    use glam::DVec3;
+    let r = [0, 1, 2].map(|i| DVec3::new(rows[i][0], rows[i][1], rows[i][2]));
+    let t = DVec3::new(rows[0][3], rows[1][3], rows[2][3]);
+    // eye = −Rᵀ t; the view's −Z in world space is −(third row of R).
+    let eye = -(r[0] * t.x + r[1] * t.y + r[2] * t.z);
+    let forward = (-r[2]).normalize_or_zero();
+    (eye.is_finite() && forward != DVec3::ZERO && r[0].cross(r[1]).length() > 1e-6)
+        .then_some((eye, forward))
+}
+
+/// The artist's view at the latest of `deltas` (recorded order) whose sidecar has one:
+/// the eye in the session's normalized space and the direction of view.
+pub fn artist_view(session: &crate::flow::Session, deltas: &[u32]) -> Option<(Vec3, Vec3)> {
+    let d = deltas
+        .iter()
+        .copied()
+        .filter(|&d| {
+            session
+                .snapshots
+                .get(d as usize)
+                .and_then(|s| s.annotation.as_ref())
+                .is_some_and(|a| a.view.is_some())
+        })
+        .max()?;
+    let rows = session.snapshots[d as usize].annotation.as_ref()?.view?;
+    let (eye, forward) = eye_of_view_matrix(&rows)?;
+    Some((session.normalize(eye).as_vec3(), forward.as_vec3()))
+}
+
+impl OrbitCamera {
+    /// This camera moved to look from `eye` along `forward`, its target the point of
+    /// that line nearest to `focus` (at least a tenth of the model's radius ahead); the
+    /// pitch clamped short of the poles as an orbit is.
+    pub fn look_along(&self, eye: Vec3, forward: Vec3, focus: Vec3) -> OrbitCamera {
+        let f = forward.normalize_or_zero();
+        if f == Vec3::ZERO || !eye.is_finite() {
+            return *self;
+        }
+        let distance = (focus - eye).dot(f).max(0.1 * self.model_radius.max(1e-3));
+        let dir = -f;
+        let (a, b) = basis(self.up);
+        OrbitCamera {
+            target: eye + f * distance,
+            distance,
+            yaw: dir.dot(b).atan2(dir.dot(a)),
+            pitch: dir.dot(self.up).clamp(-1.0, 1.0).asin().clamp(-1.55, 1.55),
+            ..*self
+        }
+    }
+}
+
 fn basis(up: Vec3) -> (Vec3, Vec3) {
     let a = if up.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
     let b = up.cross(a).normalize_or_zero();
@@ -196,6 +251,30 @@ fn basis(up: Vec3) -> (Vec3, Vec3) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_artists_view_matrix_becomes_the_same_eye_and_direction() {
+        for (eye, target) in [
+            (Vec3::new(3.0, -4.0, 2.0), Vec3::new(0.5, 0.5, 0.5)),
+            (Vec3::new(-1.0, 0.2, 0.4), Vec3::new(0.6, 0.3, 0.45)),
+            (Vec3::new(0.5, 0.5, -3.0), Vec3::new(0.5, 0.6, 0.5)),
+        ] {
+            // A world → view matrix as Blender writes it, row by row.
+            let m = glam::camera::rh::view::look_at_mat4(eye, target, Vec3::Z);
+            let rows: [[f64; 4]; 4] = std::array::from_fn(|i| m.row(i).as_dvec4().to_array());
+            let (e, f) = eye_of_view_matrix(&rows).expect("a view");
+            assert!((e.as_vec3() - eye).length() < 1e-4, "{e} vs {eye}");
+            let want = (target - eye).normalize_or_zero();
+            assert!(f.as_vec3().dot(want) > 0.99999, "{f} vs {want}");
+            let c = OrbitCamera::default().look_along(e.as_vec3(), f.as_vec3(), Vec3::splat(0.5));
+            assert!((c.eye() - eye).length() < 1e-3, "{} vs {eye}", c.eye());
+            let looks = (c.target - c.eye()).normalize_or_zero();
+            assert!(looks.dot(want) > 0.9999, "{looks} vs {want}");
+        }
+        let mut flat = [[0.0; 4]; 4];
+        flat[3][3] = 1.0;
+        assert!(eye_of_view_matrix(&flat).is_none(), "a degenerate matrix");
+    }
 
     #[test]
     fn centring_on_an_edit_frames_it_and_flies_there() {

@@ -914,6 +914,54 @@ await test("compare with uniform intervals: the same number of steps cut evenly,
   } finally { await browser.close(); }
 });
 
+await test("the artist's view: the camera looks at each step as the sidecar's view matrix says", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1200, height: 800 });
+  try {
+    await waitFirstJob(page);
+    // A cube, then three edits, each snapshot with the view the artist had (a world → view
+    // matrix, row by row, as the Blender recorder writes it).
+    const v = [[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1], [-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, 1, 1]];
+    const faces = "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+    const eyes = [[6, 0, 1], [0, -6, 2], [-4, 4, 3], [3, 3, -4]];
+    const sub = (a, b) => a.map((x, i) => x - b[i]);
+    const dot = (a, b) => a.reduce((s, x, i) => s + x * b[i], 0);
+    const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+    const unit = (a) => a.map((x) => x / Math.hypot(...a));
+    const files = [];
+    const dirs = [];
+    eyes.forEach((eye, k) => {
+      const pos = v.map((p, i) => (i === k + 2 ? p.map((x) => x * 1.6) : p));
+      const obj = pos.map((p) => `v ${p.join(" ")}`).join("\n") + "\n" + faces;
+      const f = unit(sub([0, 0, 0], eye)), sv = unit(cross(f, [0, 0, 1])), u = cross(sv, f);
+      const view = [[...sv, -dot(sv, eye)], [...u, -dot(u, eye)], [...f.map((x) => -x), dot(f, eye)], [0, 0, 0, 1]];
+      files.push({ name: `000${k}.obj`, text: obj });
+      files.push({ name: `000${k}.json`, text: JSON.stringify({ tool: "sculpt.brush_stroke", view }) });
+      dirs.push(f.map((x) => -x));
+    });
+    await afterJob(page, () => dropFiles(page, files));
+    const s0 = await drawn(page);
+    assert(s0.artistViews === 4 && s0.snapshots === 4, `4 snapshots with a view: ${s0.artistViews}`);
+    const l = await layoutOf(page);
+    await page.mouse.click(...center(l.artistViewBox));
+    await waitFor(page, (s) => s.artistView === true, "artist's view on", 10000);
+    const seen = new Set();
+    for (let step = 0; step < 4; step++) {
+      const s = await afterDraw(page, () => page.evaluate((st) => window.threedflow.select(4, st), step));
+      const c = s.camera;
+      const d = [Math.cos(c.pitch) * Math.cos(c.yaw), Math.cos(c.pitch) * Math.sin(c.yaw), Math.sin(c.pitch)];
+      const k = dirs.findIndex((w) => dot(w, d) > 0.9999);
+      assert(k >= 0, `step ${step}: the camera looks along a recorded view: ${JSON.stringify(c)}`);
+      seen.add(k);
+    }
+    assert(seen.size === 4, `each step its own snapshot's view: ${[...seen]}`);
+    await page.screenshot({ path: path.join(out, "artist-view.png") });
+    // An orbit is the visitor's until the next step.
+    await page.evaluate(() => window.threedflow.set({ artistView: false }));
+    const off = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(4, 0)));
+    assert(off.artistView === false, "off");
+  } finally { await browser.close(); }
+});
+
 await test("timeline: a drag along a row scrubs through its steps", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1440, height: 900 });
   try {

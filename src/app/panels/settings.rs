@@ -18,6 +18,8 @@ pub struct Settings<'a> {
     pub simplify: bool,
     /// The display options.
     pub display: Display,
+    /// Snapshots whose sidecar holds the artist's view.
+    pub artist_views: usize,
     /// The renderer in use ("webgpu", "webgl").
     pub renderer: &'a str,
     /// The spatial filter.
@@ -134,6 +136,18 @@ pub fn settings(ui: &mut egui::Ui, s: Settings<'_>, fields: &mut WeightFields, o
         )
         .on_hover_text("How long a step's warp takes (while playing, at most a step's time)");
     out.control("warpMs", warp_ms.rect);
+    let artist = ui
+        .add_enabled(
+            s.artist_views > 0,
+            egui::Checkbox::new(&mut d.artist_view, "The artist's view"),
+        )
+        .on_hover_text(if s.artist_views > 0 {
+            "The camera looks at each step as the artist did (the view the recorder saved \
+             with its last edit)"
+        } else {
+            "This session's sidecars hold no view: record with the Blender add-on to have one"
+        });
+    out.control("artistViewBox", artist.rect);
     ui.checkbox(&mut d.follow, "Follow the edit")
         .on_hover_text("Centre the camera on each step's edit as you step or play");
     ui.checkbox(&mut d.wireframe, "Wireframe")

@@ -231,6 +231,7 @@ impl ThreeFlowApp {
                 .and_then(|l| l.summary.as_ref())
                 .is_none_or(|s| s.view.simplify),
             display: self.display,
+            artist_views: self.loaded.as_ref().map_or(0, |l| l.artist_views),
             renderer: &self.renderer,
             filter: panels::settings::FilterSettings {
                 radius: self.filter_radius,

@@ -147,6 +147,11 @@ impl ThreeFlowApp {
                         self.incoming = Some(Loaded {
                             name,
                             labels: crate::app::describe::delta_labels(&session),
+                            artist_views: session
+                                .snapshots
+                                .iter()
+                                .filter(|s| s.annotation.as_ref().is_some_and(|a| a.view.is_some()))
+                                .count(),
                             session,
                             summary: None,
                             filter: SpatialFilter::new(),

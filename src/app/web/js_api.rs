@@ -69,6 +69,7 @@ pub(super) fn settings_of(v: &JsValue) -> Result<Vec<Setting>, String> {
             "mirror" => Setting::Mirror(flag()?),
             "interpolate" => Setting::Interpolate(flag()?),
             "compare" => Setting::Compare(flag()?),
+            "artistView" => Setting::ArtistView(flag()?),
             "warpMs" => match val.as_f64() {
                 Some(ms) if ms.is_finite() && ms >= 0.0 => Setting::WarpMs(ms.min(u16::MAX as f64) as u16),
                 _ => return Err(format!("threedflow.set: 'warpMs' takes a duration in milliseconds ({MIN_WARP_MS} to {MAX_WARP_MS})")),
@@ -157,6 +158,8 @@ impl ThreeFlowApp {
             warp_ms: self.display.warp_ms,
             warp: self.warp.progress(now_ms()),
             compare: self.display.compare,
+            artist_view: self.display.artist_view,
+            artist_views: self.loaded.as_ref().map_or(0, |l| l.artist_views),
             uniform: self
                 .compare_shown
                 .map(|(c, step)| crate::app::status::UniformStatus {

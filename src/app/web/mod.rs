@@ -93,6 +93,8 @@ struct Loaded {
     filter: SpatialFilter,
     /// Each original delta's tool, for captions.
     labels: Vec<String>,
+    /// Snapshots whose sidecar holds the artist's view.
+    artist_views: usize,
     /// The uniform cut beside the summary, while "Compare" is on (it depends on the
     /// session and the level, not on the summary).
     compare: Option<crate::app::compare::Compare>,
@@ -147,6 +149,8 @@ pub struct ThreeFlowApp {
     caption: String,
     /// The faces on screen (what a pick or the hover ring may hit), for (job, node, show).
     drawn_faces: Option<((u64, u32, Show), Vec<bool>)>,
+    /// The step whose artist's view the camera last took.
+    artist_node: Option<u32>,
     /// Where the hover ring is (the point under the pointer), in normalized units.
     hover: Option<glam::Vec3>,
     /// The selected step's warp from before to after (interpolation).
@@ -294,6 +298,7 @@ impl ThreeFlowApp {
             drawn_node: None,
             drawn_faces: None,
             hover: None,
+            artist_node: None,
             dimmed_steps: 0,
             worker_seconds: None,
             read_seconds: None,

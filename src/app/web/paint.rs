@@ -149,6 +149,16 @@ impl ThreeFlowApp {
             self.warp.stop();
         }
         self.drawn_node = Some(step.node);
+        // The artist's view of a newly shown step (taken after any framing below).
+        let artist = if !self.display.artist_view {
+            self.artist_node = None;
+            None
+        } else if self.artist_node != Some(step.node) {
+            self.artist_node = Some(step.node);
+            crate::render::camera::artist_view(&loaded.session, s.levels.deltas(step.node))
+        } else {
+            None
+        };
         self.caption = crate::app::describe::step_caption(&s.levels, step.node, &loaded.labels);
         if self.display.follow && !self.frame_pending {
             // The frame loop flies there (it asks for the frames while the goal is set).
@@ -172,6 +182,10 @@ impl ThreeFlowApp {
         }
         if std::mem::take(&mut self.frame_pending) {
             self.frame_drawn();
+        }
+        if let Some((eye, forward)) = artist {
+            self.camera = self.camera.look_along(eye, forward, self.camera.target);
+            self.camera_goal = None;
         }
         true
     }
