@@ -75,3 +75,23 @@ fn addon_zip_holds_the_recorder_source() {
     }
     std::fs::remove_file(&out).ok();
 }
+
+#[test]
+fn quality_compares_the_summary_with_uniform_runs_per_number_of_steps() {
+    let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("static/demo.zip");
+    let out = Command::new(env!("CARGO_BIN_EXE_threedflow"))
+        .args(["quality", demo.to_str().expect("a path"), "--steps", "2,6,99"])
+        .output()
+        .expect("run threedflow quality");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let rows: Vec<&str> = text.lines().skip(2).collect();
+    assert_eq!(rows.len(), 3, "{text}");
+    for (row, k) in rows[..2].iter().zip(["2", "6"]) {
+        assert!(row.trim_start().starts_with(k), "{row}");
+        // dispersion, spread and area: each "summary/uniform (ratio)".
+        assert_eq!(row.matches('/').count(), 3, "{row}");
+        assert_eq!(row.matches('(').count(), 3, "{row}");
+    }
+    assert!(rows[2].contains("the session has 24 edits"), "{}", rows[2]);
+}

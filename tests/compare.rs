@@ -36,62 +36,61 @@ fn each_run_shows_the_recording_at_its_end_and_what_its_edits_did() {
                 })
                 .count()
         };
-        for k in [1, 2, 5, 8, n - 1, n + 3] {
+        for k in [1, 2, 3, 6, 9, n, n + 3] {
             let mut c = Compare::new(&s, k);
-            assert_eq!(c.runs(), k.min(n - 1));
+            let steps = if k <= 1 { 1 } else { k.min(n) };
+            assert_eq!(c.steps(), steps, "k {k}");
             let display = Display {
                 highlight: Highlight::Gyw,
                 rescale: Rescale::Level,
                 ..Display::default()
             };
-            for step in 0..c.runs() + 2 {
+            let e = c.edges().to_vec();
+            assert_eq!(e.len(), if steps == 1 { 0 } else { steps });
+            for step in 0..steps + 2 {
                 c.select(step);
-                let run = c.run_of(step);
-                let e = c.edges().to_vec();
                 let drawn = c.update(&s, &display, None).unwrap_or_else(|| {
                     c.redraw();
                     c.update(&s, &display, None).expect("drawn after a redraw")
                 });
                 let counts = drawn.counts();
-                assert_eq!(
-                    counts.faces,
-                    live(e[run + 1] - 1),
-                    "seed {seed} k {k} run {run}"
-                );
-                // The first run holds the initial mesh and is shown against it.
-                let from = if run == 0 { 1 } else { e[run] };
-                assert_eq!(
-                    counts.added,
-                    added(from, e[run + 1]),
-                    "seed {seed} k {k} run {run}"
-                );
+                let at = c.step_of(step);
+                // The recorded run this step of the cut covers, [from, to).
+                let (from, to) = match c.run_of(step) {
+                    None if steps == 1 => (1, n as u32),
+                    None => (0, 1),
+                    Some(j) => (e[j], e[j + 1]),
+                };
+                assert_eq!(counts.faces, live(to - 1), "seed {seed} k {k} step {at}");
+                if from > 0 {
+                    assert_eq!(counts.added, added(from, to), "seed {seed} k {k} step {at}");
+                }
                 // The same as drawn from scratch over the cut's tree.
                 let levels = c.levels();
                 let index = ReplayIndex::new(&s, levels);
                 let mut view = ViewState::new(levels, false);
-                let row = view.row_of_level(c.runs()).expect("the cut's row");
+                let row = view.row_of_level(steps).expect("the cut's row");
                 view.apply(
                     levels,
-                    threedflow::app::state::Command::Select { row, step: run },
+                    threedflow::app::state::Command::Select { row, step: at },
                 );
                 assert_eq!(
                     drawn,
                     draw_step(&s, levels, &index, &mut view, &display, None)
                 );
             }
-            // Before shows the recording at the run's start.
-            c.select(c.runs() - 1);
+            // Before shows the recording at the start of the last step.
+            c.select(steps - 1);
             let before = Display {
                 show: Show::Before,
                 ..display
             };
             let d = c.update(&s, &before, None).expect("a new look");
-            let e = c.edges();
-            assert_eq!(
-                d.counts().faces,
-                live(e[c.runs() - 1] - 1),
-                "seed {seed} k {k}"
-            );
+            let start = match c.run_of(steps - 1) {
+                Some(j) => e[j] - 1,
+                None => 0,
+            };
+            assert_eq!(d.counts().faces, live(start), "seed {seed} k {k}");
         }
     }
 }

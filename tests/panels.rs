@@ -87,7 +87,7 @@ fn timeline_harness(page: Page) -> Harness<'static, Page> {
                     labels: &p.labels,
                     uniform: p.uniform.as_deref().map(|edges| UniformRow {
                         edges,
-                        run: step.min(edges.len() - 2),
+                        run: step.checked_sub(1).map(|r| r.min(edges.len() - 2)),
                     }),
                 };
                 p.drawn = timeline(ui, Timeline::Summary(rows), &mut p.memory, &mut p.sent);
@@ -167,18 +167,17 @@ fn the_selected_steps_coverage_runs_through_every_row() {
 #[test]
 fn a_click_on_a_uniform_run_selects_the_step_beside_it() {
     let mut page = Page::new(12, false);
-    // Level 4 selected; the recording (12 snapshots) cut into 4 runs.
+    // Level 4 selected: the initial mesh and the 11 edits cut into 3 runs.
     let row = page.view.row_of_level(4).expect("level 4");
     page.view
         .apply(&page.levels, Command::Select { row, step: 0 });
-    let edges = threedflow::flow::uniform::uniform_edges(12, 4);
+    let edges = threedflow::flow::uniform::uniform_edges(12, 3);
     page.uniform = Some(edges.clone());
     let mut h = timeline_harness(page);
     h.run();
     let rect = h.state().drawn.uniform.expect("the uniform row is drawn");
-    for j in [2, 0, 3, 1] {
-        let (a, b) = (if j == 0 { 0 } else { edges[j] }, edges[j + 1]);
-        let mid = (a + b) as f32 / 2.0 / 12.0;
+    for j in [2, 0, 1] {
+        let mid = (edges[j] + edges[j + 1]) as f32 / 2.0 / 12.0;
         click_at(
             &mut h,
             Pos2::new(rect.left() + mid * rect.width(), rect.center().y),
@@ -186,7 +185,7 @@ fn a_click_on_a_uniform_run_selects_the_step_beside_it() {
         let sent = h.state_mut().apply_sent();
         assert_eq!(
             sent,
-            vec![AppCommand::View(Command::Select { row, step: j })]
+            vec![AppCommand::View(Command::Select { row, step: j + 1 })]
         );
     }
 }

@@ -47,6 +47,19 @@ mod cli {
             #[arg(long, default_value = "2,1,4,14", value_parser = parse_weights)]
             weights: Weights,
         },
+        /// How well the summary groups the work: for its levels of k steps of edits and
+        /// for k uniform runs of the recording, the dispersion, spread and changed area
+        /// (docs/QUALITY.md), and summary ÷ uniform (below 1: the summary is more local).
+        Quality {
+            #[command(flatten)]
+            input: Input,
+            /// The numbers of steps of edits to compare.
+            #[arg(long, default_value = "6,8,16,32", value_delimiter = ',')]
+            steps: Vec<usize>,
+            /// Cost weights w0,w1,w2,w3 for St,Dt,Sx,Dx.
+            #[arg(long, default_value = "2,1,4,14", value_parser = parse_weights)]
+            weights: Weights,
+        },
         /// Read and diff a session without summarizing: import report and per-delta counts.
         Info {
             #[command(flatten)]
@@ -174,6 +187,58 @@ mod cli {
                     (t0.elapsed() - t1).as_secs_f64(),
                     output.display()
                 );
+            }
+            Cmd::Quality {
+                input,
+                steps,
+                weights,
+            } => {
+                let mut src = open(&input)?;
+                let pb = bar();
+                let (session, _) =
+                    read_session(&mut src, &mut control(&pb)).map_err(|e| e.to_string())?;
+                let summary = Summary::compute(&session, weights, &mut control(&pb))
+                    .map_err(|e| e.to_string())?;
+                if let Some(b) = &pb {
+                    b.finish_and_clear();
+                }
+                let edits = session.num_deltas().saturating_sub(1);
+                let mut out = String::new();
+                let _ = writeln!(
+                    out,
+                    "{}: {}; summary (3DFlow, weights {:?}) against uniform runs, normalized units",
+                    src.name(),
+                    count(edits, "edit"),
+                    weights.0
+                );
+                let _ = writeln!(
+                    out,
+                    "{:>5}  {:>21}  {:>21}  {:>21}",
+                    "steps", "dispersion (ratio)", "spread (ratio)", "changed area (ratio)"
+                );
+                for k in steps {
+                    if k == 0 || k > edits {
+                        let _ = writeln!(out, "{k:>5}  (the session has {})", count(edits, "edit"));
+                        continue;
+                    }
+                    let q = threedflow::flow::quality::quality(&session, &summary.levels, k);
+                    let r = q.ratios();
+                    let cell = |a: f64, b: f64, r: Option<f64>| {
+                        format!(
+                            "{a:.4}/{b:.4} ({})",
+                            r.map_or("-".to_string(), |r| format!("{r:.2}"))
+                        )
+                    };
+                    let _ = writeln!(
+                        out,
+                        "{:>5}  {:>21}  {:>21}  {:>21}",
+                        q.k,
+                        cell(q.summary.dispersion, q.uniform.dispersion, r[0]),
+                        cell(q.summary.spread, q.uniform.spread, r[1]),
+                        cell(q.summary.area, q.uniform.area, r[2]),
+                    );
+                }
+                print_out(&out)?;
             }
             Cmd::Info { input } => {
                 let mut src = open(&input)?;

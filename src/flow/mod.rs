@@ -15,6 +15,7 @@ pub mod geometry;
 pub mod levels;
 pub mod lists;
 pub mod parts;
+pub mod quality;
 pub mod reference;
 pub mod session;
 pub mod snapshot;

@@ -1,6 +1,7 @@
-//! Uniform intervals (paper Fig. 8): the recording cut into `k` runs of equal length, what
-//! a summary is compared with. The initial mesh (delta 0) is held out of the cut, as it is
-//! of every cost, and joins the first run, so that run is shown against it.
+//! Uniform intervals (paper Fig. 8): the edits of a recording cut into `k` runs of equal
+//! length, what a summary is compared with. The initial mesh (delta 0) is held out of the
+//! cut, as the summary holds it out of every merge but the last: a summary's level of
+//! `k + 1` steps is the initial mesh and `k` steps of edits, compared with `k` runs.
 
 use super::levels::Levels;
 use super::summarize::Merge;
@@ -18,9 +19,11 @@ pub fn uniform_edges(n: usize, k: usize) -> Vec<u32> {
         .collect()
 }
 
-/// A merge tree over `n` deltas whose level `k` is the uniform cut into `k` runs (delta 0
-/// in the first), in recorded order: each run merged front to back, then the runs into
-/// the first. Only its level `k` means anything.
+/// A merge tree over `n` deltas whose level `k + 1` is the initial mesh (delta 0) and the
+/// uniform cut of the edits into `k` runs, in recorded order, and whose level 1 is the
+/// whole session: each run merged front to back, the runs into the first, then delta 0
+/// with them (as the summary holds the initial mesh out until two nodes remain). Only
+/// those two levels mean anything.
 pub fn uniform_levels(n: usize, k: usize) -> Levels {
     let edges = uniform_edges(n, k);
     let merge = |first: usize, second: usize| Merge {
@@ -30,20 +33,33 @@ pub fn uniform_levels(n: usize, k: usize) -> Levels {
         terms: [0.0; 4],
     };
     let mut merges = Vec::with_capacity(n.saturating_sub(1));
-    // Run j covers [edges[j], edges[j + 1]), the first from 0.
-    let starts: Vec<usize> = std::iter::once(0)
-        .chain(edges[1..edges.len() - 1].iter().map(|&e| e as usize))
-        .collect();
-    let ends: Vec<usize> = edges[1..].iter().map(|&e| e as usize).collect();
-    for (&a, &b) in starts.iter().zip(&ends) {
-        for x in a + 1..b {
-            merges.push(merge(a, x));
+    if n >= 2 {
+        let runs: Vec<(usize, usize)> = edges
+            .windows(2)
+            .map(|w| (w[0] as usize, w[1] as usize))
+            .collect();
+        for &(a, b) in &runs {
+            for x in a + 1..b {
+                merges.push(merge(a, x));
+            }
         }
-    }
-    for &a in &starts[1..] {
-        merges.push(merge(0, a));
+        for &(a, _) in &runs[1..] {
+            merges.push(merge(1, a));
+        }
+        merges.push(merge(0, 1));
     }
     Levels::new(n, &merges)
+}
+
+/// The edits of each uniform run (delta 0 held out), as [`uniform_edges`] cuts them.
+pub fn uniform_runs(n: usize, k: usize) -> Vec<Vec<u32>> {
+    if n < 2 {
+        return Vec::new();
+    }
+    uniform_edges(n, k)
+        .windows(2)
+        .map(|w| (w[0]..w[1]).collect())
+        .collect()
 }
 
 #[cfg(test)]
@@ -55,6 +71,7 @@ mod tests {
         assert_eq!(uniform_edges(11, 5), vec![1, 3, 5, 7, 9, 11]);
         assert_eq!(uniform_edges(10, 4), vec![1, 3, 6, 8, 10]);
         assert_eq!(uniform_edges(1, 3), vec![0, 1]);
+        assert_eq!(uniform_levels(1, 1).level(1).len(), 1);
         assert_eq!(
             uniform_edges(5, 9),
             vec![1, 2, 3, 4, 5],
@@ -75,13 +92,22 @@ mod tests {
                 let order: Vec<u32> = (0..n as u32).collect();
                 assert_eq!(levels.order(), &order[..], "recorded order");
                 let runs: Vec<Vec<u32>> = levels
-                    .level(k)
+                    .level(k + 1)
                     .iter()
                     .map(|&t| levels.deltas(t).to_vec())
                     .collect();
-                let want: Vec<Vec<u32>> = (0..k)
-                    .map(|j| (if j == 0 { 0 } else { e[j] }..e[j + 1]).collect())
-                    .collect();
+                let mut want = vec![vec![0]];
+                want.extend(uniform_runs(n, k));
+                assert_eq!(want.len(), k + 1);
+                assert!(want[1..]
+                    .iter()
+                    .zip(e.windows(2))
+                    .all(|(r, w)| r == &(w[0]..w[1]).collect::<Vec<u32>>()));
+                assert_eq!(
+                    levels.deltas(levels.level(1)[0]),
+                    &order[..],
+                    "level 1: all"
+                );
                 assert_eq!(runs, want, "n {n} k {k}");
             }
         }

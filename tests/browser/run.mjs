@@ -1132,6 +1132,66 @@ if (process.env.PERF) {
   });
 }
 
+// The viewer's tools on a big session (PERF_VIEW=1 PERF_DIR=… PERF_URL=/perf/…): the frame
+// time of each highlight mode and tool while the camera turns, and a click's filter.
+if (process.env.PERF_VIEW && process.env.PERF_URL) {
+  await test("perf: frame time per display mode and a click's spatial filter", async () => {
+    const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1200, height: 800 });
+    try {
+      await waitFirstJob(page);
+      const t0 = Date.now();
+      await afterJob(page, () => page.evaluate((u) => window.threedflow.load(u), process.env.PERF_URL), ["ready"], 900000);
+      const s0 = await drawn(page, 120000);
+      console.log(`     ready in ${((Date.now() - t0) / 1000).toFixed(1)} s: ${s0.snapshots} snapshots, ${s0.faces} faces on screen`);
+      await afterDraw(page, () => page.evaluate((n) => window.threedflow.select(n, Math.floor(n / 2)), s0.levels), 120000);
+      await page.evaluate(() => window.threedflow.set({ legend: false }));
+      const l = await layoutOf(page);
+      const [cx, cy] = center(l.view).map(Math.round);
+      // A frame: one small drag move, answered by two animation frames.
+      const frameMs = async () => {
+        await page.mouse.move(cx, cy);
+        await page.mouse.down();
+        const times = [];
+        for (let i = 1; i <= 8; i++) {
+          const t = Date.now();
+          await page.mouse.move(cx + 6 * i, cy);
+          await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+          times.push((Date.now() - t) / 2);
+        }
+        await page.mouse.up();
+        times.sort((a, b) => a - b);
+        return times[4];
+      };
+      const rows = [];
+      // Each setting draws a new mesh, but the mirror's (the same mesh, seen twice).
+      const modes = [
+        ["off", { highlight: "off" }], ["gold", { highlight: "gold" }], ["gyw", { highlight: "gyw" }],
+        ["multi", { highlight: "multi" }], ["signed", { highlight: "signed" }], ["matcap", { highlight: "matcap" }],
+        ["wireframe", { highlight: "gold", wireframe: true }], ["mirror", { wireframe: false, mirror: true }],
+        ["compare", { mirror: false, compare: true }], ["change only", { compare: false, show: "change" }],
+      ];
+      for (const [name, set] of modes) {
+        const tb = Date.now();
+        const apply = () => page.evaluate((x) => window.threedflow.set(x), set);
+        const st = name === "mirror"
+          ? await apply().then(() => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))))).then(() => status(page))
+          : await afterDraw(page, apply, 120000);
+        const build = Date.now() - tb;
+        rows.push(`${name}: ${(await frameMs()).toFixed(0)} ms a frame (${st.faces} faces; the switch drawn in ${build} ms)`);
+      }
+      await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ show: "after" })), 120000);
+      console.log("     " + rows.join("\n     "));
+      // A click on the model to the filtered view on screen, twice (the first builds the index).
+      for (const k of [1, 2]) {
+        const tc = Date.now();
+        const st = await afterDraw(page, () => page.mouse.click(cx + 20 * k, cy + 30), 120000);
+        console.log(`     click ${k} → filtered view drawn: ${Date.now() - tc} ms (pick ${st.filter.pickMs?.toFixed(1)} ms, ${st.filter.faces} faces selected, ${st.filter.dimmedSteps} steps dimmed)`);
+      }
+      await page.screenshot({ path: path.join(out, "perf-view.png") });
+    } finally { await browser.close(); }
+  });
+}
+
 server.close();
 fs.writeFileSync(path.join(out, "results.txt"), results.join("\n") + "\n");
 console.log(`${passed} passed, ${failed} failed`);

@@ -50,8 +50,8 @@ pub struct Rows<'a> {
 pub struct UniformRow<'a> {
     /// Where each run starts, then the end (`flow::uniform::uniform_edges`).
     pub edges: &'a [u32],
-    /// The run beside the selected step.
-    pub run: usize,
+    /// The run beside the selected step (none beside the initial mesh).
+    pub run: Option<usize>,
 }
 
 /// What the timeline remembers between frames.
@@ -422,8 +422,8 @@ fn uniform_row(
     ui.horizontal(|ui| {
         ui.add_space(label_w);
         ui.small(format!(
-            "The recording cut into {runs} equal runs (compared on the right; the run beside \
-             the selected step in gold)"
+            "The edits cut into {runs} equal runs, compared on the right (the run beside the \
+             selected step in gold)"
         ));
     });
     let (full, resp) = ui.allocate_exact_size(Vec2::new(width, h), Sense::click());
@@ -431,15 +431,15 @@ fn uniform_row(
     let p = ui.painter_at(rect);
     p.rect_filled(rect, 0.0, Color32::from_gray(25));
     let x = |d: u32| rect.left() + d as f32 / n.max(1) as f32 * rect.width();
-    // Run j covers [edges[j], edges[j + 1]) of the recorded order, the first from 0.
-    let span = |j: usize| (if j == 0 { 0 } else { u.edges[j] }, u.edges[j + 1]);
+    // Run j covers [edges[j], edges[j + 1]) of the recorded order.
+    let span = |j: usize| (u.edges[j], u.edges[j + 1]);
     for j in 0..runs {
         let (a, b) = span(j);
         let r = Rect::from_min_max(
             Pos2::new(x(a), rect.top() + 3.0),
             Pos2::new(x(b).max(x(a) + 1.0), rect.bottom() - 3.0),
         );
-        let c = if j == u.run {
+        let c = if Some(j) == u.run {
             ACCENT
         } else if j % 2 == 0 {
             Color32::from_gray(95)
@@ -461,17 +461,18 @@ fn uniform_row(
         .flatten()
         .and_then(run_at)
     {
-        cmds.push(Command::Select { row, step: j });
+        // Step 0 of both is the initial mesh; run j is step j + 1.
+        cmds.push(Command::Select { row, step: j + 1 });
     }
     if let Some(j) = resp.hover_pos().and_then(run_at) {
         let (a, b) = span(j);
         resp.on_hover_text_at_pointer(format!(
-            "Uniform interval {} of {runs}: snapshots {}–{} of the recording, cut into equal \
-             runs (compared with step {} of the summary)",
+            "Uniform interval {} of {runs}: snapshots {}–{} of the recording (compared with \
+             step {} of the summary)",
             j + 1,
             a + 1,
             b,
-            j + 1
+            j + 2
         ));
     }
     rect

@@ -259,7 +259,7 @@ impl ThreeFlowApp {
             }) => Timeline::Summary(Rows {
                 uniform: compare
                     .as_ref()
-                    .filter(|_| self.display.compare)
+                    .filter(|c| self.display.compare && !c.edges().is_empty())
                     .map(|c| UniformRow {
                         edges: c.edges(),
                         run: c.run_of(s.view.step),

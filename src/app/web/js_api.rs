@@ -167,7 +167,7 @@ impl ThreeFlowApp {
                         .loaded
                         .as_ref()
                         .and_then(|l| l.compare.as_ref())
-                        .map_or(0, |c| c.runs()),
+                        .map_or(0, |c| c.steps()),
                     step,
                     faces: c.faces,
                     added: c.added,

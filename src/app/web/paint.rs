@@ -102,7 +102,7 @@ impl ThreeFlowApp {
         let Some(step) = c.update(&l.session, &display, l.filter.selection()) else {
             return false;
         };
-        self.compare_shown = Some((step.counts(), c.run_of(s.view.step)));
+        self.compare_shown = Some((step.counts(), c.step_of(s.view.step)));
         self.mesh_version += 1;
         if let Ok(mut p) = self.pending_compare.lock() {
             *p = Some(Upload {

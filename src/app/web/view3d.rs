@@ -86,7 +86,14 @@ impl ThreeFlowApp {
             (mirror, "Mirror: the back of the model".to_string()),
             (
                 compared,
-                format!("Uniform intervals: the recording cut into {k} equal runs"),
+                if k > 1 {
+                    format!(
+                        "Uniform intervals: the initial mesh, and the edits cut into {} equal runs",
+                        k - 1
+                    )
+                } else {
+                    "Uniform intervals: the whole session in one step".to_string()
+                },
             ),
         ];
         for (r, text) in labels {
