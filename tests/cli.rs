@@ -80,10 +80,19 @@ fn addon_zip_holds_the_recorder_source() {
 fn quality_compares_the_summary_with_uniform_runs_per_number_of_steps() {
     let demo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("static/demo.zip");
     let out = Command::new(env!("CARGO_BIN_EXE_threedflow"))
-        .args(["quality", demo.to_str().expect("a path"), "--steps", "2,6,99"])
+        .args([
+            "quality",
+            demo.to_str().expect("a path"),
+            "--steps",
+            "2,6,99",
+        ])
         .output()
         .expect("run threedflow quality");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8_lossy(&out.stdout);
     let rows: Vec<&str> = text.lines().skip(2).collect();
     assert_eq!(rows.len(), 3, "{text}");

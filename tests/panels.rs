@@ -85,6 +85,7 @@ fn timeline_harness(page: Page) -> Harness<'static, Page> {
                     embed: false,
                     from_initial: false,
                     labels: &p.labels,
+                    quality: None,
                     uniform: p.uniform.as_deref().map(|edges| UniformRow {
                         edges,
                         run: step.checked_sub(1).map(|r| r.min(edges.len() - 2)),

@@ -93,6 +93,43 @@ pub struct UniformStatus {
     pub deleted: usize,
 }
 
+/// One side of the quality measure.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct MeasureStatus {
+    /// Mean distance of an edit's centre from its step's mean centre.
+    pub dispersion: f64,
+    /// Mean diagonal of a step's changed faces' box.
+    pub spread: f64,
+    /// Mean area a step adds.
+    pub area: f64,
+}
+
+/// The level on screen against uniform runs (docs/QUALITY.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct QualityStatus {
+    /// Steps of edits compared (the level's steps but the initial mesh).
+    pub steps: usize,
+    /// The summary's level.
+    pub summary: MeasureStatus,
+    /// As many uniform runs.
+    pub uniform: MeasureStatus,
+}
+
+impl From<crate::flow::quality::Quality> for QualityStatus {
+    fn from(q: crate::flow::quality::Quality) -> QualityStatus {
+        let m = |m: crate::flow::quality::Measure| MeasureStatus {
+            dispersion: m.dispersion,
+            spread: m.spread,
+            area: m.area,
+        };
+        QualityStatus {
+            steps: q.k,
+            summary: m(q.summary),
+            uniform: m(q.uniform),
+        }
+    }
+}
+
 /// The page's status.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "camelCase")]
@@ -148,6 +185,8 @@ pub struct Status {
     pub artist_views: usize,
     /// The uniform run on screen, while comparing.
     pub uniform: Option<UniformStatus>,
+    /// The level on screen against uniform runs (none at level 1).
+    pub quality: Option<QualityStatus>,
     /// The share of the step's strokes kept by the annotation filter, 0 to 1.
     pub annotations: f64,
     /// Showing the mesh before the step.
@@ -244,6 +283,7 @@ mod tests {
             artist_view: false,
             artist_views: 0,
             uniform: None,
+            quality: None,
             before: false,
             show: "after",
             legend: true,
@@ -305,6 +345,7 @@ mod tests {
             "artistView",
             "artistViews",
             "uniform",
+            "quality",
             "before",
             "show",
             "legend",

@@ -905,6 +905,11 @@ await test("compare with uniform intervals: the same number of steps cut evenly,
     const r = l.uniformRow;
     const t = await afterDraw(page, () => page.mouse.click(Math.round(r.x + r.width * 0.95), Math.round(r.y + r.height / 2)));
     assert(t.step === 5 && t.uniform.step === 5, `the last run selects the last step: ${t.step} ${JSON.stringify(t.uniform)}`);
+    // The level's quality measure, as `threedflow quality static/demo.zip --steps 6` gives
+    // it for level 7 (6 steps of edits): dispersion 0.1760 against 0.1847 uniform.
+    const q = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(7, 2)));
+    assert(q.quality && q.quality.steps === 6 && Math.abs(q.quality.summary.dispersion - 0.1760) < 1e-4 &&
+      Math.abs(q.quality.uniform.dispersion - 0.1847) < 1e-4, `status().quality: ${JSON.stringify(q.quality)}`);
     // A finer level cuts finer; off, the view is whole again.
     const f = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(12, 4)));
     assert(f.uniform.steps === 12 && f.uniform.step === 4, `12 runs: ${JSON.stringify(f.uniform)}`);

@@ -41,6 +41,8 @@ pub struct Rows<'a> {
     pub from_initial: bool,
     /// A label per original delta (its tool), for the steps' tooltips.
     pub labels: &'a [String],
+    /// The level's quality measure against uniform runs (docs/QUALITY.md).
+    pub quality: Option<crate::flow::quality::Quality>,
     /// The uniform cut compared with the level on screen, when "Compare" is on.
     pub uniform: Option<UniformRow<'a>>,
 }
@@ -330,6 +332,27 @@ fn controls(ui: &mut egui::Ui, s: &Rows<'_>, cmds: &mut Vec<Command>, out: &mut 
             label.push_str(" · from the first snapshot");
         }
         ui.label(label);
+        if let (Some(q), false) = (s.quality, s.embed) {
+            if let [Some(d), spread, area] = q.ratios() {
+                let r = |x: Option<f64>| x.map_or("–".to_string(), |x| format!("{x:.2}×"));
+                ui.label(format!("· {d:.2}× as dispersed as even cuts"))
+                    .on_hover_text(format!(
+                        "How local this level's {k} steps of edits are against the recording cut \
+                         into {k} equal runs (lower is more local; docs/QUALITY.md):\n\
+                         dispersion {:.4} vs {:.4} ({d:.2}×)\nspread {:.4} vs {:.4} ({})\n\
+                         changed area {:.4} vs {:.4} ({})",
+                        q.summary.dispersion,
+                        q.uniform.dispersion,
+                        q.summary.spread,
+                        q.uniform.spread,
+                        r(spread),
+                        q.summary.area,
+                        q.uniform.area,
+                        r(area),
+                        k = q.k,
+                    ));
+            }
+        }
         if s.side_panel {
             ui.small("←/→ step · ↑/↓ level · space play");
         }

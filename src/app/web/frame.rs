@@ -248,6 +248,8 @@ impl ThreeFlowApp {
     fn timeline_panel(&mut self, ui: &mut egui::Ui, sent: &mut Sent) {
         use panels::timeline::{timeline, Rows, Timeline, UniformRow};
         let busy = self.busy();
+        let quality = self.level_quality();
+        self.quality = quality;
         let what = match &mut self.loaded {
             None => Timeline::Empty { busy },
             Some(Loaded { summary: None, .. }) => Timeline::Summarizing,
@@ -270,6 +272,7 @@ impl ThreeFlowApp {
                 side_panel: self.page.side_panel,
                 embed: self.embed,
                 from_initial: self.shown.from_initial,
+                quality,
                 labels,
             }),
         };

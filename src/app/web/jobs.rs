@@ -210,6 +210,7 @@ impl ThreeFlowApp {
                     index,
                     view,
                     steps: StepCache::new(),
+                    quality: Default::default(),
                 });
                 if fresh {
                     self.loaded = self.incoming.take();

@@ -158,6 +158,7 @@ impl ThreeFlowApp {
             warp_ms: self.display.warp_ms,
             warp: self.warp.progress(now_ms()),
             compare: self.display.compare,
+            quality: self.quality.map(Into::into),
             artist_view: self.display.artist_view,
             artist_views: self.loaded.as_ref().map_or(0, |l| l.artist_views),
             uniform: self

@@ -107,6 +107,8 @@ struct ViewSummary {
     view: ViewState,
     /// The selected step as drawn, cached.
     steps: StepCache,
+    /// The quality measure of each level visited, against uniform runs.
+    quality: std::collections::HashMap<usize, crate::flow::quality::Quality>,
 }
 
 /// The app.
@@ -149,6 +151,8 @@ pub struct ThreeFlowApp {
     caption: String,
     /// The faces on screen (what a pick or the hover ring may hit), for (job, node, show).
     drawn_faces: Option<((u64, u32, Show), Vec<bool>)>,
+    /// The quality measure of the level on screen, as last drawn.
+    quality: Option<crate::flow::quality::Quality>,
     /// The step whose artist's view the camera last took.
     artist_node: Option<u32>,
     /// Where the hover ring is (the point under the pointer), in normalized units.
@@ -299,6 +303,7 @@ impl ThreeFlowApp {
             drawn_faces: None,
             hover: None,
             artist_node: None,
+            quality: None,
             dimmed_steps: 0,
             worker_seconds: None,
             read_seconds: None,
@@ -323,6 +328,22 @@ impl ThreeFlowApp {
 
     fn has_summary(&self) -> bool {
         self.loaded.as_ref().is_some_and(|l| l.summary.is_some())
+    }
+
+    /// The quality measure of the level on screen (its steps of edits against as many
+    /// uniform runs), computed once per level; none at level 1.
+    fn level_quality(&mut self) -> Option<crate::flow::quality::Quality> {
+        let l = self.loaded.as_mut()?;
+        let s = l.summary.as_mut()?;
+        let k = s.view.rows.get(s.view.row).copied()?.checked_sub(1)?;
+        if k == 0 || k >= l.session.num_deltas() {
+            return None;
+        }
+        Some(
+            *s.quality
+                .entry(k)
+                .or_insert_with(|| crate::flow::quality::quality(&l.session, &s.levels, k)),
+        )
     }
 
     /// The number of steps of the level on screen (1 without a summary).

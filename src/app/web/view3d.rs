@@ -82,14 +82,17 @@ impl ThreeFlowApp {
             ));
         }
         let k = self.current_level();
+        let q = self.quality;
+        let disp = |d: f64| format!("\nedits {d:.3} from their step's mean, on average");
         let labels = [
             (mirror, "Mirror: the back of the model".to_string()),
             (
                 compared,
                 if k > 1 {
                     format!(
-                        "Uniform intervals: the initial mesh, and the edits cut into {} equal runs",
-                        k - 1
+                        "Uniform intervals: the initial mesh, and the edits cut into {} equal runs{}",
+                        k - 1,
+                        q.map_or(String::new(), |q| disp(q.uniform.dispersion))
                     )
                 } else {
                     "Uniform intervals: the whole session in one step".to_string()
@@ -115,7 +118,10 @@ impl ThreeFlowApp {
             ui.painter().text(
                 rect.left_top() + Vec2::new(10.0, 40.0),
                 egui::Align2::LEFT_TOP,
-                format!("3DFlow summary: {k} steps"),
+                format!(
+                    "3DFlow summary: {k} steps{}",
+                    q.map_or(String::new(), |q| disp(q.summary.dispersion))
+                ),
                 egui::FontId::proportional(14.0),
                 rgb(theme::TEXT),
             );
