@@ -70,6 +70,9 @@ pub struct SynthConfig {
     pub radius: f32,
     /// Relative frequency of each edit kind.
     pub mix: Vec<(Edit, u32)>,
+    /// Strokes in bursts on separate parts of the model: `(parts, burst)`, each run of
+    /// `burst` edits on one of `parts` places around the middle (None: anywhere).
+    pub parts: Option<(usize, usize)>,
 }
 
 impl SynthConfig {
@@ -89,6 +92,7 @@ impl SynthConfig {
                 (Edit::Undo, 1),
                 (Edit::NoOp, 1),
             ],
+            parts: None,
         }
     }
 
@@ -102,6 +106,18 @@ impl SynthConfig {
             edits,
             radius: (frac / (std::f32::consts::PI + 6.0)).sqrt(),
             mix: vec![(Edit::Sculpt, 20), (Edit::Undo, 1), (Edit::NoOp, 1)],
+            parts: None,
+        }
+    }
+
+    /// Sculpting in bursts: runs of `burst` strokes, each run on one of `parts` separate
+    /// places of the model (chosen at random per run), as artists work part by part.
+    pub fn parts(seed: u64, grid: usize, edits: usize, parts: usize, burst: usize) -> SynthConfig {
+        SynthConfig {
+            radius: 0.05,
+            mix: vec![(Edit::Sculpt, 1)],
+            parts: Some((parts.max(1), burst.max(1))),
+            ..SynthConfig::sculpt(seed, grid, edits, 1)
         }
     }
 }
@@ -178,9 +194,24 @@ impl Generator {
     }
 
     fn stroke_path(&mut self) -> Vec<[f32; 2]> {
-        let (x, y) = (self.rng.f32(), self.rng.f32());
+        let (x, y) = match self.cfg.parts {
+            None => (self.rng.f32(), self.rng.f32()),
+            Some((parts, burst)) => {
+                // The burst's part: one of `parts` places on a circle around the middle.
+                let b = (self.step.saturating_sub(1) / burst) as u64;
+                let mut h = Rng::new(self.cfg.seed ^ b.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+                let part = h.below(parts);
+                let a = part as f32 / parts as f32 * std::f32::consts::TAU;
+                let jitter = |r: &mut Rng| (r.f32() - 0.5) * 0.08;
+                (
+                    0.5 + 0.32 * a.cos() + jitter(&mut self.rng),
+                    0.5 + 0.32 * a.sin() + jitter(&mut self.rng),
+                )
+            }
+        };
         let ang = self.rng.f32() * std::f32::consts::TAU;
-        let len = 3.0 * self.cfg.radius;
+        // On a part, short strokes that stay on it.
+        let len = if self.cfg.parts.is_some() { 1.5 } else { 3.0 } * self.cfg.radius;
         (0..8)
             .map(|k| {
                 let t = k as f32 / 7.0;

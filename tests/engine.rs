@@ -137,6 +137,58 @@ fn fast_matches_reference_on_120_seeded_sessions() {
     }
 }
 
+/// The localized cost (docs/COST.md): the fast contraction agrees merge for merge, bit
+/// for bit, with the twin that sums every node's centre afresh.
+#[test]
+fn the_localized_cost_matches_its_reference_on_60_seeded_sessions() {
+    use threedflow::flow::reference::summarize_reference_with;
+    use threedflow::flow::CostKind;
+    let weights = [
+        Weights::default(),
+        Weights([1.0, 1.0, 1.0, 1.0]),
+        Weights([0.0, 0.0, 0.0, 1.0]),
+    ];
+    let mut differ = 0;
+    for seed in 0..60u64 {
+        let grid = 2 + (seed as usize % 4);
+        let edits = 3 + (seed as usize * 7) % 12;
+        let (_, s) = synth(seed, grid, edits);
+        let w = weights[seed as usize % weights.len()];
+        let control = &mut threedflow::flow::Control::quiet();
+        let fast = threedflow::flow::Summary::compute_with(&s, w, CostKind::Localized, control)
+            .expect("summary");
+        assert_eq!(fast.cost, CostKind::Localized);
+        let slow = summarize_reference_with(&s, w, CostKind::Localized);
+        assert_eq!(fast.merges.len(), slow.len());
+        for (k, (a, b)) in fast.merges.iter().zip(&slow).enumerate() {
+            assert_eq!(
+                (a.first, a.second),
+                (b.first, b.second),
+                "seed {seed} merge {k}"
+            );
+            assert_eq!(a.cost.to_bits(), b.cost.to_bits(), "seed {seed} merge {k}");
+            for t in 0..4 {
+                assert_eq!(
+                    a.terms[t].to_bits(),
+                    b.terms[t].to_bits(),
+                    "seed {seed} merge {k} term {t}"
+                );
+            }
+        }
+        let paper = summarize_reference(&s, w);
+        differ += usize::from(
+            paper
+                .iter()
+                .zip(&slow)
+                .any(|(a, b)| (a.first, a.second) != (b.first, b.second)),
+        );
+    }
+    assert!(
+        differ > 5,
+        "the variant is a different cost: {differ} of 60 sessions merge otherwise"
+    );
+}
+
 /// Same input, byte-identical summary.json.
 #[test]
 fn summary_json_is_deterministic() {

@@ -278,6 +278,7 @@ fn settings_harness() -> Harness<'static, SettingsPage> {
                     simplify: p.simplify,
                     display: p.display,
                     artist_views: 0,
+                    cost: threedflow::flow::CostKind::Paper,
                     renderer: "webgl",
                     filter: FilterSettings {
                         radius: 0.1,

@@ -183,6 +183,15 @@ fn fig3_interrupting_edit_joins_its_region() {
         groups,
         vec![vec![0], vec![1, 2, 3, 4, 7], vec![5, 6, 8, 9, 10]]
     );
+    // The localized cost (docs/COST.md) reorders the same way.
+    let localized = threedflow::flow::Summary::compute_with(
+        &s,
+        threedflow::flow::Weights::default(),
+        threedflow::flow::CostKind::Localized,
+        &mut threedflow::flow::Control::quiet(),
+    )
+    .expect("summary");
+    assert_eq!(level_groups(&localized, 3), groups);
 }
 
 #[test]

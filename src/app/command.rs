@@ -245,6 +245,9 @@ pub enum AppCommand {
     Resummarize,
     /// A weight was committed: re-summarize as soon as the page is not busy.
     WeightsChanged,
+    /// The cost's spatial term (the paper's, or localized): re-summarize with it as soon
+    /// as the page is not busy.
+    SetCost(crate::flow::CostKind),
     /// Save summary.json.
     ExportSummary,
     /// Save the Blender recorder add-on.

@@ -187,6 +187,8 @@ pub struct Status {
     pub uniform: Option<UniformStatus>,
     /// The level on screen against uniform runs (none at level 1).
     pub quality: Option<QualityStatus>,
+    /// The cost's spatial term the summaries are made with: "paper" or "localized".
+    pub cost: &'static str,
     /// The share of the step's strokes kept by the annotation filter, 0 to 1.
     pub annotations: f64,
     /// Showing the mesh before the step.
@@ -284,6 +286,7 @@ mod tests {
             artist_views: 0,
             uniform: None,
             quality: None,
+            cost: "paper",
             before: false,
             show: "after",
             legend: true,
@@ -346,6 +349,7 @@ mod tests {
             "artistViews",
             "uniform",
             "quality",
+            "cost",
             "before",
             "show",
             "legend",

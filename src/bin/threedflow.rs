@@ -6,7 +6,7 @@ mod cli {
     use std::fmt::Write as _;
     use std::io::IsTerminal;
     use std::path::PathBuf;
-    use threedflow::flow::{Control, Progress, Summary, Weights};
+    use threedflow::flow::{Control, CostKind, Progress, Summary, Weights};
     use threedflow::io::{read_session, summary_json, Limits, Source};
     use threedflow::words::count;
 
@@ -46,6 +46,10 @@ mod cli {
             /// Cost weights w0,w1,w2,w3 for St,Dt,Sx,Dx.
             #[arg(long, default_value = "2,1,4,14", value_parser = parse_weights)]
             weights: Weights,
+            /// The cost's spatial term: paper (Dx, the least distance between the
+            /// changes) or localized (Dc, the distance between their centres; docs/COST.md).
+            #[arg(long, default_value = "paper", value_parser = parse_cost)]
+            cost: CostKind,
         },
         /// How well the summary groups the work: for its levels of k steps of edits and
         /// for k uniform runs of the recording, the dispersion, spread and changed area
@@ -59,6 +63,9 @@ mod cli {
             /// Cost weights w0,w1,w2,w3 for St,Dt,Sx,Dx.
             #[arg(long, default_value = "2,1,4,14", value_parser = parse_weights)]
             weights: Weights,
+            /// The cost's spatial term: paper or localized (docs/COST.md).
+            #[arg(long, default_value = "paper", value_parser = parse_cost)]
+            cost: CostKind,
         },
         /// Read and diff a session without summarizing: import report and per-delta counts.
         Info {
@@ -100,7 +107,17 @@ mod cli {
             /// Sculpting only (else every edit kind).
             #[arg(long)]
             sculpt: bool,
+            /// Sculpting in bursts on this many separate parts of the model.
+            #[arg(long)]
+            parts: Option<usize>,
+            /// With --parts: strokes a burst.
+            #[arg(long, default_value_t = 6)]
+            burst: usize,
         },
+    }
+
+    fn parse_cost(s: &str) -> Result<CostKind, String> {
+        CostKind::from_name(s).ok_or_else(|| format!("'{s}': the cost is paper or localized"))
     }
 
     fn parse_weights(s: &str) -> Result<Weights, String> {
@@ -165,6 +182,7 @@ mod cli {
                 input,
                 output,
                 weights,
+                cost,
             } => {
                 let mut src = open(&input)?;
                 let pb = bar();
@@ -172,7 +190,7 @@ mod cli {
                 let (session, _) =
                     read_session(&mut src, &mut control(&pb)).map_err(|e| e.to_string())?;
                 let t1 = t0.elapsed();
-                let summary = Summary::compute(&session, weights, &mut control(&pb))
+                let summary = Summary::compute_with(&session, weights, cost, &mut control(&pb))
                     .map_err(|e| e.to_string())?;
                 if let Some(b) = &pb {
                     b.finish_and_clear();
@@ -192,13 +210,16 @@ mod cli {
                 input,
                 steps,
                 weights,
+                cost,
             } => {
                 let mut src = open(&input)?;
                 let pb = bar();
                 let (session, _) =
                     read_session(&mut src, &mut control(&pb)).map_err(|e| e.to_string())?;
-                let summary = Summary::compute(&session, weights, &mut control(&pb))
+                let t0 = web_time::Instant::now();
+                let summary = Summary::compute_with(&session, weights, cost, &mut control(&pb))
                     .map_err(|e| e.to_string())?;
+                let secs = t0.elapsed().as_secs_f64();
                 if let Some(b) = &pb {
                     b.finish_and_clear();
                 }
@@ -206,9 +227,10 @@ mod cli {
                 let mut out = String::new();
                 let _ = writeln!(
                     out,
-                    "{}: {}; summary (3DFlow, weights {:?}) against uniform runs, normalized units",
+                    "{}: {}; summary (cost {}, weights {:?}, {secs:.2} s) against uniform runs, normalized units",
                     src.name(),
                     count(edits, "edit"),
+                    cost.name(),
                     weights.0
                 );
                 let _ = writeln!(
@@ -342,9 +364,13 @@ mod cli {
                 grid,
                 edits,
                 sculpt,
+                parts,
+                burst,
             } => {
                 use threedflow::synth::{write_zip, Generator, SynthConfig};
-                let cfg = if sculpt {
+                let cfg = if let Some(p) = parts {
+                    SynthConfig::parts(seed, grid, edits, p, burst)
+                } else if sculpt {
                     SynthConfig::sculpt(seed, grid, edits, grid * grid / 20 + 1)
                 } else {
                     SynthConfig::mixed(seed, grid, edits)

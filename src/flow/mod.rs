@@ -29,13 +29,15 @@ pub use depgraph::{DepGraph, Edge, EdgeKind};
 pub use error::FlowError;
 pub use levels::Levels;
 pub use session::{Annotation, PolyMesh, Session, SessionBuilder, SnapshotReport, Stroke};
-pub use summarize::{summarize, Merge, Weights};
+pub use summarize::{summarize, CostKind, Merge, Weights};
 
 /// A finished summary: the depgraph, the merges and the levels of detail.
 #[derive(Clone, Debug)]
 pub struct Summary {
     /// The weights used.
     pub weights: Weights,
+    /// The cost's spatial term used.
+    pub cost: CostKind,
     /// The initial depgraph.
     pub graph: DepGraph,
     /// Merges in contraction order.
@@ -51,12 +53,23 @@ impl Summary {
         weights: Weights,
         control: &mut Control<'_>,
     ) -> Result<Summary, FlowError> {
+        Summary::compute_with(session, weights, CostKind::Paper, control)
+    }
+
+    /// [`Summary::compute`] with the cost `cost` (docs/COST.md).
+    pub fn compute_with(
+        session: &Session,
+        weights: Weights,
+        cost: CostKind,
+        control: &mut Control<'_>,
+    ) -> Result<Summary, FlowError> {
         weights.validate()?;
         let graph = DepGraph::build(session, control)?;
-        let merges = summarize(session, &graph, weights, control)?;
+        let merges = summarize::summarize_with(session, &graph, weights, cost, control)?;
         let levels = Levels::new(session.num_deltas(), &merges);
         Ok(Summary {
             weights,
+            cost,
             graph,
             merges,
             levels,

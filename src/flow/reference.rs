@@ -5,7 +5,7 @@
 use super::area::{size_balance, AreaSum};
 use super::depgraph::{Edge, EdgeKind};
 use super::session::{Session, NONE};
-use super::summarize::{time_terms, Merge, Weights};
+use super::summarize::{time_terms, CostKind, Merge, Weights};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// A candidate's sort key: cost, then the tie-break pair.
@@ -80,6 +80,22 @@ pub fn initial_edges(session: &Session) -> Vec<Edge> {
 
 /// Greedy contraction recomputed from scratch at every step.
 pub fn summarize_reference(session: &Session, weights: Weights) -> Vec<Merge> {
+    summarize_reference_with(session, weights, CostKind::Paper)
+}
+
+/// [`summarize_reference`] with the cost `kind` (`Dr` from the members' centres, summed
+/// afresh at every evaluation).
+pub fn summarize_reference_with(session: &Session, weights: Weights, kind: CostKind) -> Vec<Merge> {
+    let centres = super::summarize::change_centres(session);
+    let unit = super::summarize::centre_sum(
+        &centres,
+        &(0..session.num_deltas() as u32).collect::<Vec<_>>(),
+    )
+    .radius();
+    let centre_of = |dt: &BTreeSet<u32>| {
+        let members: Vec<u32> = dt.iter().copied().collect();
+        super::summarize::centre_sum(&centres, &members)
+    };
     let n = session.num_deltas();
     let mut nodes: BTreeMap<u32, RefNode> = (0..n as u32)
         .map(|d| {
@@ -162,7 +178,9 @@ pub fn summarize_reference(session: &Session, weights: Weights) -> Vec<Merge> {
             let sx = size_balance(plus, minus);
             let xa: Vec<u32> = na.plus.union(&na.minus).copied().collect();
             let xb: Vec<u32> = nb.plus.union(&nb.minus).copied().collect();
-            let dx = if xa.is_empty() || xb.is_empty() {
+            let dx = if kind == CostKind::Localized {
+                super::summarize::merged_radius(centre_of(&na.dt), centre_of(&nb.dt), unit)
+            } else if xa.is_empty() || xb.is_empty() {
                 0.0
             } else {
                 let mut m = f64::INFINITY;

@@ -46,6 +46,113 @@ impl Weights {
     }
 }
 
+/// Which spatial term the cost uses (docs/COST.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum CostKind {
+    /// The paper's: `Dx`, the least distance between the two nodes' changed faces.
+    #[default]
+    Paper,
+    /// `Dr`, how far apart the edits of the merged step would be: the area-weighted
+    /// root-mean-square distance of its edits' centres of change from their mean
+    /// (`flow::quality::delta_centre`). Grown groups that touch are still far apart by
+    /// it, and a step that already mixes places does not draw in more.
+    Localized,
+}
+
+impl CostKind {
+    /// Every kind, the default first.
+    pub const ALL: [CostKind; 2] = [CostKind::Paper, CostKind::Localized];
+
+    /// The name the CLI (`--cost`), the page and summary.json use.
+    pub fn name(self) -> &'static str {
+        match self {
+            CostKind::Paper => "paper",
+            CostKind::Localized => "localized",
+        }
+    }
+
+    /// The kind named `name`.
+    pub fn from_name(name: &str) -> Option<CostKind> {
+        CostKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
+/// What [`CostKind::Localized`] keeps of a node: over the centres of change `c` of its
+/// edits, each weighted by the area `a` it changes, `Σ a`, `Σ a·c` and `Σ a·|c|²`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Spread {
+    /// `Σ a`.
+    pub area: f64,
+    /// `Σ a·c`.
+    pub moment: glam::DVec3,
+    /// `Σ a·|c|²`.
+    pub square: f64,
+}
+
+impl Spread {
+    /// The sums of two nodes together.
+    pub fn join(self, o: Spread) -> Spread {
+        Spread {
+            area: self.area + o.area,
+            moment: self.moment + o.moment,
+            square: self.square + o.square,
+        }
+    }
+
+    /// The area-weighted root-mean-square distance of the edits' centres from their
+    /// mean: how far apart on the model the node's edits are (0 without area).
+    pub fn radius(self) -> f64 {
+        if self.area <= 0.0 {
+            return 0.0;
+        }
+        let m = self.moment / self.area;
+        (self.square / self.area - m.length_squared())
+            .max(0.0)
+            .sqrt()
+    }
+}
+
+/// Each delta's [`Spread`] alone (its centre, `flow::quality::delta_centre`, and the area
+/// of the faces it adds and deletes), for [`CostKind::Localized`].
+pub fn change_centres(session: &Session) -> Vec<Spread> {
+    (0..session.num_deltas())
+        .map(|d| {
+            let area: f64 = session
+                .added(d)
+                .iter()
+                .chain(session.deleted(d))
+                .map(|&i| session.face_area(session.face_of(i)))
+                .sum();
+            match super::quality::delta_centre(session, d) {
+                Some(c) if area > 0.0 => Spread {
+                    area,
+                    moment: c * area,
+                    square: c.length_squared() * area,
+                },
+                _ => Spread::default(),
+            }
+        })
+        .collect()
+}
+
+/// The sums over `members`, added in their order.
+pub fn centre_sum(centres: &[Spread], members: &[u32]) -> Spread {
+    members
+        .iter()
+        .fold(Spread::default(), |acc, &d| acc.join(centres[d as usize]))
+}
+
+/// `Dr` of a candidate merge: the [`Spread::radius`] of the two nodes together, in units
+/// of the whole session's (`unit`, 1 when that is 0).
+pub fn merged_radius(a: Spread, b: Spread, unit: f64) -> f64 {
+    let r = a.join(b).radius();
+    if unit > 0.0 {
+        r / unit
+    } else {
+        r
+    }
+}
+
 /// One contraction (ALGORITHM.md §7.5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Merge {
@@ -113,6 +220,8 @@ struct Node {
     /// Neighbour → edge slot.
     adj: FxHashMap<u32, u32>,
     bounds: Aabb,
+    /// The members' centres of change ([`CostKind::Localized`]).
+    centre: Spread,
 }
 
 #[derive(Clone, Copy)]
@@ -179,6 +288,11 @@ impl DxIndex {
 pub struct Summarizer<'s> {
     session: &'s Session,
     weights: Weights,
+    kind: CostKind,
+    /// Each delta's [`Spread`] ([`CostKind::Localized`]; empty otherwise).
+    centres: Vec<Spread>,
+    /// The whole session's [`Spread::radius`], `Dr`'s unit.
+    unit: f64,
     nodes: Vec<Node>,
     edges: Vec<EdgeSlot>,
     owner: Vec<u32>,
@@ -192,13 +306,27 @@ pub struct Summarizer<'s> {
 }
 
 impl<'s> Summarizer<'s> {
-    /// Prepares the contraction of `graph`'s nodes.
+    /// Prepares the contraction of `graph`'s nodes with the paper's cost.
     pub fn new(
         session: &'s Session,
         graph: &DepGraph,
         weights: Weights,
     ) -> Result<Self, FlowError> {
+        Self::with_cost(session, graph, weights, CostKind::Paper)
+    }
+
+    /// Prepares the contraction of `graph`'s nodes with the cost `kind`.
+    pub fn with_cost(
+        session: &'s Session,
+        graph: &DepGraph,
+        weights: Weights,
+        kind: CostKind,
+    ) -> Result<Self, FlowError> {
         weights.validate()?;
+        let centres = match kind {
+            CostKind::Paper => Vec::new(),
+            CostKind::Localized => change_centres(session),
+        };
         let n = graph.len();
         let mut nodes: Vec<Node> = (0..n)
             .map(|d| {
@@ -211,6 +339,7 @@ impl<'s> Summarizer<'s> {
                     plus_area: st.added_area,
                     minus_area: st.deleted_area,
                     bounds: st.bounds,
+                    centre: centres.get(d).copied().unwrap_or_default(),
                     ..Default::default()
                 }
             })
@@ -226,6 +355,9 @@ impl<'s> Summarizer<'s> {
         let mut me = Summarizer {
             session,
             weights,
+            kind,
+            unit: centre_sum(&centres, &(0..centres.len() as u32).collect::<Vec<_>>()).radius(),
+            centres,
             nodes,
             edges: Vec::with_capacity(graph.edges.len()),
             owner: (0..n as u32).collect(),
@@ -285,7 +417,9 @@ impl<'s> Summarizer<'s> {
         let sx = size_balance(plus, minus);
         let gap = min_gap(&x.members, &z.members);
         let empty = x.plus + x.minus == 0 || z.plus + z.minus == 0;
-        let (dx, dx_exact) = if spatial || empty {
+        let (dx, dx_exact) = if self.kind == CostKind::Localized {
+            (merged_radius(x.centre, z.centre, self.unit), true)
+        } else if spatial || empty {
             (0.0, true)
         } else {
             (x.bounds.dist2(&z.bounds).sqrt(), false)
@@ -566,6 +700,10 @@ impl<'s> Summarizer<'s> {
         k.plus_area = k.plus_area + g.plus_area - c_area;
         k.minus_area = k.minus_area + g.minus_area - c_area;
         k.bounds = k.bounds.union(&g.bounds);
+        if self.kind == CostKind::Localized {
+            // Summed afresh in member order, as the reference twin sums them.
+            k.centre = centre_sum(&self.centres, &k.members);
+        }
         self.live -= 1;
         let slots: Vec<u32> = self.nodes[keep as usize].adj.values().copied().collect();
         for s in slots {
@@ -584,4 +722,15 @@ pub fn summarize(
     control: &mut Control<'_>,
 ) -> Result<Vec<Merge>, FlowError> {
     Summarizer::new(session, graph, weights)?.run(control)
+}
+
+/// [`summarize`] with the cost `kind`.
+pub fn summarize_with(
+    session: &Session,
+    graph: &DepGraph,
+    weights: Weights,
+    kind: CostKind,
+    control: &mut Control<'_>,
+) -> Result<Vec<Merge>, FlowError> {
+    Summarizer::with_cost(session, graph, weights, kind)?.run(control)
 }

@@ -81,6 +81,10 @@ pub struct SummaryFile {
     pub version: u32,
     /// The cost weights used.
     pub weights: [f64; 4],
+    /// The cost's spatial term: "paper" (Dx, the default) or "localized" (Dc); files
+    /// written before it was recorded are "paper".
+    #[serde(default = "paper_cost")]
+    pub cost: String,
     /// Snapshot names in recorded order.
     pub snapshots: Vec<String>,
     /// Per-delta counts and areas.
@@ -97,6 +101,10 @@ pub struct SummaryFile {
     pub import: Vec<SnapshotRecord>,
 }
 
+fn paper_cost() -> String {
+    crate::flow::CostKind::Paper.name().into()
+}
+
 impl SummaryFile {
     /// The file for a session and its summary.
     pub fn new(session: &Session, summary: &Summary) -> SummaryFile {
@@ -104,6 +112,7 @@ impl SummaryFile {
             format: FORMAT.into(),
             version: VERSION,
             weights: summary.weights.0,
+            cost: summary.cost.name().into(),
             snapshots: session.snapshots.iter().map(|s| s.name.clone()).collect(),
             deltas: summary
                 .graph

@@ -19,6 +19,9 @@ pub enum ToWorker {
         name: String,
         /// The cost weights.
         weights: [f64; 4],
+        /// The cost's spatial term ("paper" when absent, or "localized").
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        cost: Option<String>,
     },
     /// Read loose snapshot files (one buffer each, in `names`' order), then summarize.
     Files {
@@ -28,11 +31,17 @@ pub enum ToWorker {
         names: Vec<String>,
         /// The cost weights.
         weights: [f64; 4],
+        /// The cost's spatial term ("paper" when absent, or "localized").
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        cost: Option<String>,
     },
     /// Summarize the session the worker holds again.
     Summarize {
         /// The cost weights.
         weights: [f64; 4],
+        /// The cost's spatial term ("paper" when absent, or "localized").
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        cost: Option<String>,
     },
     /// A fresh worker (after a cancel) takes over the page's session (the one buffer,
     /// `session_bin`).
@@ -143,12 +152,28 @@ impl Buffers for ToPage {
 }
 
 impl ToWorker {
+    /// The cost the message names, checked ("paper" when it names none).
+    pub fn cost(&self) -> Result<crate::flow::CostKind, String> {
+        let name = match self {
+            ToWorker::Open { cost, .. }
+            | ToWorker::Files { cost, .. }
+            | ToWorker::Summarize { cost, .. } => cost.as_deref(),
+            ToWorker::Adopt => None,
+        };
+        match name {
+            None => Ok(crate::flow::CostKind::Paper),
+            Some(n) => crate::flow::CostKind::from_name(n).ok_or_else(|| {
+                format!("the cost '{n}' sent to the worker is not paper or localized")
+            }),
+        }
+    }
+
     /// The weights the message carries, checked.
     pub fn weights(&self) -> Option<Result<Weights, String>> {
         let w = match self {
             ToWorker::Open { weights, .. }
             | ToWorker::Files { weights, .. }
-            | ToWorker::Summarize { weights } => Weights(*weights),
+            | ToWorker::Summarize { weights, .. } => Weights(*weights),
             ToWorker::Adopt => return None,
         };
         Some(
@@ -191,14 +216,17 @@ mod tests {
             ToWorker::Open {
                 name: "a.zip".into(),
                 weights: [2.0, 1.0, 4.0, 14.0],
+                cost: None,
             },
             ToWorker::Files {
                 name: "2 files".into(),
                 names: vec!["1.obj".into(), "2.obj".into()],
                 weights: [1.0, 0.0, 0.0, 0.0],
+                cost: Some("localized".into()),
             },
             ToWorker::Summarize {
                 weights: [2.0, 1.0, 4.0, 14.0],
+                cost: Some("paper".into()),
             },
             ToWorker::Adopt,
         ]
@@ -292,12 +320,25 @@ mod tests {
     fn weights_are_checked_where_they_arrive() {
         let ok = ToWorker::Summarize {
             weights: [2.0, 1.0, 4.0, 14.0],
+            cost: None,
         };
         assert_eq!(ok.weights(), Some(Ok(Weights([2.0, 1.0, 4.0, 14.0]))));
+        assert_eq!(
+            ok.cost(),
+            Ok(crate::flow::CostKind::Paper),
+            "paper when none is named"
+        );
         let bad = ToWorker::Summarize {
             weights: [-1.0, 1.0, 4.0, 14.0],
+            cost: Some("cheap".into()),
         };
         assert!(matches!(bad.weights(), Some(Err(e)) if e.contains("refused")));
+        assert!(matches!(bad.cost(), Err(e) if e.contains("'cheap'")));
+        let loc = ToWorker::Summarize {
+            weights: [2.0, 1.0, 4.0, 14.0],
+            cost: Some("localized".into()),
+        };
+        assert_eq!(loc.cost(), Ok(crate::flow::CostKind::Localized));
         assert_eq!(ToWorker::Adopt.weights(), None);
     }
 

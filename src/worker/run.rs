@@ -2,7 +2,7 @@
 
 use super::protocol::{SessionInfo, ToPage, ToWorker};
 use super::wire;
-use crate::flow::{Control, Session, Summary, Weights};
+use crate::flow::{Control, CostKind, Session, Summary, Weights};
 use crate::io::{read_session, session_bin, summary_json, Source};
 use std::cell::RefCell;
 use wasm_bindgen::prelude::*;
@@ -48,11 +48,11 @@ fn control<'a>(last: &'a RefCell<f64>) -> Control<'a> {
     )
 }
 
-fn summarize_and_post(session: &Session, weights: Weights) {
+fn summarize_and_post(session: &Session, weights: Weights, cost: CostKind) {
     let last = RefCell::new(0.0);
     let t0 = js_sys::Date::now();
     let mut ctl = control(&last);
-    let result = Summary::compute(session, weights, &mut ctl);
+    let result = Summary::compute_with(session, weights, cost, &mut ctl);
     drop(ctl);
     match result {
         Ok(sum) => {
@@ -65,7 +65,7 @@ fn summarize_and_post(session: &Session, weights: Weights) {
 }
 
 /// Reads `source`, posts the session and then its summary, and keeps the session.
-fn read_and_summarize(source: Result<Source, String>, weights: Weights) {
+fn read_and_summarize(source: Result<Source, String>, weights: Weights, cost: CostKind) {
     let mut source = match source {
         Ok(s) => s,
         Err(e) => return post_error(e),
@@ -86,7 +86,7 @@ fn read_and_summarize(source: Result<Source, String>, weights: Weights) {
         seconds: (js_sys::Date::now() - t0) / 1000.0,
     };
     post(&ToPage::Session { info }, &[&session_bin::encode(&session)]);
-    summarize_and_post(&session, weights);
+    summarize_and_post(&session, weights, cost);
     SESSION.with(|s| *s.borrow_mut() = Some(session));
 }
 
@@ -100,17 +100,22 @@ fn handle(data: JsValue) {
         Some(Err(e)) => return post_error(e),
         None => Weights::default(),
     };
+    let cost = match msg.cost() {
+        Ok(c) => c,
+        Err(e) => return post_error(e),
+    };
     match msg {
         ToWorker::Open { name, .. } => {
             let zip = buffers.pop().unwrap_or_default();
             read_and_summarize(
                 Source::zip_bytes(&name, zip).map_err(|e| e.to_string()),
                 weights,
+                cost,
             );
         }
         ToWorker::Files { name, names, .. } => {
             let files = names.into_iter().zip(buffers).collect();
-            read_and_summarize(Ok(Source::files(&name, files)), weights);
+            read_and_summarize(Ok(Source::files(&name, files)), weights, cost);
         }
         // A fresh worker (after a cancel) takes over the page's session.
         ToWorker::Adopt => match session_bin::decode(&buffers.pop().unwrap_or_default()) {
@@ -118,7 +123,7 @@ fn handle(data: JsValue) {
             Err(e) => post_error(e.to_string()),
         },
         ToWorker::Summarize { .. } => SESSION.with(|s| match &*s.borrow() {
-            Some(session) => summarize_and_post(session, weights),
+            Some(session) => summarize_and_post(session, weights, cost),
             None => post_error("no session is loaded; open one first".into()),
         }),
     }

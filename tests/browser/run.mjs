@@ -967,6 +967,28 @@ await test("the artist's view: the camera looks at each step as the sidecar's vi
   } finally { await browser.close(); }
 });
 
+await test("cost: 'spread of the step' summarizes again with the localized cost, and summary.json says so", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1440, height: 900 });
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(7, 2)));
+    const paper = await status(page);
+    assert(paper.cost === "paper", "the paper's cost by default");
+    const l = await layoutOf(page);
+    const s = await afterJob(page, () => page.mouse.click(...center(l.costLocalized)));
+    assert(s.cost === "localized" && s.level === 7, `re-summarized at the same level: ${s.cost} ${s.level}`);
+    const q = (await waitFor(page, (t) => t.quality !== null && t.job === s.job, "the level's measure", 20000)).quality;
+    assert(q.uniform.dispersion === paper.quality.uniform.dispersion, "the uniform side does not depend on the cost");
+    const dl = await download(page, async () => page.mouse.click(...center((await layoutOf(page)).exportButton)));
+    const json = JSON.parse(dl.bytes.toString());
+    assert(json.cost === "localized", `summary.json records the cost: ${json.cost}`);
+    const back = await afterJob(page, () => page.evaluate(() => window.threedflow.set({ cost: "paper" })));
+    assert(back.cost === "paper", "and back");
+    console.log(`     level 7 dispersion: paper ${paper.quality.summary.dispersion.toFixed(4)}, localized ${q.summary.dispersion.toFixed(4)}, uniform ${q.uniform.dispersion.toFixed(4)}`);
+  } finally { await browser.close(); }
+});
+
 await test("timeline: a drag along a row scrubs through its steps", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: 1440, height: 900 });
   try {

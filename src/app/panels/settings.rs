@@ -20,6 +20,8 @@ pub struct Settings<'a> {
     pub display: Display,
     /// Snapshots whose sidecar holds the artist's view.
     pub artist_views: usize,
+    /// The cost's spatial term the summaries are made with.
+    pub cost: crate::flow::CostKind,
     /// The renderer in use ("webgpu", "webgl").
     pub renderer: &'a str,
     /// The spatial filter.
@@ -67,6 +69,38 @@ pub fn settings(ui: &mut egui::Ui, s: Settings<'_>, fields: &mut WeightFields, o
             ui.colored_label(rgb(theme::ERROR_TEXT), e);
         }
     }
+    ui.horizontal_wrapped(|ui| {
+        use crate::flow::CostKind;
+        ui.label("Close in space:")
+            .on_hover_text("How the last weight measures how close two groups of edits are");
+        for (c, label, tip) in [
+            (
+                CostKind::Paper,
+                "nearest faces",
+                "The paper's: the least distance between what the two change (touching groups \
+                 are at 0, so coarse steps mix places)",
+            ),
+            (
+                CostKind::Localized,
+                "spread of the step",
+                "How far apart the merged step's edits would be, against the whole session's: \
+                 coarse steps stay on one part of the model (docs/COST.md)",
+            ),
+        ] {
+            let mut cost = s.cost;
+            let r = ui.radio_value(&mut cost, c, label).on_hover_text(tip);
+            out.control(
+                match c {
+                    CostKind::Paper => "costPaper",
+                    CostKind::Localized => "costLocalized",
+                },
+                r.rect,
+            );
+            if cost != s.cost {
+                out.send(AppCommand::SetCost(cost));
+            }
+        }
+    });
     ui.horizontal_wrapped(|ui| {
         if ui
             .add_enabled(s.has_summary && !s.busy, egui::Button::new("Re-summarize"))

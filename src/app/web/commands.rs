@@ -17,6 +17,12 @@ impl ThreeFlowApp {
             }
             AppCommand::Resummarize => self.resummarize(),
             AppCommand::WeightsChanged => self.resummarize_pending = true,
+            AppCommand::SetCost(c) => {
+                if c != self.cost {
+                    self.cost = c;
+                    self.resummarize_pending = true;
+                }
+            }
             AppCommand::ExportSummary => {
                 let json = self
                     .loaded

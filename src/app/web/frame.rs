@@ -232,6 +232,7 @@ impl ThreeFlowApp {
                 .is_none_or(|s| s.view.simplify),
             display: self.display,
             artist_views: self.loaded.as_ref().map_or(0, |l| l.artist_views),
+            cost: self.cost,
             renderer: &self.renderer,
             filter: panels::settings::FilterSettings {
                 radius: self.filter_radius,

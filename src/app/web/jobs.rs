@@ -40,9 +40,17 @@ impl ThreeFlowApp {
         self.start_job(State::Loading, format!("reading {name}"));
         let Some(link) = &mut self.link else { return };
         let weights = self.weights.values.0;
+        let cost = Some(self.cost.name().to_string());
         let is_zip = files.len() == 1 && files[0].0.to_ascii_lowercase().ends_with(".zip");
         if is_zip {
-            link.send(&ToWorker::Open { name, weights }, &[&files[0].1]);
+            link.send(
+                &ToWorker::Open {
+                    name,
+                    weights,
+                    cost,
+                },
+                &[&files[0].1],
+            );
         } else {
             let names = files.iter().map(|f| f.0.clone()).collect();
             let buffers: Vec<&[u8]> = files.iter().map(|f| f.1.as_slice()).collect();
@@ -51,6 +59,7 @@ impl ThreeFlowApp {
                     name,
                     names,
                     weights,
+                    cost,
                 },
                 &buffers,
             );
@@ -69,8 +78,9 @@ impl ThreeFlowApp {
             .and_then(|l| l.summary.as_mut())
             .map(|s| s.view.moment(&s.levels));
         let weights = self.weights.values.0;
+        let cost = Some(self.cost.name().to_string());
         if let Some(link) = &mut self.link {
-            link.send(&ToWorker::Summarize { weights }, &[]);
+            link.send(&ToWorker::Summarize { weights, cost }, &[]);
         }
         self.start_job(State::Summarizing, "summarizing".into());
     }

@@ -16,7 +16,7 @@ pub(super) struct Bridge {
 
 /// Reads `threedflow.set`'s argument; an unknown key or a wrong type is an error that
 /// names it.
-pub(super) fn settings_of(v: &JsValue) -> Result<Vec<Setting>, String> {
+pub(super) fn settings_of(v: &JsValue) -> Result<Vec<AppCommand>, String> {
     let Some(obj) = v.dyn_ref::<Object>() else {
         return Err("threedflow.set takes an object, e.g. {wireframe: true}".into());
     };
@@ -29,7 +29,23 @@ pub(super) fn settings_of(v: &JsValue) -> Result<Vec<Setting>, String> {
             val.as_bool()
                 .ok_or_else(|| format!("threedflow.set: '{key}' takes true or false"))
         };
-        out.push(match key.as_str() {
+        if key == "cost" {
+            let cost = val
+                .as_string()
+                .as_deref()
+                .and_then(crate::flow::CostKind::from_name);
+            match cost {
+                Some(c) => out.push(AppCommand::SetCost(c)),
+                None => {
+                    return Err(format!(
+                        "threedflow.set: 'cost' takes one of {}",
+                        names(crate::flow::CostKind::ALL.map(crate::flow::CostKind::name))
+                    ))
+                }
+            }
+            continue;
+        }
+        out.push(AppCommand::Set(match key.as_str() {
             "before" => Setting::Show(if flag()? { Show::Before } else { Show::After }),
             "show" => Setting::Show(
                 val.as_string()
@@ -97,7 +113,7 @@ pub(super) fn settings_of(v: &JsValue) -> Result<Vec<Setting>, String> {
                     })?,
             ),
             other => return Err(format!("threedflow.set: unknown setting '{other}'")),
-        });
+        }));
     }
     Ok(out)
 }
@@ -159,6 +175,7 @@ impl ThreeFlowApp {
             warp: self.warp.progress(now_ms()),
             compare: self.display.compare,
             quality: self.quality.map(Into::into),
+            cost: self.cost.name(),
             artist_view: self.display.artist_view,
             artist_views: self.loaded.as_ref().map_or(0, |l| l.artist_views),
             uniform: self
@@ -345,7 +362,7 @@ impl ThreeFlowHandle {
     pub fn set(&self, settings: JsValue) -> JsValue {
         match settings_of(&settings) {
             Ok(list) => {
-                self.send(list.into_iter().map(AppCommand::Set));
+                self.send(list.into_iter());
                 JsValue::TRUE
             }
             Err(e) => {

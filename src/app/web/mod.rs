@@ -137,6 +137,8 @@ pub struct ThreeFlowApp {
     /// phase, "building the levels of detail", which a cancel can still stop).
     arrived: Option<(String, f64)>,
     weights: WeightFields,
+    /// The cost's spatial term the next summary is made with.
+    cost: crate::flow::CostKind,
     /// Where the visitor was before a re-summarize (restored when it arrives).
     moment: Option<Moment>,
     /// A weight changed: re-summarize once the page is not busy.
@@ -304,6 +306,7 @@ impl ThreeFlowApp {
             hover: None,
             artist_node: None,
             quality: None,
+            cost: crate::flow::CostKind::Paper,
             dimmed_steps: 0,
             worker_seconds: None,
             read_seconds: None,
