@@ -30,6 +30,8 @@ struct Page {
     drawn: Drawn,
     /// The uniform cut's edges, when comparing.
     uniform: Option<Vec<u32>>,
+    /// The area each delta adds.
+    areas: Vec<f64>,
 }
 
 impl Page {
@@ -52,6 +54,7 @@ impl Page {
             sent: Sent::default(),
             drawn: Drawn::default(),
             uniform: None,
+            areas: (0..n).map(|d| d as f64 * 0.5).collect(),
         }
     }
 
@@ -85,6 +88,7 @@ fn timeline_harness(page: Page) -> Harness<'static, Page> {
                     embed: false,
                     from_initial: false,
                     labels: &p.labels,
+                    areas: &p.areas,
                     quality: None,
                     uniform: p.uniform.as_deref().map(|edges| UniformRow {
                         edges,
@@ -735,7 +739,7 @@ fn hovering_a_step_tells_its_snapshots_and_tools() {
     for _ in 0..60 {
         h.step();
     }
-    let tip = "Level 3 · step 2 of 3\nsnapshot 2 · smooth";
+    let tip = "Level 3 · step 2 of 3\nsnapshot 2 · smooth\nits edits add 0.500 units² of surface";
     assert!(
         h.query_all_by_label_contains(tip).next().is_some(),
         "the tooltip says: {tip}"

@@ -28,6 +28,37 @@ pub fn delta_labels(session: &Session) -> Vec<String> {
         .collect()
 }
 
+/// The area of the faces each original delta adds, in the session's own units (squared):
+/// for the timeline's tooltip.
+pub fn delta_areas(session: &Session) -> Vec<f64> {
+    let extent = session.normalization().1;
+    (0..session.num_deltas())
+        .map(|d| {
+            let a: f64 = session
+                .added(d)
+                .iter()
+                .map(|&i| session.face_area(session.face_of(i)))
+                .sum();
+            a * extent * extent
+        })
+        .collect()
+}
+
+/// The surface the edits of `deltas` add, in words ("adds 0.42 units² of surface").
+pub fn added_area(deltas: &[u32], areas: &[f64]) -> String {
+    let a: f64 = deltas.iter().filter_map(|&d| areas.get(d as usize)).sum();
+    format!("its edits add {} units² of surface", significant(a))
+}
+
+/// Three significant digits, without an exponent for everyday sizes.
+fn significant(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return "0".into();
+    }
+    let digits = (2 - x.abs().log10().floor() as i32).clamp(0, 8) as usize;
+    format!("{x:.digits$}")
+}
+
 /// Ascending numbers as ranges: `[1, 2, 3, 7]` → "1–3, 7".
 fn ranges(mut v: Vec<u32>) -> String {
     v.sort_unstable();
@@ -94,6 +125,27 @@ pub fn step_caption(levels: &Levels, node: u32, labels: &[String]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn added_area_is_said_with_three_significant_digits() {
+        let areas = [10.0, 0.1234, 2.0, 0.0];
+        assert_eq!(
+            added_area(&[1, 2], &areas),
+            "its edits add 2.12 units² of surface"
+        );
+        assert_eq!(
+            added_area(&[0], &areas),
+            "its edits add 10.0 units² of surface"
+        );
+        assert_eq!(
+            added_area(&[3], &areas),
+            "its edits add 0 units² of surface"
+        );
+        assert_eq!(
+            added_area(&[1], &areas),
+            "its edits add 0.123 units² of surface"
+        );
+    }
     use crate::flow::Merge;
 
     #[test]

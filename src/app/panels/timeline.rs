@@ -41,6 +41,8 @@ pub struct Rows<'a> {
     pub from_initial: bool,
     /// A label per original delta (its tool), for the steps' tooltips.
     pub labels: &'a [String],
+    /// The area each original delta adds (session units²), for the steps' tooltips.
+    pub areas: &'a [f64],
     /// The level's quality measure against uniform runs (docs/QUALITY.md).
     pub quality: Option<crate::flow::quality::Quality>,
     /// The uniform cut compared with the level on screen, when "Compare" is on.
@@ -241,8 +243,9 @@ pub fn timeline(
             // The step under the pointer, in words.
             if let Some(step) = resp.hover_pos().and_then(step_under) {
                 let caption = describe::step_caption(s.levels, nodes[step], s.labels);
+                let area = describe::added_area(s.levels.deltas(nodes[step]), s.areas);
                 resp.on_hover_text_at_pointer(format!(
-                    "Level {} · step {} of {}\n{caption}",
+                    "Level {} · step {} of {}\n{caption}\n{area}",
                     rows[r],
                     step + 1,
                     nodes.len()

@@ -257,9 +257,11 @@ impl ThreeFlowApp {
             Some(Loaded {
                 summary: Some(s),
                 labels,
+                areas,
                 compare,
                 ..
             }) => Timeline::Summary(Rows {
+                areas,
                 uniform: compare
                     .as_ref()
                     .filter(|c| self.display.compare && !c.edges().is_empty())

@@ -157,6 +157,7 @@ impl ThreeFlowApp {
                         self.incoming = Some(Loaded {
                             name,
                             labels: crate::app::describe::delta_labels(&session),
+                            areas: crate::app::describe::delta_areas(&session),
                             artist_views: session
                                 .snapshots
                                 .iter()

@@ -95,6 +95,8 @@ struct Loaded {
     labels: Vec<String>,
     /// Snapshots whose sidecar holds the artist's view.
     artist_views: usize,
+    /// The area each original delta adds, for the steps' tooltips.
+    areas: Vec<f64>,
     /// The uniform cut beside the summary, while "Compare" is on (it depends on the
     /// session and the level, not on the summary).
     compare: Option<crate::app::compare::Compare>,
