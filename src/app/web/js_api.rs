@@ -362,7 +362,7 @@ impl ThreeFlowHandle {
     pub fn set(&self, settings: JsValue) -> JsValue {
         match settings_of(&settings) {
             Ok(list) => {
-                self.send(list.into_iter());
+                self.send(list);
                 JsValue::TRUE
             }
             Err(e) => {
