@@ -32,11 +32,14 @@ fn digest(seed: u64, grid: usize, edits: usize) -> u64 {
     fnv(&threedflow::io::summary_json::to_json(&s, &sum))
 }
 
-/// Golden digests of summary.json for seeded sessions, identical on every target.
+/// Golden digests of summary.json for seeded sessions, identical on every target. They
+/// changed once, when the file began to record its cost (`"cost": "paper"`): without that
+/// line the files hash to the earlier digests 0x2ab8_1d7a_c069_0e27, 0xae5f_31b8_58c1_de4d
+/// and 0x8fa2_3133_3d4a_f4ce, so the summaries themselves did not change.
 const GOLDEN: [(u64, usize, usize, u64); 3] = [
-    (1, 6, 20, 0x2ab8_1d7a_c069_0e27),
-    (2, 8, 30, 0xae5f_31b8_58c1_de4d),
-    (3, 10, 40, 0x8fa2_3133_3d4a_f4ce),
+    (1, 6, 20, 0xf9e0_d81e_b23c_6ca4),
+    (2, 8, 30, 0x5f4b_d43f_eebe_6810),
+    (3, 10, 40, 0x6e9d_2180_5d65_df6f),
 ];
 
 both_targets! {

@@ -42,6 +42,11 @@ pub struct Session {
 }
 
 impl Session {
+    /// The sidecar annotation of delta `d`'s snapshot, if it has one.
+    pub fn annotation(&self, d: usize) -> Option<&Annotation> {
+        self.snapshots.get(d).and_then(|s| s.annotation.as_ref())
+    }
+
     /// Number of deltas, `n + 1`.
     pub fn num_deltas(&self) -> usize {
         self.adds.len()

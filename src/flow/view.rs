@@ -304,9 +304,7 @@ pub fn kept_annotations(session: &Session, deltas: &[u32], keep: f64) -> Vec<u32
         .copied()
         .filter(|&d| {
             session
-                .snapshots
-                .get(d as usize)
-                .and_then(|s| s.annotation.as_ref())
+                .annotation(d as usize)
                 .is_some_and(|a| !a.strokes.is_empty())
         })
         .map(|d| (annotation_weight(session, d as usize), d))

@@ -203,18 +203,11 @@ pub fn eye_of_view_matrix(rows: &[[f64; 4]; 4]) -> Option<(glam::DVec3, glam::DV
 /// The artist's view at the latest of `deltas` (recorded order) whose sidecar has one:
 /// the eye in the session's normalized space and the direction of view.
 pub fn artist_view(session: &crate::flow::Session, deltas: &[u32]) -> Option<(Vec3, Vec3)> {
-    let d = deltas
+    let rows = deltas
         .iter()
-        .copied()
-        .filter(|&d| {
-            session
-                .snapshots
-                .get(d as usize)
-                .and_then(|s| s.annotation.as_ref())
-                .is_some_and(|a| a.view.is_some())
-        })
-        .max()?;
-    let rows = session.snapshots[d as usize].annotation.as_ref()?.view?;
+        .filter_map(|&d| Some((d, session.annotation(d as usize)?.view?)))
+        .max_by_key(|&(d, _)| d)?
+        .1;
     let (eye, forward) = eye_of_view_matrix(&rows)?;
     Some((session.normalize(eye).as_vec3(), forward.as_vec3()))
 }

@@ -499,11 +499,7 @@ pub fn stroke_lines(session: &Session, levels: &Levels, node: u32, keep: f64) ->
         crate::flow::view::kept_annotations(session, levels.deltas(node), keep)
     };
     for &d in &kept {
-        let Some(ann) = session
-            .snapshots
-            .get(d as usize)
-            .and_then(|s| s.annotation.as_ref())
-        else {
+        let Some(ann) = session.annotation(d as usize) else {
             continue;
         };
         for stroke in &ann.strokes {

@@ -158,10 +158,10 @@ impl ThreeFlowApp {
                             name,
                             labels: crate::app::describe::delta_labels(&session),
                             areas: crate::app::describe::delta_areas(&session),
-                            artist_views: session
-                                .snapshots
-                                .iter()
-                                .filter(|s| s.annotation.as_ref().is_some_and(|a| a.view.is_some()))
+                            artist_views: (0..session.num_deltas())
+                                .filter(|&d| {
+                                    session.annotation(d).is_some_and(|a| a.view.is_some())
+                                })
                                 .count(),
                             session,
                             summary: None,
