@@ -188,6 +188,20 @@ function goldPixels(img, rect) {
   return n;
 }
 
+// Scrolls the settings panel, as a visitor does with the wheel, until the named control is
+// in sight (the panel is taller than the page on small screens); returns its rectangle.
+async function scrollToControl(page, name) {
+  for (let i = 0; i < 20; i++) {
+    const l = await layoutOf(page);
+    const r = l[name], h = await page.evaluate(() => window.innerHeight);
+    if (r && r.y >= 0 && r.y + r.height <= h) return r;
+    await page.mouse.move(Math.round(page.viewportSize().width - 120), Math.round(h / 2));
+    await page.mouse.wheel(0, r && r.y < 0 ? -200 : 200);
+    await page.evaluate(() => new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res))));
+  }
+  throw new Error(`${name} never came into sight`);
+}
+
 async function dropFiles(page, files) {
   await page.evaluate(async (files) => {
     const dt = new DataTransfer();
@@ -237,8 +251,8 @@ await test("demo loads, summarizes and renders (WebGPU flags)", async () => {
     console.log(`     clicking level ${row.level} step ${s2.step + 1} changed ${(frac * 100).toFixed(1)}% of the view`);
 
     // The settings offer the Blender recorder add-on, made in the page.
-    const addon = (await layoutOf(page)).addonButton;
-    assert(addon, "no add-on button in the layout");
+    assert((await layoutOf(page)).addonButton, "no add-on button in the layout");
+    const addon = await scrollToControl(page, "addonButton");
     const zip = await download(page, () => page.mouse.click(...center(addon)));
     assert(zip.name === "threedflow_recorder.zip" && zip.bytes.subarray(0, 2).toString() === "PK"
       && zip.bytes.includes(Buffer.from("threedflow_recorder/__init__.py")), `add-on download: ${zip.name}, ${zip.bytes.length} bytes`);
