@@ -40,11 +40,6 @@ impl Warp {
             None => 1.0,
         }
     }
-
-    /// True while it has not reached its end at `now`.
-    pub fn is_playing(&self, now: f64) -> bool {
-        self.progress(now) < 1.0
-    }
 }
 
 #[cfg(test)]
@@ -58,9 +53,9 @@ mod tests {
         w.start(1000.0, 500.0);
         assert_eq!(w.progress(1000.0), 0.0);
         assert_eq!(w.progress(1250.0), 0.5);
-        assert!(w.is_playing(1499.0));
+        assert!(w.progress(1499.0) < 1.0);
         assert_eq!(w.progress(1500.0), 1.0);
-        assert!(!w.is_playing(1600.0));
+        assert_eq!(w.progress(1600.0), 1.0);
         w.start(2000.0, 500.0);
         w.stop();
         assert_eq!(w.progress(2100.0), 1.0);

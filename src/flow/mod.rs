@@ -9,6 +9,7 @@ pub mod area;
 pub mod builder;
 pub mod bvh;
 pub mod control;
+pub mod cost;
 pub mod depgraph;
 pub mod error;
 pub mod geometry;

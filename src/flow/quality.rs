@@ -56,6 +56,11 @@ fn face_centre(session: &Session, f: u32) -> DVec3 {
 /// deletes (their plain mean when their area is 0); `None` for an edit that changes no
 /// face.
 pub fn delta_centre(session: &Session, d: usize) -> Option<DVec3> {
+    delta_change(session, d).map(|(c, _)| c)
+}
+
+/// An edit's centre ([`delta_centre`]) and the area of the faces it adds or deletes.
+pub fn delta_change(session: &Session, d: usize) -> Option<(DVec3, f64)> {
     let faces: Vec<u32> = session
         .added(d)
         .iter()
@@ -72,18 +77,28 @@ pub fn delta_centre(session: &Session, d: usize) -> Option<DVec3> {
         area += a;
         plain += c;
     }
-    Some(if area > 0.0 {
+    let centre = if area > 0.0 {
         sum / area
     } else {
         plain / faces.len() as f64
-    })
+    };
+    Some((centre, area))
+}
+
+/// Every edit's centre, in delta order.
+fn centres(session: &Session) -> Vec<Option<DVec3>> {
+    (0..session.num_deltas())
+        .map(|d| delta_centre(session, d))
+        .collect()
 }
 
 /// The three means over `steps` (each a set of original deltas).
 pub fn measure(session: &Session, steps: &[Vec<u32>]) -> Measure {
-    let centres: Vec<Option<DVec3>> = (0..session.num_deltas())
-        .map(|d| delta_centre(session, d))
-        .collect();
+    measure_with(session, &centres(session), steps)
+}
+
+/// [`measure`] with every edit's centre already known.
+fn measure_with(session: &Session, centres: &[Option<DVec3>], steps: &[Vec<u32>]) -> Measure {
     let mut in_step = vec![u32::MAX; session.num_deltas()];
     let (mut disp_sum, mut disp_n) = (0.0, 0usize);
     let (mut spread, mut area) = (0.0, 0.0);
@@ -156,9 +171,10 @@ pub fn summary_steps(levels: &Levels, k: usize) -> Vec<Vec<u32>> {
 pub fn quality(session: &Session, levels: &Levels, k: usize) -> Quality {
     let edits = session.num_deltas().saturating_sub(1);
     let k = k.clamp(1, edits.max(1));
+    let centres = centres(session);
     Quality {
         k,
-        summary: measure(session, &summary_steps(levels, k)),
-        uniform: measure(session, &uniform_runs(session.num_deltas(), k)),
+        summary: measure_with(session, &centres, &summary_steps(levels, k)),
+        uniform: measure_with(session, &centres, &uniform_runs(session.num_deltas(), k)),
     }
 }

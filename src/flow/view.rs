@@ -118,6 +118,33 @@ pub enum Mark {
     Moved(f64),
 }
 
+/// The surface a step deleted, for exact nearest queries: its faces and a BVH over them.
+struct DeletedSurface {
+    faces: Vec<u32>,
+    tree: Bvh,
+}
+
+impl DeletedSurface {
+    fn new(session: &Session, delta: &StepDelta) -> DeletedSurface {
+        let faces: Vec<u32> = delta.deleted.iter().map(|&i| session.face_of(i)).collect();
+        let boxes: Vec<Aabb> = faces.iter().map(|&f| session.face_box(f)).collect();
+        let tree = Bvh::build(&boxes, (0..faces.len() as u32).collect());
+        DeletedSurface { faces, tree }
+    }
+
+    /// The squared distance from `p` to the surface, and the face nearest (its index in
+    /// `faces`).
+    fn nearest(&self, session: &Session, p: DVec3) -> (f64, Option<usize>) {
+        let (d2, hit) = self.tree.nearest_point(p, f64::INFINITY, &mut |k, _| {
+            session
+                .face_triangles(self.faces[k as usize])
+                .map(|t| point_triangle_dist2(p, &t))
+                .fold(f64::INFINITY, f64::min)
+        });
+        (d2, hit.map(|k| k as usize))
+    }
+}
+
 /// Per-corner marks for the added faces of a step, in `delta.added` order, corners in key
 /// order. Exact nearest distances through a BVH over the deleted faces.
 pub fn highlight(session: &Session, delta: &StepDelta) -> Vec<Vec<Mark>> {
@@ -128,14 +155,13 @@ pub fn highlight(session: &Session, delta: &StepDelta) -> Vec<Vec<Mark>> {
             .map(|&i| vec![Mark::Added; session.face_vertices(session.face_of(i)).len()])
             .collect();
     }
-    let faces: Vec<u32> = delta.deleted.iter().map(|&i| session.face_of(i)).collect();
-    let boxes: Vec<Aabb> = faces.iter().map(|&f| session.face_box(f)).collect();
-    let tree = Bvh::build(&boxes, (0..faces.len() as u32).collect());
+    let surface = DeletedSurface::new(session, delta);
+    let faces = &surface.faces;
     let normals: Vec<DVec3> = faces.iter().map(|&f| newell_normal(session, f)).collect();
     // A vertex of a deleted face lies on the deleted surface: distance exactly 0. Every
     // other vertex is queried once, however many added faces share it.
     let mut on_surface: rustc_hash::FxHashSet<u32> = rustc_hash::FxHashSet::default();
-    for &f in &faces {
+    for &f in faces {
         on_surface.extend(session.face_vertices(f).iter().copied());
     }
     let mut memo: rustc_hash::FxHashMap<u32, f64> = rustc_hash::FxHashMap::default();
@@ -154,18 +180,13 @@ pub fn highlight(session: &Session, delta: &StepDelta) -> Vec<Vec<Mark>> {
                         return Mark::Moved(d);
                     }
                     let p = session.position(v);
-                    let (d2, hit) = tree.nearest_point(p, f64::INFINITY, &mut |k, _| {
-                        session
-                            .face_triangles(faces[k as usize])
-                            .map(|t| point_triangle_dist2(p, &t))
-                            .fold(f64::INFINITY, f64::min)
-                    });
+                    let (d2, hit) = surface.nearest(session, p);
                     let d = d2.sqrt();
                     let sign = match hit {
                         Some(k) => {
-                            let f = faces[k as usize];
+                            let f = faces[k];
                             let v0 = session.position(session.face_vertices(f)[0]);
-                            if normals[k as usize].dot(p - v0) < 0.0 {
+                            if normals[k].dot(p - v0) < 0.0 {
                                 -1.0
                             } else {
                                 1.0
@@ -200,9 +221,7 @@ pub fn warp_starts(session: &Session, delta: &StepDelta) -> Vec<Vec<DVec3>> {
             .map(|&i| vec![mid; corners(i).len()])
             .collect();
     }
-    let faces: Vec<u32> = delta.deleted.iter().map(|&i| session.face_of(i)).collect();
-    let boxes: Vec<Aabb> = faces.iter().map(|&f| session.face_box(f)).collect();
-    let tree = Bvh::build(&boxes, (0..faces.len() as u32).collect());
+    let surface = DeletedSurface::new(session, delta);
     let mut memo: rustc_hash::FxHashMap<u32, DVec3> = rustc_hash::FxHashMap::default();
     delta
         .added
@@ -213,13 +232,8 @@ pub fn warp_starts(session: &Session, delta: &StepDelta) -> Vec<Vec<DVec3>> {
                 .map(|&v| {
                     *memo.entry(v).or_insert_with(|| {
                         let p = session.position(v);
-                        let (_, hit) = tree.nearest_point(p, f64::INFINITY, &mut |k, _| {
-                            session
-                                .face_triangles(faces[k as usize])
-                                .map(|t| point_triangle_dist2(p, &t))
-                                .fold(f64::INFINITY, f64::min)
-                        });
-                        hit.map_or(p, |k| nearest_on_face(session, faces[k as usize], p))
+                        let (_, hit) = surface.nearest(session, p);
+                        hit.map_or(p, |k| nearest_on_face(session, surface.faces[k], p))
                     })
                 })
                 .collect()

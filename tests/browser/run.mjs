@@ -879,7 +879,6 @@ await test("warp: a new step morphs from before to after over the set time", asy
     await waitFor(page, (s) => s.interpolate === true, "interpolate on", 10000);
     await page.evaluate(() => window.threedflow.set({ warpMs: 5000 }));
     await waitFor(page, (s) => s.warpMs === 5000, "warpMs", 10000);
-    const still = PNG.sync.read(await page.screenshot());
     await page.keyboard.press("ArrowRight");
     const mid = await waitFor(page, (s) => s.step === 3 && s.warp > 0 && s.warp < 0.6, "the warp under way", 20000);
     const m = PNG.sync.read(await page.screenshot({ path: path.join(out, "warp-mid.png") }));
@@ -894,7 +893,6 @@ await test("warp: a new step morphs from before to after over the set time", asy
     await afterDraw(page, () => page.keyboard.press("ArrowRight"));
     const off = await status(page);
     assert(off.interpolate === false && off.warp === 1, `no warp when off: ${off.warp}`);
-    void still;
   } finally { await browser.close(); }
 });
 
