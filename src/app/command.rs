@@ -250,6 +250,18 @@ pub enum AppCommand {
     SetCost(crate::flow::CostKind),
     /// Save summary.json.
     ExportSummary,
+    /// Save the session and its summary as a `.3dflow` bundle (it opens at once).
+    SaveBundle,
+    /// Save the selected step's mesh as GLB, its highlight as vertex colours.
+    ExportStep,
+    /// Copy the address of the view on screen (a deep link).
+    CopyLink,
+    /// Copy an `<iframe>` that embeds the view on screen.
+    CopyEmbed,
+    /// Use these cost weights (a deep link's): re-summarize when they differ.
+    SetWeights(crate::flow::Weights),
+    /// Put the camera here (a deep link's), once the model is framed.
+    SetCamera(super::link::CameraView),
     /// Save the Blender recorder add-on.
     SaveAddon,
     /// Save the 3D view as a PNG.

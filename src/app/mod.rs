@@ -10,8 +10,10 @@
 pub mod command;
 pub mod compare;
 pub mod describe;
+pub mod export;
 pub mod filter;
 pub mod layout;
+pub mod link;
 pub mod panels;
 pub mod state;
 pub mod status;

@@ -7,7 +7,9 @@ mod cli {
     use std::io::IsTerminal;
     use std::path::PathBuf;
     use threedflow::flow::{Control, CostKind, Progress, Summary, Weights};
-    use threedflow::io::{read_session, summary_json, Limits, Source};
+    use threedflow::flow::Session;
+    use threedflow::io::bundle::{self, Precision};
+    use threedflow::io::{read_session, summary_json, ImportSummary, Limits, Source};
     use threedflow::words::count;
 
     #[derive(Parser)]
@@ -23,7 +25,7 @@ mod cli {
 
     #[derive(clap::Args)]
     struct Input {
-        /// A .zip of snapshots or a folder of them.
+        /// A .zip of snapshots, a folder of them, or a .3dflow bundle.
         session: PathBuf,
         /// Most MiB the archive may inflate to in all (zip-bomb guard).
         #[arg(long, default_value_t = 8192)]
@@ -66,6 +68,29 @@ mod cli {
             /// The cost's spatial term: paper or localized (docs/COST.md).
             #[arg(long, default_value = "paper", value_parser = parse_cost)]
             cost: CostKind,
+        },
+        /// Write a .3dflow bundle: the session's distinct faces, its deltas, its summary and
+        /// its sidecars' annotations in one file that the page opens without reading,
+        /// diffing or summarizing.
+        Bundle {
+            #[command(flatten)]
+            input: Input,
+            /// Output file.
+            #[arg(short, long)]
+            output: PathBuf,
+            /// Cost weights w0,w1,w2,w3 for St,Dt,Sx,Dx.
+            #[arg(long, default_value = "2,1,4,14", value_parser = parse_weights)]
+            weights: Weights,
+            /// The cost's spatial term: paper or localized (docs/COST.md).
+            #[arg(long, default_value = "paper", value_parser = parse_cost)]
+            cost: CostKind,
+            /// Keep every position's f32 bits (else 16 bits per axis over the model's
+            /// box, far below a pixel, and a smaller file).
+            #[arg(long)]
+            exact: bool,
+            /// The view the bundle opens at: a deep link's fragment, e.g. "level=5&step=2".
+            #[arg(long, default_value = "")]
+            view: String,
         },
         /// Read and diff a session without summarizing: import report and per-delta counts.
         Info {
@@ -149,6 +174,46 @@ mod cli {
             .map_err(|e| e.to_string())
     }
 
+    /// A session read from a zip, a folder or a bundle.
+    struct Read {
+        session: Session,
+        import: ImportSummary,
+        name: String,
+    }
+
+    /// Reads the input: a .3dflow bundle is decoded (no diffing), anything else read and
+    /// diffed snapshot by snapshot.
+    fn read(input: &Input, pb: &Option<indicatif::ProgressBar>) -> Result<Read, String> {
+        let path = &input.session;
+        let mut head = [0u8; 8];
+        let is_bundle = std::fs::File::open(path)
+            .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head))
+            .is_ok()
+            && bundle::is_bundle(&head);
+        if is_bundle {
+            let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let name = path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let b = bundle::decode(&name, &bytes, input.max_inflated_mib << 20)
+                .map_err(|e| e.to_string())?;
+            return Ok(Read {
+                session: b.session,
+                import: ImportSummary::default(),
+                name,
+            });
+        }
+        let mut src = open(input)?;
+        let (session, import) =
+            read_session(&mut src, &mut control(pb)).map_err(|e| e.to_string())?;
+        Ok(Read {
+            session,
+            import,
+            name: src.name().to_string(),
+        })
+    }
+
     fn control(bar: &Option<indicatif::ProgressBar>) -> Control<'_> {
         Control::new(
             move |p: Progress| {
@@ -184,11 +249,9 @@ mod cli {
                 weights,
                 cost,
             } => {
-                let mut src = open(&input)?;
                 let pb = bar();
                 let t0 = web_time::Instant::now();
-                let (session, _) =
-                    read_session(&mut src, &mut control(&pb)).map_err(|e| e.to_string())?;
+                let session = read(&input, &pb)?.session;
                 let t1 = t0.elapsed();
                 let summary = Summary::compute_with(&session, weights, cost, &mut control(&pb))
                     .map_err(|e| e.to_string())?;
@@ -212,10 +275,8 @@ mod cli {
                 weights,
                 cost,
             } => {
-                let mut src = open(&input)?;
                 let pb = bar();
-                let (session, _) =
-                    read_session(&mut src, &mut control(&pb)).map_err(|e| e.to_string())?;
+                let Read { session, name, .. } = read(&input, &pb)?;
                 let t0 = web_time::Instant::now();
                 let summary = Summary::compute_with(&session, weights, cost, &mut control(&pb))
                     .map_err(|e| e.to_string())?;
@@ -228,7 +289,7 @@ mod cli {
                 let _ = writeln!(
                     out,
                     "{}: {}; summary (cost {}, weights {:?}, {secs:.2} s) against uniform runs, normalized units",
-                    src.name(),
+                    name,
                     count(edits, "edit"),
                     cost.name(),
                     weights.0
@@ -262,11 +323,56 @@ mod cli {
                 }
                 print_out(&out)?;
             }
-            Cmd::Info { input } => {
-                let mut src = open(&input)?;
+            Cmd::Bundle {
+                input,
+                output,
+                weights,
+                cost,
+                exact,
+                view,
+            } => {
                 let pb = bar();
-                let (session, import) =
-                    read_session(&mut src, &mut control(&pb)).map_err(|e| e.to_string())?;
+                let t0 = web_time::Instant::now();
+                let Read { session, name, .. } = read(&input, &pb)?;
+                let summary = Summary::compute_with(&session, weights, cost, &mut control(&pb))
+                    .map_err(|e| e.to_string())?;
+                if let Some(b) = &pb {
+                    b.finish_and_clear();
+                }
+                let json = summary_json::to_json(&session, &summary);
+                let precision = if exact {
+                    Precision::Exact
+                } else {
+                    Precision::Quantized16
+                };
+                let bytes = bundle::encode(&name, &session, &json, &view, precision)?;
+                // A temporary name first: a failed write never leaves half a bundle.
+                let tmp = output.with_extension("3dflow.partial");
+                std::fs::write(&tmp, &bytes)
+                    .and_then(|()| std::fs::rename(&tmp, &output))
+                    .map_err(|e| format!("{}: {e}", output.display()))?;
+                let input_bytes = std::fs::metadata(&input.session)
+                    .ok()
+                    .filter(|m| m.is_file())
+                    .map(|m| m.len());
+                eprintln!(
+                    "{}: wrote {} ({} bytes{}) in {:.2} s",
+                    name,
+                    output.display(),
+                    bytes.len(),
+                    input_bytes
+                        .map(|z| format!(", {:.1} % of the input's {z}", 100.0 * bytes.len() as f64 / z as f64))
+                        .unwrap_or_default(),
+                    t0.elapsed().as_secs_f64()
+                );
+            }
+            Cmd::Info { input } => {
+                let pb = bar();
+                let Read {
+                    session,
+                    import,
+                    name,
+                } = read(&input, &pb)?;
                 if let Some(b) = &pb {
                     b.finish_and_clear();
                 }
@@ -274,7 +380,7 @@ mod cli {
                 let _ = writeln!(
                     out,
                     "{}: {}, {}, {}, {}",
-                    src.name(),
+                    name,
                     count(session.num_deltas(), "snapshot"),
                     count(session.num_faces(), "distinct face"),
                     count(session.num_instances(), "face instance"),

@@ -49,6 +49,14 @@ pub enum ImportError {
         /// The OS error.
         detail: String,
     },
+    /// A `.3dflow` bundle could not be opened (damaged, truncated, of another version).
+    #[error("{file}: {detail}")]
+    Bundle {
+        /// The bundle's file name.
+        file: String,
+        /// What is wrong and what to do.
+        detail: String,
+    },
     /// The engine rejected the input.
     #[error(transparent)]
     Flow(#[from] FlowError),

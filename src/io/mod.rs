@@ -3,9 +3,11 @@
 
 pub mod addon;
 pub mod archive;
+pub mod bundle;
 pub mod error;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod git_history;
+pub mod glb;
 pub mod gltf;
 pub mod natural;
 pub mod obj;

@@ -46,6 +46,15 @@ pub enum ToWorker {
     /// A fresh worker (after a cancel) takes over the page's session (the one buffer,
     /// `session_bin`).
     Adopt,
+    /// Write a `.3dflow` bundle of the session the worker holds and this summary.
+    Bundle {
+        /// The session's name, recorded in the bundle.
+        name: String,
+        /// summary.json's text (the summary on screen).
+        summary: String,
+        /// The view it opens at (a deep link's fragment).
+        view: String,
+    },
 }
 
 /// What the worker is doing, as the protocol spells it.
@@ -90,6 +99,10 @@ pub struct SessionInfo {
     pub skipped: Vec<String>,
     /// Seconds spent reading and diffing.
     pub seconds: f64,
+    /// Opened from a `.3dflow` bundle: the view it was saved at (a deep link's fragment,
+    /// maybe empty); its summary follows as it was saved.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bundle_view: Option<String>,
 }
 
 /// Worker → page.
@@ -119,6 +132,11 @@ pub enum ToPage {
         /// Seconds spent summarizing.
         seconds: f64,
     },
+    /// The `.3dflow` bundle asked for (the one buffer).
+    Bundle {
+        /// Its file name.
+        name: String,
+    },
     /// Something went wrong; the message says what and what to do.
     Error {
         /// For the visitor.
@@ -137,7 +155,7 @@ impl Buffers for ToWorker {
         match self {
             ToWorker::Open { .. } | ToWorker::Adopt => 1,
             ToWorker::Files { names, .. } => names.len(),
-            ToWorker::Summarize { .. } => 0,
+            ToWorker::Summarize { .. } | ToWorker::Bundle { .. } => 0,
         }
     }
 }
@@ -145,7 +163,7 @@ impl Buffers for ToWorker {
 impl Buffers for ToPage {
     fn buffers(&self) -> usize {
         match self {
-            ToPage::Session { .. } => 1,
+            ToPage::Session { .. } | ToPage::Bundle { .. } => 1,
             _ => 0,
         }
     }
@@ -158,7 +176,7 @@ impl ToWorker {
             ToWorker::Open { cost, .. }
             | ToWorker::Files { cost, .. }
             | ToWorker::Summarize { cost, .. } => cost.as_deref(),
-            ToWorker::Adopt => None,
+            ToWorker::Adopt | ToWorker::Bundle { .. } => None,
         };
         match name {
             None => Ok(crate::flow::CostKind::Paper),
@@ -174,7 +192,7 @@ impl ToWorker {
             ToWorker::Open { weights, .. }
             | ToWorker::Files { weights, .. }
             | ToWorker::Summarize { weights, .. } => Weights(*weights),
-            ToWorker::Adopt => return None,
+            ToWorker::Adopt | ToWorker::Bundle { .. } => return None,
         };
         Some(
             w.validate()
@@ -229,6 +247,11 @@ mod tests {
                 cost: Some("paper".into()),
             },
             ToWorker::Adopt,
+            ToWorker::Bundle {
+                name: "demo.zip".into(),
+                summary: "{}".into(),
+                view: "level=3&step=1".into(),
+            },
         ]
     }
 
@@ -245,7 +268,19 @@ mod tests {
                     snapshots: 25,
                     skipped: vec!["notes.txt".into()],
                     seconds: 0.25,
+                    bundle_view: None,
                 },
+            },
+            ToPage::Session {
+                info: SessionInfo {
+                    snapshots: 25,
+                    skipped: vec![],
+                    seconds: 0.0,
+                    bundle_view: Some("level=5".into()),
+                },
+            },
+            ToPage::Bundle {
+                name: "demo.3dflow".into(),
             },
             ToPage::Summary {
                 json: "{\"merges\":[]}".into(),

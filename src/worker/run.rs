@@ -3,7 +3,7 @@
 use super::protocol::{SessionInfo, ToPage, ToWorker};
 use super::wire;
 use crate::flow::{Control, CostKind, Session, Summary, Weights};
-use crate::io::{read_session, session_bin, summary_json, Source};
+use crate::io::{bundle, read_session, session_bin, summary_json, Source};
 use std::cell::RefCell;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
@@ -84,10 +84,39 @@ fn read_and_summarize(source: Result<Source, String>, weights: Weights, cost: Co
         snapshots: session.num_deltas(),
         skipped: import.skipped,
         seconds: (js_sys::Date::now() - t0) / 1000.0,
+        bundle_view: None,
     };
     post(&ToPage::Session { info }, &[&session_bin::encode(&session)]);
     summarize_and_post(&session, weights, cost);
     SESSION.with(|s| *s.borrow_mut() = Some(session));
+}
+
+/// The most a bundle's data may inflate to in the worker: with the session built from
+/// it, what a 32-bit wasm memory (4 GiB) holds.
+const MAX_BUNDLE_INFLATED: u64 = 2 << 30;
+
+/// Opens a `.3dflow` bundle: its session and its summary as saved, nothing summarized.
+fn open_bundle(name: &str, bytes: &[u8]) {
+    let t0 = js_sys::Date::now();
+    let b = match bundle::decode(name, bytes, MAX_BUNDLE_INFLATED) {
+        Ok(b) => b,
+        Err(e) => return post_error(e.to_string()),
+    };
+    let info = SessionInfo {
+        snapshots: b.session.num_deltas(),
+        skipped: Vec::new(),
+        seconds: (js_sys::Date::now() - t0) / 1000.0,
+        bundle_view: Some(b.header.view.clone()),
+    };
+    post(&ToPage::Session { info }, &[&session_bin::encode(&b.session)]);
+    post(
+        &ToPage::Summary {
+            json: b.summary_json,
+            seconds: 0.0,
+        },
+        &[],
+    );
+    SESSION.with(|s| *s.borrow_mut() = Some(b.session));
 }
 
 fn handle(data: JsValue) {
@@ -107,6 +136,9 @@ fn handle(data: JsValue) {
     match msg {
         ToWorker::Open { name, .. } => {
             let zip = buffers.pop().unwrap_or_default();
+            if bundle::is_bundle(&zip) {
+                return open_bundle(&name, &zip);
+            }
             read_and_summarize(
                 Source::zip_bytes(&name, zip).map_err(|e| e.to_string()),
                 weights,
@@ -122,6 +154,23 @@ fn handle(data: JsValue) {
             Ok(session) => SESSION.with(|s| *s.borrow_mut() = Some(session)),
             Err(e) => post_error(e.to_string()),
         },
+        ToWorker::Bundle {
+            name,
+            summary,
+            view,
+        } => SESSION.with(|s| match &*s.borrow() {
+            Some(session) => {
+                match bundle::encode(&name, session, &summary, &view, bundle::Precision::Quantized16) {
+                    Ok(bytes) => {
+                        let stem = name.rsplit_once('.').map_or(name.as_str(), |(s, _)| s);
+                        let file = format!("{stem}.{}", bundle::EXTENSION);
+                        post(&ToPage::Bundle { name: file }, &[&bytes]);
+                    }
+                    Err(e) => post_error(format!("the .3dflow bundle could not be written: {e}")),
+                }
+            }
+            None => post_error("no session is loaded; open one first".into()),
+        }),
         ToWorker::Summarize { .. } => SESSION.with(|s| match &*s.borrow() {
             Some(session) => summarize_and_post(session, weights, cost),
             None => post_error("no session is loaded; open one first".into()),
