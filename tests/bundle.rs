@@ -45,8 +45,14 @@ fn with_header(bytes: &[u8], f: impl Fn(&mut Header)) -> Vec<u8> {
 #[test]
 fn an_exact_bundle_gives_back_the_session_and_summary_bit_for_bit() {
     let (session, json, _) = demo();
-    let b = bundle::encode("demo.zip", &session, &json, "level=3&step=1", Precision::Exact)
-        .expect("encode");
+    let b = bundle::encode(
+        "demo.zip",
+        &session,
+        &json,
+        "level=3&step=1",
+        Precision::Exact,
+    )
+    .expect("encode");
     assert!(bundle::is_bundle(&b));
     let back = bundle::decode("demo.3dflow", &b, CAP).expect("decode");
     assert_eq!(back.session.to_parts(), session.to_parts());
@@ -64,8 +70,8 @@ fn an_exact_bundle_gives_back_the_session_and_summary_bit_for_bit() {
 #[test]
 fn a_quantized_bundle_is_within_half_a_step_and_keeps_everything_else() {
     let (session, json, zip_size) = demo();
-    let b = bundle::encode("demo.zip", &session, &json, "", Precision::Quantized16)
-        .expect("encode");
+    let b =
+        bundle::encode("demo.zip", &session, &json, "", Precision::Quantized16).expect("encode");
     let back = bundle::decode("demo.3dflow", &b, CAP).expect("decode");
     let (a, z) = (session.to_parts(), back.session.to_parts());
     let q = back.header.quantization.clone().expect("quantized");
@@ -73,19 +79,39 @@ fn a_quantized_bundle_is_within_half_a_step_and_keeps_everything_else() {
     for (p, r) in a.raw_positions.iter().zip(&z.raw_positions) {
         for k in 0..3 {
             let err = (p[k] as f64 - r[k] as f64).abs();
-            assert!(err <= q.step[k] / 2.0 + 1e-6 * (1.0 + p[k].abs() as f64), "{p:?} {r:?}");
+            assert!(
+                err <= q.step[k] / 2.0 + 1e-6 * (1.0 + p[k].abs() as f64),
+                "{p:?} {r:?}"
+            );
         }
     }
     assert_eq!(
-        (a.face_start, a.face_verts, a.inst_face, a.inst_add, a.inst_del),
-        (z.face_start, z.face_verts, z.inst_face, z.inst_add, z.inst_del)
+        (
+            a.face_start,
+            a.face_verts,
+            a.inst_face,
+            a.inst_add,
+            a.inst_del
+        ),
+        (
+            z.face_start,
+            z.face_verts,
+            z.inst_face,
+            z.inst_add,
+            z.inst_del
+        )
     );
-    assert_eq!((a.names, a.counts, a.annotations), (z.names, z.counts, z.annotations));
+    assert_eq!(
+        (a.names, a.counts, a.annotations),
+        (z.names, z.counts, z.annotations)
+    );
     assert_eq!(back.summary_json, json);
     // The summary's levels fit the bundle's session (the page's own check).
     let f = summary_json::SummaryFile::parse(&back.summary_json).expect("summary");
     assert_eq!(
-        f.levels(back.session.num_deltas()).expect("levels").num_levels(),
+        f.levels(back.session.num_deltas())
+            .expect("levels")
+            .num_levels(),
         session.num_deltas()
     );
     // Re-summarizing with other weights and the other cost works from the bundle.
@@ -108,8 +134,8 @@ fn a_quantized_bundle_is_within_half_a_step_and_keeps_everything_else() {
 #[test]
 fn every_truncation_and_corruption_is_an_error_never_a_panic() {
     let (session, json, _) = demo();
-    let b = bundle::encode("demo.zip", &session, &json, "", Precision::Quantized16)
-        .expect("encode");
+    let b =
+        bundle::encode("demo.zip", &session, &json, "", Precision::Quantized16).expect("encode");
     let mut lengths: Vec<usize> = (0..64).collect();
     lengths.extend((64..b.len()).step_by(b.len() / 200 + 1));
     lengths.push(b.len() - 1);
@@ -126,7 +152,7 @@ fn every_truncation_and_corruption_is_an_error_never_a_panic() {
         state ^= state << 17;
         let mut c = b.clone();
         let at = (state as usize) % c.len();
-        c[at] ^= 1 << (state >> 40) % 8;
+        c[at] ^= 1 << ((state >> 40) % 8);
         let _ = bundle::decode("flip.3dflow", &c, CAP);
     }
 }
@@ -134,17 +160,16 @@ fn every_truncation_and_corruption_is_an_error_never_a_panic() {
 #[test]
 fn a_newer_bundle_a_zip_and_counts_that_disagree_say_what_to_do() {
     let (session, json, _) = demo();
-    let b = bundle::encode("demo.zip", &session, &json, "", Precision::Quantized16)
-        .expect("encode");
+    let b =
+        bundle::encode("demo.zip", &session, &json, "", Precision::Quantized16).expect("encode");
     let mut newer = b.clone();
     newer[8..12].copy_from_slice(&2u32.to_le_bytes());
     let e = err_of("new.3dflow", &newer);
     assert!(e.contains("newer 3DFlow") && e.contains("version 2"), "{e}");
 
-    let zip = std::fs::read(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("static/demo.zip"),
-    )
-    .expect("zip");
+    let zip =
+        std::fs::read(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("static/demo.zip"))
+            .expect("zip");
     let e = err_of("demo.zip", &zip);
     assert!(e.contains("not a .3dflow file"), "{e}");
 
@@ -170,8 +195,14 @@ fn a_newer_bundle_a_zip_and_counts_that_disagree_say_what_to_do() {
         f.snapshots[0] = "elsewhere.obj".into();
         f.to_json()
     });
-    let b2 = bundle::encode("demo.zip", &session, &other.expect("parse"), "", Precision::Exact)
-        .expect("encode");
+    let b2 = bundle::encode(
+        "demo.zip",
+        &session,
+        &other.expect("parse"),
+        "",
+        Precision::Exact,
+    )
+    .expect("encode");
     let e = err_of("mixed.3dflow", &b2);
     assert!(e.contains("other snapshots"), "{e}");
 }

@@ -38,7 +38,11 @@ fn an_exported_step_reads_back_as_drawn() {
                 panic!("no sibling files: {p}")
             })
             .expect("reads back");
-            assert_eq!(mesh.face_sizes.len(), tris.len() / 3, "row {row} step {step}");
+            assert_eq!(
+                mesh.face_sizes.len(),
+                tris.len() / 3,
+                "row {row} step {step}"
+            );
             assert!(mesh.face_sizes.iter().all(|&n| n == 3));
             let tol = 1e-5 * extent;
             for (f, tri) in tris.chunks_exact(3).enumerate() {
@@ -54,9 +58,17 @@ fn an_exported_step_reads_back_as_drawn() {
             // The gltf crate: the colours as drawn, opaque.
             let g = gltf::Gltf::from_slice(&glb).expect("gltf");
             let blob = g.blob.clone().expect("BIN chunk");
-            let prim = g.document.meshes().next().expect("mesh").primitives().next().expect("prim");
+            let prim = g
+                .document
+                .meshes()
+                .next()
+                .expect("mesh")
+                .primitives()
+                .next()
+                .expect("prim");
             let r = prim.reader(|_| Some(&blob[..]));
-            let colors: Vec<[f32; 4]> = r.read_colors(0).expect("COLOR_0").into_rgba_f32().collect();
+            let colors: Vec<[f32; 4]> =
+                r.read_colors(0).expect("COLOR_0").into_rgba_f32().collect();
             let idx: Vec<u32> = r.read_indices().expect("indices").into_u32().collect();
             for (k, v) in tris.iter().enumerate() {
                 let c = colors[idx[k] as usize];
@@ -69,5 +81,8 @@ fn an_exported_step_reads_back_as_drawn() {
             }
         }
     }
-    assert!(coloured_steps >= 4, "the highlight shows in the colours ({coloured_steps} of 6)");
+    assert!(
+        coloured_steps >= 4,
+        "the highlight shows in the colours ({coloured_steps} of 6)"
+    );
 }

@@ -471,6 +471,63 @@ fn the_top_bar_cancels_a_job_and_offers_the_demo_after_an_error() {
 }
 
 #[test]
+fn the_share_menu_sends_each_of_its_items() {
+    let mut sent = Vec::new();
+    for (label, cmd) in [
+        ("Copy link to this view", AppCommand::CopyLink),
+        ("Copy embed code", AppCommand::CopyEmbed),
+        ("Save .3dflow", AppCommand::SaveBundle),
+        ("Export step as GLB", AppCommand::ExportStep),
+    ] {
+        let mut h = top_bar_harness(TopBar {
+            session: Some(("session.zip", 25)),
+            has_summary: true,
+            share: Some(false),
+            ..Default::default()
+        });
+        h.run();
+        h.get_by_label("Share ▾").click();
+        h.run();
+        assert_eq!(h.state().commands, vec![AppCommand::SetShareOpen(true)]);
+        let mut h = top_bar_harness(TopBar {
+            session: Some(("session.zip", 25)),
+            has_summary: true,
+            share: Some(true),
+            ..Default::default()
+        });
+        h.run();
+        h.get_by_label(label).click();
+        h.run();
+        assert_eq!(
+            h.state().commands,
+            vec![cmd.clone(), AppCommand::SetShareOpen(false)],
+            "{label}: sent, and the row folds away"
+        );
+        sent.push(cmd);
+    }
+    assert_eq!(sent.len(), 4);
+    // No menu without a summary.
+    let mut h = top_bar_harness(TopBar::default());
+    h.run();
+    assert!(h.query_by_label("Share ▾").is_none());
+    // While a job runs, the saves wait.
+    let mut h = top_bar_harness(TopBar {
+        has_summary: true,
+        share: Some(true),
+        job: Some(Job {
+            phase: "summarizing",
+            progress: 0.5,
+            elapsed: 1.0,
+        }),
+        ..Default::default()
+    });
+    h.run();
+    h.get_by_label("Save .3dflow").click();
+    h.run();
+    assert!(h.state().commands.is_empty(), "{:?}", h.state().commands);
+}
+
+#[test]
 fn the_progress_line_tells_the_time_left_once_it_can() {
     let job = |progress| Job {
         phase: "reading a.zip",

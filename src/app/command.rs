@@ -305,6 +305,8 @@ pub enum AppCommand {
     Set(Setting),
     /// Open or close the folded settings (narrow pages).
     SetSettingsOpen(bool),
+    /// Open or close the Share row under the top bar.
+    SetShareOpen(bool),
     /// Hide the error banner.
     DismissError,
 }

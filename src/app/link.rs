@@ -81,7 +81,14 @@ impl Link {
             put("step", step.to_string());
         }
         if let Some(c) = self.camera {
-            let v = [c.yaw, c.pitch, c.distance, c.target[0], c.target[1], c.target[2]];
+            let v = [
+                c.yaw,
+                c.pitch,
+                c.distance,
+                c.target[0],
+                c.target[1],
+                c.target[2],
+            ];
             put("cam", v.map(num).join(","));
         }
         let d = &self.display;
@@ -167,7 +174,10 @@ impl Link {
                     .ok()
                     .filter(|a| (0.0..=1.0).contains(a))
                     .map(|a| *d = d.with(Setting::StrokesKept((a * 100.0).round() as u8))),
-                "warpMs" => v.parse::<u16>().ok().map(|ms| *d = d.with(Setting::WarpMs(ms))),
+                "warpMs" => v
+                    .parse::<u16>()
+                    .ok()
+                    .map(|ms| *d = d.with(Setting::WarpMs(ms))),
                 "wireframe" => bool_of(&v).map(|b| d.wireframe = b),
                 "strokes" => bool_of(&v).map(|b| d.strokes = b),
                 "matcap" => bool_of(&v).map(|b| d.matcap = b),
@@ -322,7 +332,8 @@ mod tests {
             state ^= state << 17;
             let q = |x: u64| (x % 20000) as f32 / 1000.0 - 10.0;
             let link = Link {
-                select: (state & 1 == 0).then(|| ((state >> 1) as usize % 300 + 1, (state >> 9) as usize % 300)),
+                select: (state & 1 == 0)
+                    .then(|| ((state >> 1) as usize % 300 + 1, (state >> 9) as usize % 300)),
                 camera: (state & 2 == 0).then(|| CameraView {
                     yaw: q(state >> 3),
                     pitch: q(state >> 7) / 10.0,
@@ -344,8 +355,22 @@ mod tests {
             match (back.camera, link.camera) {
                 (Some(a), Some(b)) => {
                     let (a, b) = (
-                        [a.yaw, a.pitch, a.distance, a.target[0], a.target[1], a.target[2]],
-                        [b.yaw, b.pitch, b.distance, b.target[0], b.target[1], b.target[2]],
+                        [
+                            a.yaw,
+                            a.pitch,
+                            a.distance,
+                            a.target[0],
+                            a.target[1],
+                            a.target[2],
+                        ],
+                        [
+                            b.yaw,
+                            b.pitch,
+                            b.distance,
+                            b.target[0],
+                            b.target[1],
+                            b.target[2],
+                        ],
                     );
                     for (x, y) in a.iter().zip(&b) {
                         assert!((x - y).abs() <= 5.1e-5, "{frag}: {x} {y}");
@@ -353,7 +378,14 @@ mod tests {
                 }
                 (a, b) => assert_eq!(a, b, "{frag}"),
             }
-            assert_eq!(Link { camera: link.camera, ..back.clone() }, link, "{frag}");
+            assert_eq!(
+                Link {
+                    camera: link.camera,
+                    ..back.clone()
+                },
+                link,
+                "{frag}"
+            );
             // Written twice, the same text (a stable address for the same view).
             assert_eq!(back.to_fragment(), frag);
         }
@@ -385,7 +417,10 @@ mod tests {
 
     #[test]
     fn commands_take_a_page_to_the_link() {
-        let link = Link::parse("level=4&step=2&cam=1,0.5,3,0.5,0.5,0.5&show=before&mirror=1&cost=localized").0;
+        let link = Link::parse(
+            "level=4&step=2&cam=1,0.5,3,0.5,0.5,0.5&show=before&mirror=1&cost=localized",
+        )
+        .0;
         let mut shown = Display {
             wireframe: true,
             legend: true,

@@ -211,6 +211,10 @@ pub struct Status {
     pub notice: Option<String>,
     /// The cost weights in use.
     pub weights: [f64; 4],
+    /// The session on screen was opened from a `.3dflow` bundle (nothing was summarized).
+    pub from_bundle: bool,
+    /// The view on screen as a deep link's fragment (what the address shows after `#`).
+    pub link: String,
     /// Snapshots of the session on screen (0: none).
     pub snapshots: usize,
     /// Levels of its summary (0: none).
@@ -297,6 +301,8 @@ mod tests {
             from_initial: false,
             notice: None,
             weights: [2.0, 1.0, 4.0, 14.0],
+            from_bundle: false,
+            link: "level=8&step=7".into(),
             snapshots: 25,
             levels: 25,
             faces: 6144,
@@ -360,6 +366,8 @@ mod tests {
             "fromInitial",
             "notice",
             "weights",
+            "fromBundle",
+            "link",
             "snapshots",
             "levels",
             "faces",

@@ -6,8 +6,8 @@ mod cli {
     use std::fmt::Write as _;
     use std::io::IsTerminal;
     use std::path::PathBuf;
-    use threedflow::flow::{Control, CostKind, Progress, Summary, Weights};
     use threedflow::flow::Session;
+    use threedflow::flow::{Control, CostKind, Progress, Summary, Weights};
     use threedflow::io::bundle::{self, Precision};
     use threedflow::io::{read_session, summary_json, ImportSummary, Limits, Source};
     use threedflow::words::count;
@@ -361,7 +361,10 @@ mod cli {
                     output.display(),
                     bytes.len(),
                     input_bytes
-                        .map(|z| format!(", {:.1} % of the input's {z}", 100.0 * bytes.len() as f64 / z as f64))
+                        .map(|z| format!(
+                            ", {:.1} % of the input's {z}",
+                            100.0 * bytes.len() as f64 / z as f64
+                        ))
                         .unwrap_or_default(),
                     t0.elapsed().as_secs_f64()
                 );

@@ -196,8 +196,8 @@ pub fn encode(
     match &quant {
         Some(q) => {
             for pos in &p.raw_positions {
-                for k in 0..3 {
-                    body.extend(quantize(pos[k], q.min[k], q.step[k]).to_le_bytes());
+                for (k, &x) in pos.iter().enumerate() {
+                    body.extend(quantize(x, q.min[k], q.step[k]).to_le_bytes());
                 }
             }
         }
@@ -386,7 +386,9 @@ pub fn decode(file: &str, bytes: &[u8], max_inflated: u64) -> Result<Bundle, Imp
     let session = Session::from_parts(parts).map_err(|e| damaged(&e.to_string()))?;
     let summary = SummaryFile::parse(&summary_json).map_err(|e| damaged(&e))?;
     if summary.snapshots != names {
-        return Err(damaged("its summary names other snapshots than its session"));
+        return Err(damaged(
+            "its summary names other snapshots than its session",
+        ));
     }
     summary
         .levels(session.num_deltas())
@@ -484,7 +486,7 @@ fn columns(h: &Header, body: &[u8]) -> Option<Columns> {
     }
     let mut annotations = Vec::with_capacity(n);
     let mut sidecar_error = None;
-    for k in 0..n {
+    for name in &names {
         let j = c.bytes()?;
         annotations.push(if j.is_empty() {
             None
@@ -492,7 +494,7 @@ fn columns(h: &Header, body: &[u8]) -> Option<Columns> {
             match serde_json::from_slice::<sidecar::SidecarRecord>(j) {
                 Ok(r) => Some(r.into()),
                 Err(e) => {
-                    sidecar_error.get_or_insert(format!("{}: {e}", names[k]));
+                    sidecar_error.get_or_insert(format!("{name}: {e}"));
                     None
                 }
             }
@@ -545,12 +547,16 @@ mod tests {
 
     #[test]
     fn quantization_is_within_half_a_step() {
-        let pts = [[-1.0f32, 0.0, 5.0], [3.0, 0.0, 5.5], [0.123_456_7, 0.0, 5.25]];
+        let pts = [
+            [-1.0f32, 0.0, 5.0],
+            [3.0, 0.0, 5.5],
+            [0.123_456_7, 0.0, 5.25],
+        ];
         let q = quantization(&pts);
         for p in &pts {
-            for k in 0..3 {
-                let back = dequantize(quantize(p[k], q.min[k], q.step[k]), q.min[k], q.step[k]);
-                assert!((back as f64 - p[k] as f64).abs() <= q.step[k] / 2.0 + 1e-6);
+            for (k, &x) in p.iter().enumerate() {
+                let back = dequantize(quantize(x, q.min[k], q.step[k]), q.min[k], q.step[k]);
+                assert!((back as f64 - x as f64).abs() <= q.step[k] / 2.0 + 1e-6);
             }
         }
         // A flat axis (all y = 0) comes back exactly.

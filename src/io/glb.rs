@@ -18,7 +18,7 @@ pub struct GlbMesh {
 }
 
 fn pad4(v: &mut Vec<u8>, byte: u8) {
-    while v.len() % 4 != 0 {
+    while !v.len().is_multiple_of(4) {
         v.push(byte);
     }
 }
@@ -32,7 +32,9 @@ pub fn write_glb(mesh: &GlbMesh, name: &str) -> Vec<u8> {
         pad4(bin, 0);
         let offset = bin.len();
         bin.extend_from_slice(bytes);
-        views.push(json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len(), "target": target}));
+        views.push(
+            json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len(), "target": target}),
+        );
         views.len() - 1
     };
     let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);

@@ -108,7 +108,10 @@ fn open_bundle(name: &str, bytes: &[u8]) {
         seconds: (js_sys::Date::now() - t0) / 1000.0,
         bundle_view: Some(b.header.view.clone()),
     };
-    post(&ToPage::Session { info }, &[&session_bin::encode(&b.session)]);
+    post(
+        &ToPage::Session { info },
+        &[&session_bin::encode(&b.session)],
+    );
     post(
         &ToPage::Summary {
             json: b.summary_json,
@@ -160,7 +163,13 @@ fn handle(data: JsValue) {
             view,
         } => SESSION.with(|s| match &*s.borrow() {
             Some(session) => {
-                match bundle::encode(&name, session, &summary, &view, bundle::Precision::Quantized16) {
+                match bundle::encode(
+                    &name,
+                    session,
+                    &summary,
+                    &view,
+                    bundle::Precision::Quantized16,
+                ) {
                     Ok(bytes) => {
                         let stem = name.rsplit_once('.').map_or(name.as_str(), |(s, _)| s);
                         let file = format!("{stem}.{}", bundle::EXTENSION);

@@ -22,7 +22,8 @@ const bigZip = path.join(out, "big.zip");
 if (fs.existsSync(bigZip)) fixtures.set("/fixtures/big.zip", fs.readFileSync(bigZip));
 const sharedData = path.resolve(process.env.SHARED_DATA || path.join(import.meta.dirname, "../../../shared/data"));
 const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm", ".json": "application/json",
-  ".png": "image/png", ".zip": "application/zip", ".webmanifest": "application/manifest+json" };
+  ".png": "image/png", ".zip": "application/zip", ".webmanifest": "application/manifest+json",
+  ".3dflow": "application/octet-stream" };
 
 const server = http.createServer((req, res) => {
   const url = new URL(req.url, "http://x");
@@ -1117,6 +1118,214 @@ await test("works under a sub-path, and offline after the first visit", async ()
     assert(s.snapshots === 25, `offline reload shows the demo: ${JSON.stringify(s)}`);
     await page.screenshot({ path: path.join(out, "offline.png") });
   } finally { await browser.close(); }
+});
+
+// Sharing: deep links, the .3dflow bundle, a step as GLB, the embed code and the example
+// host page (issue: share a workflow).
+async function shareItem(page, name) {
+  const l = await layoutOf(page);
+  assert(l.shareButton, `no Share menu: ${Object.keys(l)}`);
+  if (!l[name]) await page.mouse.click(...center(l.shareButton));
+  for (let i = 0; i < 50; i++) {
+    const r = (await layoutOf(page))[name];
+    if (r) return r;
+    await page.waitForTimeout(50);
+  }
+  throw new Error(`the Share menu has no ${name}`);
+}
+const BUNDLE_MAGIC = Buffer.from("3DFLOW\x00\x1a", "latin1");
+
+await test("deep link: the address keeps the view; back and forward walk the steps; a copied address opens the same view", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl");
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 3)));
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ show: "change", wireframe: true, highlight: "multi" })));
+    // Orbit with the mouse: the camera goes into the address too.
+    const v = (await layoutOf(page)).view;
+    await page.mouse.move(v.x + v.w / 2, v.y + v.h / 2);
+    await page.mouse.down();
+    await page.mouse.move(v.x + v.w / 2 + 120, v.y + v.h / 2 + 40, { steps: 6 });
+    await page.mouse.up();
+    const s = await waitFor(page, (s) => s.link.includes("level=8&step=3") && s.link.includes("show=change")
+      && s.link.includes("wireframe=1") && s.link.includes("highlight=multi") && s.link.includes("cam="), "the link", 20000);
+    const hash = await waitForHash(page, s.link);
+    console.log(`     address: #${hash}`);
+    // A new step is a new history entry; back and forward walk them.
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 5)));
+    await waitFor(page, (s) => s.link.includes("step=5"), "step 5 in the link", 20000);
+    await waitForHash(page, null, (h) => h.includes("step=5"));
+    await page.goBack();
+    const back = await waitFor(page, (s) => s.level === 8 && s.step === 3, "back to step 3", 20000);
+    assert(back.show === "change" && back.wireframe, `back keeps the display: ${JSON.stringify(back)}`);
+    await page.goForward();
+    await waitFor(page, (s) => s.level === 8 && s.step === 5, "forward to step 5", 20000);
+    // The copied address in another browser opens the same view.
+    const second = await open(WEBGL, `?renderer=webgl#${hash}`);
+    try {
+      await waitFirstJob(second.page);
+      const o = await waitFor(second.page, (t) => t.level === 8 && t.step === 3 && t.drawnVersion === t.meshVersion
+        && Math.abs(t.camera.yaw - s.camera.yaw) < 1e-3, "the linked view", 30000);
+      assert(o.show === "change" && o.wireframe && o.highlight === "multi", `the display: ${JSON.stringify(o)}`);
+      for (const k of ["pitch", "distance"]) {
+        assert(Math.abs(o.camera[k] - s.camera[k]) < 1e-3, `camera.${k}: ${o.camera[k]} vs ${s.camera[k]}`);
+      }
+      for (let k = 0; k < 3; k++) assert(Math.abs(o.camera.target[k] - s.camera.target[k]) < 1e-3, "camera target");
+      await afterDraw(second.page, () => second.page.evaluate(() => window.threedflow.set({ before: false })));
+      await second.page.screenshot({ path: path.join(out, "deep-link.png") });
+      // A damaged fragment keeps what it can and says the rest in the console.
+    } finally { await second.browser.close(); }
+    const third = await open(WEBGL, `?renderer=webgl#level=4&step=9&show=sideways`);
+    try {
+      const t = await waitFirstJob(third.page);
+      const o = await waitFor(third.page, (t) => t.level === 4, "level 4 from a damaged link", 30000);
+      assert(o.step === 3 && o.show === "after", `the step is clamped, an unknown show ignored: ${JSON.stringify(o)}`);
+      assert(third.logs.some((l) => l.includes("show=sideways")), `the console names it: ${third.logs.join(" | ")}`);
+    } finally { await third.browser.close(); }
+  } finally { await browser.close(); }
+});
+
+async function waitForHash(page, want, pred = null) {
+  for (let i = 0; i < 100; i++) {
+    const h = (await page.evaluate(() => location.hash)).replace(/^#/, "");
+    if (pred ? pred(h) : h === want) return h;
+    await page.waitForTimeout(100);
+  }
+  throw new Error(`the address never showed ${want}`);
+}
+
+await test("bundle: Save .3dflow downloads a small file that opens at once, at its view, and can be summarized again", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl");
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(6, 2)));
+    await waitFor(page, (s) => s.link.includes("level=6&step=2"), "the link", 20000);
+    const summary = await download(page, async () => page.mouse.click(...center(await scrollToControl(page, "exportButton"))));
+    const item = await shareItem(page, "saveBundle");
+    const b = await download(page, () => page.mouse.click(...center(item)));
+    const zipSize = fs.statSync(path.join(dist, "static/demo.zip")).size;
+    assert(b.name === "demo.3dflow" && b.bytes.subarray(0, 8).equals(BUNDLE_MAGIC), `the bundle: ${b.name}`);
+    assert(b.bytes.length <= 0.3 * zipSize, `the bundle is ${b.bytes.length} bytes, the zip ${zipSize}`);
+    console.log(`     ${b.name}: ${b.bytes.length} bytes (${(100 * b.bytes.length / zipSize).toFixed(1)} % of the zip)`);
+    fixtures.set("/fixtures/saved.3dflow", b.bytes);
+    // Dropped on a fresh page: no reading, no summarizing; the same summary, at its view.
+    const second = await open(WEBGL, "?renderer=webgl");
+    try {
+      await waitFirstJob(second.page);
+      const t0 = Date.now();
+      const s = await afterJob(second.page, () => dropFiles(second.page, [{ name: "demo.3dflow", url: "/fixtures/saved.3dflow" }]));
+      const ms = Date.now() - t0;
+      assert(s.fromBundle && s.snapshots === 25 && s.levels === 25, `opened from the bundle: ${JSON.stringify(s)}`);
+      const at = await waitFor(second.page, (t) => t.level === 6 && t.step === 2, "the bundle's view", 20000);
+      assert(at.workerSummarizeSeconds === 0, `nothing was summarized: ${at.workerSummarizeSeconds}`);
+      console.log(`     dropped bundle ready in ${ms} ms (read ${at.workerReadSeconds} s)`);
+      const again = await download(second.page, async () => second.page.mouse.click(...center(await scrollToControl(second.page, "exportButton"))));
+      assert(again.bytes.equals(summary.bytes), "the bundle's summary.json is the one it was saved with");
+      // Other weights summarize again from the bundle.
+      const w = await afterJob(second.page, () => second.page.evaluate(() => window.threedflow.set({ cost: "localized" })));
+      assert(w.cost === "localized" && w.levels === 25 && w.workerSummarizeSeconds >= 0, `re-summarized: ${JSON.stringify(w)}`);
+      // And by ?url=.
+      const third = await open(WEBGL, "?renderer=webgl&url=/fixtures/saved.3dflow");
+      try {
+        const u = await waitFirstJob(third.page);
+        assert(u.fromBundle && u.levels === 25, `?url= opens a bundle: ${JSON.stringify(u)}`);
+        await waitFor(third.page, (t) => t.level === 6 && t.step === 2 && t.drawnVersion === t.meshVersion, "the view", 20000);
+        await third.page.screenshot({ path: path.join(out, "bundle-url.png") });
+      } finally { await third.browser.close(); }
+    } finally { await second.browser.close(); }
+  } finally { await browser.close(); }
+});
+
+await test("bundle: a truncated, newer or inconsistent .3dflow says what is wrong, and the page stays usable", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl");
+  try {
+    await waitFirstJob(page);
+    const good = fs.readFileSync(path.join(dist, "static/demo.3dflow"));
+    const newer = Buffer.from(good); newer.writeUInt32LE(7, 8);
+    const hlen = good.readUInt32LE(12);
+    const header = good.subarray(16, 16 + hlen).toString("latin1");
+    const m = header.match(/"faces":(\d+)/);
+    const wrong = String(Number(m[1]) + 1).padStart(m[1].length, "0").slice(-m[1].length);
+    const counts = Buffer.concat([good.subarray(0, 16), Buffer.from(header.replace(m[0], `"faces":${wrong}`), "latin1"), good.subarray(16 + hlen)]);
+    for (const [name, bytes, want] of [
+      ["cut.3dflow", good.subarray(0, Math.floor(good.length / 2)), /cut\.3dflow.*damaged or incomplete/],
+      ["newer.3dflow", newer, /newer\.3dflow.*newer 3DFlow.*version 7/],
+      ["counts.3dflow", counts, /counts\.3dflow.*damaged or incomplete/],
+    ]) {
+      fixtures.set(`/fixtures/${name}`, bytes);
+      const s = await afterJob(page, () => dropFiles(page, [{ name, url: `/fixtures/${name}` }]), ["error"], 30000);
+      assert(want.test(s.error), `${name}: ${s.error}`);
+      assert(s.snapshots === 25 && s.levels === 25, `${name}: the demo stays on screen`);
+      console.log(`     ${s.error}`);
+    }
+    await page.screenshot({ path: path.join(out, "bundle-bad.png") });
+    const ok = await afterJob(page, () => dropFiles(page, [{ name: "demo.3dflow", url: "/static/demo.3dflow" }]));
+    assert(ok.fromBundle && ok.error === null, `a good bundle opens after the bad ones: ${JSON.stringify(ok)}`);
+  } finally { await browser.close(); }
+});
+
+await test("export step: the selected step's mesh as GLB with the highlight as vertex colours", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl");
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    const s = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(5, 2)));
+    const item = await shareItem(page, "exportStep");
+    const g = await download(page, () => page.mouse.click(...center(item)));
+    assert(g.name === "demo-level5-step3.glb", g.name);
+    assert(g.bytes.subarray(0, 4).toString() === "glTF" && g.bytes.readUInt32LE(4) === 2 && g.bytes.readUInt32LE(8) === g.bytes.length,
+      `a GLB header: ${g.bytes.subarray(0, 12).toString("hex")}`);
+    const jlen = g.bytes.readUInt32LE(12);
+    const doc = JSON.parse(g.bytes.subarray(20, 20 + jlen).toString());
+    const prim = doc.meshes[0].primitives[0];
+    assert(prim.attributes.COLOR_0 !== undefined && prim.attributes.POSITION !== undefined, JSON.stringify(prim));
+    const tris = doc.accessors[prim.indices].count / 3;
+    assert(tris >= s.faces, `every face of the step: ${tris} triangles for ${s.faces} faces`);
+    console.log(`     ${g.name}: ${g.bytes.length} bytes, ${tris} triangles, ${doc.accessors[prim.attributes.POSITION].count} vertices`);
+  } finally { await browser.close(); }
+});
+
+await test("embed: the embed code opens at the view; the example host page shows two summaries", async () => {
+  const { browser, page } = await open(WEBGL, `?renderer=webgl&url=${encodeURIComponent("static/demo.zip")}`);
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(10, 4)));
+    await waitFor(page, (s) => s.link.includes("level=10&step=4"), "the link", 20000);
+    const item = await shareItem(page, "copyEmbed");
+    await page.mouse.click(...center(item));
+    await waitFor(page, (s) => s.notice && s.notice.startsWith("embed code copied"), "the notice", 10000);
+    const code = await page.evaluate(() => window.threedflow.embedCode());
+    assert(code.startsWith("<iframe ") && code.includes(`${origin}/?url=${origin}/static/demo.zip&amp;embed=1#level=10&amp;step=4`),
+      `the embed code: ${code}`);
+    console.log(`     ${code.slice(0, 140)}…`);
+    // The snippet's address, opened as an iframe would.
+    const src = code.match(/src="([^"]+)"/)[1].replace(/&amp;/g, "&");
+    const e = await open(WEBGL, src.slice(origin.length + 1), { width: 800, height: 600 });
+    try {
+      await waitFirstJob(e.page);
+      const o = await waitFor(e.page, (t) => t.level === 10 && t.step === 4, "the embedded view", 30000);
+      assert(o.sidePanel === false, "embed mode");
+    } finally { await e.browser.close(); }
+  } finally { await browser.close(); }
+  const h = await open(WEBGL, "static/embed-example.html", { width: 1000, height: 1800 });
+  try {
+    const frames = async () => (await Promise.all(h.page.frames().filter((f) => f !== h.page.mainFrame()).map(async (f) => {
+      try { return await f.evaluate(() => window.threedflow ? window.threedflow.status() : null); } catch { return null; }
+    })));
+    let seen = [];
+    for (let i = 0; i < 600; i++) {
+      seen = await frames();
+      if (seen.length === 2 && seen.every((s) => s && s.state === "ready" && s.drawnVersion === s.meshVersion && s.meshVersion > 0)) break;
+      await h.page.waitForTimeout(200);
+    }
+    assert(seen.length === 2 && seen.every((s) => s && s.state === "ready"), `two ready summaries: ${JSON.stringify(seen.map((s) => s && [s.state, s.level, s.step]))}`);
+    const levels = seen.map((s) => `${s.level}/${s.step}/${s.fromBundle}`).sort();
+    assert(levels.includes("6/3/true") && levels.includes("12/7/false"), `each at its own view: ${levels}`);
+    await h.page.screenshot({ path: path.join(out, "embed-example.png"), fullPage: true });
+  } finally { await h.browser.close(); }
 });
 
 if (process.env.PERF) {

@@ -55,6 +55,9 @@ pub struct TopBar<'a> {
     pub settings_button: Option<bool>,
     /// Show the one-line introduction.
     pub intro: bool,
+    /// Offer the Share button (a summary is on screen), and whether its row is open;
+    /// its saves wait while `job` runs.
+    pub share: Option<bool>,
 }
 
 /// Draws the top bar.
@@ -81,6 +84,15 @@ pub fn top_bar(ui: &mut egui::Ui, t: TopBar<'_>, out: &mut Sent) {
                 out.send(AppCommand::SetSettingsOpen(open));
             }
         }
+        if let Some(mut open) = t.share {
+            let r = ui
+                .toggle_value(&mut open, "Share ▾")
+                .on_hover_text("Links, embed code, a .3dflow file, the step as a mesh");
+            out.control("shareButton", r.rect);
+            if r.changed() {
+                out.send(AppCommand::SetShareOpen(open));
+            }
+        }
         if let Some(job) = t.job {
             let w = ui.available_width().clamp(120.0, 300.0);
             ui.add(
@@ -99,6 +111,9 @@ pub fn top_bar(ui: &mut egui::Ui, t: TopBar<'_>, out: &mut Sent) {
             ui.colored_label(ACCENT, text);
         }
     });
+    if t.share == Some(true) {
+        share_row(ui, t.job.is_none(), out);
+    }
     if let Some(e) = t.error {
         egui::Frame::new()
             .fill(rgb(theme::ERROR_BG))
@@ -128,4 +143,58 @@ pub fn top_bar(ui: &mut egui::Ui, t: TopBar<'_>, out: &mut Sent) {
             .wrap(),
         );
     }
+}
+
+/// The Share row's items: (control name, label, tooltip, command, is a save).
+fn share_items() -> [(&'static str, &'static str, &'static str, AppCommand, bool); 4] {
+    [
+        (
+            "copyLink",
+            "Copy link to this view",
+            "The page's address with the level, the step, the camera and the display: \
+             it opens this view (back and forward move between the steps you visited)",
+            AppCommand::CopyLink,
+            false,
+        ),
+        (
+            "copyEmbed",
+            "Copy embed code",
+            "An <iframe> for a portfolio or a tutorial, opening at this view",
+            AppCommand::CopyEmbed,
+            false,
+        ),
+        (
+            "saveBundle",
+            "Save .3dflow",
+            "One small file with the session and its summary: it opens at once \
+             (drop it here, or host it and open it with ?url=)",
+            AppCommand::SaveBundle,
+            true,
+        ),
+        (
+            "exportStep",
+            "Export step as GLB",
+            "The selected step's mesh, its highlight as vertex colours, for \
+             rendering in other software",
+            AppCommand::ExportStep,
+            true,
+        ),
+    ]
+}
+
+/// The Share row under the bar: links, the embed code, the `.3dflow` bundle and the step
+/// as GLB (`saves`: the bundle and the mesh can be written now, no job runs). An item
+/// folds the row away.
+fn share_row(ui: &mut egui::Ui, saves: bool, out: &mut Sent) {
+    ui.horizontal_wrapped(|ui| {
+        for (name, label, tip, cmd, is_save) in share_items() {
+            let r = ui
+                .add_enabled(saves || !is_save, egui::Button::new(label))
+                .on_hover_text(tip);
+            out.button(name, &r, cmd);
+            if r.clicked() {
+                out.send(AppCommand::SetShareOpen(false));
+            }
+        }
+    });
 }

@@ -33,6 +33,17 @@ impl ThreeFlowApp {
                     self.report(save_bytes("summary.json", j.as_bytes(), "application/json"));
                 }
             }
+            AppCommand::SaveBundle => self.save_bundle(),
+            AppCommand::ExportStep => self.export_step(),
+            AppCommand::CopyLink => self.copy_link(ctx),
+            AppCommand::CopyEmbed => self.copy_embed(ctx),
+            AppCommand::SetWeights(w) => {
+                if w != self.weights.values {
+                    self.weights = crate::app::weights::WeightFields::new(w);
+                    self.resummarize_pending = true;
+                }
+            }
+            AppCommand::SetCamera(c) => self.camera_wanted = Some(c),
             AppCommand::SaveAddon => self.report(save_bytes(
                 "threedflow_recorder.zip",
                 crate::io::addon::addon_zip(),
@@ -81,6 +92,12 @@ impl ThreeFlowApp {
             }
             AppCommand::SelectLevel { level, step } => {
                 if let Some(s) = self.loaded.as_mut().and_then(|l| l.summary.as_mut()) {
+                    // A level "fewer rows" leaves out (a link's) brings every row back.
+                    if s.view.row_of_level(level).is_none()
+                        && (1..=s.levels.num_levels()).contains(&level)
+                    {
+                        s.view.apply(&s.levels, Command::SetSimplify(false));
+                    }
                     if let Some(row) = s.view.row_of_level(level) {
                         s.view.apply(&s.levels, Command::Select { row, step });
                     }
@@ -88,6 +105,7 @@ impl ThreeFlowApp {
             }
             AppCommand::Set(s) => self.display = self.display.with(s),
             AppCommand::SetSettingsOpen(open) => self.settings_open = open,
+            AppCommand::SetShareOpen(open) => self.share_open = open,
             AppCommand::DismissError => {
                 self.error = None;
                 self.state = if self.has_summary() {

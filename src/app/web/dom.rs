@@ -158,7 +158,7 @@ pub(super) fn pick_files(inbox: Inbox, ctx: egui::Context) {
     let input: web_sys::HtmlInputElement = input.unchecked_into();
     input.set_type("file");
     input.set_multiple(true);
-    input.set_accept(".zip,.obj,.gltf,.glb,.ply,.stl,.json");
+    input.set_accept(".zip,.3dflow,.obj,.gltf,.glb,.ply,.stl,.json");
     let inp = input.clone();
     let on_change = Closure::<dyn FnMut(JsValue)>::new(move |_| {
         let Some(files) = inp.files() else { return };

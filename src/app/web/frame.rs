@@ -39,11 +39,14 @@ impl eframe::App for ThreeFlowApp {
             self.run(cmd, &ctx);
         }
         if let Some((json, seconds)) = self.arrived.take() {
-            self.finish_summary(json, seconds);
+            self.finish_summary(json, seconds, &ctx);
         }
         let msgs: Vec<Msg> = self.inbox.borrow_mut().drain(..).collect();
         for m in msgs {
-            self.handle(m);
+            match m {
+                Msg::Address(fragment) => self.follow_address(fragment, &ctx),
+                m => self.handle(m),
+            }
         }
         if self.arrived.is_some() {
             ctx.request_repaint();
@@ -174,6 +177,18 @@ impl eframe::App for ThreeFlowApp {
             self.frame_drawn();
             ctx.request_repaint();
         }
+        // A deep link's camera, once the model is framed (framing sets the zoom's bounds).
+        if !self.frame_pending && self.has_summary() {
+            if let Some(c) = self.camera_wanted.take() {
+                self.camera.yaw = c.yaw;
+                self.camera.pitch = c.pitch;
+                self.camera.target = glam::Vec3::from_array(c.target);
+                let (lo, hi) = self.camera.distance_limits();
+                self.camera.distance = c.distance.clamp(lo, hi);
+                self.camera_goal = None;
+                ctx.request_repaint();
+            }
+        }
         if rebuilt {
             ctx.request_repaint();
         } else if let Some(t0) = self.select_started.take() {
@@ -189,6 +204,7 @@ impl eframe::App for ThreeFlowApp {
                 let row = s.view.row;
                 s.view.dimmed_steps(&s.levels, row)
             });
+        self.sync_address(&ctx);
         self.publish_status();
         if self.busy() {
             ctx.request_repaint_after(std::time::Duration::from_millis(200));
@@ -218,6 +234,7 @@ impl ThreeFlowApp {
             has_summary: self.has_summary(),
             settings_button: (!self.page.side_panel && !self.embed).then_some(self.settings_open),
             intro: !self.embed && !self.busy(),
+            share: self.has_summary().then_some(self.share_open),
         }
     }
 

@@ -6,6 +6,15 @@ use super::*;
 impl ThreeFlowApp {
     pub(super) fn load_url(&mut self, url: String, ctx: &egui::Context) {
         self.start_job(State::Loading, format!("downloading {url}"));
+        // The session's full address, for links and embed code.
+        let absolute = window()
+            .location()
+            .href()
+            .ok()
+            .and_then(|base| web_sys::Url::new_with_base(&url, &base).ok())
+            .map(|u| u.href())
+            .unwrap_or_else(|| url.clone());
+        self.opening.1 = Some(absolute);
         self.load_token += 1;
         let token = self.load_token;
         let inbox = self.inbox.clone();
@@ -38,10 +47,17 @@ impl ThreeFlowApp {
             return self.set_error("the summarizing worker is not running; reload the page".into());
         }
         self.start_job(State::Loading, format!("reading {name}"));
+        self.opening.0 = name.clone();
         let Some(link) = &mut self.link else { return };
         let weights = self.weights.values.0;
         let cost = Some(self.cost.name().to_string());
-        let is_zip = files.len() == 1 && files[0].0.to_ascii_lowercase().ends_with(".zip");
+        // One zip, or one bundle (the worker tells them apart by their first bytes).
+        let is_zip = files.len() == 1 && {
+            let n = files[0].0.to_ascii_lowercase();
+            n.ends_with(".zip")
+                || n.ends_with(".3dflow")
+                || crate::io::bundle::is_bundle(&files[0].1)
+        };
         if is_zip {
             link.send(
                 &ToWorker::Open {
@@ -156,6 +172,8 @@ impl ThreeFlowApp {
                             .unwrap_or_default();
                         self.incoming = Some(Loaded {
                             name,
+                            file: self.opening.0.clone(),
+                            bundle_view: info.bundle_view,
                             labels: crate::app::describe::delta_labels(&session),
                             areas: crate::app::describe::delta_areas(&session),
                             artist_views: (0..session.num_deltas())
@@ -181,9 +199,22 @@ impl ThreeFlowApp {
                 self.progress = 0.0;
                 self.publish_status();
             }
+            Msg::Worker(ToPage::Bundle { name }, buffers) => {
+                let saved = match buffers.first() {
+                    Some(b) => save_bytes(&name, b, "application/octet-stream"),
+                    None => Err("the worker sent no bundle; try again".into()),
+                };
+                self.report(saved);
+            }
             Msg::Worker(ToPage::Error { message }, _) => self.set_error(message),
             Msg::Error(e) => self.set_error(e),
-            Msg::Open(name, files) => self.open(name, files),
+            Msg::Open(name, files) => {
+                // Dropped or picked: no address to link to.
+                self.opening.1 = None;
+                self.open(name, files)
+            }
+            // Handled by the frame loop (it needs the context).
+            Msg::Address(_) => {}
             // A cancelled (or superseded) download's end, or failure, is not news.
             Msg::Downloaded(token, _) if token != self.load_token => {}
             Msg::Downloaded(_, Ok((name, bytes))) => self.open(name.clone(), vec![(name, bytes)]),
@@ -194,7 +225,7 @@ impl ThreeFlowApp {
 
     /// Turns the summary that arrived into levels, and shows it: a new session replaces
     /// the one on screen only now.
-    pub(super) fn finish_summary(&mut self, json: String, seconds: f64) {
+    pub(super) fn finish_summary(&mut self, json: String, seconds: f64, ctx: &egui::Context) {
         self.worker_seconds = Some(seconds);
         let fresh = self.incoming.is_some();
         let keep_simplify = self
@@ -207,7 +238,7 @@ impl ThreeFlowApp {
             return;
         };
         match parse_summary(&json, loaded.session.num_deltas()) {
-            Ok(levels) => {
+            Ok((levels, weights, cost)) => {
                 let index = ReplayIndex::new(&loaded.session, &levels);
                 let mut view = ViewState::new(&levels, keep_simplify);
                 view.set_filter(loaded.filter.touched());
@@ -227,10 +258,28 @@ impl ThreeFlowApp {
                     self.loaded = self.incoming.take();
                     self.frame_pending = true;
                     self.camera = OrbitCamera::default();
+                    self.session_url = self.opening.1.take();
+                    // The settings show what the summary was made with (a bundle's own).
+                    if weights != self.weights.values {
+                        self.weights = crate::app::weights::WeightFields::new(weights);
+                    }
+                    self.cost = cost;
                 }
                 self.state = State::Ready;
                 self.phase = "ready".into();
                 self.progress = 1.0;
+                if fresh {
+                    // The address's view first, else the one a bundle was saved at.
+                    let bundle = self
+                        .loaded
+                        .as_ref()
+                        .and_then(|l| l.bundle_view.clone())
+                        .filter(|v| !v.is_empty())
+                        .map(|v| crate::app::link::Link::parse(&v).0);
+                    if let Some(link) = self.link_pending.take().or(bundle) {
+                        self.apply_link(&link, ctx);
+                    }
+                }
             }
             Err(e) => self.set_error(e),
         }
@@ -239,8 +288,16 @@ impl ThreeFlowApp {
 
 /// The levels of a summary file from the worker (read back with serde: a malformed field
 /// is an error that reaches the page).
-pub(super) fn parse_summary(json: &str, n: usize) -> Result<Levels, String> {
+/// Also its weights and cost.
+pub(super) fn parse_summary(
+    json: &str,
+    n: usize,
+) -> Result<(Levels, crate::flow::Weights, crate::flow::CostKind), String> {
     crate::io::summary_json::SummaryFile::parse(json)
-        .and_then(|f| f.levels(n))
+        .and_then(|f| {
+            let cost = crate::flow::CostKind::from_name(&f.cost)
+                .ok_or_else(|| format!("its cost '{}' is not paper or localized", f.cost))?;
+            Ok((f.levels(n)?, crate::flow::Weights(f.weights), cost))
+        })
         .map_err(|e| format!("the summary from the worker is unusable: {e}; reload the page"))
 }

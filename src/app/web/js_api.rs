@@ -12,6 +12,8 @@ pub(super) struct Bridge {
     /// The last status and the JS object made of it.
     pub(super) status: Option<(Status, JsValue)>,
     pub(super) layout: Option<JsValue>,
+    /// The embed code of the view on screen, as last written.
+    pub(super) embed: Option<String>,
 }
 
 /// Reads `threedflow.set`'s argument; an unknown key or a wrong type is an error that
@@ -201,6 +203,11 @@ impl ThreeFlowApp {
             from_initial: self.shown.from_initial,
             notice: self.notice.as_ref().map(|(t, _)| t.clone()),
             weights: self.weights.values.0,
+            from_bundle: self
+                .loaded
+                .as_ref()
+                .is_some_and(|l| l.bundle_view.is_some()),
+            link: self.address.fragment.clone(),
             snapshots: self.loaded.as_ref().map_or(0, |l| l.session.num_deltas()),
             levels: summary.map_or(0, |s| s.levels.num_levels()),
             faces: self.shown.faces,
@@ -379,6 +386,17 @@ impl ThreeFlowHandle {
             .status
             .as_ref()
             .map_or(JsValue::NULL, |(_, o)| o.clone())
+    }
+
+    /// The `<iframe>` that embeds the view on screen (what "Copy embed code" copies), or
+    /// null before a summary is on screen.
+    #[wasm_bindgen(js_name = embedCode)]
+    pub fn embed_code(&self) -> JsValue {
+        self.bridge
+            .borrow()
+            .embed
+            .as_deref()
+            .map_or(JsValue::NULL, JsValue::from_str)
     }
 
     /// Where the 3D view, the timeline, its rows and the named controls were drawn, in

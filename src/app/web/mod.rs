@@ -42,6 +42,7 @@ mod frame;
 mod jobs;
 mod js_api;
 mod paint;
+mod share;
 mod view3d;
 mod worker_link;
 
@@ -80,6 +81,8 @@ enum Msg {
     Downloaded(u64, Result<(String, Vec<u8>), String>),
     /// Something to tell the visitor for a few seconds (e.g. "saved 3dflow.png").
     Notice(String),
+    /// The address's fragment changed (back/forward, or edited by hand).
+    Address(String),
 }
 
 type Inbox = Rc<RefCell<VecDeque<Msg>>>;
@@ -87,6 +90,10 @@ type Inbox = Rc<RefCell<VecDeque<Msg>>>;
 /// A summary as the page holds it.
 struct Loaded {
     name: String,
+    /// The file it was opened from (the zip, the bundle, or "3 files").
+    file: String,
+    /// Opened from a `.3dflow` bundle: the view it was saved at.
+    bundle_view: Option<String>,
     session: Session,
     summary: Option<ViewSummary>,
     /// The spatial filter (kept across a re-summarize).
@@ -173,6 +180,8 @@ pub struct ThreeFlowApp {
     page: PageLayout,
     /// The folded settings are open over the view (narrow pages).
     settings_open: bool,
+    /// The Share row is open under the top bar.
+    share_open: bool,
     /// The spatial filter's radius for the next region (normalized units).
     filter_radius: f64,
     /// What the 3D view shows and how.
@@ -219,6 +228,16 @@ pub struct ThreeFlowApp {
     /// What the timeline remembers between frames.
     timeline_memory: panels::timeline::Memory,
     load_token: u64,
+    /// What is being opened (its file name), and its address when it was downloaded.
+    opening: (String, Option<String>),
+    /// The address of the session on screen, when it was downloaded (for links).
+    session_url: Option<String>,
+    /// What the address shows, as last written.
+    address: share::Address,
+    /// A deep link to show once the session's summary arrives.
+    link_pending: Option<crate::app::link::Link>,
+    /// A camera a deep link asked for, put in place once the model is framed.
+    camera_wanted: Option<crate::app::link::CameraView>,
     _listeners: Vec<Closure<dyn FnMut(JsValue)>>,
 }
 
@@ -240,7 +259,30 @@ impl ThreeFlowApp {
             }
         };
         let bridge = Rc::new(RefCell::new(Bridge::default()));
-        let listeners = install_js_api(&bridge, &cc.egui_ctx);
+        let mut listeners = install_js_api(&bridge, &cc.egui_ctx);
+        // Back and forward (and a fragment edited by hand) move the view.
+        {
+            let (inbox, ctx) = (inbox.clone(), cc.egui_ctx.clone());
+            let pop = Closure::<dyn FnMut(JsValue)>::new(move |_| {
+                inbox
+                    .borrow_mut()
+                    .push_back(Msg::Address(share::location_fragment()));
+                ctx.request_repaint();
+            });
+            let _ =
+                window().add_event_listener_with_callback("popstate", pop.as_ref().unchecked_ref());
+            listeners.push(pop);
+        }
+        // A deep link in the address: its weights and cost summarize the session, and
+        // the rest is shown once the summary arrives.
+        let fragment = share::location_fragment();
+        let first_link = (!fragment.is_empty()).then(|| {
+            let (link, problems) = crate::app::link::Link::parse(&fragment);
+            for p in problems {
+                web_sys::console::warn_1(&JsValue::from_str(&format!("address: {p}")));
+            }
+            link
+        });
         let embed = param("embed").as_deref() == Some("1");
         let size = cc.egui_ctx.content_rect().size();
         let page = PageLayout::for_size(size.x, size.y, embed);
@@ -265,7 +307,11 @@ impl ThreeFlowApp {
             job: 0,
             abort: None,
             arrived: None,
-            weights: WeightFields::default(),
+            weights: WeightFields::new(
+                first_link
+                    .as_ref()
+                    .map_or(crate::flow::Weights::default(), |l| l.weights),
+            ),
             moment: None,
             resummarize_pending: false,
             screenshot_pending: false,
@@ -274,6 +320,7 @@ impl ThreeFlowApp {
             drawn: Arc::new(Vec::new()),
             page,
             settings_open: false,
+            share_open: false,
             filter_radius: DEFAULT_FILTER_RADIUS,
             display: Display {
                 legend: legend_first_visit(embed),
@@ -308,7 +355,9 @@ impl ThreeFlowApp {
             hover: None,
             artist_node: None,
             quality: None,
-            cost: crate::flow::CostKind::Paper,
+            cost: first_link
+                .as_ref()
+                .map_or(crate::flow::CostKind::Paper, |l| l.cost),
             dimmed_steps: 0,
             worker_seconds: None,
             read_seconds: None,
@@ -316,6 +365,11 @@ impl ThreeFlowApp {
             controls: Vec::new(),
             timeline_memory: Default::default(),
             load_token: 0,
+            opening: (String::new(), None),
+            session_url: None,
+            address: Default::default(),
+            link_pending: first_link,
+            camera_wanted: None,
             _listeners: listeners,
         };
         let url = param("url").unwrap_or_else(|| DEMO.into());

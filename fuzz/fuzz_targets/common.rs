@@ -1,0 +1,35 @@
+//! What the targets share: a read session summarized (small sessions only, to keep the
+//! fuzzer fast), so that what a reader lets through cannot crash the engine.
+#![allow(dead_code)]
+
+use threedflow::flow::{Control, Summary, Weights};
+use threedflow::io::{read_session, Source};
+
+/// Reads `src` as the page and the CLI do; a session that reads is summarized.
+pub fn read_and_summarize(src: &mut Source) {
+    if let Ok((session, _)) = read_session(src, &mut Control::quiet()) {
+        summarize(&session);
+    }
+}
+
+/// Summarizes a session of at most a few thousand faces.
+pub fn summarize(session: &threedflow::flow::Session) {
+    if session.num_instances() <= 4000 && session.num_deltas() <= 64 {
+        let _ = Summary::compute(session, Weights::default(), &mut Control::quiet());
+    }
+}
+
+/// A mesh a reader accepted, diffed into a one- or two-snapshot session and summarized.
+pub fn diff(mesh: &threedflow::flow::PolyMesh) {
+    let mut b = threedflow::flow::SessionBuilder::new();
+    if b.push("a", &threedflow::flow::PolyMesh::default(), None)
+        .is_err()
+    {
+        return;
+    }
+    if b.push("b", mesh, None).is_ok() {
+        if let Ok(s) = b.finish() {
+            summarize(&s);
+        }
+    }
+}
