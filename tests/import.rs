@@ -74,7 +74,23 @@ fn broken_sidecar_is_a_warning_with_its_line() {
 #[test]
 fn zero_snapshots_is_an_error() {
     let e = read_zip(zip_of(&[("notes.txt", b"x")])).expect_err("no meshes");
-    assert!(e.to_string().contains("no mesh snapshots"), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("test.zip: no mesh snapshots found (only 1 other file): add .obj"),
+        "{e}"
+    );
+    let e = read_zip(zip_of(&[("0.obj", b""), ("1.obj", b"v 0 0 0\n")])).expect_err("no faces");
+    assert!(
+        e.to_string()
+            .starts_with("test.zip: no faces in any of its 2 snapshots"),
+        "{e}"
+    );
+    let e = read_zip(zip_of(&[])).expect_err("empty");
+    assert!(
+        e.to_string()
+            .starts_with("test.zip: no mesh snapshots found (it is empty)"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -11,12 +11,14 @@
 //! | `h` | the header, JSON ([`Header`]): counts, quantization, settings, view, payload sizes |
 //! | rest | the payload, zlib-deflated: the session's columns, then summary.json |
 //!
-//! The payload holds, in order: the distinct positions (16-bit quantized over the session's
-//! box per axis, or the f32 bits when `quantization` is null), each face's corner count,
-//! the faces' vertex ids, the instances' face, adding delta and deleting delta, each
-//! snapshot's face counts, names and sidecar annotation (JSON), and summary.json's text.
-//! Integer columns are LEB128 varints, most of them as zigzag differences from the
-//! previous value (ids grow slowly), which deflate then packs tightly.
+//! The payload holds, in order: the distinct positions (per axis, 16-bit quantized over
+//! the session's box, or the f32 bits when `quantization` is null, as differences from the
+//! previous vertex in byte planes), each face's corner count, the faces' vertex ids (each
+//! against the largest id before it, in byte planes: a new vertex is 0), the instances'
+//! face, adding delta and deleting delta, each snapshot's face counts, names and sidecar
+//! annotation (JSON), and summary.json's text. The other integer columns are LEB128
+//! varints, most of them as zigzag differences from the previous value (ids grow slowly).
+//! Deflate then packs the whole.
 //!
 //! Decoding checks the magic, the version (a newer file is named as such), every count
 //! against the header, the inflated size against its cap (a bomb stops there), every
@@ -135,6 +137,84 @@ fn put_deltas(out: &mut Vec<u8>, values: impl Iterator<Item = u32>) {
     }
 }
 
+/// Each value's difference from the previous one (the first from 0), wrapping within
+/// `mask` (`0xffff` for 16-bit values).
+fn wrapping_deltas(values: &[u32], mask: u32) -> Vec<u32> {
+    let mut prev = 0u32;
+    values
+        .iter()
+        .map(|&v| {
+            let d = v.wrapping_sub(prev) & mask;
+            prev = v;
+            d
+        })
+        .collect()
+}
+
+/// The values of [`wrapping_deltas`] back.
+fn undo_wrapping_deltas(deltas: &mut [u32], mask: u32) {
+    let mut prev = 0u32;
+    for d in deltas {
+        prev = prev.wrapping_add(*d) & mask;
+        *d = prev;
+    }
+}
+
+/// Vertex ids coded against the largest id seen so far: `zigzag(max + 1 − v)`, 0 for a
+/// vertex seen for the first time (most corners of a new face), small for a recent one.
+/// Ids are below 2³¹ (a vertex table that fits a wasm memory is far smaller).
+fn from_running_max(ids: &[u32]) -> Vec<u32> {
+    let mut next = 0i64;
+    ids.iter()
+        .map(|&v| {
+            let code = zigzag(next - v as i64) as u32;
+            next = next.max(v as i64 + 1);
+            code
+        })
+        .collect()
+}
+
+/// The ids of [`from_running_max`] back, or `None` past `u32`.
+fn to_running_max(codes: &[u32]) -> Option<Vec<u32>> {
+    let mut next = 0i64;
+    codes
+        .iter()
+        .map(|&c| {
+            let v = next - unzigzag(c as u64);
+            let v = u32::try_from(v).ok()?;
+            next = next.max(v as i64 + 1);
+            Some(v)
+        })
+        .collect()
+}
+
+/// `values` as `width` byte planes, the most significant first: plane by plane, deflate
+/// finds the runs of zeros in the high bytes of small numbers.
+fn put_planes(out: &mut Vec<u8>, values: &[u32], width: u32) {
+    put_planes_of(out, std::slice::from_ref(&values.to_vec()), width);
+}
+
+/// Columns of equal length as byte planes: each column's most significant plane, then
+/// each column's next one, and so on.
+fn put_planes_of(out: &mut Vec<u8>, columns: &[Vec<u32>], width: u32) {
+    for plane in (0..width).rev() {
+        for values in columns {
+            out.extend(values.iter().map(|v| (v >> (8 * plane)) as u8));
+        }
+    }
+}
+
+/// A 16-bit difference (wrapping) as a small number whichever its sign.
+fn zigzag16(d: u32) -> u32 {
+    let d = d as u16 as i16 as i32;
+    (((d << 1) ^ (d >> 15)) as u32) & 0xffff
+}
+
+/// [`zigzag16`] undone.
+fn unzigzag16(z: u32) -> u32 {
+    ((z >> 1) ^ (z & 1).wrapping_neg()) & 0xffff
+}
+
 fn put_bytes(out: &mut Vec<u8>, b: &[u8]) {
     varint(out, b.len() as u64);
     out.extend_from_slice(b);
@@ -195,24 +275,38 @@ pub fn encode(
     };
     match &quant {
         Some(q) => {
-            for pos in &p.raw_positions {
-                for (k, &x) in pos.iter().enumerate() {
-                    body.extend(quantize(x, q.min[k], q.step[k]).to_le_bytes());
-                }
-            }
+            let axes: Vec<Vec<u32>> = (0..3)
+                .map(|k| {
+                    p.raw_positions
+                        .iter()
+                        .map(|pos| quantize(pos[k], q.min[k], q.step[k]) as u32)
+                        .collect()
+                })
+                .collect();
+            // Small moves either way are small numbers (zigzag), and the three axes' high
+            // bytes sit together before their low bytes.
+            let coded: Vec<Vec<u32>> = axes
+                .iter()
+                .map(|a| {
+                    wrapping_deltas(a, 0xffff)
+                        .into_iter()
+                        .map(zigzag16)
+                        .collect()
+                })
+                .collect();
+            put_planes_of(&mut body, &coded, 2);
         }
         None => {
-            for pos in &p.raw_positions {
-                for x in pos {
-                    body.extend(x.to_bits().to_le_bytes());
-                }
+            for k in 0..3 {
+                let bits: Vec<u32> = p.raw_positions.iter().map(|pos| pos[k].to_bits()).collect();
+                put_planes(&mut body, &wrapping_deltas(&bits, u32::MAX), 4);
             }
         }
     }
     for w in p.face_start.windows(2) {
         varint(&mut body, (w[1] - w[0]) as u64);
     }
-    put_deltas(&mut body, p.face_verts.iter().copied());
+    put_planes(&mut body, &from_running_max(&p.face_verts), 4);
     put_deltas(&mut body, p.inst_face.iter().copied());
     put_deltas(&mut body, p.inst_add.iter().copied());
     for (&a, &d) in p.inst_add.iter().zip(&p.inst_del) {
@@ -236,7 +330,7 @@ pub fn encode(
 
     let mut z = flate2::write::ZlibEncoder::new(
         Vec::with_capacity(body.len() / 3),
-        flate2::Compression::new(6),
+        flate2::Compression::new(9),
     );
     z.write_all(&body).map_err(|e| e.to_string())?;
     let payload = z.finish().map_err(|e| e.to_string())?;
@@ -312,6 +406,22 @@ impl Cursor<'_> {
         let s = self.b.get(self.at..self.at.checked_add(n)?)?;
         self.at += n;
         Some(s)
+    }
+    /// `n` values written by [`put_planes`] with `width` bytes each.
+    fn planes(&mut self, n: usize, width: u32) -> Option<Vec<u32>> {
+        self.planes_of(n, 1, width)?.pop()
+    }
+    /// `cols` columns of `n` values written by [`put_planes_of`].
+    fn planes_of(&mut self, n: usize, cols: usize, width: u32) -> Option<Vec<Vec<u32>>> {
+        let raw = self.raw(n.checked_mul(cols)?.checked_mul(width as usize)?)?;
+        let mut out = vec![vec![0u32; n]; cols];
+        for (k, plane) in raw.chunks_exact(n.max(1)).enumerate() {
+            let shift = 8 * (width as usize - 1 - k / cols);
+            for (v, &b) in out[k % cols].iter_mut().zip(plane) {
+                *v |= (b as u32) << shift;
+            }
+        }
+        Some(out)
     }
 }
 
@@ -421,28 +531,26 @@ fn columns(h: &Header, body: &[u8]) -> Option<Columns> {
             {
                 return None;
             }
-            let raw = c.raw(nv.checked_mul(6)?)?;
-            raw.chunks_exact(6)
-                .map(|b| {
-                    let a = |k: usize| u16::from_le_bytes([b[2 * k], b[2 * k + 1]]);
-                    [0, 1, 2].map(|k| dequantize(a(k), q.min[k], q.step[k]))
-                })
+            let mut axes = c.planes_of(nv, 3, 2)?;
+            for a in &mut axes {
+                for v in a.iter_mut() {
+                    *v = unzigzag16(*v);
+                }
+                undo_wrapping_deltas(a, 0xffff);
+            }
+            (0..nv)
+                .map(|i| [0, 1, 2].map(|k| dequantize(axes[k][i] as u16, q.min[k], q.step[k])))
                 .collect()
         }
         None => {
-            let raw = c.raw(nv.checked_mul(12)?)?;
-            let v: Vec<[f32; 3]> = raw
-                .chunks_exact(12)
-                .map(|b| {
-                    [0, 1, 2].map(|k| {
-                        f32::from_bits(u32::from_le_bytes([
-                            b[4 * k],
-                            b[4 * k + 1],
-                            b[4 * k + 2],
-                            b[4 * k + 3],
-                        ]))
-                    })
-                })
+            let mut axes = Vec::with_capacity(3);
+            for _ in 0..3 {
+                let mut a = c.planes(nv, 4)?;
+                undo_wrapping_deltas(&mut a, u32::MAX);
+                axes.push(a);
+            }
+            let v: Vec<[f32; 3]> = (0..nv)
+                .map(|i| [0, 1, 2].map(|k| f32::from_bits(axes[k][i])))
                 .collect();
             if v.iter().flatten().any(|x| !x.is_finite()) {
                 return None;
@@ -462,7 +570,7 @@ fn columns(h: &Header, body: &[u8]) -> Option<Columns> {
     if *face_start.last()? as usize != nc {
         return None;
     }
-    let face_verts = c.deltas(nc)?;
+    let face_verts = to_running_max(&c.planes(nc, 4)?)?;
     let inst_face = c.deltas(ni)?;
     let inst_add = c.deltas(ni)?;
     if ni > body.len() - c.at {
@@ -543,6 +651,57 @@ mod tests {
         // A varint that never ends is refused, not read past 64 bits.
         let b = [0xffu8; 11];
         assert_eq!(Cursor { b: &b, at: 0 }.varint(), None);
+    }
+
+    #[test]
+    fn planes_deltas_and_running_max_round_trip() {
+        let mut state = 0x1234_5678_9abc_def1u64;
+        for n in [0usize, 1, 2, 7, 300] {
+            let vals: Vec<u32> = (0..n)
+                .map(|_| {
+                    state ^= state << 13;
+                    state ^= state >> 7;
+                    state ^= state << 17;
+                    match state % 3 {
+                        0 => (state >> 8) as u32,
+                        1 => (state >> 50) as u32,
+                        _ => 0,
+                    }
+                })
+                .collect();
+            // Three columns, plane-major.
+            let cols: Vec<Vec<u32>> = (0..3)
+                .map(|k| vals.iter().map(|x| x.rotate_left(k) & 0xffff).collect())
+                .collect();
+            let mut b = Vec::new();
+            put_planes_of(&mut b, &cols, 2);
+            assert_eq!(Cursor { b: &b, at: 0 }.planes_of(n, 3, 2), Some(cols));
+            for (mask, width) in [(0xffffu32, 2u32), (u32::MAX, 4)] {
+                let v: Vec<u32> = vals.iter().map(|x| x & mask).collect();
+                let mut b = Vec::new();
+                put_planes(&mut b, &wrapping_deltas(&v, mask), width);
+                let mut c = Cursor { b: &b, at: 0 };
+                let mut back = c.planes(n, width).expect("planes");
+                undo_wrapping_deltas(&mut back, mask);
+                assert_eq!(back, v);
+                assert_eq!(c.at, b.len());
+            }
+            // Vertex ids below 2³¹ (a session's vertex table is far smaller).
+            let ids: Vec<u32> = vals.iter().map(|x| x & 0x7fff_ffff).collect();
+            assert_eq!(to_running_max(&from_running_max(&ids)), Some(ids.clone()));
+        }
+        // New vertices in order code as 0.
+        assert_eq!(from_running_max(&[0, 1, 2, 1, 3]), vec![0, 0, 0, 4, 0]);
+        for d in [0u32, 1, 0xffff, 0x8000, 0x7fff, 12345] {
+            assert_eq!(unzigzag16(zigzag16(d)), d);
+        }
+        assert_eq!(
+            (zigzag16(0xffff), zigzag16(1)),
+            (1, 2),
+            "-1 and 1 are small"
+        );
+        // A code that would need a negative id is refused.
+        assert_eq!(to_running_max(&[zigzag(1) as u32]), None);
     }
 
     #[test]

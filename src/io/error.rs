@@ -57,6 +57,22 @@ pub enum ImportError {
         /// What is wrong and what to do.
         detail: String,
     },
+    /// The archive, folder or files hold no mesh snapshot.
+    #[error("{file}: no mesh snapshots found{}: add .obj, .gltf, .glb, .ply or .stl files to the archive or folder", if *.skipped > 0 { format!(" (only {} other file{})", skipped, if *skipped == 1 { "" } else { "s" }) } else { " (it is empty)".to_string() })]
+    NoSnapshots {
+        /// The archive or folder (or the dropped file).
+        file: String,
+        /// Entries that are not snapshots.
+        skipped: usize,
+    },
+    /// Every snapshot read is empty: nothing to show.
+    #[error("{file}: no faces in {}; check that the files are meshes with faces (points and lines alone are not read)", if *.snapshots == 1 { "its one snapshot".to_string() } else { format!("any of its {snapshots} snapshots") })]
+    NoFaces {
+        /// The archive or folder (or the dropped file).
+        file: String,
+        /// Snapshots read.
+        snapshots: usize,
+    },
     /// The engine rejected the input.
     #[error(transparent)]
     Flow(#[from] FlowError),

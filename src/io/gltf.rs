@@ -14,7 +14,7 @@ pub fn read_gltf(
     sibling: &mut dyn FnMut(&str) -> Result<Vec<u8>, ImportError>,
 ) -> Result<PolyMesh, ImportError> {
     let mut g = gltf::Gltf::from_slice(bytes)
-        .map_err(|e| ImportError::parse(entry, None, format!("not a valid glTF file ({e})")))?;
+        .map_err(|e| ImportError::parse(entry, None, format!("not a valid glTF file ({e}); re-export it")))?;
     let mut blob = g.blob.take();
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for b in g.document.buffers() {

@@ -118,7 +118,10 @@ pub fn read_session(
         }
     }
     if meshes.is_empty() {
-        return Err(ImportError::Flow(crate::flow::FlowError::NoSnapshots));
+        return Err(ImportError::NoSnapshots {
+            file: source.name().to_string(),
+            skipped: summary.skipped.len() + summary.orphan_sidecars.len(),
+        });
     }
     let mut builder = SessionBuilder::new();
     let total = meshes.len() as u64;
@@ -163,5 +166,12 @@ pub fn read_session(
     }
     control.report(Phase::Reading, total, total)?;
     summary.bytes_read = bytes_read;
-    Ok((builder.finish()?, summary))
+    let session = builder.finish()?;
+    if session.num_faces() == 0 {
+        return Err(ImportError::NoFaces {
+            file: source.name().to_string(),
+            snapshots: session.num_deltas(),
+        });
+    }
+    Ok((session, summary))
 }

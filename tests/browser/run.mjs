@@ -300,6 +300,81 @@ await test("a corrupt zip leads to 'error' with its message shown, then the demo
   } finally { await browser.close(); }
 });
 
+// A zip made here: each entry stored, or (bomb) a deflated entry whose header says it
+// inflates to `declared` bytes.
+function crc32(buf) {
+  let c, crc = 0xffffffff;
+  for (let n = 0; n < buf.length; n++) {
+    c = (crc ^ buf[n]) & 0xff;
+    for (let k = 0; k < 8; k++) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
+    crc = (crc >>> 8) ^ c;
+  }
+  return (crc ^ 0xffffffff) >>> 0;
+}
+function zipOf(entries) {
+  const locals = [], centrals = [];
+  let offset = 0;
+  for (const e of entries) {
+    const name = Buffer.from(e.name), data = e.data, method = e.declared ? 8 : 0;
+    const size = e.declared || data.length, crc = e.declared ? 0 : crc32(data);
+    const lh = Buffer.alloc(30);
+    lh.writeUInt32LE(0x04034b50, 0); lh.writeUInt16LE(20, 4); lh.writeUInt16LE(method, 8);
+    lh.writeUInt32LE(crc, 14); lh.writeUInt32LE(data.length, 18); lh.writeUInt32LE(size, 22); lh.writeUInt16LE(name.length, 26);
+    const ch = Buffer.alloc(46);
+    ch.writeUInt32LE(0x02014b50, 0); ch.writeUInt16LE(20, 4); ch.writeUInt16LE(20, 6); ch.writeUInt16LE(method, 10);
+    ch.writeUInt32LE(crc, 16); ch.writeUInt32LE(data.length, 20); ch.writeUInt32LE(size, 24); ch.writeUInt16LE(name.length, 28);
+    ch.writeUInt32LE(offset, 42);
+    locals.push(lh, name, data); centrals.push(ch, name);
+    offset += 30 + name.length + data.length;
+  }
+  const cd = Buffer.concat(centrals);
+  const end = Buffer.alloc(22);
+  end.writeUInt32LE(0x06054b50, 0); end.writeUInt16LE(entries.length, 8); end.writeUInt16LE(entries.length, 10);
+  end.writeUInt32LE(cd.length, 12); end.writeUInt32LE(offset, 16);
+  return Buffer.concat([...locals, cd, end]);
+}
+
+await test("bad input through the page: each case shows its message naming the file, then a good session opens", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl");
+  try {
+    await waitFirstJob(page);
+    const demo = fs.readFileSync(path.join(dist, "static/demo.zip"));
+    const tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    let seed = 7;
+    const garbage = Buffer.from(Array.from({ length: 3000 }, () => (seed = (seed * 1103515245 + 12345) & 0x7fffffff) & 0xff));
+    const cases = [
+      ["corrupt.zip", Buffer.from("PK\x03\x04 this zip is damaged \x00\x01\x02"), /corrupt\.zip: not a zip file, or an incomplete one/],
+      ["truncated.zip", demo.subarray(0, Math.floor(demo.length * 0.6)), /truncated\.zip: not a zip file, or an incomplete one/],
+      ["bomb.zip", zipOf([{ name: "0.obj", data: Buffer.from([3, 0]), declared: 1536 * 1024 * 1024 }]), /bomb\.zip › 0\.obj: inflates to more than 1024 MiB.*zip bomb/],
+      ["nan.zip", zipOf([{ name: "0.obj", data: Buffer.from(tri) }, { name: "1.obj", data: Buffer.from("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n") }]), /nan\.zip › 1\.obj, line 2/],
+      ["inf.obj", Buffer.from("v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n"), /inf\.obj, line 3/],
+      ["index.obj", Buffer.from("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"), /index\.obj, line 4/],
+      ["empty.zip", zipOf([]), /empty\.zip.*(no snapshots|no mesh)/i],
+      ["empty.obj", Buffer.alloc(0), /empty\.obj/],
+      ["notes.zip", zipOf([{ name: "readme.txt", data: Buffer.from("hello") }]), /notes\.zip.*(no snapshots|no mesh)/i],
+      ...["obj", "ply", "stl", "glb", "gltf"].map((ext) => [`garbage.${ext}`, garbage, new RegExp(`garbage\\.${ext}`)]),
+    ];
+    for (const [name, bytes, want] of cases) {
+      fixtures.set(`/fixtures/bad/${name}`, bytes);
+      const s = await afterJob(page, () => dropFiles(page, [{ name, url: `/fixtures/bad/${name}` }]), ["error"], 60000);
+      assert(want.test(s.error), `${name}: ${s.error}`);
+      assert(s.snapshots === 25 && s.levels === 25, `${name}: the demo stays on screen (${s.snapshots})`);
+      const line = await page.textContent("#status-line");
+      assert(line.includes(name), `${name}: the message is on the page: ${line}`);
+      console.log(`     ${s.error.slice(0, 150)}`);
+    }
+    await page.screenshot({ path: path.join(out, "bad-input.png") });
+    // One snapshot is not an error: a one-step summary.
+    fixtures.set("/fixtures/bad/one.obj", Buffer.from(tri));
+    const one = await afterJob(page, () => dropFiles(page, [{ name: "one.obj", url: "/fixtures/bad/one.obj" }]));
+    assert(one.snapshots === 1 && one.levels === 1 && one.error === null, `one snapshot: ${JSON.stringify(one)}`);
+    // And a good session opens after all of it.
+    const good = await afterJob(page, () => dropFiles(page, [{ name: "demo.zip", url: "/static/demo.zip" }]));
+    assert(good.snapshots === 25 && good.levels === 25 && good.error === null, "the demo opens again");
+    await drawn(page);
+  } finally { await browser.close(); }
+});
+
 await test("a failed ?url= offers the demo, and controls wait for a session", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl&url=missing.zip");
   try {
@@ -1327,6 +1402,32 @@ await test("embed: the embed code opens at the view; the example host page shows
     await h.page.screenshot({ path: path.join(out, "embed-example.png"), fullPage: true });
   } finally { await h.browser.close(); }
 });
+
+if (process.env.PERF_BUNDLE) {
+  await test("perf: bundle against zip, time to ready in the page", async () => {
+    const dir = path.resolve(process.env.PERF_DIR);
+    const names = fs.readdirSync(dir).filter((f) => f.endsWith(".zip") && fs.existsSync(path.join(dir, f.replace(/\.zip$/, ".3dflow"))));
+    const { browser, page } = await open(WEBGL, "?renderer=webgl");
+    try {
+      await waitFirstJob(page);
+      console.log("     session                                  zip ready (s)  bundle ready (s)  speed-up");
+      for (const n of names.sort()) {
+        const time = async (file) => {
+          let best = Infinity;
+          for (let r = 0; r < 2; r++) {
+            const t0 = Date.now();
+            await afterJob(page, () => page.evaluate((u) => window.threedflow.load(u), `/perf/${file}`), ["ready"], 600000);
+            await waitFor(page, (s) => s.drawnVersion === s.meshVersion && s.meshVersion > 0, "drawn", 120000);
+            best = Math.min(best, (Date.now() - t0) / 1000);
+          }
+          return best;
+        };
+        const tz = await time(n), tb = await time(n.replace(/\.zip$/, ".3dflow"));
+        console.log(`     ${n.padEnd(40)} ${tz.toFixed(2).padStart(13)} ${tb.toFixed(2).padStart(17)} ${(tz / tb).toFixed(1).padStart(8)}×`);
+      }
+    } finally { await browser.close(); }
+  });
+}
 
 if (process.env.PERF) {
   await test("perf: frame times while summarizing and time to a new step", async () => {
