@@ -573,3 +573,23 @@ fn summary_file_round_trips_and_refuses_bad_merges() {
     let e = SummaryFile::parse(&json.replace("\"version\": 1", "\"version\": 2")).expect_err("v");
     assert!(e.contains("version 2"), "{e}");
 }
+
+#[test]
+fn a_glb_whose_header_length_is_short_or_long_is_refused_before_parsing() {
+    // Found by fuzzing (tests/fuzz/gltf/): a length below 12 made the gltf crate subtract
+    // past zero.
+    for (length, total) in [(0u32, 40usize), (11, 40), (41, 40), (u32::MAX, 40)] {
+        let mut b = vec![0u8; total];
+        b[..4].copy_from_slice(b"glTF");
+        b[4..8].copy_from_slice(&2u32.to_le_bytes());
+        b[8..12].copy_from_slice(&length.to_le_bytes());
+        let e = threedflow::io::gltf::read_gltf("x.glb", &b, &mut |_| unreachable!())
+            .expect_err("refused");
+        assert!(
+            e.to_string().starts_with(&format!(
+                "x.glb: the GLB header gives a length of {length} bytes, the file has {total}"
+            )),
+            "{e}"
+        );
+    }
+}

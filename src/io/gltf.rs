@@ -13,8 +13,29 @@ pub fn read_gltf(
     bytes: &[u8],
     sibling: &mut dyn FnMut(&str) -> Result<Vec<u8>, ImportError>,
 ) -> Result<PolyMesh, ImportError> {
-    let mut g = gltf::Gltf::from_slice(bytes)
-        .map_err(|e| ImportError::parse(entry, None, format!("not a valid glTF file ({e}); re-export it")))?;
+    // A GLB whose header gives a length shorter than the header itself makes the gltf
+    // crate subtract past zero (a panic where overflow is checked; found by fuzzing):
+    // check the length first.
+    if let Some(h) = bytes.get(..12).filter(|h| h.starts_with(b"glTF")) {
+        let length = u32::from_le_bytes([h[8], h[9], h[10], h[11]]) as usize;
+        if length < 12 || length > bytes.len() {
+            return Err(ImportError::parse(
+                entry,
+                None,
+                format!(
+                    "the GLB header gives a length of {length} bytes, the file has {}: it is damaged or incomplete; re-export it",
+                    bytes.len()
+                ),
+            ));
+        }
+    }
+    let mut g = gltf::Gltf::from_slice(bytes).map_err(|e| {
+        ImportError::parse(
+            entry,
+            None,
+            format!("not a valid glTF file ({e}); re-export it"),
+        )
+    })?;
     let mut blob = g.blob.take();
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for b in g.document.buffers() {

@@ -292,7 +292,11 @@ fn locate(entry: &str, bytes: &[u8], err: tobj::LoadError) -> ImportError {
             _ => {}
         }
     }
-    ImportError::parse(entry, None, format!("not a valid OBJ file ({err}); re-export it"))
+    ImportError::parse(
+        entry,
+        None,
+        format!("not a valid OBJ file ({err}); re-export it"),
+    )
 }
 
 fn short(s: &str) -> String {

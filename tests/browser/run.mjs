@@ -1410,20 +1410,21 @@ if (process.env.PERF_BUNDLE) {
     const { browser, page } = await open(WEBGL, "?renderer=webgl");
     try {
       await waitFirstJob(page);
-      console.log("     session                                  zip ready (s)  bundle ready (s)  speed-up");
+      console.log("     session                                  zip ready (s)  bundle ready (s)  speed-up   worker: zip read+diff, summarize / bundle decode (s)");
       for (const n of names.sort()) {
         const time = async (file) => {
-          let best = Infinity;
+          let best = Infinity, worker = null;
           for (let r = 0; r < 2; r++) {
             const t0 = Date.now();
             await afterJob(page, () => page.evaluate((u) => window.threedflow.load(u), `/perf/${file}`), ["ready"], 600000);
-            await waitFor(page, (s) => s.drawnVersion === s.meshVersion && s.meshVersion > 0, "drawn", 120000);
-            best = Math.min(best, (Date.now() - t0) / 1000);
+            const s = await waitFor(page, (s) => s.drawnVersion === s.meshVersion && s.meshVersion > 0, "drawn", 120000);
+            const t = (Date.now() - t0) / 1000;
+            if (t < best) { best = t; worker = [s.workerReadSeconds, s.workerSummarizeSeconds]; }
           }
-          return best;
+          return [best, worker];
         };
-        const tz = await time(n), tb = await time(n.replace(/\.zip$/, ".3dflow"));
-        console.log(`     ${n.padEnd(40)} ${tz.toFixed(2).padStart(13)} ${tb.toFixed(2).padStart(17)} ${(tz / tb).toFixed(1).padStart(8)}×`);
+        const [tz, wz] = await time(n), [tb, wb] = await time(n.replace(/\.zip$/, ".3dflow"));
+        console.log(`     ${n.padEnd(40)} ${tz.toFixed(2).padStart(13)} ${tb.toFixed(2).padStart(17)} ${(tz / tb).toFixed(1).padStart(8)}×   ${wz[0].toFixed(2)}, ${wz[1].toFixed(2)} / ${wb[0].toFixed(2)} (${((wz[0] + wz[1]) / wb[0]).toFixed(0)}×)`);
       }
     } finally { await browser.close(); }
   });
