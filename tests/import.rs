@@ -593,3 +593,19 @@ fn a_glb_whose_header_length_is_short_or_long_is_refused_before_parsing() {
         );
     }
 }
+
+#[test]
+fn a_gltf_whose_positions_name_a_missing_accessor_is_refused() {
+    // Found by fuzzing (tests/fuzz/gltf/): the gltf crate's validation indexed the
+    // accessors with the POSITION attribute unchecked and panicked.
+    let json = br#"{"asset":{"version":"2.0"},"accessors":[],
+        "meshes":[{"primitives":[{"attributes":{"POSITION":5}}]}],
+        "nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0}"#;
+    let e = threedflow::io::gltf::read_gltf("x.gltf", json, &mut |_| unreachable!())
+        .expect_err("refused");
+    assert!(
+        e.to_string()
+            .starts_with("x.gltf: mesh 0 takes its positions from accessor 5, and the file has 0"),
+        "{e}"
+    );
+}

@@ -29,13 +29,44 @@ pub fn read_gltf(
             ));
         }
     }
-    let mut g = gltf::Gltf::from_slice(bytes).map_err(|e| {
+    let invalid = |e: gltf::Error| {
         ImportError::parse(
             entry,
             None,
             format!("not a valid glTF file ({e}); re-export it"),
         )
-    })?;
+    };
+    let mut g = gltf::Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
+    // The gltf crate's validation looks up each primitive's POSITION accessor without a
+    // bounds check (a panic on a bad index; found by fuzzing): check those indices, then
+    // validate.
+    let json = g.document.as_json();
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for prim in &mesh.primitives {
+            let pos = prim
+                .attributes
+                .get(&gltf::json::validation::Checked::Valid(
+                    gltf::json::mesh::Semantic::Positions,
+                ))
+                .map(|i| i.value());
+            if let Some(i) = pos.filter(|&i| i >= json.accessors.len()) {
+                return Err(ImportError::parse(
+                    entry,
+                    None,
+                    format!(
+                        "mesh {m} takes its positions from accessor {i}, and the file has {}; re-export it",
+                        json.accessors.len()
+                    ),
+                ));
+            }
+        }
+    }
+    let json = std::mem::replace(
+        &mut g.document,
+        gltf::Document::from_json_without_validation(Default::default()),
+    )
+    .into_json();
+    g.document = gltf::Document::from_json(json).map_err(invalid)?;
     let mut blob = g.blob.take();
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for b in g.document.buffers() {
