@@ -478,6 +478,7 @@ fn the_share_menu_sends_each_of_its_items() {
         ("Copy embed code", AppCommand::CopyEmbed),
         ("Save .3dflow", AppCommand::SaveBundle),
         ("Export step as GLB", AppCommand::ExportStep),
+        ("Record video (WebM)", AppCommand::RecordVideo),
     ] {
         let mut h = top_bar_harness(TopBar {
             session: Some(("session.zip", 25)),
@@ -505,7 +506,7 @@ fn the_share_menu_sends_each_of_its_items() {
         );
         sent.push(cmd);
     }
-    assert_eq!(sent.len(), 4);
+    assert_eq!(sent.len(), 5);
     // No menu without a summary.
     let mut h = top_bar_harness(TopBar::default());
     h.run();

@@ -254,6 +254,8 @@ pub enum AppCommand {
     SaveBundle,
     /// Save the selected step's mesh as GLB, its highlight as vertex colours.
     ExportStep,
+    /// Record the level on screen, played step by step, as a WebM video.
+    RecordVideo,
     /// Copy the address of the view on screen (a deep link).
     CopyLink,
     /// Copy an `<iframe>` that embeds the view on screen.

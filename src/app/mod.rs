@@ -19,6 +19,7 @@ pub mod state;
 pub mod status;
 pub mod step_cache;
 pub mod theme;
+pub mod video;
 pub mod warp;
 #[cfg(all(feature = "web", target_arch = "wasm32"))]
 pub mod web;

@@ -215,6 +215,8 @@ pub struct Status {
     pub from_bundle: bool,
     /// The view on screen as a deep link's fragment (what the address shows after `#`).
     pub link: String,
+    /// How far a video recording is, 0..1 (none records).
+    pub recording: Option<f64>,
     /// Snapshots of the session on screen (0: none).
     pub snapshots: usize,
     /// Levels of its summary (0: none).
@@ -303,6 +305,7 @@ mod tests {
             weights: [2.0, 1.0, 4.0, 14.0],
             from_bundle: false,
             link: "level=8&step=7".into(),
+            recording: None,
             snapshots: 25,
             levels: 25,
             faces: 6144,
@@ -368,6 +371,7 @@ mod tests {
             "weights",
             "fromBundle",
             "link",
+            "recording",
             "snapshots",
             "levels",
             "faces",

@@ -1362,6 +1362,56 @@ await test("export step: the selected step's mesh as GLB with the highlight as v
   } finally { await browser.close(); }
 });
 
+await test("video: Record video plays the level step by step and downloads a WebM of it; Cancel discards one", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl");
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(4, 2)));
+    const item = await shareItem(page, "recordVideo");
+    const seen = new Set();
+    const watch = (async () => {
+      for (let i = 0; i < 200; i++) {
+        const s = await status(page);
+        if (s.recording !== null) seen.add(s.step);
+        if (s.recording === null && seen.size) return;
+        await page.waitForTimeout(50);
+      }
+    })();
+    const v = await download(page, () => page.mouse.click(...center(item)));
+    await watch;
+    assert(v.name === "demo-level4.webm", v.name);
+    assert(v.bytes.subarray(0, 4).toString("hex") === "1a45dfa3" && v.bytes.includes(Buffer.from("webm")), "a WebM (EBML) file");
+    assert(seen.has(0) && seen.has(3), `the recording played the level from its first step to its last: ${[...seen]}`);
+    // Its length, as a video element reads it (MediaRecorder leaves it out of the header:
+    // seeking to the end finds it).
+    const secs = await page.evaluate(async (b64) => {
+      const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+      const el = document.createElement("video");
+      el.muted = true;
+      el.src = URL.createObjectURL(new Blob([bytes], { type: "video/webm" }));
+      await new Promise((r, e) => { el.onloadedmetadata = r; el.onerror = () => e(new Error("the video does not load")); });
+      if (!isFinite(el.duration)) {
+        el.currentTime = 1e7;
+        await new Promise((r) => { el.ontimeupdate = r; setTimeout(r, 3000); });
+      }
+      return el.duration;
+    }, v.bytes.toString("base64"));
+    assert(secs > 1.5 && secs < 60, `the video lasts ${secs} s for 4 steps held at least 0.6 s each (and the last once more)`);
+    console.log(`     ${v.name}: ${v.bytes.length} bytes, ${secs.toFixed(2)} s, steps ${[...seen].sort()}`);
+    // Cancel stops a recording and saves nothing.
+    const again = await shareItem(page, "recordVideo");
+    await page.mouse.click(...center(again));
+    await waitFor(page, (s) => s.recording !== null, "recording", 10000);
+    let c = null;
+    for (let i = 0; i < 100 && !c; i++) { c = (await layoutOf(page)).cancelButton; if (!c) await page.waitForTimeout(50); }
+    assert(c, "a Cancel button while recording");
+    await page.mouse.click(...center(c));
+    const s = await waitFor(page, (s) => s.recording === null, "cancelled", 10000);
+    assert(s.notice === "video cancelled", `notice: ${s.notice}`);
+  } finally { await browser.close(); }
+});
+
 await test("embed: the embed code opens at the view; the example host page shows two summaries", async () => {
   const { browser, page } = await open(WEBGL, `?renderer=webgl&url=${encodeURIComponent("static/demo.zip")}`);
   try {

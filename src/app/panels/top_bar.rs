@@ -146,7 +146,7 @@ pub fn top_bar(ui: &mut egui::Ui, t: TopBar<'_>, out: &mut Sent) {
 }
 
 /// The Share row's items: (control name, label, tooltip, command, is a save).
-fn share_items() -> [(&'static str, &'static str, &'static str, AppCommand, bool); 4] {
+fn share_items() -> [(&'static str, &'static str, &'static str, AppCommand, bool); 5] {
     [
         (
             "copyLink",
@@ -169,6 +169,14 @@ fn share_items() -> [(&'static str, &'static str, &'static str, AppCommand, bool
             "One small file with the session and its summary: it opens at once \
              (drop it here, or host it and open it with ?url=)",
             AppCommand::SaveBundle,
+            true,
+        ),
+        (
+            "recordVideo",
+            "Record video (WebM)",
+            "The level on screen played step by step (0.6 s a step, as a warp when that is \
+             on), recorded from the page as a WebM video; Cancel stops it",
+            AppCommand::RecordVideo,
             true,
         ),
         (

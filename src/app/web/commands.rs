@@ -13,8 +13,11 @@ impl ThreeFlowApp {
             AppCommand::Cancel => {
                 if self.busy() {
                     self.cancel();
+                } else {
+                    self.cancel_recording();
                 }
             }
+            AppCommand::RecordVideo => self.record_video(ctx),
             AppCommand::Resummarize => self.resummarize(),
             AppCommand::WeightsChanged => self.resummarize_pending = true,
             AppCommand::SetCost(c) => {

@@ -148,6 +148,21 @@ pub(super) fn save_bytes(name: &str, bytes: &[u8], mime: &str) -> Result<String,
     Ok(name.to_string())
 }
 
+/// Offers a blob as a download named `name`.
+pub(super) fn save_blob(name: &str, blob: &web_sys::Blob) -> Result<String, String> {
+    let fail = |e: JsValue| format!("could not save {name}: {e:?}");
+    let url = web_sys::Url::create_object_url_with_blob(blob).map_err(fail)?;
+    let doc = window()
+        .document()
+        .ok_or_else(|| format!("could not save {name}: no document"))?;
+    let a: web_sys::HtmlAnchorElement = doc.create_element("a").map_err(fail)?.unchecked_into();
+    a.set_href(&url);
+    a.set_download(name);
+    a.click();
+    web_sys::Url::revoke_object_url(&url).map_err(fail)?;
+    Ok(name.to_string())
+}
+
 pub(super) fn pick_files(inbox: Inbox, ctx: egui::Context) {
     let Some(doc) = window().document() else {
         return;

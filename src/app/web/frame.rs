@@ -163,6 +163,7 @@ impl eframe::App for ThreeFlowApp {
                 rgb(theme::TEXT),
             );
         }
+        self.drive_recording(&ctx);
         // Both run: the compared run follows the selection.
         let rebuilt = self.ensure_mesh() | self.ensure_compare();
         if let Some(goal) = self.camera_goal {
@@ -223,11 +224,19 @@ impl ThreeFlowApp {
                 .loaded
                 .as_ref()
                 .map(|l| (l.name.as_str(), l.session.num_deltas())),
-            job: self.busy().then(|| panels::top_bar::Job {
-                phase: &self.phase,
-                progress: self.progress,
-                elapsed: (now_ms() - self.phase_started) / 1000.0,
-            }),
+            job: if self.busy() {
+                Some(panels::top_bar::Job {
+                    phase: &self.phase,
+                    progress: self.progress,
+                    elapsed: (now_ms() - self.phase_started) / 1000.0,
+                })
+            } else {
+                self.recording.as_ref().map(|r| panels::top_bar::Job {
+                    phase: "recording video",
+                    progress: r.progress(),
+                    elapsed: 0.0,
+                })
+            },
             faces: (self.state == State::Ready).then_some(self.shown.faces),
             notice: self.notice.as_ref().map(|(t, _)| t.as_str()),
             error: self.error.as_deref(),

@@ -42,6 +42,7 @@ mod frame;
 mod jobs;
 mod js_api;
 mod paint;
+mod record;
 mod share;
 mod view3d;
 mod worker_link;
@@ -238,6 +239,10 @@ pub struct ThreeFlowApp {
     link_pending: Option<crate::app::link::Link>,
     /// A camera a deep link asked for, put in place once the model is framed.
     camera_wanted: Option<crate::app::link::CameraView>,
+    /// A video being recorded.
+    recording: Option<record::Recording>,
+    /// The last recording stopped, kept until its file is made (its callbacks live on).
+    stopped_recording: Option<record::Recording>,
     _listeners: Vec<Closure<dyn FnMut(JsValue)>>,
 }
 
@@ -370,6 +375,8 @@ impl ThreeFlowApp {
             address: Default::default(),
             link_pending: first_link,
             camera_wanted: None,
+            recording: None,
+            stopped_recording: None,
             _listeners: listeners,
         };
         let url = param("url").unwrap_or_else(|| DEMO.into());
