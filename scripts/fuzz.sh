@@ -42,7 +42,9 @@ for z in ../shared/data/*.zip ../shared/data/blender_exports/*.zip; do [ -f "$z"
 for z in "${ZIPS[@]}"; do
   b=$(basename "$z" .zip)
   # Small zips whole; from every zip a few entries of each kind, smallest first.
-  [ "$(stat -c %s "$z")" -lt 1000000 ] && cp "$z" "$S/zip/$b.zip"
+  # Zips under 300 kB whole: a bigger one takes longer than the 10 s timeout to read
+  # under the sanitizer, which libFuzzer would report as a hang.
+  [ "$(stat -c %s "$z")" -lt 300000 ] && cp "$z" "$S/zip/$b.zip"
   python3 - "$z" "$S" "$b" <<'PY'
 import sys, zipfile, os
 z, S, b = sys.argv[1:]
