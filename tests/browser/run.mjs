@@ -1236,6 +1236,16 @@ await test("deep link: the address keeps the view; back and forward walk the ste
     assert(back.show === "change" && back.wireframe, `back keeps the display: ${JSON.stringify(back)}`);
     await page.goForward();
     await waitFor(page, (s) => s.level === 8 && s.step === 5, "forward to step 5", 20000);
+    // Playing through the steps does not fill the history: Back after it goes to the
+    // step before the playback.
+    const entries = await page.evaluate(() => history.length);
+    await page.keyboard.press("Home");
+    await waitFor(page, (s) => s.step === 0, "Home", 20000);
+    await page.keyboard.press("Space");
+    await waitFor(page, (s) => s.step >= 3, "playback", 60000);
+    await page.keyboard.press("Space");
+    const after = await page.evaluate(() => history.length);
+    assert(after <= entries + 1, `playback added ${after - entries} history entries`);
     // The copied address in another browser opens the same view.
     const second = await open(WEBGL, `?renderer=webgl#${hash}`);
     try {

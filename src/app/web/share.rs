@@ -75,7 +75,8 @@ impl ThreeFlowApp {
     }
 
     /// Once a frame: the address follows the view. A new level or step is a new history
-    /// entry; the camera and the settings update the current one, at most every 300 ms.
+    /// entry (not while playing or recording); the camera and the settings update the
+    /// current one, at most every 300 ms.
     pub(super) fn sync_address(&mut self, ctx: &egui::Context) {
         if self.state != State::Ready || self.link_pending.is_some() {
             return;
@@ -88,11 +89,20 @@ impl ThreeFlowApp {
             return;
         }
         let now = now_ms();
-        let moved = self
-            .address
-            .link
-            .as_ref()
-            .is_some_and(|l| link.moves_from(l));
+        // Playback and a recording move through the steps by themselves: they update the
+        // current entry, so that Back is not a walk through every step played.
+        let playing = self.recording.is_some()
+            || self
+                .loaded
+                .as_ref()
+                .and_then(|l| l.summary.as_ref())
+                .is_some_and(|s| s.view.playing);
+        let moved = !playing
+            && self
+                .address
+                .link
+                .as_ref()
+                .is_some_and(|l| link.moves_from(l));
         if !moved && now - self.address.written_at < 300.0 {
             ctx.request_repaint_after(std::time::Duration::from_millis(320));
             return;
