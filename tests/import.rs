@@ -609,3 +609,28 @@ fn a_gltf_whose_positions_name_a_missing_accessor_is_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn a_gltf_whose_indices_are_floats_is_refused() {
+    // Found by fuzzing (tests/fuzz/gltf/): the gltf crate's index reader reached
+    // `unreachable!` for a float accessor.
+    let bin = [0u8; 48];
+    let b64 = base64::Engine::encode(&base64::engine::general_purpose::STANDARD, bin);
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},
+        "buffers":[{{"byteLength":48,"uri":"data:application/octet-stream;base64,{b64}"}}],
+        "bufferViews":[{{"buffer":0,"byteLength":36}},{{"buffer":0,"byteOffset":36,"byteLength":12}}],
+        "accessors":[
+          {{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[0,0,0]}},
+          {{"bufferView":1,"componentType":5126,"count":3,"type":"SCALAR"}}],
+        "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1}}]}}],
+        "nodes":[{{"mesh":0}}],"scenes":[{{"nodes":[0]}}],"scene":0}}"#
+    );
+    let e = threedflow::io::gltf::read_gltf("x.gltf", json.as_bytes(), &mut |_| unreachable!())
+        .expect_err("refused");
+    assert!(
+        e.to_string()
+            .starts_with("x.gltf: mesh 0 has indices of type F32 Scalar"),
+        "{e}"
+    );
+}

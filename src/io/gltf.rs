@@ -120,6 +120,39 @@ pub fn read_gltf(
         let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
         if let Some(m) = node.mesh() {
             for prim in m.primitives() {
+                // Indices of another type than u8/u16/u32 reach an `unreachable!` in the
+                // gltf crate's reader (found by fuzzing): refuse them first.
+                use gltf::accessor::{DataType, Dimensions};
+                if let Some(a) = prim.indices() {
+                    let ok = matches!(a.data_type(), DataType::U8 | DataType::U16 | DataType::U32)
+                        && a.dimensions() == Dimensions::Scalar;
+                    if !ok {
+                        return Err(ImportError::parse(
+                            entry,
+                            None,
+                            format!(
+                                "mesh {} has indices of type {:?} {:?} (they must be unsigned integers, one a corner); re-export it",
+                                m.index(),
+                                a.data_type(),
+                                a.dimensions()
+                            ),
+                        ));
+                    }
+                }
+                if let Some(a) = prim.get(&gltf::Semantic::Positions) {
+                    if a.data_type() != DataType::F32 || a.dimensions() != Dimensions::Vec3 {
+                        return Err(ImportError::parse(
+                            entry,
+                            None,
+                            format!(
+                                "mesh {} has positions of type {:?} {:?} (they must be three floats); re-export it",
+                                m.index(),
+                                a.data_type(),
+                                a.dimensions()
+                            ),
+                        ));
+                    }
+                }
                 let reader = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
                 let Some(pos) = reader.read_positions() else {
                     continue;
