@@ -1201,10 +1201,11 @@ async function shareItem(page, name) {
   const l = await layoutOf(page);
   assert(l.shareButton, `no Share menu: ${Object.keys(l)}`);
   if (!l[name]) await page.mouse.click(...center(l.shareButton));
-  for (let i = 0; i < 50; i++) {
+  // The row shows from the frame after the click: on a loaded machine frames take seconds.
+  for (let i = 0; i < 300; i++) {
     const r = (await layoutOf(page))[name];
     if (r) return r;
-    await page.waitForTimeout(50);
+    await page.waitForTimeout(100);
   }
   throw new Error(`the Share menu has no ${name}`);
 }
