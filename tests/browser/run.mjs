@@ -217,8 +217,8 @@ async function dropFiles(page, files) {
   }, files);
 }
 
-async function download(page, click) {
-  const [dl] = await Promise.all([page.waitForEvent("download", { timeout: 20000 }), click()]);
+async function download(page, click, ms = 20000) {
+  const [dl] = await Promise.all([page.waitForEvent("download", { timeout: ms }), click()]);
   const p = path.join(out, `dl-${Date.now()}-${dl.suggestedFilename()}`);
   await dl.saveAs(p);
   return { name: dl.suggestedFilename(), bytes: fs.readFileSync(p) };
@@ -1382,14 +1382,15 @@ await test("video: Record video plays the level step by step and downloads a Web
     const item = await shareItem(page, "recordVideo");
     const seen = new Set();
     const watch = (async () => {
-      for (let i = 0; i < 200; i++) {
+      for (let i = 0; i < 2400; i++) {
         const s = await status(page);
         if (s.recording !== null) seen.add(s.step);
         if (s.recording === null && seen.size) return;
         await page.waitForTimeout(50);
       }
     })();
-    const v = await download(page, () => page.mouse.click(...center(item)));
+    // Five holds of 0.6 s, or longer where frames are slow (a step waits to be drawn).
+    const v = await download(page, () => page.mouse.click(...center(item)), 120000);
     await watch;
     assert(v.name === "demo-level4.webm", v.name);
     assert(v.bytes.subarray(0, 4).toString("hex") === "1a45dfa3" && v.bytes.includes(Buffer.from("webm")), "a WebM (EBML) file");
