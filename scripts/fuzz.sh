@@ -7,10 +7,12 @@
 # sanitizer, debug assertions), seeds each corpus from the project's own sessions (the
 # demo, the shared sessions when present, bundles and summaries the CLI writes, the
 # regression inputs in tests/fuzz/), and runs JOBS (2) targets at a time. A run that takes
-# longer than 10 s on one input (a hang) or allocates more than 1 GiB at once counts as a
+# longer than TIMEOUT (10) s on one input (a hang) or allocates more than 1 GiB at once counts as a
 # finding. Leak detection is off: the readers' second thread (inflate and parse beside
 # the diff) leaves glibc's 32-byte thread-exit record, which LeakSanitizer reports as a
-# leak on every input; leaks are not what is looked for here. Logs, corpora and findings live under ~/.cache/threedflow/fuzz; the last
+# leak on every input; leaks are not what is looked for here. On a loaded machine raise
+# TIMEOUT (e.g. TIMEOUT=30): the sanitizer build is some 100× slower than a release one,
+# and a seed as big as the demo's bundle then passes 10 s when the cores are shared. Logs, corpora and findings live under ~/.cache/threedflow/fuzz; the last
 # lines of each log (executions, coverage) are printed at the end.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -83,7 +85,7 @@ done
 run() {
   local t=$1
   cargo +nightly fuzz run --target-dir "$FUZZ_TARGET_DIR" "$t" "$WORK/corpus/$t" "$S/$t" -- \
-    -max_total_time="$SECS" -timeout=10 -rss_limit_mb=2560 -malloc_limit_mb=1024 \
+    -max_total_time="$SECS" -timeout="${TIMEOUT:-10}" -rss_limit_mb=2560 -malloc_limit_mb=1024 \
     -max_len=1048576 -detect_leaks=0 -artifact_prefix="$WORK/artifacts/$t/" -print_final_stats=1 \
     > "$WORK/logs/$t.log" 2>&1 && echo "$t: done" || echo "$t: FINDING (see $WORK/logs/$t.log, $WORK/artifacts/$t/)"
 }
