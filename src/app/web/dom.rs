@@ -130,22 +130,13 @@ pub(super) async fn download(
 
 /// Offers `bytes` as a download named `name`; returns the name, or what went wrong.
 pub(super) fn save_bytes(name: &str, bytes: &[u8], mime: &str) -> Result<String, String> {
-    let fail = |e: JsValue| format!("could not save {name}: {e:?}");
     let arr = Array::new();
     arr.push(&Uint8Array::from(bytes));
     let opts = web_sys::BlobPropertyBag::new();
     opts.set_type(mime);
-    let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&arr, &opts).map_err(fail)?;
-    let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(fail)?;
-    let doc = window()
-        .document()
-        .ok_or_else(|| format!("could not save {name}: no document"))?;
-    let a: web_sys::HtmlAnchorElement = doc.create_element("a").map_err(fail)?.unchecked_into();
-    a.set_href(&url);
-    a.set_download(name);
-    a.click();
-    web_sys::Url::revoke_object_url(&url).map_err(fail)?;
-    Ok(name.to_string())
+    let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&arr, &opts)
+        .map_err(|e| format!("could not save {name}: {e:?}"))?;
+    save_blob(name, &blob)
 }
 
 /// Offers a blob as a download named `name`.
