@@ -54,10 +54,7 @@ pub fn encode(session: &Session) -> Vec<u8> {
     }
     // Annotations: the JSON of each snapshot's sidecar (empty when none).
     for a in &p.annotations {
-        let j = a
-            .as_ref()
-            .map(|a| super::sidecar::write_sidecar(a).into_bytes())
-            .unwrap_or_default();
+        let j = super::sidecar::annotation_bytes(a.as_ref());
         out.extend((j.len() as u32).to_le_bytes());
         out.extend(&j);
     }
@@ -139,16 +136,11 @@ pub fn decode(bytes: &[u8]) -> Result<Session, FlowError> {
     for _ in 0..nn {
         let len = r.u32().ok_or_else(bad)? as usize;
         let s = r.bytes(len).ok_or_else(bad)?;
-        annotations.push(if len == 0 {
-            None
-        } else {
-            let r: super::sidecar::SidecarRecord =
-                serde_json::from_slice(s).map_err(|e| FlowError::Malformed {
-                    snapshot: names.get(annotations.len()).cloned().unwrap_or_default(),
-                    what: format!("its annotation does not decode ({e}); reload the page"),
-                })?;
-            Some(r.into())
-        });
+        let a = super::sidecar::annotation_from_bytes(s).map_err(|e| FlowError::Malformed {
+            snapshot: names.get(annotations.len()).cloned().unwrap_or_default(),
+            what: format!("its annotation does not decode ({e}); reload the page"),
+        })?;
+        annotations.push(a);
     }
     Session::from_parts(SessionParts {
         raw_positions,

@@ -75,6 +75,20 @@ pub fn write_sidecar(a: &Annotation) -> String {
     serde_json::to_string(&SidecarRecord::from(a)).unwrap_or_default()
 }
 
+/// A snapshot's annotation as the binary formats store it (`session_bin`, the bundle):
+/// its sidecar's JSON, or nothing when it has none.
+pub fn annotation_bytes(a: Option<&Annotation>) -> Vec<u8> {
+    a.map(|a| write_sidecar(a).into_bytes()).unwrap_or_default()
+}
+
+/// [`annotation_bytes`] read back: nothing is no annotation.
+pub fn annotation_from_bytes(b: &[u8]) -> Result<Option<Annotation>, serde_json::Error> {
+    if b.is_empty() {
+        return Ok(None);
+    }
+    serde_json::from_slice::<SidecarRecord>(b).map(|r| Some(r.into()))
+}
+
 /// Parses a sidecar; `Err` carries a warning for the import report.
 pub fn read_sidecar(entry: &str, bytes: &[u8]) -> Result<Annotation, String> {
     let v: Value = serde_json::from_slice(bytes).map_err(|e| {
