@@ -1225,7 +1225,7 @@ await test("deep link: the address keeps the view; back and forward walk the ste
     await page.mouse.move(v.x + v.w / 2 + 120, v.y + v.h / 2 + 40, { steps: 6 });
     await page.mouse.up();
     const s = await waitFor(page, (s) => s.link.includes("level=8&step=3") && s.link.includes("show=change")
-      && s.link.includes("wireframe=1") && s.link.includes("highlight=multi") && s.link.includes("cam="), "the link", 20000);
+      && s.link.includes("wireframe=1") && s.link.includes("highlight=multi") && linkHasCamera(s), "the link", 20000);
     const hash = await waitForHash(page, s.link);
     console.log(`     address: #${hash}`);
     // A new step is a new history entry; back and forward walk them.
@@ -1271,6 +1271,17 @@ await test("deep link: the address keeps the view; back and forward walk the ste
     } finally { await third.browser.close(); }
   } finally { await browser.close(); }
 });
+
+// The address is written at most every 300 ms, so right after a drag its camera may
+// be one from the middle of the drag: wait for the one on screen.
+function linkHasCamera(s) {
+  const m = /(?:^|&)cam=([^&]*)/.exec(s.link);
+  if (!m) return false;
+  const v = m[1].split(",").map(Number);
+  const c = s.camera;
+  const want = [c.yaw, c.pitch, c.distance, ...c.target];
+  return v.length === 6 && v.every((x, i) => Math.abs(x - want[i]) < 1e-3);
+}
 
 async function waitForHash(page, want, pred = null) {
   for (let i = 0; i < 100; i++) {
