@@ -479,6 +479,7 @@ fn the_share_menu_sends_each_of_its_items() {
         ("Save .3dflow", AppCommand::SaveBundle),
         ("Export step as GLB", AppCommand::ExportStep),
         ("Record video (WebM)", AppCommand::RecordVideo),
+        ("Export GIF", AppCommand::ExportGif),
     ] {
         let mut h = top_bar_harness(TopBar {
             session: Some(("session.zip", 25)),
@@ -506,7 +507,7 @@ fn the_share_menu_sends_each_of_its_items() {
         );
         sent.push(cmd);
     }
-    assert_eq!(sent.len(), 5);
+    assert_eq!(sent.len(), 6);
     // No menu without a summary.
     let mut h = top_bar_harness(TopBar::default());
     h.run();
@@ -529,6 +530,107 @@ fn the_share_menu_sends_each_of_its_items() {
 }
 
 #[test]
+fn the_clip_choices_send_the_clip_and_keep_the_row_open() {
+    use threedflow::app::video::Clip;
+    let clip = Clip::default();
+    for (label, want) in [
+        (
+            "0.3 s",
+            Clip {
+                hold_ms: 300,
+                ..clip
+            },
+        ),
+        (
+            "1.2 s",
+            Clip {
+                hold_ms: 1200,
+                ..clip
+            },
+        ),
+        (
+            "Turntable",
+            Clip {
+                turntable: true,
+                ..clip
+            },
+        ),
+        (
+            "320",
+            Clip {
+                gif_width: 320,
+                ..clip
+            },
+        ),
+        (
+            "view",
+            Clip {
+                gif_width: 0,
+                ..clip
+            },
+        ),
+    ] {
+        let mut h = top_bar_harness(TopBar {
+            session: Some(("session.zip", 25)),
+            has_summary: true,
+            share: Some(true),
+            clip,
+            ..Default::default()
+        });
+        h.run();
+        h.get_by_label(label).click();
+        h.run();
+        assert_eq!(
+            h.state().commands,
+            vec![AppCommand::SetClip(want)],
+            "{label}"
+        );
+    }
+    // The turntable, on, turns off.
+    let on = Clip {
+        turntable: true,
+        ..clip
+    };
+    let mut h = top_bar_harness(TopBar {
+        has_summary: true,
+        share: Some(true),
+        clip: on,
+        ..Default::default()
+    });
+    h.run();
+    h.get_by_label("Turntable").click();
+    h.run();
+    assert_eq!(h.state().commands, vec![AppCommand::SetClip(clip)]);
+}
+
+#[test]
+fn while_a_gif_is_captured_the_view_shows_the_picture_and_its_caption_only() {
+    let mut h = view_harness(true, true, true);
+    h.run();
+    let names = |h: &Harness<'_, ViewPage>| -> Vec<&'static str> {
+        h.state().sent.controls.iter().map(|(n, _)| *n).collect()
+    };
+    let shown = names(&h);
+    for n in ["frameButton", "legendButton", "stepCaption", "fullPageLink"] {
+        assert!(shown.contains(&n), "{n} in {shown:?}");
+    }
+    h.state_mut().capturing = true;
+    h.run();
+    let shown = names(&h);
+    assert!(shown.contains(&"stepCaption"), "{shown:?}");
+    for n in ["frameButton", "legendButton", "fullPageLink"] {
+        assert!(
+            !shown.contains(&n),
+            "{n} is left out of the frames: {shown:?}"
+        );
+    }
+    assert!(
+        h.query_by_label("What the colours mean").is_none(),
+        "no legend"
+    );
+}
+
+#[test]
 fn the_progress_line_tells_the_time_left_once_it_can() {
     let job = |progress| Job {
         phase: "reading a.zip",
@@ -546,6 +648,7 @@ struct ViewPage {
     engaged: bool,
     display: Display,
     embed: bool,
+    capturing: bool,
     sent: Sent,
     rect: egui::Rect,
 }
@@ -556,6 +659,7 @@ fn view_harness(has_summary: bool, engaged: bool, embed: bool) -> Harness<'stati
         engaged,
         display: Display::default(),
         embed,
+        capturing: false,
         sent: Sent::default(),
         rect: egui::Rect::NOTHING,
     };
@@ -573,6 +677,7 @@ fn view_harness(has_summary: bool, engaged: bool, embed: bool) -> Harness<'stati
                     embed: p.embed.then_some("https://example.org/?url=a.zip"),
                     engaged: p.engaged,
                     caption: Some("snapshots 2–4 · draw ×3"),
+                    capturing: p.capturing,
                 };
                 let drawn = view_input(ui, &v, &mut p.sent);
                 p.engaged |= drawn.pressed;

@@ -256,6 +256,10 @@ pub enum AppCommand {
     ExportStep,
     /// Record the level on screen, played step by step, as a WebM video.
     RecordVideo,
+    /// Make a GIF of the level on screen, played step by step.
+    ExportGif,
+    /// How clips are made (hold, turntable, GIF width).
+    SetClip(crate::app::video::Clip),
     /// Copy the address of the view on screen (a deep link).
     CopyLink,
     /// Copy an `<iframe>` that embeds the view on screen.

@@ -217,6 +217,10 @@ pub struct Status {
     pub link: String,
     /// How far a video recording is, 0..1 (none records).
     pub recording: Option<f64>,
+    /// How far the GIF being made is, 0..1: frames encoded of all (none is made).
+    pub gif: Option<f64>,
+    /// How clips are made: `holdMs`, `turntable`, `gifWidth` (0: the view's width).
+    pub clip: crate::app::video::Clip,
     /// Snapshots of the session on screen (0: none).
     pub snapshots: usize,
     /// Levels of its summary (0: none).
@@ -306,6 +310,8 @@ mod tests {
             from_bundle: false,
             link: "level=8&step=7".into(),
             recording: None,
+            gif: None,
+            clip: Default::default(),
             snapshots: 25,
             levels: 25,
             faces: 6144,
@@ -372,6 +378,8 @@ mod tests {
             "fromBundle",
             "link",
             "recording",
+            "gif",
+            "clip",
             "snapshots",
             "levels",
             "faces",

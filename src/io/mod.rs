@@ -5,6 +5,7 @@ pub mod addon;
 pub mod archive;
 pub mod bundle;
 pub mod error;
+pub mod gif;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod git_history;
 pub mod glb;

@@ -55,6 +55,30 @@ pub enum ToWorker {
         /// The view it opens at (a deep link's fragment).
         view: String,
     },
+    /// Start a GIF of `width` × `height` (any GIF not finished is dropped).
+    GifStart {
+        /// Pixels.
+        width: u32,
+        /// Pixels.
+        height: u32,
+    },
+    /// A frame of the GIF (the one buffer, RGBA, `width` × `height` as captured; scaled
+    /// to the GIF's size).
+    GifFrame {
+        /// Pixels.
+        width: u32,
+        /// Pixels.
+        height: u32,
+        /// How long it shows, hundredths of a second.
+        delay_cs: u16,
+    },
+    /// Finish the GIF and send it back as `name`.
+    GifEnd {
+        /// Its file name.
+        name: String,
+    },
+    /// Drop the GIF being written.
+    GifCancel,
 }
 
 /// What the worker is doing, as the protocol spells it.
@@ -137,6 +161,22 @@ pub enum ToPage {
         /// Its file name.
         name: String,
     },
+    /// Frames of the GIF encoded so far.
+    GifProgress {
+        /// Frames written.
+        frames: usize,
+    },
+    /// The GIF asked for (the one buffer).
+    Gif {
+        /// Its file name.
+        name: String,
+        /// Its frames.
+        frames: usize,
+        /// Its size, pixels.
+        width: u32,
+        /// Its size, pixels.
+        height: u32,
+    },
     /// Something went wrong; the message says what and what to do.
     Error {
         /// For the visitor.
@@ -153,9 +193,13 @@ pub trait Buffers {
 impl Buffers for ToWorker {
     fn buffers(&self) -> usize {
         match self {
-            ToWorker::Open { .. } | ToWorker::Adopt => 1,
+            ToWorker::Open { .. } | ToWorker::Adopt | ToWorker::GifFrame { .. } => 1,
             ToWorker::Files { names, .. } => names.len(),
-            ToWorker::Summarize { .. } | ToWorker::Bundle { .. } => 0,
+            ToWorker::Summarize { .. }
+            | ToWorker::Bundle { .. }
+            | ToWorker::GifStart { .. }
+            | ToWorker::GifEnd { .. }
+            | ToWorker::GifCancel => 0,
         }
     }
 }
@@ -163,7 +207,7 @@ impl Buffers for ToWorker {
 impl Buffers for ToPage {
     fn buffers(&self) -> usize {
         match self {
-            ToPage::Session { .. } | ToPage::Bundle { .. } => 1,
+            ToPage::Session { .. } | ToPage::Bundle { .. } | ToPage::Gif { .. } => 1,
             _ => 0,
         }
     }
@@ -176,7 +220,7 @@ impl ToWorker {
             ToWorker::Open { cost, .. }
             | ToWorker::Files { cost, .. }
             | ToWorker::Summarize { cost, .. } => cost.as_deref(),
-            ToWorker::Adopt | ToWorker::Bundle { .. } => None,
+            _ => None,
         };
         match name {
             None => Ok(crate::flow::CostKind::Paper),
@@ -192,7 +236,7 @@ impl ToWorker {
             ToWorker::Open { weights, .. }
             | ToWorker::Files { weights, .. }
             | ToWorker::Summarize { weights, .. } => Weights(*weights),
-            ToWorker::Adopt | ToWorker::Bundle { .. } => return None,
+            _ => return None,
         };
         Some(
             w.validate()
@@ -252,6 +296,19 @@ mod tests {
                 summary: "{}".into(),
                 view: "level=3&step=1".into(),
             },
+            ToWorker::GifStart {
+                width: 480,
+                height: 264,
+            },
+            ToWorker::GifFrame {
+                width: 934,
+                height: 513,
+                delay_cs: 60,
+            },
+            ToWorker::GifEnd {
+                name: "demo-level4.gif".into(),
+            },
+            ToWorker::GifCancel,
         ]
     }
 
@@ -281,6 +338,13 @@ mod tests {
             },
             ToPage::Bundle {
                 name: "demo.3dflow".into(),
+            },
+            ToPage::GifProgress { frames: 3 },
+            ToPage::Gif {
+                name: "demo-level4.gif".into(),
+                frames: 4,
+                width: 480,
+                height: 264,
             },
             ToPage::Summary {
                 json: "{\"merges\":[]}".into(),

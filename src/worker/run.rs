@@ -3,6 +3,7 @@
 use super::protocol::{SessionInfo, ToPage, ToWorker};
 use super::wire;
 use crate::flow::{Control, CostKind, Session, Summary, Weights};
+use crate::io::gif::GifWriter;
 use crate::io::{bundle, read_session, session_bin, summary_json, Source};
 use std::cell::RefCell;
 use wasm_bindgen::prelude::*;
@@ -11,6 +12,8 @@ use web_sys::{DedicatedWorkerGlobalScope, MessageEvent};
 
 thread_local! {
     static SESSION: RefCell<Option<Session>> = const { RefCell::new(None) };
+    /// The GIF being written ("Export GIF"), frame by frame as the page captures them.
+    static GIF: RefCell<Option<GifWriter>> = const { RefCell::new(None) };
 }
 
 fn scope() -> DedicatedWorkerGlobalScope {
@@ -180,6 +183,49 @@ fn handle(data: JsValue) {
             }
             None => post_error("no session is loaded; open one first".into()),
         }),
+        ToWorker::GifStart { width, height } => match GifWriter::new(width, height) {
+            Ok(g) => GIF.with(|s| *s.borrow_mut() = Some(g)),
+            Err(e) => post_error(e),
+        },
+        ToWorker::GifFrame {
+            width,
+            height,
+            delay_cs,
+        } => {
+            let rgba = buffers.pop().unwrap_or_default();
+            let done = GIF.with(|s| {
+                let mut s = s.borrow_mut();
+                let g = s.as_mut().ok_or("no GIF was started")?;
+                g.push(&rgba, width, height, delay_cs)?;
+                Ok::<_, String>(g.frames())
+            });
+            match done {
+                Ok(frames) => post(&ToPage::GifProgress { frames }, &[]),
+                Err(e) => {
+                    GIF.with(|s| *s.borrow_mut() = None);
+                    post_error(format!("the GIF could not be made: {e}"));
+                }
+            }
+        }
+        ToWorker::GifEnd { name } => match GIF.with(|s| s.borrow_mut().take()) {
+            Some(g) => {
+                let (frames, (width, height)) = (g.frames(), g.size());
+                match g.finish() {
+                    Ok(bytes) => post(
+                        &ToPage::Gif {
+                            name,
+                            frames,
+                            width,
+                            height,
+                        },
+                        &[&bytes],
+                    ),
+                    Err(e) => post_error(e),
+                }
+            }
+            None => post_error("no GIF was started".into()),
+        },
+        ToWorker::GifCancel => GIF.with(|s| *s.borrow_mut() = None),
         ToWorker::Summarize { .. } => SESSION.with(|s| match &*s.borrow() {
             Some(session) => summarize_and_post(session, weights, cost),
             None => post_error("no session is loaded; open one first".into()),

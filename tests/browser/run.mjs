@@ -1435,6 +1435,114 @@ await test("video: Record video plays the level step by step and downloads a Web
   } finally { await browser.close(); }
 });
 
+// Clicks a choice of the Share row until the page shows it taken (a click in the very
+// frame the row appears may land before egui knows the control).
+async function chooseInShareRow(page, name, taken, what) {
+  for (let i = 0; i < 4; i++) {
+    if (taken(await status(page))) return;
+    await page.mouse.click(...center(await shareItem(page, name)));
+    try { return await waitFor(page, taken, what, 8000); } catch (e) { if (i === 3) throw e; }
+  }
+}
+
+// A GIF's logical size and its frames' delays (hundredths), read block by block.
+function readGif(b) {
+  if (b.subarray(0, 6).toString("latin1") !== "GIF89a") throw new Error("not a GIF89a file");
+  const width = b.readUInt16LE(6), height = b.readUInt16LE(8);
+  let i = 13;
+  if (b[10] & 0x80) i += 3 << ((b[10] & 7) + 1);
+  const skipBlocks = () => { while (b[i] !== 0) i += b[i] + 1; i += 1; };
+  const frames = [];
+  let delay = 0, loops = false;
+  while (i < b.length) {
+    const t = b[i++];
+    if (t === 0x3b) return { width, height, frames, loops, complete: true };
+    if (t === 0x21) {
+      const label = b[i++];
+      if (label === 0xf9) delay = b.readUInt16LE(i + 2);
+      if (label === 0xff && b.subarray(i + 1, i + 12).toString("latin1") === "NETSCAPE2.0") loops = true;
+      skipBlocks();
+    } else if (t === 0x2c) {
+      const w = b.readUInt16LE(i + 4), h = b.readUInt16LE(i + 6), flags = b[i + 8];
+      i += 9;
+      if (flags & 0x80) i += 3 << ((flags & 7) + 1);
+      i += 1; // LZW minimum code size
+      skipBlocks();
+      frames.push({ w, h, delay, palette: !!(flags & 0x80) });
+    } else throw new Error(`a GIF block of type ${t} at ${i - 1}`);
+  }
+  return { width, height, frames, loops, complete: false };
+}
+
+await test("GIF: Export GIF makes a looping GIF of the level at the chosen width and hold, turning with the turntable; Cancel drops one", async () => {
+  const { browser, page } = await open(WEBGL, "?renderer=webgl");
+  try {
+    await waitFirstJob(page);
+    await drawn(page);
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(4, 2)));
+    await chooseInShareRow(page, "gifWidth320", (s) => s.clip.gifWidth === 320, "the width chosen");
+    await page.screenshot({ path: path.join(out, "share-row.png") });
+    const seen = new Set();
+    let view = null;
+    const watch = (async () => {
+      for (let i = 0; i < 2400; i++) {
+        const s = await status(page);
+        if (s.gif !== null) {
+          seen.add(s.step);
+          view = view || (await layoutOf(page)).view;
+        }
+        if (s.gif === null && seen.size) return;
+        await page.waitForTimeout(50);
+      }
+    })();
+    const g = await download(page, async () => page.mouse.click(...center(await shareItem(page, "exportGif"))), 120000);
+    await watch;
+    const gif = readGif(g.bytes);
+    assert(g.name === "demo-level4.gif" && gif.complete && gif.loops, `${g.name}: ${JSON.stringify(gif)}`);
+    const ratio = view.h / view.w;
+    assert(gif.width === 320 && Math.abs(gif.height - 320 * ratio) <= 2, `320 wide, the view's aspect: ${gif.width} × ${gif.height} for a view ${view.w} × ${view.h}`);
+    assert(JSON.stringify(gif.frames.map((f) => f.delay)) === "[60,60,60,120]", `a frame a step, 0.6 s each, the last twice: ${JSON.stringify(gif.frames)}`);
+    assert(gif.frames.every((f) => f.palette && f.w === 320), "each frame has its own palette");
+    assert(seen.has(0) && seen.has(3), `the GIF went through the level: ${[...seen]}`);
+    const after = await waitFor(page, (s) => s.gif === null && s.notice && s.notice.startsWith("saved demo-level4.gif"), "the notice", 10000);
+    console.log(`     ${g.name}: ${g.bytes.length} bytes, ${gif.width} × ${gif.height}, delays ${gif.frames.map((f) => f.delay)}; ${after.notice}`);
+    // The turntable, a step held 0.3 s, at level 2: 3 holds of 0.3 s at 10 frames a
+    // second, the camera back where it was at the end.
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(2, 0)));
+    await chooseInShareRow(page, "hold300", (s) => s.clip.holdMs === 300, "the hold chosen");
+    await chooseInShareRow(page, "turntable", (s) => s.clip.turntable, "the turntable on");
+    const yaw = (await status(page)).camera.yaw;
+    const yaws = new Set();
+    const watchTurn = (async () => {
+      for (let i = 0; i < 2400; i++) {
+        const s = await status(page);
+        if (s.gif !== null) yaws.add(s.camera.yaw.toFixed(2));
+        if (s.gif === null && yaws.size) return;
+        await page.waitForTimeout(50);
+      }
+    })();
+    const t = await download(page, async () => page.mouse.click(...center(await shareItem(page, "exportGif"))), 120000);
+    await watchTurn;
+    const turn = readGif(t.bytes);
+    assert(t.name === "demo-level2.gif" && turn.frames.length === 9 && turn.frames.every((f) => f.delay === 10),
+      `9 frames of 0.1 s: ${JSON.stringify(turn.frames)}`);
+    assert(yaws.size >= 3, `the camera turned while the GIF was made: ${[...yaws]}`);
+    const back = await status(page);
+    assert(Math.abs(back.camera.yaw - yaw) < 1e-4, `the camera is put back: ${back.camera.yaw} vs ${yaw}`);
+    console.log(`     ${t.name}: ${t.bytes.length} bytes, ${turn.frames.length} frames, yaws seen ${[...yaws].join(" ")}`);
+    // Cancel drops a GIF in the making; the page stays where it was.
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(10, 0)));
+    await page.mouse.click(...center(await shareItem(page, "exportGif")));
+    await waitFor(page, (s) => s.gif !== null, "making the GIF", 20000);
+    let c = null;
+    for (let i = 0; i < 100 && !c; i++) { c = (await layoutOf(page)).cancelButton; if (!c) await page.waitForTimeout(50); }
+    assert(c, "a Cancel button while the GIF is made");
+    await page.mouse.click(...center(c));
+    const s = await waitFor(page, (s) => s.gif === null, "cancelled", 20000);
+    assert(s.notice === "GIF cancelled" && Math.abs(s.camera.yaw - yaw) < 1e-4, `notice: ${s.notice}, yaw ${s.camera.yaw}`);
+  } finally { await browser.close(); }
+});
+
 await test("embed: the embed code opens at the view; the example host page shows two summaries", async () => {
   const { browser, page } = await open(WEBGL, `?renderer=webgl&url=${encodeURIComponent("static/demo.zip")}`);
   try {

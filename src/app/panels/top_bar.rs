@@ -5,6 +5,7 @@ use super::style::{rgb, ACCENT};
 use super::Sent;
 use crate::app::command::AppCommand;
 use crate::app::theme;
+use crate::app::video::{Clip, GIF_WIDTHS, HOLDS_MS};
 use crate::words::count;
 
 /// A job in progress.
@@ -58,6 +59,8 @@ pub struct TopBar<'a> {
     /// Offer the Share button (a summary is on screen), and whether its row is open;
     /// its saves wait while `job` runs.
     pub share: Option<bool>,
+    /// How clips (video, GIF) are made.
+    pub clip: Clip,
 }
 
 /// Draws the top bar.
@@ -113,6 +116,7 @@ pub fn top_bar(ui: &mut egui::Ui, t: TopBar<'_>, out: &mut Sent) {
     });
     if t.share == Some(true) {
         share_row(ui, t.job.is_none(), out);
+        clip_row(ui, t.clip, out);
     }
     if let Some(e) = t.error {
         egui::Frame::new()
@@ -146,7 +150,7 @@ pub fn top_bar(ui: &mut egui::Ui, t: TopBar<'_>, out: &mut Sent) {
 }
 
 /// The Share row's items: (control name, label, tooltip, command, is a save).
-fn share_items() -> [(&'static str, &'static str, &'static str, AppCommand, bool); 5] {
+fn share_items() -> [(&'static str, &'static str, &'static str, AppCommand, bool); 6] {
     [
         (
             "copyLink",
@@ -174,9 +178,19 @@ fn share_items() -> [(&'static str, &'static str, &'static str, AppCommand, bool
         (
             "recordVideo",
             "Record video (WebM)",
-            "The level on screen played step by step (0.6 s a step, as a warp when that is \
-             on), recorded from the page as a WebM video; Cancel stops it",
+            "The level on screen played step by step (each step held the time below, as a \
+             warp when that is on, turning when the turntable is on), recorded from the page \
+             as a WebM video; Cancel stops it",
             AppCommand::RecordVideo,
+            true,
+        ),
+        (
+            "exportGif",
+            "Export GIF",
+            "The same clip of the 3D view as an animated GIF that loops, at the width \
+             below; made frame by frame, so it plays smoothly even when the page is slow; \
+             Cancel stops it",
+            AppCommand::ExportGif,
             true,
         ),
         (
@@ -203,6 +217,67 @@ fn share_row(ui: &mut egui::Ui, saves: bool, out: &mut Sent) {
             if r.clicked() {
                 out.send(AppCommand::SetShareOpen(false));
             }
+        }
+    });
+}
+
+/// The control names of the hold times, in [`HOLDS_MS`]' order.
+const HOLD_NAMES: [&str; 3] = ["hold300", "hold600", "hold1200"];
+
+/// The control names of the GIF widths, in [`GIF_WIDTHS`]' order.
+const WIDTH_NAMES: [&str; 4] = ["gifWidth320", "gifWidth480", "gifWidth640", "gifWidthView"];
+
+/// The clips' choices under the Share row: how long a step is held, the turntable, the
+/// GIF's width. Choosing keeps the row open.
+fn clip_row(ui: &mut egui::Ui, clip: Clip, out: &mut Sent) {
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Video and GIF: each step");
+        for (ms, name) in HOLDS_MS.into_iter().zip(HOLD_NAMES) {
+            let r = ui
+                .selectable_label(clip.hold_ms == ms, format!("{} s", ms as f64 / 1000.0))
+                .on_hover_text("How long each step is held (the last twice as long)");
+            out.button(
+                name,
+                &r,
+                AppCommand::SetClip(Clip {
+                    hold_ms: ms,
+                    ..clip
+                }),
+            );
+        }
+        let mut turn = clip.turntable;
+        let r = ui
+            .checkbox(&mut turn, "Turntable")
+            .on_hover_text("The camera turns once around the model over the clip");
+        out.control("turntable", r.rect);
+        if r.changed() {
+            out.send(AppCommand::SetClip(Clip {
+                turntable: turn,
+                ..clip
+            }));
+        }
+        ui.label("· GIF width");
+        for (w, name) in GIF_WIDTHS.into_iter().zip(WIDTH_NAMES) {
+            let text = if w == 0 {
+                "view".to_string()
+            } else {
+                w.to_string()
+            };
+            let r = ui
+                .selectable_label(clip.gif_width == w, text)
+                .on_hover_text(if w == 0 {
+                    "As wide as the 3D view on screen".to_string()
+                } else {
+                    format!("{w} pixels wide, the view's aspect kept (never wider than the view)")
+                });
+            out.button(
+                name,
+                &r,
+                AppCommand::SetClip(Clip {
+                    gif_width: w,
+                    ..clip
+                }),
+            );
         }
     });
 }

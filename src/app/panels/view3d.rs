@@ -29,6 +29,9 @@ pub struct View3d<'a> {
     pub engaged: bool,
     /// The selected step in words (its snapshots and tools), shown in a corner.
     pub caption: Option<&'a str>,
+    /// A GIF is captured from the view: the picture and the caption only (no buttons,
+    /// legend or hints in its frames).
+    pub capturing: bool,
 }
 
 /// What the 3D view did this frame, besides the commands it sent.
@@ -96,8 +99,10 @@ pub fn view_input(ui: &mut egui::Ui, v: &View3d, sent: &mut Sent) -> ViewDrawn {
 
 /// Draws over the picture: the buttons, the legend, the embed link and hints.
 pub fn view_overlay(ui: &mut egui::Ui, rect: Rect, v: &View3d, sent: &mut Sent) {
-    buttons(ui, rect, v, sent);
-    if v.display.legend {
+    if !v.capturing {
+        buttons(ui, rect, v, sent);
+    }
+    if v.display.legend && !v.capturing {
         egui::Area::new(egui::Id::unique("legend"))
             .fixed_pos(rect.left_bottom() + Vec2::new(8.0, -8.0))
             .pivot(egui::Align2::LEFT_BOTTOM)
@@ -106,7 +111,7 @@ pub fn view_overlay(ui: &mut egui::Ui, rect: Rect, v: &View3d, sent: &mut Sent) 
                 egui::Frame::popup(ui.style()).show(ui, |ui| legend_ui(ui, v.display.highlight));
             });
     }
-    if let Some(url) = v.embed {
+    if let Some(url) = v.embed.filter(|_| !v.capturing) {
         let link = egui::Area::new(egui::Id::unique("embed-title"))
             .fixed_pos(rect.right_top() + Vec2::new(-8.0, 8.0))
             .pivot(egui::Align2::RIGHT_TOP)

@@ -15,9 +15,12 @@ impl ThreeFlowApp {
                     self.cancel();
                 } else {
                     self.cancel_recording();
+                    self.cancel_gif();
                 }
             }
             AppCommand::RecordVideo => self.record_video(ctx),
+            AppCommand::ExportGif => self.export_gif(ctx),
+            AppCommand::SetClip(c) => self.clip = c,
             AppCommand::Resummarize => self.resummarize(),
             AppCommand::WeightsChanged => self.resummarize_pending = true,
             AppCommand::SetCost(c) => {

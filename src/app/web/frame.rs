@@ -51,7 +51,9 @@ impl eframe::App for ThreeFlowApp {
         if self.arrived.is_some() {
             ctx.request_repaint();
         }
-        if self.resummarize_pending && !self.busy() && self.has_summary() {
+        // A clip being made holds the summary on screen still.
+        let clip = self.recording.is_some() || self.gif.is_some();
+        if self.resummarize_pending && !self.busy() && self.has_summary() && !clip {
             self.resummarize_pending = false;
             self.resummarize();
         }
@@ -164,6 +166,7 @@ impl eframe::App for ThreeFlowApp {
             );
         }
         self.drive_recording(&ctx);
+        self.drive_gif(&ctx);
         // Both run: the compared run follows the selection.
         let rebuilt = self.ensure_mesh() | self.ensure_compare();
         if let Some(goal) = self.camera_goal {
@@ -231,10 +234,17 @@ impl ThreeFlowApp {
                     elapsed: (now_ms() - self.phase_started) / 1000.0,
                 })
             } else {
-                self.recording.as_ref().map(|r| panels::top_bar::Job {
+                let video = self.recording.as_ref().map(|r| panels::top_bar::Job {
                     phase: "recording video",
                     progress: r.progress(),
                     elapsed: 0.0,
+                });
+                video.or_else(|| {
+                    self.gif.as_ref().map(|g| panels::top_bar::Job {
+                        phase: "making the GIF",
+                        progress: g.progress(),
+                        elapsed: 0.0,
+                    })
                 })
             },
             faces: (self.state == State::Ready).then_some(self.shown.faces),
@@ -244,6 +254,7 @@ impl ThreeFlowApp {
             settings_button: (!self.page.side_panel && !self.embed).then_some(self.settings_open),
             intro: !self.embed && !self.busy(),
             share: self.has_summary().then_some(self.share_open),
+            clip: self.clip,
         }
     }
 

@@ -206,7 +206,25 @@ impl ThreeFlowApp {
                 };
                 self.report(saved);
             }
-            Msg::Worker(ToPage::Error { message }, _) => self.set_error(message),
+            Msg::Worker(ToPage::GifProgress { frames }, _) => self.on_gif_progress(frames),
+            Msg::Worker(
+                ToPage::Gif {
+                    name,
+                    frames,
+                    width,
+                    height,
+                },
+                buffers,
+            ) => self.on_gif(
+                name,
+                buffers.first().map(|b| b.as_slice()),
+                (width, height, frames),
+            ),
+            Msg::Worker(ToPage::Error { message }, _) => {
+                // The GIF the worker was making, if any, is lost with it.
+                self.end_gif();
+                self.set_error(message)
+            }
             Msg::Error(e) => self.set_error(e),
             Msg::Open(name, files) => {
                 // Dropped or picked: no address to link to.

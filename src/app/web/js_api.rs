@@ -209,6 +209,8 @@ impl ThreeFlowApp {
                 .is_some_and(|l| l.bundle_view.is_some()),
             link: self.address.fragment.clone(),
             recording: self.recording.as_ref().map(|r| r.progress()),
+            gif: self.gif.as_ref().map(|g| g.progress()),
+            clip: self.clip,
             snapshots: self.loaded.as_ref().map_or(0, |l| l.session.num_deltas()),
             levels: summary.map_or(0, |s| s.levels.num_levels()),
             faces: self.shown.faces,

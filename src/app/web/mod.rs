@@ -39,6 +39,7 @@ use wasm_bindgen::JsCast;
 mod commands;
 mod dom;
 mod frame;
+mod gif;
 mod jobs;
 mod js_api;
 mod paint;
@@ -243,6 +244,10 @@ pub struct ThreeFlowApp {
     recording: Option<record::Recording>,
     /// The last recording stopped, kept until its file is made (its callbacks live on).
     stopped_recording: Option<record::Recording>,
+    /// A GIF being made.
+    gif: Option<gif::GifExport>,
+    /// How clips (video, GIF) are made: the Share row's choices.
+    clip: crate::app::video::Clip,
     _listeners: Vec<Closure<dyn FnMut(JsValue)>>,
 }
 
@@ -377,6 +382,8 @@ impl ThreeFlowApp {
             camera_wanted: None,
             recording: None,
             stopped_recording: None,
+            gif: None,
+            clip: Default::default(),
             _listeners: listeners,
         };
         let url = param("url").unwrap_or_else(|| DEMO.into());

@@ -123,6 +123,11 @@ impl ThreeFlowApp {
     /// Hands the renderer the selected step when it changed (the step cache decides);
     /// true when it did.
     pub(super) fn ensure_mesh(&mut self) -> bool {
+        // A clip plays a step a hold, on its own clock: its warp ends within the hold,
+        // as in playback.
+        let clip = (self.recording.is_some() || self.gif.is_some())
+            .then(|| 1000.0 / self.clip.hold_ms.max(1) as f64);
+        let clock = self.clip_now();
         let Some(loaded) = &mut self.loaded else {
             return false;
         };
@@ -143,8 +148,9 @@ impl ThreeFlowApp {
         self.shown = step.counts();
         // A new step (not a new look of the same one) plays as a warp.
         if self.display.warps() && self.drawn_node.is_some_and(|n| n != step.node) {
-            let ms = crate::app::warp::duration_ms(&self.display, s.view.playing, s.view.speed);
-            self.warp.start(now_ms(), ms);
+            let (playing, speed) = clip.map_or((s.view.playing, s.view.speed), |v| (true, v));
+            let ms = crate::app::warp::duration_ms(&self.display, playing, speed);
+            self.warp.start(clock, ms);
         } else if !self.display.warps() {
             self.warp.stop();
         }

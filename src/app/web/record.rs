@@ -1,6 +1,7 @@
 //! "Record video": the canvas recorded with the browser's `MediaRecorder` (WebM) while the
-//! level on screen plays step by step (`app::video` times it); the file is offered as a
-//! download when the recorder stops, and Cancel discards it.
+//! level on screen plays step by step, each step held the Share row's time, the camera
+//! turning once around the model when the turntable is on (`app::video` times it); the
+//! file is offered as a download when the recorder stops, and Cancel discards it.
 
 use super::*;
 use crate::app::video::VideoPlan;
@@ -12,6 +13,9 @@ pub(super) struct Recording {
     plan: VideoPlan,
     started: f64,
     row: usize,
+    /// The camera's turn when it started, and whether it turns (put back at the end).
+    yaw: f32,
+    turntable: bool,
     cancelled: Rc<Cell<bool>>,
     _on_data: Closure<dyn FnMut(web_sys::BlobEvent)>,
     _on_stop: Closure<dyn FnMut(JsValue)>,
@@ -38,20 +42,23 @@ fn webm_type() -> Option<&'static str> {
 impl ThreeFlowApp {
     /// Starts recording the level on screen from its first step.
     pub(super) fn record_video(&mut self, ctx: &egui::Context) {
-        if self.recording.is_some() || self.busy() {
+        if self.recording.is_some() || self.gif.is_some() || self.busy() {
             return;
         }
-        let Some(l) = self.loaded.as_mut() else {
+        let Some(steps) = self
+            .loaded
+            .as_ref()
+            .and_then(|l| l.summary.as_ref())
+            .map(|s| s.view.rows.get(s.view.row).copied().unwrap_or(1))
+        else {
             return;
         };
-        let Some(s) = l.summary.as_mut() else {
+        let name = self.clip_name(steps, "webm");
+        let (clip, yaw) = (self.clip, self.camera.yaw);
+        let Some(s) = self.loaded.as_mut().and_then(|l| l.summary.as_mut()) else {
             return;
         };
         let row = s.view.row;
-        let steps = s.view.rows.get(row).copied().unwrap_or(1);
-        let stem = l.file.rsplit_once('.').map_or(l.file.as_str(), |(a, _)| a);
-        let stem = stem.rsplit('/').next().unwrap_or(stem).to_string();
-        let name = format!("{stem}-level{steps}.webm");
         let started = (|| -> Result<Recording, String> {
             let mime = webm_type().ok_or("this browser cannot record WebM video")?;
             let canvas: web_sys::HtmlCanvasElement = window()
@@ -107,9 +114,11 @@ impl ThreeFlowApp {
                 .map_err(|e| format!("the video recorder did not start ({e:?})"))?;
             Ok(Recording {
                 recorder,
-                plan: VideoPlan::new(steps),
+                plan: VideoPlan::with_hold(steps, clip.hold_ms as f64),
                 started: now_ms(),
                 row,
+                yaw,
+                turntable: clip.turntable,
                 cancelled,
                 _on_data: on_data,
                 _on_stop: on_stop,
@@ -135,8 +144,13 @@ impl ThreeFlowApp {
         let Some(r) = &self.recording else {
             return;
         };
-        let target = r.plan.step_at(now_ms() - r.started);
+        let elapsed = now_ms() - r.started;
+        let target = r.plan.step_at(elapsed);
         let (row, steps) = (r.row, r.plan.steps);
+        if r.turntable {
+            self.camera.yaw = r.yaw + r.plan.turn_at(elapsed);
+            self.camera_goal = None;
+        }
         let drawn = self.drawn_version == self.mesh_version;
         let Some(s) = self.loaded.as_mut().and_then(|l| l.summary.as_mut()) else {
             return self.cancel_recording();
@@ -154,6 +168,7 @@ impl ThreeFlowApp {
         } else if target.is_none() && current + 1 >= steps && drawn {
             if let Some(r) = self.recording.take() {
                 let _ = r.recorder.stop();
+                self.camera.yaw = r.yaw;
                 // Its callbacks must outlive the stop: the file is made in `onstop`.
                 self.stopped_recording = Some(r);
                 self.notice = Some(("writing the video…".into(), now_ms()));
@@ -167,6 +182,7 @@ impl ThreeFlowApp {
         if let Some(r) = self.recording.take() {
             r.cancelled.set(true);
             let _ = r.recorder.stop();
+            self.camera.yaw = r.yaw;
             self.stopped_recording = Some(r);
             self.notice = Some(("video cancelled".into(), now_ms()));
         }

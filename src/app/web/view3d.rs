@@ -18,6 +18,7 @@ impl ThreeFlowApp {
             embed: url.as_deref(),
             engaged: ENGAGED.load(Ordering::Relaxed),
             caption: caption.as_deref(),
+            capturing: self.gif.is_some(),
         };
         let mut moves = Sent::default();
         let drawn = view_input(ui, &v, &mut moves);
@@ -52,8 +53,7 @@ impl ThreeFlowApp {
             yaw: self.camera.yaw + std::f32::consts::PI,
             ..self.camera
         };
-        let now = now_ms();
-        let warp = self.warp.progress(now);
+        let warp = self.warp.progress(self.clip_now());
         if warp < 1.0 {
             ui.ctx().request_repaint();
         }
@@ -126,7 +126,9 @@ impl ThreeFlowApp {
                 rgb(theme::TEXT),
             );
         }
-        self.hover_ring(ui, rect);
+        if self.gif.is_none() {
+            self.hover_ring(ui, rect);
+        }
         view_overlay(ui, full, &v, sent);
     }
 
