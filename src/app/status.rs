@@ -130,6 +130,15 @@ impl From<crate::flow::quality::Quality> for QualityStatus {
     }
 }
 
+/// The wasm memory of the page and its worker (it only grows), as `status().memory`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct MemoryStatus {
+    /// The page's, bytes.
+    pub page: u64,
+    /// The worker's as it last said, bytes (0 before it said).
+    pub worker: u64,
+}
+
 /// The page's status.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "camelCase")]
@@ -221,6 +230,8 @@ pub struct Status {
     pub gif: Option<f64>,
     /// How clips are made: `holdMs`, `turntable`, `gifWidth` (0: the view's width).
     pub clip: crate::app::video::Clip,
+    /// The wasm memory of the page and of the worker, bytes.
+    pub memory: MemoryStatus,
     /// Snapshots of the session on screen (0: none).
     pub snapshots: usize,
     /// Levels of its summary (0: none).
@@ -312,6 +323,10 @@ mod tests {
             recording: None,
             gif: None,
             clip: Default::default(),
+            memory: MemoryStatus {
+                page: 64 << 20,
+                worker: 96 << 20,
+            },
             snapshots: 25,
             levels: 25,
             faces: 6144,
@@ -380,6 +395,7 @@ mod tests {
             "recording",
             "gif",
             "clip",
+            "memory",
             "snapshots",
             "levels",
             "faces",

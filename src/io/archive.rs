@@ -82,9 +82,19 @@ impl Default for Limits {
     }
 }
 
-/// A seekable byte stream (a file, or bytes in memory).
+/// A seekable byte stream (a file, bytes in memory, or in the page's worker a `Blob`
+/// read a slice at a time). Natively it is `Send`: entries are inflated on a second
+/// thread.
+#[cfg(not(target_arch = "wasm32"))]
 pub trait ReadSeek: Read + Seek + Send {}
+#[cfg(not(target_arch = "wasm32"))]
 impl<T: Read + Seek + Send> ReadSeek for T {}
+/// A seekable byte stream (a file, bytes in memory, or in the page's worker a `Blob`
+/// read a slice at a time).
+#[cfg(target_arch = "wasm32")]
+pub trait ReadSeek: Read + Seek {}
+#[cfg(target_arch = "wasm32")]
+impl<T: Read + Seek> ReadSeek for T {}
 
 enum Backing {
     Zip(Box<zip::ZipArchive<Box<dyn ReadSeek>>>),
@@ -241,6 +251,25 @@ impl Source {
         self.entries
             .binary_search_by(|e| natural_cmp(e, entry))
             .is_ok()
+    }
+
+    /// What an entry says it inflates to, bytes, before it is read: from a zip's central
+    /// directory (a damaged or hostile archive may lie; reading still keeps to the
+    /// limits), a file's size on disk, or a loose file's length.
+    pub fn entry_size(&mut self, entry: &str) -> Option<u64> {
+        match &mut self.backing {
+            Backing::Zip(z) => {
+                let idx = z
+                    .index_for_name(entry)
+                    .or_else(|| z.index_for_name(&format!("./{entry}")))?;
+                z.by_index_raw(idx).ok().map(|f| f.size())
+            }
+            Backing::Dir(root) => std::fs::metadata(root.join(entry)).ok().map(|m| m.len()),
+            Backing::Files(files) => files
+                .iter()
+                .find(|(n, _)| n == entry)
+                .map(|(_, b)| b.len() as u64),
+        }
     }
 
     /// Reads one entry whole, within the limits.

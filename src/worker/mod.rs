@@ -3,6 +3,9 @@
 //! worker's message loop ([`run`]). Cancel is `Worker.terminate()` and a fresh worker: the
 //! engine runs synchronously, so terminating is the one way to stop it at once.
 
+#[cfg(all(feature = "web", target_arch = "wasm32"))]
+pub mod blob;
+pub mod budget;
 pub mod protocol;
 #[cfg(all(feature = "web", target_arch = "wasm32"))]
 pub mod run;

@@ -143,6 +143,9 @@ pub enum ToPage {
         done: u64,
         /// Units in all.
         total: u64,
+        /// The worker's wasm memory, bytes.
+        #[serde(default)]
+        memory: u64,
     },
     /// The session was read (the one buffer, `session_bin`); its summary follows.
     Session {
@@ -155,6 +158,9 @@ pub enum ToPage {
         json: String,
         /// Seconds spent summarizing.
         seconds: f64,
+        /// The worker's wasm memory, bytes.
+        #[serde(default)]
+        memory: u64,
     },
     /// The `.3dflow` bundle asked for (the one buffer).
     Bundle {
@@ -319,6 +325,7 @@ mod tests {
                 phase: WorkPhase::Graph,
                 done: 3,
                 total: 9,
+                memory: 1 << 30,
             },
             ToPage::Session {
                 info: SessionInfo {
@@ -349,6 +356,7 @@ mod tests {
             ToPage::Summary {
                 json: "{\"merges\":[]}".into(),
                 seconds: 0.5,
+                memory: 0,
             },
             ToPage::Error {
                 message: "a.zip › 1.obj, line 7: bad index".into(),
@@ -370,9 +378,10 @@ mod tests {
             encode(&ToPage::Progress {
                 phase: WorkPhase::Reading,
                 done: 1,
-                total: 2
+                total: 2,
+                memory: 65536,
             }),
-            r#"{"kind":"progress","phase":"reading","done":1,"total":2}"#
+            r#"{"kind":"progress","phase":"reading","done":1,"total":2,"memory":65536}"#
         );
     }
 

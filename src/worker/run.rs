@@ -1,17 +1,25 @@
 //! The worker's side: reads, diffs and summarizes, posting progress at most every 50 ms.
+//! A dropped, picked or downloaded file arrives as a `Blob` and is read a slice at a time
+//! (`blob::BlobReader`): the zip is never whole in the worker's memory. Past a memory
+//! budget the worker stops and says what to do instead.
 
+use super::blob::BlobReader;
+use super::budget::{check_entries, over_budget, MEMORY_BUDGET};
 use super::protocol::{SessionInfo, ToPage, ToWorker};
 use super::wire;
-use crate::flow::{Control, CostKind, Session, Summary, Weights};
+use crate::flow::{Control, CostKind, FlowError, Session, Summary, Weights};
 use crate::io::gif::GifWriter;
 use crate::io::{bundle, read_session, session_bin, summary_json, Source};
+use std::cell::Cell;
 use std::cell::RefCell;
+use std::sync::atomic::{AtomicBool, Ordering};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 use web_sys::{DedicatedWorkerGlobalScope, MessageEvent};
 
 thread_local! {
-    static SESSION: RefCell<Option<Session>> = const { RefCell::new(None) };
+    /// The session read last, and the file it came from.
+    static SESSION: RefCell<Option<(String, Session)>> = const { RefCell::new(None) };
     /// The GIF being written ("Export GIF"), frame by frame as the page captures them.
     static GIF: RefCell<Option<GifWriter>> = const { RefCell::new(None) };
 }
@@ -31,39 +39,96 @@ fn post_error(message: String) {
     post(&ToPage::Error { message }, &[]);
 }
 
-/// A control that posts progress at most every 50 ms.
-fn control<'a>(last: &'a RefCell<f64>) -> Control<'a> {
+/// The worker's wasm memory now, bytes (it only grows).
+pub fn memory_bytes() -> u64 {
+    wasm_bindgen::memory()
+        .unchecked_into::<js_sys::WebAssembly::Memory>()
+        .buffer()
+        .unchecked_into::<js_sys::ArrayBuffer>()
+        .byte_length() as u64
+}
+
+/// Where a job stands against the budget: set (with the progress then) once it is over,
+/// and the engine is stopped through `stop`.
+#[derive(Default)]
+struct Budget {
+    stop: AtomicBool,
+    over: Cell<Option<crate::flow::Progress>>,
+    last_post: Cell<f64>,
+}
+
+/// A control that posts progress at most every 50 ms, and stops the engine once the
+/// worker's memory is past the budget.
+fn control(budget: &Budget) -> Control<'_> {
     Control::new(
         move |p| {
+            let memory = memory_bytes();
+            if memory > MEMORY_BUDGET && budget.over.get().is_none() {
+                budget.over.set(Some(p));
+                budget.stop.store(true, Ordering::Relaxed);
+            }
             let now = js_sys::Date::now();
-            let mut l = last.borrow_mut();
-            if now - *l >= 50.0 || p.done == p.total {
-                *l = now;
+            if now - budget.last_post.get() >= 50.0 || p.done == p.total {
+                budget.last_post.set(now);
                 let msg = ToPage::Progress {
                     phase: p.phase.into(),
                     done: p.done,
                     total: p.total,
+                    memory,
                 };
                 post(&msg, &[]);
             }
         },
-        None,
+        Some(&budget.stop),
     )
 }
 
-fn summarize_and_post(session: &Session, weights: Weights, cost: CostKind) {
-    let last = RefCell::new(0.0);
+/// An engine error as the page is told it: past the budget, what to do instead.
+fn job_error(file: &str, e: impl std::fmt::Display + AsCancelled, budget: &Budget) -> String {
+    match budget.over.get() {
+        Some(at) if e.is_cancelled() => over_budget(file, at, memory_bytes(), MEMORY_BUDGET),
+        _ => e.to_string(),
+    }
+}
+
+/// Errors that may be the budget's stop.
+trait AsCancelled {
+    fn is_cancelled(&self) -> bool;
+}
+
+impl AsCancelled for FlowError {
+    fn is_cancelled(&self) -> bool {
+        matches!(self, FlowError::Cancelled)
+    }
+}
+
+impl AsCancelled for crate::io::ImportError {
+    fn is_cancelled(&self) -> bool {
+        matches!(self, crate::io::ImportError::Flow(FlowError::Cancelled))
+    }
+}
+
+fn summarize_and_post(session: &Session, weights: Weights, cost: CostKind, file: &str) {
+    let budget = Budget::default();
     let t0 = js_sys::Date::now();
-    let mut ctl = control(&last);
+    let mut ctl = control(&budget);
     let result = Summary::compute_with(session, weights, cost, &mut ctl);
     drop(ctl);
     match result {
         Ok(sum) => {
             let json = summary_json::to_json(session, &sum);
             let seconds = (js_sys::Date::now() - t0) / 1000.0;
-            post(&ToPage::Summary { json, seconds }, &[]);
+            let memory = memory_bytes();
+            post(
+                &ToPage::Summary {
+                    json,
+                    seconds,
+                    memory,
+                },
+                &[],
+            );
         }
-        Err(e) => post_error(e.to_string()),
+        Err(e) => post_error(job_error(file, e, &budget)),
     }
 }
 
@@ -73,14 +138,18 @@ fn read_and_summarize(source: Result<Source, String>, weights: Weights, cost: Co
         Ok(s) => s,
         Err(e) => return post_error(e),
     };
-    let last = RefCell::new(0.0);
+    if let Err(e) = check_entries(&mut source, MEMORY_BUDGET) {
+        return post_error(e);
+    }
+    let file = source.name().to_string();
+    let budget = Budget::default();
     let t0 = js_sys::Date::now();
-    let mut ctl = control(&last);
+    let mut ctl = control(&budget);
     let read = read_session(&mut source, &mut ctl);
     drop(ctl);
     let (session, import) = match read {
         Ok(r) => r,
-        Err(e) => return post_error(e.to_string()),
+        Err(e) => return post_error(job_error(&file, e, &budget)),
     };
     drop(source);
     let info = SessionInfo {
@@ -90,8 +159,8 @@ fn read_and_summarize(source: Result<Source, String>, weights: Weights, cost: Co
         bundle_view: None,
     };
     post(&ToPage::Session { info }, &[&session_bin::encode(&session)]);
-    summarize_and_post(&session, weights, cost);
-    SESSION.with(|s| *s.borrow_mut() = Some(session));
+    summarize_and_post(&session, weights, cost, &file);
+    SESSION.with(|s| *s.borrow_mut() = Some((file, session)));
 }
 
 /// The most a bundle's data may inflate to in the worker: with the session built from
@@ -119,14 +188,53 @@ fn open_bundle(name: &str, bytes: &[u8]) {
         &ToPage::Summary {
             json: b.summary_json,
             seconds: 0.0,
+            memory: memory_bytes(),
         },
         &[],
     );
-    SESSION.with(|s| *s.borrow_mut() = Some(b.session));
+    SESSION.with(|s| *s.borrow_mut() = Some((name.to_string(), b.session)));
+}
+
+/// The one file of a message: its blob (read where it lies) or its buffer.
+fn archive_source(
+    name: &str,
+    buffers: &mut Vec<Vec<u8>>,
+    blobs: &mut Vec<web_sys::Blob>,
+) -> Result<ArchiveInput, String> {
+    if let Some(blob) = blobs.pop() {
+        let mut r = BlobReader::new(blob)?;
+        let mut head = [0u8; 8];
+        let n = std::io::Read::read(&mut r, &mut head).map_err(|e| format!("{name}: {e}"))?;
+        std::io::Seek::seek(&mut r, std::io::SeekFrom::Start(0))
+            .map_err(|e| format!("{name}: {e}"))?;
+        if bundle::is_bundle(&head[..n]) {
+            // A bundle is small: read whole.
+            return r
+                .read_all()
+                .map(ArchiveInput::Bundle)
+                .map_err(|e| format!("{name}: {e}"));
+        }
+        return Source::zip(name, Box::new(r))
+            .map(ArchiveInput::Zip)
+            .map_err(|e| e.to_string());
+    }
+    let bytes = buffers.pop().unwrap_or_default();
+    if bundle::is_bundle(&bytes) {
+        return Ok(ArchiveInput::Bundle(bytes));
+    }
+    Source::zip_bytes(name, bytes)
+        .map(ArchiveInput::Zip)
+        .map_err(|e| e.to_string())
+}
+
+/// What one opened file turned out to be.
+enum ArchiveInput {
+    Zip(Source),
+    Bundle(Vec<u8>),
 }
 
 fn handle(data: JsValue) {
-    let (msg, mut buffers) = match wire::open::<ToWorker>(&data, "the page") {
+    let (msg, mut buffers, mut blobs) = match wire::open::<ToWorker>(&data, "the page") {
         Ok(m) => m,
         Err(e) => return post_error(e),
     };
@@ -140,24 +248,28 @@ fn handle(data: JsValue) {
         Err(e) => return post_error(e),
     };
     match msg {
-        ToWorker::Open { name, .. } => {
-            let zip = buffers.pop().unwrap_or_default();
-            if bundle::is_bundle(&zip) {
-                return open_bundle(&name, &zip);
-            }
-            read_and_summarize(
-                Source::zip_bytes(&name, zip).map_err(|e| e.to_string()),
-                weights,
-                cost,
-            );
-        }
+        ToWorker::Open { name, .. } => match archive_source(&name, &mut buffers, &mut blobs) {
+            Ok(ArchiveInput::Bundle(bytes)) => open_bundle(&name, &bytes),
+            Ok(ArchiveInput::Zip(source)) => read_and_summarize(Ok(source), weights, cost),
+            Err(e) => post_error(e),
+        },
         ToWorker::Files { name, names, .. } => {
-            let files = names.into_iter().zip(buffers).collect();
+            // Loose snapshots, each read whole (each is one snapshot).
+            let mut contents = buffers;
+            for b in blobs {
+                match BlobReader::new(b).and_then(|r| r.read_all().map_err(|e| e.to_string())) {
+                    Ok(bytes) => contents.push(bytes),
+                    Err(e) => return post_error(format!("{name}: {e}")),
+                }
+            }
+            let files = names.into_iter().zip(contents).collect();
             read_and_summarize(Ok(Source::files(&name, files)), weights, cost);
         }
         // A fresh worker (after a cancel) takes over the page's session.
         ToWorker::Adopt => match session_bin::decode(&buffers.pop().unwrap_or_default()) {
-            Ok(session) => SESSION.with(|s| *s.borrow_mut() = Some(session)),
+            Ok(session) => {
+                SESSION.with(|s| *s.borrow_mut() = Some(("the session".into(), session)))
+            }
             Err(e) => post_error(e.to_string()),
         },
         ToWorker::Bundle {
@@ -165,7 +277,7 @@ fn handle(data: JsValue) {
             summary,
             view,
         } => SESSION.with(|s| match &*s.borrow() {
-            Some(session) => {
+            Some((_, session)) => {
                 match bundle::encode(
                     &name,
                     session,
@@ -227,7 +339,7 @@ fn handle(data: JsValue) {
         },
         ToWorker::GifCancel => GIF.with(|s| *s.borrow_mut() = None),
         ToWorker::Summarize { .. } => SESSION.with(|s| match &*s.borrow() {
-            Some(session) => summarize_and_post(session, weights, cost),
+            Some((file, session)) => summarize_and_post(session, weights, cost, file),
             None => post_error("no session is loaded; open one first".into()),
         }),
     }

@@ -1,5 +1,6 @@
-//! How a protocol message crosses `postMessage` (wasm32): `{msg, buffers}`, the buffers
-//! transferred rather than copied. Both ends use these two functions.
+//! How a protocol message crosses `postMessage` (wasm32): `{msg, buffers, blobs}`, the
+//! buffers transferred rather than copied, the blobs (files as the browser holds them)
+//! passed by reference. Both ends use these functions.
 
 use super::protocol::{decode, encode, Buffers};
 use js_sys::{Array, ArrayBuffer, Object, Reflect, Uint8Array};
@@ -8,7 +9,22 @@ use wasm_bindgen::{JsCast, JsValue};
 
 /// The object to post for `msg` with its `buffers`, and the buffers to transfer.
 pub fn envelope<T: Serialize>(msg: &T, buffers: &[&[u8]]) -> (JsValue, Array) {
+    envelope_with_blobs(msg, buffers, &[])
+}
+
+/// The object to post for `msg` with its `buffers` and `blobs`, and the buffers to
+/// transfer (a blob is not copied: the receiver reads it where it lies).
+pub fn envelope_with_blobs<T: Serialize>(
+    msg: &T,
+    buffers: &[&[u8]],
+    blobs: &[web_sys::Blob],
+) -> (JsValue, Array) {
     let o = Object::new();
+    let b = Array::new();
+    for x in blobs {
+        b.push(x);
+    }
+    let _ = Reflect::set(&o, &"blobs".into(), &b);
     let list = Array::new();
     for b in buffers {
         list.push(&Uint8Array::from(*b).buffer());
@@ -18,8 +34,12 @@ pub fn envelope<T: Serialize>(msg: &T, buffers: &[&[u8]]) -> (JsValue, Array) {
     (o.into(), list)
 }
 
-/// Reads a posted message; `from` names the sender in errors.
-pub fn open<T>(data: &JsValue, from: &str) -> Result<(T, Vec<Vec<u8>>), String>
+/// A posted message, its buffers and its blobs.
+pub type Opened<T> = (T, Vec<Vec<u8>>, Vec<web_sys::Blob>);
+
+/// Reads a posted message; `from` names the sender in errors. Its kind's count of
+/// buffers is of buffers and blobs together.
+pub fn open<T>(data: &JsValue, from: &str) -> Result<Opened<T>, String>
 where
     T: for<'de> Deserialize<'de> + Buffers,
 {
@@ -44,6 +64,19 @@ where
         }
         buffers.push(Uint8Array::new(&b).to_vec());
     }
-    let msg = decode(&json, buffers.len(), from)?;
-    Ok((msg, buffers))
+    let mut blobs = Vec::new();
+    if let Some(list) = field("blobs").dyn_ref::<Array>() {
+        for b in list.iter() {
+            match b.dyn_into::<web_sys::Blob>() {
+                Ok(b) => blobs.push(b),
+                Err(_) => {
+                    return Err(format!(
+                        "a message from {from} holds a file that is not a Blob; reload the page"
+                    ))
+                }
+            }
+        }
+    }
+    let msg = decode(&json, buffers.len() + blobs.len(), from)?;
+    Ok((msg, buffers, blobs))
 }

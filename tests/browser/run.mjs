@@ -1611,6 +1611,71 @@ if (process.env.PERF_BUNDLE) {
   });
 }
 
+// A big session in the page (PERF_BIG=1 PERF_DIR=… PERF_FILE=x.zip; scripts/bench-big.sh):
+// picked from disk through Open… (the worker reads the File where it lies) and by ?url=,
+// each from a fresh browser: time to ready, the wasm memory of page and worker
+// (status().memory), every Chromium process's resident and proportional memory at peak
+// (sampled from /proc every 100 ms), and the page's long tasks.
+function chromiumMemory() {
+  let rss = 0, pss = 0, n = 0;
+  for (const pid of fs.readdirSync("/proc").filter((d) => /^\d+$/.test(d))) {
+    try {
+      if (!fs.readlinkSync(`/proc/${pid}/exe`).includes("chromium")) continue;
+      const roll = fs.readFileSync(`/proc/${pid}/smaps_rollup`, "utf8");
+      rss += Number(/^Rss:\s+(\d+)/m.exec(roll)[1]) * 1024;
+      pss += Number(/^Pss:\s+(\d+)/m.exec(roll)[1]) * 1024;
+      n += 1;
+    } catch (e) { /* gone meanwhile */ }
+  }
+  return { rss, pss, n };
+}
+if (process.env.PERF_BIG && process.env.PERF_FILE) {
+  await test("perf: a big session picked from disk and by ?url=", async () => {
+    const file = path.join(path.resolve(process.env.PERF_DIR), process.env.PERF_FILE);
+    const mib = (b) => `${(b / (1 << 20)).toFixed(0)} MiB`;
+    for (const how of ["picked", "url"]) {
+      const { browser, page } = await open(WEBGL, "?renderer=webgl");
+      try {
+        await waitFirstJob(page);
+        await drawn(page);
+        await page.evaluate(() => {
+          window.__long = [];
+          new PerformanceObserver((l) => { for (const e of l.getEntries()) window.__long.push(e.duration); }).observe({ type: "longtask" });
+        });
+        let peak = { rss: 0, pss: 0, n: 0 };
+        let sampling = true;
+        const sampler = (async () => {
+          while (sampling) {
+            const m = chromiumMemory();
+            if (m.rss > peak.rss) peak = { ...m, pss: Math.max(m.pss, peak.pss) };
+            else peak.pss = Math.max(peak.pss, m.pss);
+            await new Promise((r) => setTimeout(r, 100));
+          }
+        })();
+        const t0 = Date.now();
+        if (how === "picked") {
+          const open = (await layoutOf(page)).openButton;
+          await afterJob(page, async () => {
+            const [chooser] = await Promise.all([page.waitForEvent("filechooser"), page.mouse.click(...center(open))]);
+            await chooser.setFiles(file);
+          }, ["ready", "error"], 900000);
+        } else {
+          await afterJob(page, () => page.evaluate((u) => window.threedflow.load(u), `/perf/${process.env.PERF_FILE}`), ["ready", "error"], 900000);
+        }
+        const s = await waitFor(page, (s) => s.state === "error" || (s.drawnVersion === s.meshVersion && s.meshVersion > 0), "drawn", 300000);
+        const t = (Date.now() - t0) / 1000;
+        sampling = false;
+        await sampler;
+        const long = await page.evaluate(() => window.__long);
+        if (s.state === "error") console.log(`     ${how}: error after ${t.toFixed(1)} s: ${s.error}`);
+        else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(1)} s, summarize ${s.workerSummarizeSeconds.toFixed(1)} s); ${s.snapshots} snapshots`);
+        console.log(`       wasm memory: page ${mib(s.memory.page)}, worker ${mib(s.memory.worker)}; Chromium at peak: ${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)}`);
+        console.log(`       long tasks: ${long.length}, longest ${Math.max(0, ...long).toFixed(0)} ms, ${long.filter((d) => d > 50).length} over 50 ms`);
+      } finally { await browser.close(); }
+    }
+  });
+}
+
 if (process.env.PERF) {
   await test("perf: frame times while summarizing and time to a new step", async () => {
     const { browser, page } = await open(WEBGPU, "");

@@ -73,12 +73,14 @@ pub(super) fn rect_js(r: Rect) -> JsValue {
     o.into()
 }
 
+/// Downloads `url` into a blob (browser memory: the page's own memory does not hold
+/// it), reporting progress to `inbox`.
 pub(super) async fn download(
     url: &str,
     signal: Option<web_sys::AbortSignal>,
     inbox: &Inbox,
     ctx: &egui::Context,
-) -> Result<Vec<u8>, String> {
+) -> Result<web_sys::Blob, String> {
     use wasm_bindgen_futures::JsFuture;
     let fail = |e: JsValue| {
         format!(
@@ -106,26 +108,36 @@ pub(super) async fn download(
         .flatten()
         .and_then(|s| s.parse::<f64>().ok());
     let Some(body) = resp.body() else {
-        let buf = JsFuture::from(resp.array_buffer().map_err(fail)?)
+        let blob = JsFuture::from(resp.blob().map_err(fail)?)
             .await
             .map_err(fail)?;
-        return Ok(Uint8Array::new(&buf).to_vec());
+        return Ok(blob.unchecked_into());
     };
+    // The chunks stay JavaScript arrays until they are one blob.
     let reader: web_sys::ReadableStreamDefaultReader = body.get_reader().unchecked_into();
-    let mut out = Vec::new();
+    let chunks = Array::new();
+    let mut got = 0.0;
     loop {
         let chunk = JsFuture::from(reader.read()).await.map_err(fail)?;
         if get(&chunk, "done").as_bool().unwrap_or(true) {
             break;
         }
         let v = Uint8Array::new(&get(&chunk, "value"));
-        out.extend(v.to_vec());
-        inbox
-            .borrow_mut()
-            .push_back(Msg::Download(out.len() as f64, total));
+        got += v.length() as f64;
+        chunks.push(&v);
+        inbox.borrow_mut().push_back(Msg::Download(got, total));
         ctx.request_repaint_after(std::time::Duration::from_millis(200));
     }
-    Ok(out)
+    web_sys::Blob::new_with_u8_array_sequence(&chunks)
+        .map_err(|e| format!("could not keep the download of {url} ({e:?})"))
+}
+
+/// The bytes as a blob (the few paths that hold bytes: a dropped file the browser gave
+/// no handle for).
+pub(super) fn blob_of(bytes: &[u8]) -> Result<web_sys::Blob, String> {
+    let arr = Array::new();
+    arr.push(&Uint8Array::from(bytes));
+    web_sys::Blob::new_with_u8_array_sequence(&arr).map_err(|e| format!("{e:?}"))
 }
 
 /// Offers `bytes` as a download named `name`; returns the name, or what went wrong.
@@ -169,30 +181,18 @@ pub(super) fn pick_files(inbox: Inbox, ctx: egui::Context) {
     let on_change = Closure::<dyn FnMut(JsValue)>::new(move |_| {
         let Some(files) = inp.files() else { return };
         let list: Vec<web_sys::File> = (0..files.length()).filter_map(|i| files.get(i)).collect();
-        let (inbox, ctx) = (inbox.clone(), ctx.clone());
-        wasm_bindgen_futures::spawn_local(async move {
-            let mut out = Vec::new();
-            for f in list {
-                match wasm_bindgen_futures::JsFuture::from(f.array_buffer()).await {
-                    Ok(buf) => out.push((f.name(), Uint8Array::new(&buf).to_vec())),
-                    Err(_) => {
-                        inbox
-                            .borrow_mut()
-                            .push_back(Msg::Error(format!("{}: could not be read", f.name())));
-                        return;
-                    }
-                }
-            }
-            if !out.is_empty() {
-                let name = if out.len() == 1 {
-                    out[0].0.clone()
-                } else {
-                    format!("{} files", out.len())
-                };
-                inbox.borrow_mut().push_back(Msg::Open(name, out));
-                ctx.request_repaint();
-            }
-        });
+        // The files as the browser holds them: the worker reads them where they lie.
+        let out: Vec<(String, web_sys::Blob)> =
+            list.into_iter().map(|f| (f.name(), f.into())).collect();
+        if !out.is_empty() {
+            let name = if out.len() == 1 {
+                out[0].0.clone()
+            } else {
+                format!("{} files", out.len())
+            };
+            inbox.borrow_mut().push_back(Msg::Open(name, out));
+            ctx.request_repaint();
+        }
     });
     input.set_onchange(Some(on_change.as_ref().unchecked_ref()));
     on_change.forget();
@@ -223,4 +223,13 @@ pub(super) fn full_page_url() -> String {
         }
         Err(_) => href,
     }
+}
+
+/// The page's wasm memory, bytes (it only grows).
+pub(super) fn page_memory() -> u64 {
+    wasm_bindgen::memory()
+        .unchecked_into::<js_sys::WebAssembly::Memory>()
+        .buffer()
+        .unchecked_into::<js_sys::ArrayBuffer>()
+        .byte_length() as u64
 }

@@ -70,7 +70,13 @@ impl eframe::App for ThreeFlowApp {
                 let mut out = Vec::new();
                 for f in dropped {
                     let name = f.path().display().to_string();
-                    match f.bytes_async().await {
+                    // The file itself where the browser gives it (the worker reads it
+                    // where it lies), else its bytes.
+                    if let Some(file) = f.web_file() {
+                        out.push((name, file.clone().into()));
+                        continue;
+                    }
+                    match f.bytes_async().await.and_then(|b| blob_of(&b)) {
                         Ok(b) => out.push((name, b)),
                         Err(e) => {
                             inbox

@@ -24,7 +24,7 @@ impl ThreeFlowApp {
         let signal = self.abort.as_ref().map(|a| a.signal());
         wasm_bindgen_futures::spawn_local(async move {
             let msg = match download(&url, signal, &inbox, &ctx).await {
-                Ok(bytes) => {
+                Ok(blob) => {
                     let name = url
                         .rsplit('/')
                         .next()
@@ -33,7 +33,7 @@ impl ThreeFlowApp {
                         .next()
                         .unwrap_or("session.zip")
                         .to_string();
-                    Msg::Downloaded(token, Ok((name, bytes)))
+                    Msg::Downloaded(token, Ok((name, blob)))
                 }
                 Err(e) => Msg::Downloaded(token, Err(e)),
             };
@@ -42,7 +42,7 @@ impl ThreeFlowApp {
         });
     }
 
-    pub(super) fn open(&mut self, name: String, files: Vec<(String, Vec<u8>)>) {
+    pub(super) fn open(&mut self, name: String, files: Vec<(String, web_sys::Blob)>) {
         if self.link.is_none() {
             return self.set_error("the summarizing worker is not running; reload the page".into());
         }
@@ -51,33 +51,35 @@ impl ThreeFlowApp {
         let Some(link) = &mut self.link else { return };
         let weights = self.weights.values.0;
         let cost = Some(self.cost.name().to_string());
-        // One zip, or one bundle (the worker tells them apart by their first bytes).
-        let is_zip = files.len() == 1 && {
-            let n = files[0].0.to_ascii_lowercase();
-            n.ends_with(".zip")
-                || n.ends_with(".3dflow")
-                || crate::io::bundle::is_bundle(&files[0].1)
-        };
-        if is_zip {
-            link.send(
+        // One file that is not a snapshot: a zip, or a bundle (the worker tells them
+        // apart by their first bytes). Either way the worker reads the file where it
+        // lies, a slice at a time.
+        use crate::io::archive::{classify, EntryKind};
+        let is_archive = files.len() == 1
+            && !matches!(
+                classify(&files[0].0),
+                EntryKind::Mesh(_) | EntryKind::Sidecar
+            );
+        let names: Vec<String> = files.iter().map(|f| f.0.clone()).collect();
+        let blobs: Vec<web_sys::Blob> = files.into_iter().map(|f| f.1).collect();
+        if is_archive {
+            link.send_blobs(
                 &ToWorker::Open {
                     name,
                     weights,
                     cost,
                 },
-                &[&files[0].1],
+                &blobs,
             );
         } else {
-            let names = files.iter().map(|f| f.0.clone()).collect();
-            let buffers: Vec<&[u8]> = files.iter().map(|f| f.1.as_slice()).collect();
-            link.send(
+            link.send_blobs(
                 &ToWorker::Files {
                     name,
                     names,
                     weights,
                     cost,
                 },
-                &buffers,
+                &blobs,
             );
         }
         // The previous session stays on screen (and comes back on cancel) until the new
@@ -141,7 +143,16 @@ impl ThreeFlowApp {
                     self.progress = total.map_or(0.0, |t| if t > 0.0 { done / t } else { 0.0 });
                 }
             }
-            Msg::Worker(ToPage::Progress { phase, done, total }, _) => {
+            Msg::Worker(
+                ToPage::Progress {
+                    phase,
+                    done,
+                    total,
+                    memory,
+                },
+                _,
+            ) => {
+                self.worker_memory = memory;
                 let phase = crate::flow::Phase::from(phase);
                 let label = phase.label();
                 if label != self.phase {
@@ -191,7 +202,15 @@ impl ThreeFlowApp {
                     Err(e) => self.set_error(e.to_string()),
                 }
             }
-            Msg::Worker(ToPage::Summary { json, seconds }, _) => {
+            Msg::Worker(
+                ToPage::Summary {
+                    json,
+                    seconds,
+                    memory,
+                },
+                _,
+            ) => {
+                self.worker_memory = memory;
                 self.arrived = Some((json, seconds));
                 self.state = State::Summarizing;
                 self.phase = "building the levels of detail".into();
@@ -235,7 +254,7 @@ impl ThreeFlowApp {
             Msg::Address(_) => {}
             // A cancelled (or superseded) download's end, or failure, is not news.
             Msg::Downloaded(token, _) if token != self.load_token => {}
-            Msg::Downloaded(_, Ok((name, bytes))) => self.open(name.clone(), vec![(name, bytes)]),
+            Msg::Downloaded(_, Ok((name, blob))) => self.open(name.clone(), vec![(name, blob)]),
             Msg::Downloaded(_, Err(e)) => self.set_error(e),
             Msg::Notice(text) => self.notice = Some((text, now_ms())),
         }

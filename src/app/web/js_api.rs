@@ -211,6 +211,10 @@ impl ThreeFlowApp {
             recording: self.recording.as_ref().map(|r| r.progress()),
             gif: self.gif.as_ref().map(|g| g.progress()),
             clip: self.clip,
+            memory: crate::app::status::MemoryStatus {
+                page: page_memory(),
+                worker: self.worker_memory,
+            },
             snapshots: self.loaded.as_ref().map_or(0, |l| l.session.num_deltas()),
             levels: summary.map_or(0, |s| s.levels.num_levels()),
             faces: self.shown.faces,

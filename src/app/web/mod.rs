@@ -74,13 +74,15 @@ enum Msg {
     /// From the worker, with the buffers it sent.
     Worker(ToPage, Vec<Vec<u8>>),
     Error(String),
-    /// Bytes to open: (name, files); one `.zip` is opened as an archive.
-    Open(String, Vec<(String, Vec<u8>)>),
+    /// Files to open, as the browser holds them: (name, files); one file that is not a
+    /// snapshot is opened as an archive (a zip, or a `.3dflow` bundle).
+    Open(String, Vec<(String, web_sys::Blob)>),
     /// Download progress (bytes so far, total if known).
     Download(f64, Option<f64>),
     /// A finished download for load number `token` (ignored if cancelled since): the
-    /// file's name and bytes, or what went wrong.
-    Downloaded(u64, Result<(String, Vec<u8>), String>),
+    /// file's name and contents (a blob: browser memory, not the page's), or what went
+    /// wrong.
+    Downloaded(u64, Result<(String, web_sys::Blob), String>),
     /// Something to tell the visitor for a few seconds (e.g. "saved 3dflow.png").
     Notice(String),
     /// The address's fragment changed (back/forward, or edited by hand).
@@ -246,6 +248,8 @@ pub struct ThreeFlowApp {
     stopped_recording: Option<record::Recording>,
     /// A GIF being made.
     gif: Option<gif::GifExport>,
+    /// The worker's wasm memory as it last said, bytes.
+    worker_memory: u64,
     /// How clips (video, GIF) are made: the Share row's choices.
     clip: crate::app::video::Clip,
     _listeners: Vec<Closure<dyn FnMut(JsValue)>>,
@@ -384,6 +388,7 @@ impl ThreeFlowApp {
             stopped_recording: None,
             gif: None,
             clip: Default::default(),
+            worker_memory: 0,
             _listeners: listeners,
         };
         let url = param("url").unwrap_or_else(|| DEMO.into());

@@ -33,7 +33,7 @@ impl WorkerLink {
                     return; // from a worker stopped since
                 }
                 let msg = match wire::open::<ToPage>(&ev.data(), "the worker") {
-                    Ok((m, buffers)) => Msg::Worker(m, buffers),
+                    Ok((m, buffers, _)) => Msg::Worker(m, buffers),
                     Err(e) => Msg::Error(e),
                 };
                 // Progress repaints at most 5 times a second: where the page renders on
@@ -75,6 +75,13 @@ impl WorkerLink {
     /// Posts `msg` with its `buffers` (copied once into JS, then moved to the worker).
     pub(super) fn send(&mut self, msg: &ToWorker, buffers: &[&[u8]]) {
         let (v, transfer) = wire::envelope(msg, buffers);
+        self.post(v, transfer);
+    }
+
+    /// Posts `msg` with files as the browser holds them (the worker reads them where
+    /// they lie; nothing is copied into the page's memory).
+    pub(super) fn send_blobs(&mut self, msg: &ToWorker, blobs: &[web_sys::Blob]) {
+        let (v, transfer) = wire::envelope_with_blobs(msg, &[], blobs);
         self.post(v, transfer);
     }
 

@@ -1,0 +1,113 @@
+//! A dropped, picked or downloaded file read where it lies: a `Blob` (browser memory, or
+//! the disk behind a `File`) read a slice at a time with `FileReaderSync`, so that a zip
+//! of any size is never copied whole into the worker's memory (wasm32, worker only).
+
+use js_sys::Uint8Array;
+use std::io::{Error, Read, Seek, SeekFrom};
+use web_sys::{Blob, FileReaderSync};
+
+/// How much is read from the blob at a time.
+const CHUNK: u64 = 4 << 20;
+
+/// `Read + Seek` over a blob, one chunk cached.
+pub struct BlobReader {
+    blob: Blob,
+    reader: FileReaderSync,
+    size: u64,
+    pos: u64,
+    /// The chunk read last, and where it starts.
+    chunk: Vec<u8>,
+    chunk_at: u64,
+}
+
+impl BlobReader {
+    /// A reader at the start of `blob`.
+    pub fn new(blob: Blob) -> Result<BlobReader, String> {
+        let reader = FileReaderSync::new()
+            .map_err(|e| format!("this browser cannot read files in a worker ({e:?})"))?;
+        Ok(BlobReader {
+            size: blob.size() as u64,
+            blob,
+            reader,
+            pos: 0,
+            chunk: Vec::new(),
+            chunk_at: 0,
+        })
+    }
+
+    /// The blob's size, bytes.
+    pub fn size(&self) -> u64 {
+        self.size
+    }
+
+    /// Bytes `[at, at + len)` of the blob (fewer at its end).
+    fn slice(&self, at: u64, len: u64) -> std::io::Result<Vec<u8>> {
+        let end = (at + len).min(self.size);
+        let part = self
+            .blob
+            .slice_with_f64_and_f64(at as f64, end as f64)
+            .map_err(|e| Error::other(format!("the file could not be read ({e:?})")))?;
+        let buf = self.reader.read_as_array_buffer(&part).map_err(|e| {
+            Error::other(format!(
+                "the file could not be read at byte {at} ({e:?}); was it moved or changed?"
+            ))
+        })?;
+        Ok(Uint8Array::new(&buf).to_vec())
+    }
+
+    /// Reads the whole blob (a bundle, a loose snapshot).
+    pub fn read_all(mut self) -> std::io::Result<Vec<u8>> {
+        let mut out = Vec::with_capacity(self.size as usize);
+        self.read_to_end(&mut out)?;
+        Ok(out)
+    }
+}
+
+impl Read for BlobReader {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if self.pos >= self.size || buf.is_empty() {
+            return Ok(0);
+        }
+        let in_chunk =
+            self.pos >= self.chunk_at && self.pos < self.chunk_at + self.chunk.len() as u64;
+        if !in_chunk {
+            // A read larger than a chunk goes straight to the caller.
+            if buf.len() as u64 >= CHUNK {
+                let bytes = self.slice(self.pos, buf.len() as u64)?;
+                buf[..bytes.len()].copy_from_slice(&bytes);
+                self.pos += bytes.len() as u64;
+                return Ok(bytes.len());
+            }
+            self.chunk = self.slice(self.pos, CHUNK)?;
+            self.chunk_at = self.pos;
+            if self.chunk.is_empty() {
+                return Ok(0);
+            }
+        }
+        let off = (self.pos - self.chunk_at) as usize;
+        let n = buf.len().min(self.chunk.len() - off);
+        buf[..n].copy_from_slice(&self.chunk[off..off + n]);
+        self.pos += n as u64;
+        Ok(n)
+    }
+}
+
+impl Seek for BlobReader {
+    fn seek(&mut self, to: SeekFrom) -> std::io::Result<u64> {
+        let at = match to {
+            SeekFrom::Start(p) => Some(p),
+            SeekFrom::End(d) => self.size.checked_add_signed(d),
+            SeekFrom::Current(d) => self.pos.checked_add_signed(d),
+        };
+        match at {
+            Some(p) => {
+                self.pos = p;
+                Ok(p)
+            }
+            None => Err(Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "a seek before the start of the file",
+            )),
+        }
+    }
+}
