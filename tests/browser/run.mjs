@@ -1638,9 +1638,19 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
       try {
         await waitFirstJob(page);
         await drawn(page);
+        const idle = chromiumMemory();
+        // Long tasks, and when the page's state changed (to tell reading from the rest).
         await page.evaluate(() => {
           window.__long = [];
-          new PerformanceObserver((l) => { for (const e of l.getEntries()) window.__long.push(e.duration); }).observe({ type: "longtask" });
+          window.__states = [];
+          new PerformanceObserver((l) => { for (const e of l.getEntries()) window.__long.push([e.startTime, e.duration]); }).observe({ type: "longtask" });
+          let last = null;
+          const tick = () => {
+            const st = window.threedflow.status().state;
+            if (st !== last) { window.__states.push([performance.now(), st]); last = st; }
+            if (st !== "ready" || window.__states.length < 2) requestAnimationFrame(tick);
+          };
+          requestAnimationFrame(tick);
         });
         let peak = { rss: 0, pss: 0, n: 0 };
         let sampling = true;
@@ -1652,12 +1662,17 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
             await new Promise((r) => setTimeout(r, 100));
           }
         })();
-        const t0 = Date.now();
+        let t0 = Date.now();
         if (how === "picked") {
-          const open = (await layoutOf(page)).openButton;
+          const button = (await layoutOf(page)).openButton;
           await afterJob(page, async () => {
-            const [chooser] = await Promise.all([page.waitForEvent("filechooser"), page.mouse.click(...center(open))]);
-            await chooser.setFiles(file);
+            // A click in a frame that is slow to come may be dropped: click until the
+            // picker opens.
+            for (let i = 0; ; i++) {
+              const chooser = page.waitForEvent("filechooser", { timeout: 10000 });
+              await page.mouse.click(...center(button));
+              try { await (await chooser).setFiles(file); t0 = Date.now(); break; } catch (e) { if (i === 3) throw e; }
+            }
           }, ["ready", "error"], 900000);
         } else {
           await afterJob(page, () => page.evaluate((u) => window.threedflow.load(u), `/perf/${process.env.PERF_FILE}`), ["ready", "error"], 900000);
@@ -1666,11 +1681,17 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const t = (Date.now() - t0) / 1000;
         sampling = false;
         await sampler;
-        const long = await page.evaluate(() => window.__long);
+        const [long, states] = await page.evaluate(() => [window.__long, window.__states]);
+        // Until the summary arrived (the page's state leaves "loading"), and after.
+        const summaryAt = (states.find(([, st]) => st === "summarizing") || [Infinity])[0];
+        const during = long.filter(([t]) => t < summaryAt).map(([, d]) => d);
+        const after = long.filter(([t]) => t >= summaryAt).map(([, d]) => d);
         if (s.state === "error") console.log(`     ${how}: error after ${t.toFixed(1)} s: ${s.error}`);
         else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(1)} s, summarize ${s.workerSummarizeSeconds.toFixed(1)} s); ${s.snapshots} snapshots`);
-        console.log(`       wasm memory: page ${mib(s.memory.page)}, worker ${mib(s.memory.worker)}; Chromium at peak: ${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)}`);
-        console.log(`       long tasks: ${long.length}, longest ${Math.max(0, ...long).toFixed(0)} ms, ${long.filter((d) => d > 50).length} over 50 ms`);
+        const wasm = s.memory ? `page ${mib(s.memory.page)}, worker ${mib(s.memory.worker)}` : "not reported";
+        console.log(`       wasm memory: ${wasm}; Chromium at peak: ${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)} (before opening: RSS ${mib(idle.rss)}, PSS ${mib(idle.pss)})`);
+        const say = (l) => `${l.length}${l.length ? `, longest ${Math.max(...l).toFixed(0)} ms` : ""}`;
+        console.log(`       main-thread long tasks (> 50 ms) while the worker read and summarized: ${say(during)}; after, building the levels and the first step: ${say(after)} (${states.map(([t, st]) => `${st}@${(t / 1000).toFixed(1)}s`).join(" ")})`);
       } finally { await browser.close(); }
     }
   });

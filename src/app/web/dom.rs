@@ -73,63 +73,78 @@ pub(super) fn rect_js(r: Rect) -> JsValue {
     o.into()
 }
 
-/// Downloads `url` into a blob (browser memory: the page's own memory does not hold
-/// it), reporting progress to `inbox`.
+/// Downloads `url` into a blob (browser memory, spilled to disk by the browser when
+/// large; neither the page's memory nor a JavaScript copy holds it), reporting progress
+/// to `inbox`. `XMLHttpRequest` rather than `fetch`: it hands over the body as a blob and
+/// still reports progress, where reading a `fetch` stream for progress would copy every
+/// chunk once more. Aborting `signal` stops it.
 pub(super) async fn download(
     url: &str,
     signal: Option<web_sys::AbortSignal>,
     inbox: &Inbox,
     ctx: &egui::Context,
 ) -> Result<web_sys::Blob, String> {
-    use wasm_bindgen_futures::JsFuture;
-    let fail = |e: JsValue| {
+    let network = || {
         format!(
-            "could not download {url}: {} (a network error, or the server does not allow cross-origin requests: CORS)",
-            e.as_string().or_else(|| get(&e, "message").as_string()).unwrap_or_default()
+            "could not download {url}: a network error, or the server does not allow \
+             cross-origin requests (CORS)"
         )
     };
-    let init = web_sys::RequestInit::new();
-    init.set_signal(signal.as_ref());
-    let resp: web_sys::Response = JsFuture::from(window().fetch_with_str_and_init(url, &init))
+    let fail = |e: JsValue| format!("could not download {url}: {e:?}");
+    let xhr = web_sys::XmlHttpRequest::new().map_err(fail)?;
+    xhr.open("GET", url).map_err(fail)?;
+    xhr.set_response_type(web_sys::XmlHttpRequestResponseType::Blob);
+    let (ib, c) = (inbox.clone(), ctx.clone());
+    let on_progress =
+        Closure::<dyn FnMut(web_sys::ProgressEvent)>::new(move |e: web_sys::ProgressEvent| {
+            let total = e.length_computable().then(|| e.total());
+            ib.borrow_mut().push_back(Msg::Download(e.loaded(), total));
+            c.request_repaint_after(std::time::Duration::from_millis(200));
+        });
+    xhr.set_onprogress(Some(on_progress.as_ref().unchecked_ref()));
+    // Settles with "load", "error" or "abort".
+    let x2 = xhr.clone();
+    let done = js_sys::Promise::new(&mut |resolve, _| {
+        for ev in ["load", "error", "abort"] {
+            let r = resolve.clone();
+            let f = Closure::once_into_js(move |_: JsValue| {
+                let _ = r.call1(&JsValue::NULL, &JsValue::from_str(ev));
+            });
+            let _ = x2.add_event_listener_with_callback(ev, f.unchecked_ref());
+        }
+    });
+    let on_abort = signal.as_ref().map(|sig| {
+        let x3 = xhr.clone();
+        let f = Closure::<dyn FnMut(JsValue)>::new(move |_| {
+            let _ = x3.abort();
+        });
+        let _ = sig.add_event_listener_with_callback("abort", f.as_ref().unchecked_ref());
+        f
+    });
+    xhr.send().map_err(fail)?;
+    let how = wasm_bindgen_futures::JsFuture::from(done)
         .await
-        .map_err(fail)?
-        .unchecked_into();
-    if !resp.ok() {
+        .ok()
+        .and_then(|v| v.as_string())
+        .unwrap_or_default();
+    drop(on_progress);
+    drop(on_abort);
+    match how.as_str() {
+        "load" => {}
+        "abort" => return Err(format!("the download of {url} was cancelled")),
+        _ => return Err(network()),
+    }
+    let status = xhr.status().unwrap_or(0);
+    if !(200..300).contains(&status) {
         return Err(format!(
-            "could not download {url}: the server answered {} {}",
-            resp.status(),
-            resp.status_text()
+            "could not download {url}: the server answered {status} {}",
+            xhr.status_text().unwrap_or_default()
         ));
     }
-    let total = resp
-        .headers()
-        .get("content-length")
-        .ok()
-        .flatten()
-        .and_then(|s| s.parse::<f64>().ok());
-    let Some(body) = resp.body() else {
-        let blob = JsFuture::from(resp.blob().map_err(fail)?)
-            .await
-            .map_err(fail)?;
-        return Ok(blob.unchecked_into());
-    };
-    // The chunks stay JavaScript arrays until they are one blob.
-    let reader: web_sys::ReadableStreamDefaultReader = body.get_reader().unchecked_into();
-    let chunks = Array::new();
-    let mut got = 0.0;
-    loop {
-        let chunk = JsFuture::from(reader.read()).await.map_err(fail)?;
-        if get(&chunk, "done").as_bool().unwrap_or(true) {
-            break;
-        }
-        let v = Uint8Array::new(&get(&chunk, "value"));
-        got += v.length() as f64;
-        chunks.push(&v);
-        inbox.borrow_mut().push_back(Msg::Download(got, total));
-        ctx.request_repaint_after(std::time::Duration::from_millis(200));
-    }
-    web_sys::Blob::new_with_u8_array_sequence(&chunks)
-        .map_err(|e| format!("could not keep the download of {url} ({e:?})"))
+    xhr.response()
+        .map_err(fail)?
+        .dyn_into::<web_sys::Blob>()
+        .map_err(|_| format!("could not download {url}: the answer is not a file"))
 }
 
 /// The bytes as a blob (the few paths that hold bytes: a dropped file the browser gave
