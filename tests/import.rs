@@ -634,3 +634,63 @@ fn a_gltf_whose_indices_are_floats_is_refused() {
         "{e}"
     );
 }
+
+/// A zip file on disk is inflated on two threads at once (a second handle on the file):
+/// the session is the one read from the same bytes in memory on one, for seeded sessions
+/// of every edit kind, with sidecars; and an error is the first in the entries' order.
+#[test]
+fn a_zip_file_read_two_entries_at_a_time_gives_the_session_read_one_at_a_time() {
+    use threedflow::synth::{write_zip, Generator, SynthConfig};
+    let dir = std::env::temp_dir().join(format!("threedflow-two-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    for seed in 1..6u64 {
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        write_zip(
+            Generator::new(SynthConfig::mixed(seed, 6, 9 + seed as usize)),
+            &mut bytes,
+        )
+        .expect("zip");
+        let bytes = bytes.into_inner();
+        let path = dir.join(format!("s{seed}.zip"));
+        std::fs::write(&path, &bytes).expect("write");
+        let mut on_disk = Source::open(&path).expect("opens");
+        assert!(on_disk.second_handle().is_some(), "a file opens twice");
+        let (a, ia) = read_session(&mut on_disk, &mut Control::quiet()).expect("reads");
+        let mut in_memory = Source::zip_bytes("s.zip", bytes).expect("zip");
+        assert!(
+            in_memory.second_handle().is_none(),
+            "bytes in memory have one handle"
+        );
+        let (b, ib) = read_session(&mut in_memory, &mut Control::quiet()).expect("reads");
+        assert_eq!(a.to_parts(), b.to_parts(), "seed {seed}");
+        assert_eq!(ia.bytes_read, ib.bytes_read);
+        let reports = |s: &threedflow::flow::Session| -> Vec<String> {
+            s.snapshots.iter().map(|r| format!("{r:?}")).collect()
+        };
+        assert_eq!(
+            reports(&a),
+            reports(&b),
+            "the same snapshots, sidecars and warnings"
+        );
+    }
+    // Entries 3 and 6 are broken (one on each thread): the error names entry 3.
+    let mut entries: Vec<(String, Vec<u8>)> = (0..8)
+        .map(|k| (format!("{k}.obj"), QUAD.as_bytes().to_vec()))
+        .collect();
+    entries[3].1 = b"v 0 0 0\nf 1 2 9\n".to_vec();
+    entries[6].1 = b"v 0 0 0\nf 1 2 9\n".to_vec();
+    let refs: Vec<(&str, &[u8])> = entries
+        .iter()
+        .map(|(n, b)| (n.as_str(), b.as_slice()))
+        .collect();
+    let path = dir.join("broken.zip");
+    std::fs::write(&path, zip_of(&refs)).expect("write");
+    let e = read_session(
+        &mut Source::open(&path).expect("opens"),
+        &mut Control::quiet(),
+    )
+    .expect_err("broken")
+    .to_string();
+    assert!(e.contains("3.obj") && !e.contains("6.obj"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

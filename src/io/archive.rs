@@ -108,7 +108,10 @@ pub struct Source {
     backing: Backing,
     entries: Vec<String>,
     limits: Limits,
-    inflated: u64,
+    /// Bytes inflated so far, shared with the source's second handles.
+    inflated: std::sync::Arc<std::sync::atomic::AtomicU64>,
+    /// Where it can be opened again (a zip file or a folder on disk), for a second handle.
+    origin: Option<PathBuf>,
 }
 
 fn normalize_name(n: &str) -> String {
@@ -141,7 +144,8 @@ impl Source {
             backing: Backing::Zip(Box::new(archive)),
             entries,
             limits: Limits::default(),
-            inflated: 0,
+            inflated: Default::default(),
+            origin: None,
         })
     }
 
@@ -163,7 +167,8 @@ impl Source {
             backing: Backing::Files(files),
             entries,
             limits: Limits::default(),
-            inflated: 0,
+            inflated: Default::default(),
+            origin: None,
         }
     }
 
@@ -201,7 +206,8 @@ impl Source {
             backing: Backing::Dir(path.to_path_buf()),
             entries,
             limits: Limits::default(),
-            inflated: 0,
+            inflated: Default::default(),
+            origin: Some(path.to_path_buf()),
         })
     }
 
@@ -214,10 +220,28 @@ impl Source {
             path: path.display().to_string(),
             detail: format!("{e}; give a .zip file or a folder of snapshots"),
         })?;
-        Source::zip(
+        let mut s = Source::zip(
             &path.display().to_string(),
             Box::new(std::io::BufReader::new(f)),
-        )
+        )?;
+        s.origin = Some(path.to_path_buf());
+        Ok(s)
+    }
+
+    /// A second handle on the same zip file or folder (its own reader, the same limits,
+    /// the bytes inflated counted together), so that two threads can inflate at once;
+    /// none for bytes in memory or loose files.
+    pub fn second_handle(&self) -> Option<Source> {
+        let path = self.origin.as_ref()?;
+        let mut s = Source::open(path).ok()?;
+        // The same entries, or none: a file changed meanwhile is not read twice over.
+        if s.entries != self.entries {
+            return None;
+        }
+        s.limits = self.limits;
+        s.inflated = self.inflated.clone();
+        s.name = self.name.clone();
+        Some(s)
     }
 
     /// Sets the inflation caps.
@@ -274,7 +298,9 @@ impl Source {
 
     /// Reads one entry whole, within the limits.
     pub fn read(&mut self, entry: &str) -> Result<Vec<u8>, ImportError> {
-        let remaining = self.limits.total_bytes.saturating_sub(self.inflated);
+        use std::sync::atomic::Ordering;
+        let inflated = self.inflated.load(Ordering::Relaxed);
+        let remaining = self.limits.total_bytes.saturating_sub(inflated);
         let cap = self.limits.entry_bytes.min(remaining);
         let scope = if cap == self.limits.entry_bytes {
             ONE_ENTRY
@@ -340,7 +366,8 @@ impl Source {
         if bytes.len() as u64 > cap {
             return Err(too_large());
         }
-        self.inflated += bytes.len() as u64;
+        self.inflated
+            .fetch_add(bytes.len() as u64, Ordering::Relaxed);
         Ok(bytes)
     }
 }

@@ -140,21 +140,37 @@ pub fn read_session(
         };
     #[cfg(not(target_arch = "wasm32"))]
     {
-        // Inflate and parse on a second thread while this one diffs: the two overlap.
+        // Inflate and parse on other threads while this one diffs: two at once, each on
+        // its own handle of the archive (entry k on thread k mod 2), where the source can
+        // be opened twice (a zip file, a folder); else one. This thread takes them back
+        // in order.
+        let mut second = source.second_handle();
         std::thread::scope(|scope| -> Result<(), ImportError> {
-            let (tx, rx) = std::sync::mpsc::sync_channel::<Parsed>(2);
+            let mut handles: Vec<&mut Source> = vec![&mut *source];
+            if let Some(s) = second.as_mut() {
+                handles.push(s);
+            }
+            let n = handles.len();
             let meshes = &meshes;
-            let src = &mut *source;
-            scope.spawn(move || {
-                for (entry, format) in meshes {
-                    let r = parse_entry(src, entry, *format);
-                    let stop = r.is_err();
-                    if tx.send(r).is_err() || stop {
-                        return;
+            let mut rxs = Vec::new();
+            for (t, src) in handles.into_iter().enumerate() {
+                let (tx, rx) = std::sync::mpsc::sync_channel::<Parsed>(2);
+                rxs.push(rx);
+                scope.spawn(move || {
+                    for (entry, format) in meshes.iter().skip(t).step_by(n) {
+                        let r = parse_entry(src, entry, *format);
+                        let stop = r.is_err();
+                        if tx.send(r).is_err() || stop {
+                            return;
+                        }
                     }
-                }
-            });
-            for (k, parsed) in rx.iter().enumerate() {
+                });
+            }
+            for k in 0..meshes.len() {
+                // A thread that stopped on an error sent it last: it arrives in order.
+                let Ok(parsed) = rxs[k % n].recv() else {
+                    break;
+                };
                 push(k, parsed, control)?;
             }
             Ok(())

@@ -6,7 +6,7 @@
 use super::blob::BlobReader;
 use super::budget::{check_entries, over_budget, MEMORY_BUDGET};
 use super::protocol::{SessionInfo, ToPage, ToWorker};
-use super::wire;
+use super::wire::{self, memory_bytes};
 use crate::flow::{Control, CostKind, FlowError, Session, Summary, Weights};
 use crate::io::gif::GifWriter;
 use crate::io::{bundle, read_session, session_bin, summary_json, Source};
@@ -37,15 +37,6 @@ fn post(msg: &ToPage, buffers: &[&[u8]]) {
 
 fn post_error(message: String) {
     post(&ToPage::Error { message }, &[]);
-}
-
-/// The worker's wasm memory now, bytes (it only grows).
-pub fn memory_bytes() -> u64 {
-    wasm_bindgen::memory()
-        .unchecked_into::<js_sys::WebAssembly::Memory>()
-        .buffer()
-        .unchecked_into::<js_sys::ArrayBuffer>()
-        .byte_length() as u64
 }
 
 /// Where a job stands against the budget: set (with the progress then) once it is over,

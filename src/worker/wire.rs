@@ -80,3 +80,12 @@ where
     let msg = decode(&json, buffers.len() + blobs.len(), from)?;
     Ok((msg, buffers, blobs))
 }
+
+/// This side's wasm memory (the page's or the worker's), bytes; it only grows.
+pub fn memory_bytes() -> u64 {
+    wasm_bindgen::memory()
+        .unchecked_into::<js_sys::WebAssembly::Memory>()
+        .buffer()
+        .unchecked_into::<ArrayBuffer>()
+        .byte_length() as u64
+}

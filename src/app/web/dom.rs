@@ -239,12 +239,3 @@ pub(super) fn full_page_url() -> String {
         Err(_) => href,
     }
 }
-
-/// The page's wasm memory, bytes (it only grows).
-pub(super) fn page_memory() -> u64 {
-    wasm_bindgen::memory()
-        .unchecked_into::<js_sys::WebAssembly::Memory>()
-        .buffer()
-        .unchecked_into::<js_sys::ArrayBuffer>()
-        .byte_length() as u64
-}

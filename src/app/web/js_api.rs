@@ -212,7 +212,7 @@ impl ThreeFlowApp {
             gif: self.gif.as_ref().map(|g| g.progress()),
             clip: self.clip,
             memory: crate::app::status::MemoryStatus {
-                page: page_memory(),
+                page: wire::memory_bytes(),
                 worker: self.worker_memory,
             },
             snapshots: self.loaded.as_ref().map_or(0, |l| l.session.num_deltas()),
