@@ -533,6 +533,11 @@ fn the_whole_archive_cap_names_its_own_flag() {
         m.contains("the limit for the whole archive") && m.contains("--max-inflated-mib"),
         "{m}"
     );
+    // The limit named is the archive's, not what was left of it for this entry.
+    assert!(
+        m.contains("1.obj: with this entry the archive inflates to more than 5 MiB in all"),
+        "{m}"
+    );
     assert!(!m.contains("--max-entry-mib"), "{m}");
 }
 

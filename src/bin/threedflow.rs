@@ -28,7 +28,7 @@ mod cli {
         /// A .zip of snapshots, a folder of them, or a .3dflow bundle.
         session: PathBuf,
         /// Most MiB the archive may inflate to in all (zip-bomb guard).
-        #[arg(long, default_value_t = 8192)]
+        #[arg(long, default_value_t = 32768)]
         max_inflated_mib: u64,
         /// Most MiB one entry (snapshot) may inflate to (zip-bomb guard).
         #[arg(long, default_value_t = 1024)]

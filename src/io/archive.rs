@@ -77,7 +77,10 @@ impl Default for Limits {
     fn default() -> Self {
         Limits {
             entry_bytes: 1 << 30,
-            total_bytes: 8 << 30,
+            // Snapshots are read one at a time and dropped, so the total bounds the time
+            // a hostile archive takes, not memory: the paper's alien session inflates to
+            // 8.4 GB.
+            total_bytes: 32 << 30,
         }
     }
 }
@@ -309,7 +312,11 @@ impl Source {
         };
         let too_large = || ImportError::TooLarge {
             entry: entry.to_string(),
-            limit_mib: cap >> 20,
+            limit_mib: if scope == ONE_ENTRY {
+                cap >> 20
+            } else {
+                self.limits.total_bytes >> 20
+            },
             scope,
         };
         let bad = |e: std::io::Error| ImportError::Entry {

@@ -22,7 +22,7 @@ pub enum ImportError {
         detail: String,
     },
     /// Inflating went past the size limit.
-    #[error("{entry}: inflates to more than {limit_mib} MiB, the limit for {scope} (a zip bomb, or a session larger than allowed); if the file is trusted, open it with the command-line tool and raise the limit ({})", limit_flag(scope))]
+    #[error("{entry}: {}, the limit for {scope} (a zip bomb, or a session larger than allowed); if the file is trusted, open it with the command-line tool and raise the limit ({})", what_inflates(scope, *limit_mib), limit_flag(scope))]
     TooLarge {
         /// Entry name.
         entry: String,
@@ -86,6 +86,15 @@ pub fn one_line(s: &str) -> String {
         .filter(|w| !w.eq_ignore_ascii_case("error:"))
         .collect();
     words.join(" ")
+}
+
+/// What went past the limit named by `scope`: the entry, or the archive with it.
+fn what_inflates(scope: &str, limit_mib: u64) -> String {
+    if scope == ONE_ENTRY {
+        format!("inflates to more than {limit_mib} MiB")
+    } else {
+        format!("with this entry the archive inflates to more than {limit_mib} MiB in all")
+    }
 }
 
 /// The command-line flag that raises the limit named by `scope`.

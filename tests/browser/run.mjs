@@ -1633,7 +1633,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
   await test("perf: a big session picked from disk and by ?url=", async () => {
     const file = path.join(path.resolve(process.env.PERF_DIR), process.env.PERF_FILE);
     const mib = (b) => `${(b / (1 << 20)).toFixed(0)} MiB`;
-    for (const how of ["picked", "url"]) {
+    for (const how of (process.env.PERF_HOW || "picked,url").split(",")) {
       const { browser, page } = await open(WEBGL, "?renderer=webgl");
       try {
         await waitFirstJob(page);
