@@ -7,7 +7,7 @@ use super::blob::BlobReader;
 use super::budget::{check_entries, over_budget, MEMORY_BUDGET};
 use super::protocol::{SessionInfo, ToPage, ToWorker};
 use super::wire::{self, memory_bytes};
-use crate::flow::{Control, CostKind, FlowError, Session, Summary, Weights};
+use crate::flow::{Control, CostKind, Session, Summary, Weights};
 use crate::io::gif::GifWriter;
 use crate::io::{bundle, read_session, session_bin, summary_json, Source};
 use std::cell::Cell;
@@ -74,28 +74,12 @@ fn control(budget: &Budget) -> Control<'_> {
     )
 }
 
-/// An engine error as the page is told it: past the budget, what to do instead.
-fn job_error(file: &str, e: impl std::fmt::Display + AsCancelled, budget: &Budget) -> String {
+/// An engine error as the page is told it: past the budget (the one thing that stops the
+/// engine here: a cancel terminates the worker), what to do instead.
+fn job_error(file: &str, e: impl std::fmt::Display, budget: &Budget) -> String {
     match budget.over.get() {
-        Some(at) if e.is_cancelled() => over_budget(file, at, memory_bytes(), MEMORY_BUDGET),
-        _ => e.to_string(),
-    }
-}
-
-/// Errors that may be the budget's stop.
-trait AsCancelled {
-    fn is_cancelled(&self) -> bool;
-}
-
-impl AsCancelled for FlowError {
-    fn is_cancelled(&self) -> bool {
-        matches!(self, FlowError::Cancelled)
-    }
-}
-
-impl AsCancelled for crate::io::ImportError {
-    fn is_cancelled(&self) -> bool {
-        matches!(self, crate::io::ImportError::Flow(FlowError::Cancelled))
+        Some(at) => over_budget(file, at, memory_bytes(), MEMORY_BUDGET),
+        None => e.to_string(),
     }
 }
 
@@ -124,11 +108,7 @@ fn summarize_and_post(session: &Session, weights: Weights, cost: CostKind, file:
 }
 
 /// Reads `source`, posts the session and then its summary, and keeps the session.
-fn read_and_summarize(source: Result<Source, String>, weights: Weights, cost: CostKind) {
-    let mut source = match source {
-        Ok(s) => s,
-        Err(e) => return post_error(e),
-    };
+fn read_and_summarize(mut source: Source, weights: Weights, cost: CostKind) {
     if let Err(e) = check_entries(&mut source, MEMORY_BUDGET) {
         return post_error(e);
     }
@@ -241,7 +221,7 @@ fn handle(data: JsValue) {
     match msg {
         ToWorker::Open { name, .. } => match archive_source(&name, &mut buffers, &mut blobs) {
             Ok(ArchiveInput::Bundle(bytes)) => open_bundle(&name, &bytes),
-            Ok(ArchiveInput::Zip(source)) => read_and_summarize(Ok(source), weights, cost),
+            Ok(ArchiveInput::Zip(source)) => read_and_summarize(source, weights, cost),
             Err(e) => post_error(e),
         },
         ToWorker::Files { name, names, .. } => {
@@ -254,7 +234,7 @@ fn handle(data: JsValue) {
                 }
             }
             let files = names.into_iter().zip(contents).collect();
-            read_and_summarize(Ok(Source::files(&name, files)), weights, cost);
+            read_and_summarize(Source::files(&name, files), weights, cost);
         }
         // A fresh worker (after a cancel) takes over the page's session.
         ToWorker::Adopt => match session_bin::decode(&buffers.pop().unwrap_or_default()) {

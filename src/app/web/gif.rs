@@ -37,7 +37,6 @@ pub(super) struct GifExport {
     name: String,
     /// The width chosen (0: as captured).
     width: u32,
-    started: bool,
     /// Where the capture's pixels arrive.
     shot: Arc<Mutex<Option<egui::ColorImage>>>,
 }
@@ -85,7 +84,6 @@ impl ThreeFlowApp {
             yaw: self.camera.yaw,
             name,
             width: self.clip.gif_width,
-            started: false,
             shot: Default::default(),
         });
         ctx.request_repaint();
@@ -169,11 +167,11 @@ impl ThreeFlowApp {
             return;
         };
         let [w, h] = [shot.size[0] as u32, shot.size[1] as u32];
-        let start = (!g.started).then(|| {
+        // The first frame sets the GIF's size.
+        let start = (g.sent == 0).then(|| {
             let (width, height) = scaled_size(w, h, Some(g.width));
             ToWorker::GifStart { width, height }
         });
-        g.started = true;
         let delay_cs = g.frames[g.next].delay_cs;
         g.next += 1;
         g.sent += 1;
@@ -212,7 +210,7 @@ impl ThreeFlowApp {
         self.end_gif();
         let saved = match bytes {
             Some(b) => save_bytes(&name, b, "image/gif")
-                .map(|n2| format!("{n2} ({w} × {h}, {})", count(n, "frame"))),
+                .map(|saved| format!("{saved} ({w} × {h}, {})", count(n, "frame"))),
             None => Err("the worker sent no GIF; try again".into()),
         };
         self.report(saved);
