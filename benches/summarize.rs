@@ -70,12 +70,12 @@ fn summarize_scale(sc: &Scale) {
     let t1 = Instant::now();
     let graph = DepGraph::build(&session, &mut Control::quiet()).expect("graph");
     let tg = t1.elapsed().as_secs_f64();
-    let s = threedflow::flow::summarize::Summarizer::new(&session, &graph, Weights::default())
+    let mut s = threedflow::flow::summarize::Summarizer::new(&session, &graph, Weights::default())
         .expect("ok");
     let merges = s.run(&mut Control::quiet()).expect("merges");
     let total = t1.elapsed().as_secs_f64();
     println!(
-        "summarize/{:<8} deltas {:>5}  added faces {:>9}  edges {:>6}  | depgraph {:>6.2} s  total {:>6.2} s  ({:.3} s per 100 deltas)  peak {:>7.0} MiB  (session {:.0} MiB, built in {:.1} s)  merges {}",
+        "summarize/{:<8} deltas {:>5}  added faces {:>9}  edges {:>6}  | depgraph {:>6.2} s  total {:>6.2} s  ({:.3} s per 100 deltas)  peak {:>7.0} MiB  (session {:.0} MiB, built in {:.1} s)  merges {}  exact Dx {} (+{} from witnesses), Dx trees {:.0} MiB",
         sc.name,
         session.num_deltas(),
         added,
@@ -87,6 +87,9 @@ fn summarize_scale(sc: &Scale) {
         session.heap_bytes() as f64 / (1 << 20) as f64,
         build,
         merges.len(),
+        s.dx_evaluations,
+        s.dx_reused,
+        s.index_bytes() as f64 / (1 << 20) as f64,
     );
 }
 

@@ -137,6 +137,62 @@ fn fast_matches_reference_on_120_seeded_sessions() {
     }
 }
 
+/// Sculpt sessions with strokes apart (many edges whose `Dx` is a real distance): after a
+/// merge the contraction takes `Dx` from a witness pair still live, or keeps the smaller
+/// old value as a bound. Checked after every merge against a fresh search of every edge
+/// (the audit), and the first sessions against the brute-force twin bit for bit.
+#[test]
+fn dx_from_live_witnesses_is_what_a_fresh_search_finds() {
+    use threedflow::flow::summarize::Summarizer;
+    use threedflow::flow::{Control, DepGraph};
+    let (mut reused, mut audited) = (0, 0);
+    for seed in 0..40u64 {
+        let (grid, edits) = if seed < 4 {
+            (10 + seed as usize, 12 + seed as usize)
+        } else {
+            (16 + (seed as usize % 5), 30 + (seed as usize * 7) % 25)
+        };
+        let config = if seed < 16 {
+            SynthConfig::sculpt(seed, grid, edits, 6)
+        } else {
+            SynthConfig::mixed(seed, 2 + seed as usize % 5, 8 + seed as usize % 17)
+        };
+        let snaps: Vec<PolyMesh> = Generator::new(config).map(|(_, m, _)| m).collect();
+        let s = session_of(&snaps);
+        let w = [Weights::default(), Weights([1.0, 1.0, 1.0, 4.0])][seed as usize % 2];
+        let graph = DepGraph::build(&s, &mut Control::quiet()).expect("graph");
+        let mut fast = Summarizer::new(&s, &graph, w).expect("weights").audited();
+        let merges = fast
+            .run(&mut Control::quiet())
+            .expect("every cached Dx as a fresh search finds it");
+        reused += fast.dx_reused;
+        audited += fast.dx_audited;
+        let plain = Summarizer::new(&s, &graph, w)
+            .expect("weights")
+            .run(&mut Control::quiet())
+            .expect("merges");
+        assert_eq!(merges, plain, "seed {seed}: the audit changed the merges");
+        if seed < 4 {
+            let slow = summarize_reference(&s, w);
+            assert_eq!(merges.len(), slow.len(), "seed {seed}");
+            for (k, (a, b)) in merges.iter().zip(&slow).enumerate() {
+                assert_eq!(
+                    (a.first, a.second, a.cost.to_bits()),
+                    (b.first, b.second, b.cost.to_bits()),
+                    "seed {seed} merge {k}"
+                );
+                let bits = |m: &threedflow::flow::Merge| m.terms.map(f64::to_bits);
+                assert_eq!(bits(a), bits(b), "seed {seed} merge {k}");
+            }
+        }
+    }
+    eprintln!("Dx from witnesses: {reused}, cached values audited: {audited}");
+    assert!(
+        reused >= 20 && audited >= 1000,
+        "too few Dx from witnesses ({reused}) or audited ({audited}): the test no longer covers them"
+    );
+}
+
 /// The localized cost (docs/COST.md): the fast contraction agrees merge for merge, bit
 /// for bit, with the twin that sums every node's centre afresh.
 #[test]

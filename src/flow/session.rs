@@ -149,7 +149,9 @@ impl Session {
     }
 
     /// Exact squared distance between two faces (min over their fan triangles).
+    /// The same for `(f, g)` as for `(g, f)`, to the bit: the faces are taken in id order.
     pub fn face_dist2(&self, f: u32, g: u32, bound2: f64) -> f64 {
+        let (f, g) = (f.min(g), f.max(g));
         let mut best = f64::INFINITY;
         for s in self.face_triangles(f) {
             let bs = Aabb::from_points(s);

@@ -6,8 +6,15 @@
 //! a lower bound (0 across spatial edges, where it is exact; otherwise the distance of the
 //! two nodes' bounding boxes), and its exact value is computed only when it reaches the
 //! top. Costs are monotone in `Dx` (weights are ≥ 0), so the first exact, contractible edge
-//! popped is the true minimum, ties broken as ALGORITHM.md §7 says. `flow::reference` is the slow
-//! twin that recomputes everything from scratch; tests compare them merge for merge.
+//! popped is the true minimum, ties broken as ALGORITHM.md §7 says.
+//!
+//! An exact `Dx` keeps its witness, the pair of live instances at that distance. When an
+//! endpoint absorbs another node, the merged node's live faces are a subset of the two
+//! nodes' live faces, so the smaller of the two old values (an edge's `Dx` or bound, or the
+//! box distance where the absorbed node had no edge) is a lower bound of the new `Dx`; and
+//! when that smaller value's witness is still live on both sides it *is* the new `Dx`, and
+//! no distance is computed. `flow::reference` is the slow twin that recomputes everything
+//! from scratch; tests compare them merge for merge.
 
 use super::area::{size_balance, AreaSum};
 use super::bvh::Bvh;
@@ -61,6 +68,16 @@ struct EdgeSlot {
     sx: f64,
     dx: f64,
     dx_exact: bool,
+    /// The live instance pair at distance `dx` (an exact, computed `Dx` only).
+    wit: Option<(u32, u32)>,
+}
+
+/// What an edge's `Dx` was known to be before one of its endpoints absorbed another node: a
+/// lower bound of the new `Dx`, and the witness that makes it exact if still live.
+#[derive(Clone, Copy)]
+struct DxHint {
+    dx: f64,
+    wit: Option<(u32, u32)>,
 }
 
 #[derive(PartialEq)]
@@ -128,6 +145,12 @@ pub struct Summarizer<'s> {
     gen: u32,
     /// Number of exact `Dx` evaluations (for benchmarks).
     pub dx_evaluations: u64,
+    /// Number of `Dx` values known exactly from a witness still live (for benchmarks).
+    pub dx_reused: u64,
+    /// Check every cached `Dx` against a fresh search after each merge ([`Self::audited`]).
+    audit: bool,
+    /// Number of cached `Dx` values checked so far by the audit.
+    pub dx_audited: u64,
 }
 
 impl<'s> Summarizer<'s> {
@@ -195,6 +218,9 @@ impl<'s> Summarizer<'s> {
             stamp: vec![0; n],
             gen: 0,
             dx_evaluations: 0,
+            dx_reused: 0,
+            audit: false,
+            dx_audited: 0,
         };
         for e in &graph.edges {
             let slot = me.edges.len() as u32;
@@ -209,12 +235,58 @@ impl<'s> Summarizer<'s> {
                 sx: 0.0,
                 dx: 0.0,
                 dx_exact: false,
+                wit: None,
             });
             me.nodes[e.from as usize].adj.insert(e.to, slot);
             me.nodes[e.to as usize].adj.insert(e.from, slot);
-            me.refresh(slot);
+            me.refresh(slot, None);
         }
         Ok(me)
+    }
+
+    /// The same contraction, checking after every merge that each edge's cached `Dx` is what
+    /// a fresh search finds (to the bit where it is held exact, at most that where it is a
+    /// bound); a mismatch stops the run with an error. Slow: for tests.
+    pub fn audited(mut self) -> Self {
+        self.audit = true;
+        self
+    }
+
+    /// The audit of [`Self::audited`].
+    fn audit_dx(&mut self) -> Result<(), FlowError> {
+        if self.kind == CostKind::Localized {
+            return Ok(());
+        }
+        let evaluations = self.dx_evaluations;
+        for slot in 0..self.edges.len() {
+            let e = self.edges[slot];
+            let (x, z) = (&self.nodes[e.a as usize], &self.nodes[e.b as usize]);
+            if !e.alive || e.spatial || x.plus + x.minus == 0 || z.plus + z.minus == 0 {
+                continue;
+            }
+            let fresh = self.exact_dx(e.a, e.b).0;
+            self.dx_audited += 1;
+            let ok = if e.dx_exact {
+                fresh.to_bits() == e.dx.to_bits()
+            } else {
+                e.dx <= fresh
+            };
+            if !ok {
+                return Err(FlowError::Malformed {
+                    snapshot: "(summary)".into(),
+                    what: format!(
+                        "the cached Dx of {}–{} is {} ({}), a fresh search finds {}",
+                        e.a,
+                        e.b,
+                        e.dx,
+                        if e.dx_exact { "exact" } else { "bound" },
+                        fresh
+                    ),
+                });
+            }
+        }
+        self.dx_evaluations = evaluations;
+        Ok(())
     }
 
     /// Bytes held by the lazily built `Dx` trees.
@@ -222,8 +294,17 @@ impl<'s> Summarizer<'s> {
         self.dx.bytes
     }
 
-    /// Recomputes the cached, avg-independent parts of an edge.
-    fn refresh(&mut self, slot: u32) {
+    /// Is instance `inst` in node `n`'s `Δx`: added by a member and not deleted by one, or
+    /// deleted by a member and added elsewhere?
+    fn live_in(&self, inst: u32, n: u32) -> bool {
+        let s = self.session;
+        let del = s.deleter(inst);
+        (self.owner[s.adder(inst) as usize] == n) != (del != NONE && self.owner[del as usize] == n)
+    }
+
+    /// Recomputes the cached, avg-independent parts of an edge; `hint` is what its `Dx` was
+    /// known to be before an endpoint changed.
+    fn refresh(&mut self, slot: u32, hint: Option<DxHint>) {
         let e = self.edges[slot as usize];
         let (x, z) = (&self.nodes[e.a as usize], &self.nodes[e.b as usize]);
         let xz = x.dep_out.get(&e.b).copied();
@@ -242,12 +323,25 @@ impl<'s> Summarizer<'s> {
         let sx = size_balance(plus, minus);
         let gap = min_gap(&x.members, &z.members);
         let empty = x.plus + x.minus == 0 || z.plus + z.minus == 0;
-        let (dx, dx_exact) = if self.kind == CostKind::Localized {
-            (merged_radius(x.centre, z.centre, self.unit), true)
+        let (dx, dx_exact, wit) = if self.kind == CostKind::Localized {
+            (merged_radius(x.centre, z.centre, self.unit), true, None)
         } else if spatial || empty {
-            (0.0, true)
+            (0.0, true, None)
         } else {
-            (x.bounds.dist2(&z.bounds).sqrt(), false)
+            let boxed = x.bounds.dist2(&z.bounds).sqrt();
+            match hint {
+                Some(DxHint {
+                    dx,
+                    wit: Some((i, j)),
+                }) if (self.live_in(i, e.a) && self.live_in(j, e.b))
+                    || (self.live_in(i, e.b) && self.live_in(j, e.a)) =>
+                {
+                    self.dx_reused += 1;
+                    (dx, true, Some((i, j)))
+                }
+                Some(h) => (h.dx.max(boxed), false, None),
+                None => (boxed, false, None),
+            }
         };
         self.edges[slot as usize] = EdgeSlot {
             alive: true,
@@ -260,6 +354,7 @@ impl<'s> Summarizer<'s> {
             sx,
             dx,
             dx_exact,
+            wit,
         };
     }
 
@@ -275,68 +370,65 @@ impl<'s> Summarizer<'s> {
         [st, dt, e.sx, e.dx]
     }
 
-    /// Exact `Dx` between two nodes with no dependence between them.
-    fn exact_dx(&mut self, a: u32, b: u32) -> f64 {
+    /// Exact `Dx` between two nodes with no dependence between them, and its witness: each
+    /// pair of member deltas, nearest boxes first, their trees searched together for the
+    /// nearest pair of faces live in the two nodes, until no pair of boxes is nearer than
+    /// the best found.
+    fn exact_dx(&mut self, a: u32, b: u32) -> (f64, Option<(u32, u32)>) {
         self.dx_evaluations += 1;
         let s = self.session;
-        let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
-        let (small, big) = if na.plus + na.minus <= nb.plus + nb.minus {
-            (a, b)
-        } else {
-            (b, a)
-        };
-        // Live Δx faces of the smaller node.
-        let owner = &self.owner;
-        let mut faces: Vec<u32> = Vec::new();
-        for &d in &self.nodes[small as usize].members {
-            for &i in s.added(d as usize) {
-                let del = s.deleter(i);
-                if del == NONE || owner[del as usize] != small {
-                    faces.push(s.face_of(i));
-                }
-            }
-            for &i in s.deleted(d as usize) {
-                if owner[s.adder(i) as usize] != small {
-                    faces.push(s.face_of(i));
+        let mut pairs: Vec<(f64, u32, u32)> = Vec::new();
+        for &da in &self.nodes[a as usize].members {
+            let ba = &self.delta_bounds[da as usize];
+            for &db in &self.nodes[b as usize].members {
+                let d2 = ba.dist2(&self.delta_bounds[db as usize]);
+                if d2.is_finite() {
+                    pairs.push((d2, da, db));
                 }
             }
         }
-        let boxes: Vec<Aabb> = faces.iter().map(|&f| s.face_box(f)).collect();
-        let small_box = boxes.iter().fold(Aabb::EMPTY, |acc, b| acc.union(b));
-        let tree = Bvh::build(&boxes, (0..faces.len() as u32).collect());
+        pairs.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
         let mut best2 = f64::INFINITY;
-        let members = self.nodes[big as usize].members.clone();
-        for d in members {
-            // The delta box bounds its live faces.
-            if self.delta_bounds[d as usize].dist2(&small_box) >= best2 {
-                continue;
+        let mut wit = None;
+        for (d2, da, db) in pairs {
+            if d2 >= best2 {
+                break;
             }
-            self.dx.tree(s, d);
-            let n_add = s.added(d as usize).len() as u32;
+            self.dx.tree(s, da);
+            self.dx.tree(s, db);
             let owner = &self.owner;
-            let t = self.dx.trees[d as usize].as_ref().expect("built above");
-            best2 = tree.min_dist2_pair(t, best2, &mut |i, j, bound| {
-                let (inst, alive) = if j < n_add {
-                    let inst = s.added(d as usize)[j as usize];
+            // The instance at a tree's item `j` of delta `d`, if live in node `n`.
+            let live = |d: u32, j: u32, n: u32| -> Option<u32> {
+                let added = s.added(d as usize);
+                if (j as usize) < added.len() {
+                    let inst = added[j as usize];
                     let del = s.deleter(inst);
-                    (inst, del == NONE || owner[del as usize] != big)
+                    (del == NONE || owner[del as usize] != n).then_some(inst)
                 } else {
-                    let inst = s.deleted(d as usize)[(j - n_add) as usize];
-                    (inst, owner[s.adder(inst) as usize] != big)
-                };
-                if !alive {
-                    return f64::INFINITY;
+                    let inst = s.deleted(d as usize)[j as usize - added.len()];
+                    (owner[s.adder(inst) as usize] != n).then_some(inst)
                 }
-                s.face_dist2(faces[i as usize], s.face_of(inst), bound)
+            };
+            let ta = self.dx.trees[da as usize].as_ref().expect("built above");
+            let tb = self.dx.trees[db as usize].as_ref().expect("built above");
+            best2 = ta.min_dist2_pair(tb, best2, &mut |i, j, bound| {
+                let (Some(x), Some(y)) = (live(da, i, a), live(db, j, b)) else {
+                    return f64::INFINITY;
+                };
+                let d2 = s.face_dist2(s.face_of(x), s.face_of(y), bound);
+                if d2 < bound {
+                    wit = Some((x, y));
+                }
+                d2
             });
             if best2 == 0.0 {
                 break;
             }
         }
         if best2.is_finite() {
-            best2.sqrt()
+            (best2.sqrt(), wit)
         } else {
-            0.0
+            (0.0, None)
         }
     }
 
@@ -381,7 +473,7 @@ impl<'s> Summarizer<'s> {
     }
 
     /// Runs the contraction to one node and returns the merges in order.
-    pub fn run(mut self, control: &mut Control<'_>) -> Result<Vec<Merge>, FlowError> {
+    pub fn run(&mut self, control: &mut Control<'_>) -> Result<Vec<Merge>, FlowError> {
         let total = self.nodes.len().saturating_sub(1) as u64;
         let mut merges = Vec::with_capacity(total as usize);
         let mut heap: BinaryHeap<Reverse<Key>> = BinaryHeap::new();
@@ -412,10 +504,11 @@ impl<'s> Summarizer<'s> {
                     continue;
                 }
                 if !e.dx_exact {
-                    let dx = self.exact_dx(e.a, e.b);
+                    let (dx, wit) = self.exact_dx(e.a, e.b);
                     let es = &mut self.edges[k.slot as usize];
                     es.dx = dx;
                     es.dx_exact = true;
+                    es.wit = wit;
                     let cost = self.weights.cost(self.terms(&self.edges[k.slot as usize]));
                     heap.push(Reverse(Key { cost, ..k }));
                     if self.dx_evaluations.is_multiple_of(64) {
@@ -443,9 +536,56 @@ impl<'s> Summarizer<'s> {
                 terms: self.terms(&e),
             });
             self.contract(slot);
+            if self.audit {
+                self.audit_dx()?;
+            }
         }
         control.report(Phase::Summarizing, total, total)?;
         Ok(merges)
+    }
+
+    /// Before `keep` absorbs `gone`: for each neighbour `z` of either, the smaller of what
+    /// each knew of its `Dx` to `z` (the edge's value, or the box distance where it had no
+    /// edge), with the witness of the smaller if that one is exact. [`Self::refresh`] takes
+    /// it as the merged edge's bound, or as its `Dx` while the witness stays live.
+    fn dx_hints(&self, keep: u32, gone: u32) -> FxHashMap<u32, DxHint> {
+        let mut out: FxHashMap<u32, DxHint> = FxHashMap::default();
+        if self.kind == CostKind::Localized {
+            return out;
+        }
+        let known = |n: u32, z: u32| -> DxHint {
+            match self.nodes[n as usize].adj.get(&z) {
+                Some(&s) => {
+                    let e = &self.edges[s as usize];
+                    DxHint {
+                        dx: e.dx,
+                        wit: if e.dx_exact { e.wit } else { None },
+                    }
+                }
+                None => DxHint {
+                    dx: self.nodes[n as usize]
+                        .bounds
+                        .dist2(&self.nodes[z as usize].bounds)
+                        .sqrt(),
+                    wit: None,
+                },
+            }
+        };
+        for n in [keep, gone] {
+            for &z in self.nodes[n as usize].adj.keys() {
+                if z == keep || z == gone || out.contains_key(&z) {
+                    continue;
+                }
+                let (k, g) = (known(keep, z), known(gone, z));
+                let smaller = if k.dx < g.dx || (k.dx == g.dx && k.wit.is_some()) {
+                    k
+                } else {
+                    g
+                };
+                out.insert(z, smaller);
+            }
+        }
+        out
     }
 
     /// Contracts an edge: the node with the larger name is absorbed by the other.
@@ -454,6 +594,7 @@ impl<'s> Summarizer<'s> {
         let keep = e.a.min(e.b);
         let gone = e.a.max(e.b);
         self.edges[slot as usize].alive = false;
+        let hints = self.dx_hints(keep, gone);
         let mut g = std::mem::take(&mut self.nodes[gone as usize]);
         g.adj.remove(&keep);
         self.nodes[keep as usize].adj.remove(&gone);
@@ -530,9 +671,13 @@ impl<'s> Summarizer<'s> {
             k.centre = centre_sum(&self.centres, &k.members);
         }
         self.live -= 1;
-        let slots: Vec<u32> = self.nodes[keep as usize].adj.values().copied().collect();
-        for s in slots {
-            self.refresh(s);
+        let adj: Vec<(u32, u32)> = self.nodes[keep as usize]
+            .adj
+            .iter()
+            .map(|(&z, &s)| (z, s))
+            .collect();
+        for (z, s) in adj {
+            self.refresh(s, hints.get(&z).copied());
         }
         // Keep `stamp`/`gen` sized; nothing else to do for `gone`.
         self.nodes[gone as usize].alive = false;
@@ -558,4 +703,62 @@ pub fn summarize_with(
     control: &mut Control<'_>,
 ) -> Result<Vec<Merge>, FlowError> {
     Summarizer::with_cost(session, graph, weights, kind)?.run(control)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flow::{PolyMesh, SessionBuilder};
+
+    fn mesh(tris: &[[[f32; 3]; 3]]) -> PolyMesh {
+        PolyMesh {
+            positions: tris.iter().flatten().copied().collect(),
+            face_sizes: vec![3; tris.len()],
+            indices: (0..3 * tris.len() as u32).collect(),
+        }
+    }
+
+    /// A witness that dies in the merge at a tie: `x` (added by node 2, 1 above `y`, added
+    /// by node 1) is the nearest to `y`; node 3 deletes `x` again, and its box is `x`'s, at
+    /// the same distance 1. Once 2 and 3 merge, only `w` is left of them, farther from `y`:
+    /// the merged edge's `Dx` must not stay 1.
+    #[test]
+    fn a_witness_cancelled_by_the_merge_is_not_kept() {
+        let far = [[20.0, 20.0, 0.0], [21.0, 20.0, 0.0], [20.0, 21.0, 0.0]];
+        let y = [[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]];
+        let x = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let w = [[5.0, 0.0, 0.0], [6.0, 0.0, 0.0], [5.0, 1.0, 0.0]];
+        let snaps = [
+            mesh(&[far]),
+            mesh(&[far, y]),
+            mesh(&[far, y, x, w]),
+            mesh(&[far, y, w]),
+        ];
+        let mut b = SessionBuilder::new();
+        for (i, m) in snaps.iter().enumerate() {
+            b.push(&format!("{i}.obj"), m, None).expect("valid");
+        }
+        let session = b.finish().expect("session");
+        let graph = DepGraph::build(&session, &mut Control::quiet()).expect("graph");
+        let mut s = Summarizer::new(&session, &graph, Weights::default()).expect("weights");
+        let zx = s.nodes[1].adj[&2];
+        let (dx, wit) = s.exact_dx(1, 2);
+        assert!(wit.is_some());
+        let e = &mut s.edges[zx as usize];
+        (e.dx, e.dx_exact, e.wit) = (dx, true, wit);
+        let boxed = s.nodes[3].bounds.dist2(&s.nodes[1].bounds).sqrt();
+        assert_eq!(boxed, dx, "the tie this test is about");
+        assert!(!s.nodes[3].adj.contains_key(&1));
+        let merge = s.nodes[2].adj[&3];
+        s.contract(merge);
+        let e = s.edges[zx as usize];
+        assert!(e.alive && (e.a, e.b) == (1, 2));
+        let fresh = s.exact_dx(1, 2).0;
+        assert!(fresh > dx, "w is farther from y than x was");
+        if e.dx_exact {
+            assert_eq!(e.dx, fresh);
+        } else {
+            assert!(e.dx <= fresh);
+        }
+    }
 }
