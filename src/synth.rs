@@ -498,20 +498,75 @@ pub fn write_obj_with(
     out.write_all(s.as_bytes())
 }
 
+/// Writes a mesh as binary little-endian PLY laid out as the Blender recorder writes it
+/// (f32 positions, each face a `list uint uint` of its corners).
+pub fn write_ply(mesh: &PolyMesh, out: &mut impl Write) -> std::io::Result<()> {
+    let header = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nelement face {}\nproperty list uint uint vertex_indices\nend_header\n",
+        mesh.positions.len(),
+        mesh.face_sizes.len()
+    );
+    let mut b = Vec::with_capacity(
+        header.len() + mesh.positions.len() * 12 + (mesh.face_sizes.len() + mesh.indices.len()) * 4,
+    );
+    b.extend_from_slice(header.as_bytes());
+    for p in &mesh.positions {
+        for c in p {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    let mut at = 0;
+    for &n in &mesh.face_sizes {
+        b.extend_from_slice(&n.to_le_bytes());
+        for &i in &mesh.indices[at..at + n as usize] {
+            b.extend_from_slice(&i.to_le_bytes());
+        }
+        at += n as usize;
+    }
+    out.write_all(&b)
+}
+
+/// How [`write_zip_as`] writes each snapshot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SnapshotFormat {
+    /// OBJ text, round-trip floats.
+    Obj,
+    /// Binary PLY, as the Blender recorder writes it.
+    Ply,
+}
+
 /// Writes a whole session as a zip of OBJ snapshots and JSON sidecars.
 pub fn write_zip(
     snapshots: impl Iterator<Item = (String, PolyMesh, Option<Annotation>)>,
     out: impl Write + std::io::Seek,
+) -> zip::result::ZipResult<()> {
+    write_zip_as(snapshots, out, SnapshotFormat::Obj)
+}
+
+/// Writes a whole session as a zip of snapshots in `format` and JSON sidecars.
+pub fn write_zip_as(
+    snapshots: impl Iterator<Item = (String, PolyMesh, Option<Annotation>)>,
+    out: impl Write + std::io::Seek,
+    format: SnapshotFormat,
 ) -> zip::result::ZipResult<()> {
     let mut z = zip::ZipWriter::new(out);
     let opts = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
         .last_modified_time(zip::DateTime::default());
     for (name, mesh, ann) in snapshots {
-        z.start_file(name.as_str(), opts)?;
-        write_obj(&mesh, &mut z)?;
+        let stem = name.trim_end_matches(".obj");
+        match format {
+            SnapshotFormat::Obj => {
+                z.start_file(name.as_str(), opts)?;
+                write_obj(&mesh, &mut z)?;
+            }
+            SnapshotFormat::Ply => {
+                z.start_file(format!("{stem}.ply"), opts)?;
+                write_ply(&mesh, &mut z)?;
+            }
+        }
         if let Some(a) = ann {
-            let side = format!("{}.json", name.trim_end_matches(".obj"));
+            let side = format!("{stem}.json");
             z.start_file(side.as_str(), opts)?;
             z.write_all(crate::io::sidecar::write_sidecar(&a).as_bytes())?;
         }

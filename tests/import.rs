@@ -699,3 +699,38 @@ fn a_zip_file_read_two_entries_at_a_time_gives_the_session_read_one_at_a_time() 
     assert!(e.contains("3.obj") && !e.contains("6.obj"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `synth --ply` writes the recorder's binary PLY: each seeded session reads back as the
+/// same session (positions to the bit, faces, sidecars) as its OBJ twin.
+#[test]
+fn a_synthetic_session_in_binary_ply_reads_as_its_obj_twin() {
+    use threedflow::synth::{write_zip_as, Generator, SnapshotFormat, SynthConfig};
+    for seed in 1..4u64 {
+        let zip = |format| {
+            let mut bytes = std::io::Cursor::new(Vec::new());
+            write_zip_as(
+                Generator::new(SynthConfig::mixed(seed, 5, 8)),
+                &mut bytes,
+                format,
+            )
+            .expect("zip");
+            read_zip(bytes.into_inner()).expect("reads")
+        };
+        let (obj, ply) = (zip(SnapshotFormat::Obj), zip(SnapshotFormat::Ply));
+        let (mut a, b) = (obj.to_parts(), ply.to_parts());
+        assert!(a.names.iter().all(|n| n.ends_with(".obj")));
+        assert!(b.names.iter().all(|n| n.ends_with(".ply")));
+        a.names = b.names.clone();
+        assert_eq!(a, b, "seed {seed}: the same session but for the names");
+        assert_eq!(
+            obj.snapshots
+                .iter()
+                .map(|r| r.annotation.is_some())
+                .collect::<Vec<_>>(),
+            ply.snapshots
+                .iter()
+                .map(|r| r.annotation.is_some())
+                .collect::<Vec<_>>(),
+        );
+    }
+}

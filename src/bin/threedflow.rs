@@ -115,7 +115,7 @@ mod cli {
             #[arg(short, long, default_value = "threedflow_recorder.zip")]
             output: PathBuf,
         },
-        /// Write a seeded synthetic session as a zip of OBJ + JSON sidecars.
+        /// Write a seeded synthetic session as a zip of OBJ (or binary PLY) + JSON sidecars.
         Synth {
             /// Output zip.
             #[arg(short, long)]
@@ -138,6 +138,9 @@ mod cli {
             /// With --parts: strokes a burst.
             #[arg(long, default_value_t = 6)]
             burst: usize,
+            /// Snapshots as binary PLY, as the Blender recorder writes them (else OBJ).
+            #[arg(long)]
+            ply: bool,
         },
     }
 
@@ -475,8 +478,9 @@ mod cli {
                 sculpt,
                 parts,
                 burst,
+                ply,
             } => {
-                use threedflow::synth::{write_zip, Generator, SynthConfig};
+                use threedflow::synth::{write_zip_as, Generator, SnapshotFormat, SynthConfig};
                 let cfg = if let Some(p) = parts {
                     SynthConfig::parts(seed, grid, edits, p, burst)
                 } else if sculpt {
@@ -486,7 +490,12 @@ mod cli {
                 };
                 let f = std::fs::File::create(&output)
                     .map_err(|e| format!("{}: {e}", output.display()))?;
-                write_zip(Generator::new(cfg), std::io::BufWriter::new(f))
+                let format = if ply {
+                    SnapshotFormat::Ply
+                } else {
+                    SnapshotFormat::Obj
+                };
+                write_zip_as(Generator::new(cfg), std::io::BufWriter::new(f), format)
                     .map_err(|e| format!("{}: {e}", output.display()))?;
                 eprintln!("wrote {}", output.display());
             }

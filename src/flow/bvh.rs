@@ -2,6 +2,9 @@
 //! queries (face–face for D_x, point–face for highlights). Median split on the longest
 //! axis; leaves hold up to [`LEAF_SIZE`] items. Queries are branch-and-bound with a
 //! caller-supplied exact item distance, so the result equals brute force (tested).
+//!
+//! A node keeps its box in f32, rounded outwards (32 bytes a node, not 56): it holds the
+//! f64 box, so every bound it gives is still a bound and results do not change.
 
 use super::geometry::Aabb;
 use glam::DVec3;
@@ -11,11 +14,52 @@ pub const LEAF_SIZE: usize = 4;
 
 #[derive(Clone, Debug)]
 struct Node {
-    bb: Aabb,
+    lo: [f32; 3],
+    hi: [f32; 3],
     /// Leaf: first item in `items`. Internal: index of the right child (left is next).
     start: u32,
     /// Leaf: item count (> 0). Internal: 0.
     count: u32,
+}
+
+/// `x` rounded down to an f32.
+fn down(x: f64) -> f32 {
+    let f = x as f32;
+    if f as f64 > x {
+        f.next_down()
+    } else {
+        f
+    }
+}
+
+/// `x` rounded up to an f32.
+fn up(x: f64) -> f32 {
+    let f = x as f32;
+    if (f as f64) < x {
+        f.next_up()
+    } else {
+        f
+    }
+}
+
+impl Node {
+    fn new(bb: Aabb, start: u32, count: u32) -> Node {
+        Node {
+            lo: bb.min.to_array().map(down),
+            hi: bb.max.to_array().map(up),
+            start,
+            count,
+        }
+    }
+
+    /// The node's box (holding the f64 box it was made from).
+    #[inline(always)]
+    fn bb(&self) -> Aabb {
+        Aabb {
+            min: DVec3::new(self.lo[0] as f64, self.lo[1] as f64, self.lo[2] as f64),
+            max: DVec3::new(self.hi[0] as f64, self.hi[1] as f64, self.hi[2] as f64),
+        }
+    }
 }
 
 /// A static BVH over items `0..n` (the caller keeps the items; the tree keeps ids).
@@ -61,23 +105,15 @@ impl Bvh {
             for &i in &self.items[lo..hi] {
                 bb = bb.union(&boxes[i as usize]);
             }
-            self.nodes.push(Node {
-                bb,
-                start: lo as u32,
-                count: (hi - lo) as u32,
-            });
+            self.nodes.push(Node::new(bb, lo as u32, (hi - lo) as u32));
             return me;
         }
-        self.nodes.push(Node {
-            bb: Aabb::EMPTY,
-            start: 0,
-            count: 0,
-        });
+        self.nodes.push(Node::new(Aabb::EMPTY, 0, 0));
         let mid = (lo + hi) / 2;
         let left = self.build_rec(boxes, lo, mid);
         let right = self.build_rec(boxes, mid, hi);
-        self.nodes[me].start = right as u32;
-        self.nodes[me].bb = self.nodes[left].bb.union(&self.nodes[right].bb);
+        let bb = self.nodes[left].bb().union(&self.nodes[right].bb());
+        self.nodes[me] = Node::new(bb, right as u32, 0);
         me
     }
 
@@ -88,7 +124,7 @@ impl Bvh {
 
     /// The box of everything in the tree.
     pub fn bounds(&self) -> Aabb {
-        self.nodes.first().map_or(Aabb::EMPTY, |n| n.bb)
+        self.nodes.first().map_or(Aabb::EMPTY, |n| n.bb())
     }
 
     /// Bytes held by the tree.
@@ -112,7 +148,7 @@ impl Bvh {
         while let Some((a, b)) = stack.pop() {
             let na = &self.nodes[a as usize];
             let nb = &other.nodes[b as usize];
-            if na.bb.dist2(&nb.bb) >= best2 {
+            if na.bb().dist2(&nb.bb()) >= best2 {
                 continue;
             }
             match (na.count > 0, nb.count > 0) {
@@ -133,28 +169,28 @@ impl Bvh {
                     &mut stack,
                     [(a + 1, b), (na.start, b)],
                     [
-                        self.nodes[a as usize + 1].bb.dist2(&nb.bb),
-                        self.nodes[na.start as usize].bb.dist2(&nb.bb),
+                        self.nodes[a as usize + 1].bb().dist2(&nb.bb()),
+                        self.nodes[na.start as usize].bb().dist2(&nb.bb()),
                     ],
                 ),
                 (true, false) => push_sorted(
                     &mut stack,
                     [(a, b + 1), (a, nb.start)],
                     [
-                        na.bb.dist2(&other.nodes[b as usize + 1].bb),
-                        na.bb.dist2(&other.nodes[nb.start as usize].bb),
+                        na.bb().dist2(&other.nodes[b as usize + 1].bb()),
+                        na.bb().dist2(&other.nodes[nb.start as usize].bb()),
                     ],
                 ),
                 (false, false) => {
-                    let va = na.bb.max - na.bb.min;
-                    let vb = nb.bb.max - nb.bb.min;
+                    let va = na.bb().max - na.bb().min;
+                    let vb = nb.bb().max - nb.bb().min;
                     if va.length_squared() >= vb.length_squared() {
                         push_sorted(
                             &mut stack,
                             [(a + 1, b), (na.start, b)],
                             [
-                                self.nodes[a as usize + 1].bb.dist2(&nb.bb),
-                                self.nodes[na.start as usize].bb.dist2(&nb.bb),
+                                self.nodes[a as usize + 1].bb().dist2(&nb.bb()),
+                                self.nodes[na.start as usize].bb().dist2(&nb.bb()),
                             ],
                         );
                     } else {
@@ -162,8 +198,8 @@ impl Bvh {
                             &mut stack,
                             [(a, b + 1), (a, nb.start)],
                             [
-                                na.bb.dist2(&other.nodes[b as usize + 1].bb),
-                                na.bb.dist2(&other.nodes[nb.start as usize].bb),
+                                na.bb().dist2(&other.nodes[b as usize + 1].bb()),
+                                na.bb().dist2(&other.nodes[nb.start as usize].bb()),
                             ],
                         );
                     }
@@ -187,7 +223,7 @@ impl Bvh {
         let mut stack: Vec<u32> = vec![0];
         while let Some(a) = stack.pop() {
             let na = &self.nodes[a as usize];
-            if na.bb.dist2_point(p) >= best2 {
+            if na.bb().dist2_point(p) >= best2 {
                 continue;
             }
             if na.count > 0 {
@@ -201,8 +237,8 @@ impl Bvh {
             } else {
                 let l = a + 1;
                 let r = na.start;
-                let dl = self.nodes[l as usize].bb.dist2_point(p);
-                let dr = self.nodes[r as usize].bb.dist2_point(p);
+                let dl = self.nodes[l as usize].bb().dist2_point(p);
+                let dr = self.nodes[r as usize].bb().dist2_point(p);
                 if dl <= dr {
                     stack.push(r);
                     stack.push(l);
@@ -232,7 +268,7 @@ impl Bvh {
         let inv = DVec3::ONE / d;
         let mut best: Option<(u32, f64)> = None;
         let mut stack: Vec<(u32, f64)> = Vec::new();
-        if let Some(t) = self.nodes[0].bb.ray_enter(o, inv, f64::INFINITY) {
+        if let Some(t) = self.nodes[0].bb().ray_enter(o, inv, f64::INFINITY) {
             stack.push((0, t));
         }
         while let Some((a, enter)) = stack.pop() {
@@ -252,8 +288,8 @@ impl Bvh {
                 }
             } else {
                 let (l, r) = (a + 1, na.start);
-                let tl = self.nodes[l as usize].bb.ray_enter(o, inv, t_max);
-                let tr = self.nodes[r as usize].bb.ray_enter(o, inv, t_max);
+                let tl = self.nodes[l as usize].bb().ray_enter(o, inv, t_max);
+                let tr = self.nodes[r as usize].bb().ray_enter(o, inv, t_max);
                 // The nearer child is popped first.
                 match (tl, tr) {
                     (Some(x), Some(y)) if x <= y => stack.extend([(r, y), (l, x)]),
@@ -275,7 +311,7 @@ impl Bvh {
         let mut stack: Vec<u32> = vec![0];
         while let Some(a) = stack.pop() {
             let na = &self.nodes[a as usize];
-            if na.bb.dist2_point(p) > r2 {
+            if na.bb().dist2_point(p) > r2 {
                 continue;
             }
             if na.count > 0 {

@@ -7,6 +7,38 @@
 
 use glam::DVec3;
 
+/// The smaller of two numbers, neither NaN. Two compares: `f64::min` (and glam's, which
+/// uses it) is a call to libm's `fmin` on wasm32, whose NaN rule no wasm instruction has,
+/// and these run in the innermost loops of every distance search.
+#[inline(always)]
+pub fn min(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+/// The larger of two numbers, neither NaN (see [`min`]).
+#[inline(always)]
+pub fn max(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+#[inline(always)]
+fn vmin(a: DVec3, b: DVec3) -> DVec3 {
+    DVec3::new(min(a.x, b.x), min(a.y, b.y), min(a.z, b.z))
+}
+
+#[inline(always)]
+fn vmax(a: DVec3, b: DVec3) -> DVec3 {
+    DVec3::new(max(a.x, b.x), max(a.y, b.y), max(a.z, b.z))
+}
+
 /// An axis-aligned box in f64.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
@@ -45,15 +77,15 @@ impl Aabb {
 
     /// Extends the box to hold `p`.
     pub fn grow(&mut self, p: DVec3) {
-        self.min = self.min.min(p);
-        self.max = self.max.max(p);
+        self.min = vmin(self.min, p);
+        self.max = vmax(self.max, p);
     }
 
     /// The smallest box holding both.
     pub fn union(&self, o: &Aabb) -> Aabb {
         Aabb {
-            min: self.min.min(o.min),
-            max: self.max.max(o.max),
+            min: vmin(self.min, o.min),
+            max: vmax(self.max, o.max),
         }
     }
 
@@ -62,7 +94,7 @@ impl Aabb {
         if self.is_empty() || o.is_empty() {
             return f64::INFINITY;
         }
-        let gap = (o.min - self.max).max(self.min - o.max).max(DVec3::ZERO);
+        let gap = vmax(vmax(o.min - self.max, self.min - o.max), DVec3::ZERO);
         gap.length_squared()
     }
 
@@ -71,7 +103,7 @@ impl Aabb {
         if self.is_empty() {
             return f64::INFINITY;
         }
-        let gap = (self.min - p).max(p - self.max).max(DVec3::ZERO);
+        let gap = vmax(vmax(self.min - p, p - self.max), DVec3::ZERO);
         gap.length_squared()
     }
 
@@ -208,9 +240,10 @@ pub fn point_triangle_dist2(p: DVec3, t: &Tri) -> f64 {
     let ac = c - a;
     let n = ab.cross(ac);
     if n.length_squared() == 0.0 {
-        return point_segment_dist2(p, a, b)
-            .min(point_segment_dist2(p, b, c))
-            .min(point_segment_dist2(p, c, a));
+        return min(
+            min(point_segment_dist2(p, a, b), point_segment_dist2(p, b, c)),
+            point_segment_dist2(p, c, a),
+        );
     }
     // Ericson, Real-Time Collision Detection, 5.1.5 (Voronoi regions).
     let ap = p - a;
@@ -248,9 +281,10 @@ pub fn point_triangle_dist2(p: DVec3, t: &Tri) -> f64 {
     }
     let denom = va + vb + vc;
     if denom == 0.0 || !denom.is_finite() {
-        return point_segment_dist2(p, a, b)
-            .min(point_segment_dist2(p, b, c))
-            .min(point_segment_dist2(p, c, a));
+        return min(
+            min(point_segment_dist2(p, a, b), point_segment_dist2(p, b, c)),
+            point_segment_dist2(p, c, a),
+        );
     }
     // Interior: distance to the plane.
     let d = n.dot(ap);
@@ -302,10 +336,16 @@ pub fn segment_segment_dist2(p1: DVec3, q1: DVec3, p2: DVec3, q2: DVec3) -> f64 
     let d = (c1 - c2).length_squared();
     // The clamped closed form can miss the true minimum by rounding on near-parallel
     // segments; the endpoint distances bound it from above and are always valid.
-    d.min(point_segment_dist2(p1, p2, q2))
-        .min(point_segment_dist2(q1, p2, q2))
-        .min(point_segment_dist2(p2, p1, q1))
-        .min(point_segment_dist2(q2, p1, q1))
+    min(
+        min(
+            min(d, point_segment_dist2(p1, p2, q2)),
+            point_segment_dist2(q1, p2, q2),
+        ),
+        min(
+            point_segment_dist2(p2, p1, q1),
+            point_segment_dist2(q2, p1, q1),
+        ),
+    )
 }
 
 /// True when segment `p`–`q` crosses triangle `t` transversally (coplanar contact is
@@ -345,17 +385,15 @@ pub fn triangle_triangle_dist2(s: &Tri, t: &Tri) -> f64 {
     }
     let mut best = f64::INFINITY;
     for k in 0..3 {
-        best = best.min(point_triangle_dist2(s[k], t));
-        best = best.min(point_triangle_dist2(t[k], s));
+        best = min(best, point_triangle_dist2(s[k], t));
+        best = min(best, point_triangle_dist2(t[k], s));
     }
     for i in 0..3 {
         for j in 0..3 {
-            best = best.min(segment_segment_dist2(
-                s[i],
-                s[(i + 1) % 3],
-                t[j],
-                t[(j + 1) % 3],
-            ));
+            best = min(
+                best,
+                segment_segment_dist2(s[i], s[(i + 1) % 3], t[j], t[(j + 1) % 3]),
+            );
         }
     }
     best

@@ -156,7 +156,7 @@ impl Session {
         for s in self.face_triangles(f) {
             let bs = Aabb::from_points(s);
             for t in self.face_triangles(g) {
-                if bs.dist2(&Aabb::from_points(t)) >= bound2.min(best) {
+                if bs.dist2(&Aabb::from_points(t)) >= super::geometry::min(bound2, best) {
                     continue;
                 }
                 let d = super::geometry::triangle_triangle_dist2(&s, &t);
