@@ -126,6 +126,33 @@ impl DxIndex {
     }
 }
 
+/// The instance at item `j` of delta `d`'s `Dx` tree (its added instances, then its
+/// deleted ones), if it is in node `n`'s `Δx` (`owner`: each delta's node).
+fn live_at(s: &Session, owner: &[u32], d: u32, j: u32, n: u32) -> Option<u32> {
+    let added = s.added(d as usize);
+    if (j as usize) < added.len() {
+        let inst = added[j as usize];
+        let del = s.deleter(inst);
+        (del == NONE || owner[del as usize] != n).then_some(inst)
+    } else {
+        let inst = s.deleted(d as usize)[j as usize - added.len()];
+        (owner[s.adder(inst) as usize] != n).then_some(inst)
+    }
+}
+
+/// The side of an exact `Dx` search that gives the trees searched against the other's.
+enum SmallSide {
+    /// Each member delta's cached tree.
+    Deltas,
+    /// A tree built of the node's live faces, the instance at each item, and their box.
+    Built(Bvh, Vec<u32>, Aabb),
+}
+
+/// Up to this many pairs of member deltas, an exact `Dx` search walks the pairs' cached
+/// trees; past it, the smaller node's live faces get a tree of their own (searching the
+/// pairs of many small deltas costs more than building one tree).
+const PAIR_SEARCH: usize = 16;
+
 /// Greedy contraction state.
 pub struct Summarizer<'s> {
     session: &'s Session,
@@ -370,49 +397,72 @@ impl<'s> Summarizer<'s> {
         [st, dt, e.sx, e.dx]
     }
 
-    /// Exact `Dx` between two nodes with no dependence between them, and its witness: each
-    /// pair of member deltas, nearest boxes first, their trees searched together for the
-    /// nearest pair of faces live in the two nodes, until no pair of boxes is nearer than
-    /// the best found.
+    /// Exact `Dx` between two nodes with no dependence between them, and its witness.
+    ///
+    /// The smaller side (fewer members, then fewer faces) gives its trees: with few member
+    /// pairs ([`PAIR_SEARCH`]) or one member, each member delta's cached tree (faces not
+    /// live in the node skipped); otherwise one tree built of its live faces. Each of
+    /// those against each of the other side's member trees, nearest boxes first, until no
+    /// pair of boxes is nearer than the best found.
     fn exact_dx(&mut self, a: u32, b: u32) -> (f64, Option<(u32, u32)>) {
         self.dx_evaluations += 1;
         let s = self.session;
-        let mut pairs: Vec<(f64, u32, u32)> = Vec::new();
-        for &da in &self.nodes[a as usize].members {
-            let ba = &self.delta_bounds[da as usize];
-            for &db in &self.nodes[b as usize].members {
-                let d2 = ba.dist2(&self.delta_bounds[db as usize]);
-                if d2.is_finite() {
-                    pairs.push((d2, da, db));
-                }
+        let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+        let key = |n: &Node| (n.members.len(), n.plus + n.minus);
+        let (small, big) = if key(na) <= key(nb) { (a, b) } else { (b, a) };
+        let (ms, mb) = (
+            &self.nodes[small as usize].members,
+            &self.nodes[big as usize].members,
+        );
+        let side = if ms.len() == 1 || ms.len() * mb.len() <= PAIR_SEARCH {
+            SmallSide::Deltas
+        } else {
+            let mut insts: Vec<u32> = Vec::new();
+            for &d in ms {
+                let n = (s.added(d as usize).len() + s.deleted(d as usize).len()) as u32;
+                insts.extend((0..n).filter_map(|j| live_at(s, &self.owner, d, j, small)));
+            }
+            let boxes: Vec<Aabb> = insts.iter().map(|&i| s.face_box(s.face_of(i))).collect();
+            let small_box = boxes.iter().fold(Aabb::EMPTY, |acc, b| acc.union(b));
+            let tree = Bvh::build(&boxes, (0..insts.len() as u32).collect());
+            SmallSide::Built(tree, insts, small_box)
+        };
+        // (box distance, the small side's delta or NONE for the built tree, big's delta)
+        let mut order: Vec<(f64, u32, u32)> = Vec::new();
+        for &d in mb {
+            let bd = &self.delta_bounds[d as usize];
+            match &side {
+                SmallSide::Deltas => order.extend(
+                    ms.iter()
+                        .map(|&da| (self.delta_bounds[da as usize].dist2(bd), da, d)),
+                ),
+                SmallSide::Built(_, _, small_box) => order.push((small_box.dist2(bd), NONE, d)),
             }
         }
-        pairs.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+        order.retain(|x| x.0.is_finite());
+        order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
         let mut best2 = f64::INFINITY;
         let mut wit = None;
-        for (d2, da, db) in pairs {
+        for (d2, da, d) in order {
             if d2 >= best2 {
                 break;
             }
-            self.dx.tree(s, da);
-            self.dx.tree(s, db);
+            if da != NONE {
+                self.dx.tree(s, da);
+            }
+            self.dx.tree(s, d);
             let owner = &self.owner;
-            // The instance at a tree's item `j` of delta `d`, if live in node `n`.
-            let live = |d: u32, j: u32, n: u32| -> Option<u32> {
-                let added = s.added(d as usize);
-                if (j as usize) < added.len() {
-                    let inst = added[j as usize];
-                    let del = s.deleter(inst);
-                    (del == NONE || owner[del as usize] != n).then_some(inst)
-                } else {
-                    let inst = s.deleted(d as usize)[j as usize - added.len()];
-                    (owner[s.adder(inst) as usize] != n).then_some(inst)
-                }
+            let small_tree = match &side {
+                SmallSide::Built(t, _, _) => t,
+                SmallSide::Deltas => self.dx.trees[da as usize].as_ref().expect("built above"),
             };
-            let ta = self.dx.trees[da as usize].as_ref().expect("built above");
-            let tb = self.dx.trees[db as usize].as_ref().expect("built above");
-            best2 = ta.min_dist2_pair(tb, best2, &mut |i, j, bound| {
-                let (Some(x), Some(y)) = (live(da, i, a), live(db, j, b)) else {
+            let tb = self.dx.trees[d as usize].as_ref().expect("built above");
+            best2 = small_tree.min_dist2_pair(tb, best2, &mut |i, j, bound| {
+                let x = match &side {
+                    SmallSide::Deltas => live_at(s, owner, da, i, small),
+                    SmallSide::Built(_, insts, _) => Some(insts[i as usize]),
+                };
+                let (Some(x), Some(y)) = (x, live_at(s, owner, d, j, big)) else {
                     return f64::INFINITY;
                 };
                 let d2 = s.face_dist2(s.face_of(x), s.face_of(y), bound);
