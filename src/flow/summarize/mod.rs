@@ -15,9 +15,14 @@
 //! when that smaller value's witness is still live on both sides it *is* the new `Dx`, and
 //! no distance is computed. `flow::reference` is the slow twin that recomputes everything
 //! from scratch; tests compare them merge for merge.
+//!
+//! Here: the contraction itself. `dx`: the exact `Dx` search and its per-delta trees.
+//! `cached`: the hint a merged edge starts from, and the audit of every cached `Dx`.
+
+mod cached;
+mod dx;
 
 use super::area::{size_balance, AreaSum};
-use super::bvh::Bvh;
 use super::control::{Control, Phase};
 pub use super::cost::{
     centre_sum, change_centres, merged_radius, min_gap, time_terms, CostKind, Merge, Spread,
@@ -26,7 +31,8 @@ pub use super::cost::{
 use super::depgraph::{DepGraph, EdgeKind};
 use super::error::FlowError;
 use super::geometry::Aabb;
-use super::session::{Session, NONE};
+use super::session::Session;
+use dx::{in_dx, DxHint, DxIndex, Side};
 use rustc_hash::FxHashMap;
 use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
@@ -72,14 +78,6 @@ struct EdgeSlot {
     wit: Option<(u32, u32)>,
 }
 
-/// What an edge's `Dx` was known to be before one of its endpoints absorbed another node: a
-/// lower bound of the new `Dx`, and the witness that makes it exact if still live.
-#[derive(Clone, Copy)]
-struct DxHint {
-    dx: f64,
-    wit: Option<(u32, u32)>,
-}
-
 #[derive(PartialEq)]
 struct Key {
     cost: f64,
@@ -101,58 +99,6 @@ impl Ord for Key {
     }
 }
 
-/// Lazily built per-delta BVHs over each delta's `Δx` faces, for exact `Dx`.
-struct DxIndex {
-    trees: Vec<Option<Bvh>>,
-    bytes: usize,
-}
-
-impl DxIndex {
-    fn tree(&mut self, s: &Session, d: u32) -> &Bvh {
-        let slot = &mut self.trees[d as usize];
-        if slot.is_none() {
-            let items: Vec<u32> = s
-                .added(d as usize)
-                .iter()
-                .chain(s.deleted(d as usize))
-                .copied()
-                .collect();
-            let boxes: Vec<Aabb> = items.iter().map(|&i| s.face_box(s.face_of(i))).collect();
-            let t = Bvh::build(&boxes, (0..items.len() as u32).collect());
-            self.bytes += t.heap_bytes();
-            *slot = Some(t);
-        }
-        slot.as_ref().expect("built above")
-    }
-}
-
-/// The instance at item `j` of delta `d`'s `Dx` tree (its added instances, then its
-/// deleted ones), if it is in node `n`'s `Δx` (`owner`: each delta's node).
-fn live_at(s: &Session, owner: &[u32], d: u32, j: u32, n: u32) -> Option<u32> {
-    let added = s.added(d as usize);
-    if (j as usize) < added.len() {
-        let inst = added[j as usize];
-        let del = s.deleter(inst);
-        (del == NONE || owner[del as usize] != n).then_some(inst)
-    } else {
-        let inst = s.deleted(d as usize)[j as usize - added.len()];
-        (owner[s.adder(inst) as usize] != n).then_some(inst)
-    }
-}
-
-/// The side of an exact `Dx` search that gives the trees searched against the other's.
-enum SmallSide {
-    /// Each member delta's cached tree.
-    Deltas,
-    /// A tree built of the node's live faces, the instance at each item, and their box.
-    Built(Bvh, Vec<u32>, Aabb),
-}
-
-/// Up to this many pairs of member deltas, an exact `Dx` search walks the pairs' cached
-/// trees; past it, the smaller node's live faces get a tree of their own (searching the
-/// pairs of many small deltas costs more than building one tree).
-const PAIR_SEARCH: usize = 16;
-
 /// Greedy contraction state.
 pub struct Summarizer<'s> {
     session: &'s Session,
@@ -167,7 +113,6 @@ pub struct Summarizer<'s> {
     owner: Vec<u32>,
     live: usize,
     dx: DxIndex,
-    delta_bounds: Vec<Aabb>,
     stamp: Vec<u32>,
     gen: u32,
     /// Number of exact `Dx` evaluations (for benchmarks).
@@ -237,11 +182,7 @@ impl<'s> Summarizer<'s> {
             edges: Vec::with_capacity(graph.edges.len()),
             owner: (0..n as u32).collect(),
             live: n,
-            dx: DxIndex {
-                trees: vec![None; n],
-                bytes: 0,
-            },
-            delta_bounds: graph.stats.iter().map(|s| s.bounds).collect(),
+            dx: DxIndex::new(graph.stats.iter().map(|s| s.bounds).collect()),
             stamp: vec![0; n],
             gen: 0,
             dx_evaluations: 0,
@@ -271,62 +212,13 @@ impl<'s> Summarizer<'s> {
         Ok(me)
     }
 
-    /// The same contraction, checking after every merge that each edge's cached `Dx` is what
-    /// a fresh search finds (to the bit where it is held exact, at most that where it is a
-    /// bound); a mismatch stops the run with an error. Slow: for tests.
-    pub fn audited(mut self) -> Self {
-        self.audit = true;
-        self
-    }
-
-    /// The audit of [`Self::audited`].
-    fn audit_dx(&mut self) -> Result<(), FlowError> {
-        if self.kind == CostKind::Localized {
-            return Ok(());
-        }
-        let evaluations = self.dx_evaluations;
-        for slot in 0..self.edges.len() {
-            let e = self.edges[slot];
-            let (x, z) = (&self.nodes[e.a as usize], &self.nodes[e.b as usize]);
-            if !e.alive || e.spatial || x.plus + x.minus == 0 || z.plus + z.minus == 0 {
-                continue;
-            }
-            let fresh = self.exact_dx(e.a, e.b).0;
-            self.dx_audited += 1;
-            let ok = if e.dx_exact {
-                fresh.to_bits() == e.dx.to_bits()
-            } else {
-                e.dx <= fresh
-            };
-            if !ok {
-                return Err(FlowError::Malformed {
-                    snapshot: "(summary)".into(),
-                    what: format!(
-                        "the cached Dx of {}–{} is {} ({}), a fresh search finds {}",
-                        e.a,
-                        e.b,
-                        e.dx,
-                        if e.dx_exact { "exact" } else { "bound" },
-                        fresh
-                    ),
-                });
-            }
-        }
-        self.dx_evaluations = evaluations;
-        Ok(())
-    }
-
     /// Bytes held by the lazily built `Dx` trees.
     pub fn index_bytes(&self) -> usize {
         self.dx.bytes
     }
 
-    /// Is instance `inst` in node `n`'s `Δx`: added by a member and not deleted by one, or
-    /// deleted by a member and added elsewhere?
-    fn live_in(&self, inst: u32, n: u32) -> bool {
-        let s = self.session;
-        let del = s.deleter(inst);
-        (self.owner[s.adder(inst) as usize] == n) != (del != NONE && self.owner[del as usize] == n)
+    fn in_dx(&self, inst: u32, n: u32) -> bool {
+        in_dx(self.session, &self.owner, inst, n)
     }
 
     /// Recomputes the cached, avg-independent parts of an edge; `hint` is what its `Dx` was
@@ -360,8 +252,8 @@ impl<'s> Summarizer<'s> {
                 Some(DxHint {
                     dx,
                     wit: Some((i, j)),
-                }) if (self.live_in(i, e.a) && self.live_in(j, e.b))
-                    || (self.live_in(i, e.b) && self.live_in(j, e.a)) =>
+                }) if (self.in_dx(i, e.a) && self.in_dx(j, e.b))
+                    || (self.in_dx(i, e.b) && self.in_dx(j, e.a)) =>
                 {
                     self.dx_reused += 1;
                     (dx, true, Some((i, j)))
@@ -398,88 +290,17 @@ impl<'s> Summarizer<'s> {
     }
 
     /// Exact `Dx` between two nodes with no dependence between them, and its witness.
-    ///
-    /// The smaller side (fewer members, then fewer faces) gives its trees: with few member
-    /// pairs ([`PAIR_SEARCH`]) or one member, each member delta's cached tree (faces not
-    /// live in the node skipped); otherwise one tree built of its live faces. Each of
-    /// those against each of the other side's member trees, nearest boxes first, until no
-    /// pair of boxes is nearer than the best found.
     fn exact_dx(&mut self, a: u32, b: u32) -> (f64, Option<(u32, u32)>) {
         self.dx_evaluations += 1;
-        let s = self.session;
-        let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
-        let key = |n: &Node| (n.members.len(), n.plus + n.minus);
-        let (small, big) = if key(na) <= key(nb) { (a, b) } else { (b, a) };
-        let (ms, mb) = (
-            &self.nodes[small as usize].members,
-            &self.nodes[big as usize].members,
-        );
-        let side = if ms.len() == 1 || ms.len() * mb.len() <= PAIR_SEARCH {
-            SmallSide::Deltas
-        } else {
-            let mut insts: Vec<u32> = Vec::new();
-            for &d in ms {
-                let n = (s.added(d as usize).len() + s.deleted(d as usize).len()) as u32;
-                insts.extend((0..n).filter_map(|j| live_at(s, &self.owner, d, j, small)));
+        let side = |n: u32| {
+            let node = &self.nodes[n as usize];
+            Side {
+                node: n,
+                members: &node.members,
+                faces: node.plus + node.minus,
             }
-            let boxes: Vec<Aabb> = insts.iter().map(|&i| s.face_box(s.face_of(i))).collect();
-            let small_box = boxes.iter().fold(Aabb::EMPTY, |acc, b| acc.union(b));
-            let tree = Bvh::build(&boxes, (0..insts.len() as u32).collect());
-            SmallSide::Built(tree, insts, small_box)
         };
-        // (box distance, the small side's delta or NONE for the built tree, big's delta)
-        let mut order: Vec<(f64, u32, u32)> = Vec::new();
-        for &d in mb {
-            let bd = &self.delta_bounds[d as usize];
-            match &side {
-                SmallSide::Deltas => order.extend(
-                    ms.iter()
-                        .map(|&da| (self.delta_bounds[da as usize].dist2(bd), da, d)),
-                ),
-                SmallSide::Built(_, _, small_box) => order.push((small_box.dist2(bd), NONE, d)),
-            }
-        }
-        order.retain(|x| x.0.is_finite());
-        order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
-        let mut best2 = f64::INFINITY;
-        let mut wit = None;
-        for (d2, da, d) in order {
-            if d2 >= best2 {
-                break;
-            }
-            if da != NONE {
-                self.dx.tree(s, da);
-            }
-            self.dx.tree(s, d);
-            let owner = &self.owner;
-            let small_tree = match &side {
-                SmallSide::Built(t, _, _) => t,
-                SmallSide::Deltas => self.dx.trees[da as usize].as_ref().expect("built above"),
-            };
-            let tb = self.dx.trees[d as usize].as_ref().expect("built above");
-            best2 = small_tree.min_dist2_pair(tb, best2, &mut |i, j, bound| {
-                let x = match &side {
-                    SmallSide::Deltas => live_at(s, owner, da, i, small),
-                    SmallSide::Built(_, insts, _) => Some(insts[i as usize]),
-                };
-                let (Some(x), Some(y)) = (x, live_at(s, owner, d, j, big)) else {
-                    return f64::INFINITY;
-                };
-                let d2 = s.face_dist2(s.face_of(x), s.face_of(y), bound);
-                if d2 < bound {
-                    wit = Some((x, y));
-                }
-                d2
-            });
-            if best2 == 0.0 {
-                break;
-            }
-        }
-        if best2.is_finite() {
-            (best2.sqrt(), wit)
-        } else {
-            (0.0, None)
-        }
+        self.dx.search(self.session, &self.owner, side(a), side(b))
     }
 
     /// True when no spatial path joins the edge's nodes other than the edge itself.
@@ -592,50 +413,6 @@ impl<'s> Summarizer<'s> {
         }
         control.report(Phase::Summarizing, total, total)?;
         Ok(merges)
-    }
-
-    /// Before `keep` absorbs `gone`: for each neighbour `z` of either, the smaller of what
-    /// each knew of its `Dx` to `z` (the edge's value, or the box distance where it had no
-    /// edge), with the witness of the smaller if that one is exact. [`Self::refresh`] takes
-    /// it as the merged edge's bound, or as its `Dx` while the witness stays live.
-    fn dx_hints(&self, keep: u32, gone: u32) -> FxHashMap<u32, DxHint> {
-        let mut out: FxHashMap<u32, DxHint> = FxHashMap::default();
-        if self.kind == CostKind::Localized {
-            return out;
-        }
-        let known = |n: u32, z: u32| -> DxHint {
-            match self.nodes[n as usize].adj.get(&z) {
-                Some(&s) => {
-                    let e = &self.edges[s as usize];
-                    DxHint {
-                        dx: e.dx,
-                        wit: if e.dx_exact { e.wit } else { None },
-                    }
-                }
-                None => DxHint {
-                    dx: self.nodes[n as usize]
-                        .bounds
-                        .dist2(&self.nodes[z as usize].bounds)
-                        .sqrt(),
-                    wit: None,
-                },
-            }
-        };
-        for n in [keep, gone] {
-            for &z in self.nodes[n as usize].adj.keys() {
-                if z == keep || z == gone || out.contains_key(&z) {
-                    continue;
-                }
-                let (k, g) = (known(keep, z), known(gone, z));
-                let smaller = if k.dx < g.dx || (k.dx == g.dx && k.wit.is_some()) {
-                    k
-                } else {
-                    g
-                };
-                out.insert(z, smaller);
-            }
-        }
-        out
     }
 
     /// Contracts an edge: the node with the larger name is absorbed by the other.
@@ -756,59 +533,4 @@ pub fn summarize_with(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::flow::{PolyMesh, SessionBuilder};
-
-    fn mesh(tris: &[[[f32; 3]; 3]]) -> PolyMesh {
-        PolyMesh {
-            positions: tris.iter().flatten().copied().collect(),
-            face_sizes: vec![3; tris.len()],
-            indices: (0..3 * tris.len() as u32).collect(),
-        }
-    }
-
-    /// A witness that dies in the merge at a tie: `x` (added by node 2, 1 above `y`, added
-    /// by node 1) is the nearest to `y`; node 3 deletes `x` again, and its box is `x`'s, at
-    /// the same distance 1. Once 2 and 3 merge, only `w` is left of them, farther from `y`:
-    /// the merged edge's `Dx` must not stay 1.
-    #[test]
-    fn a_witness_cancelled_by_the_merge_is_not_kept() {
-        let far = [[20.0, 20.0, 0.0], [21.0, 20.0, 0.0], [20.0, 21.0, 0.0]];
-        let y = [[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]];
-        let x = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
-        let w = [[5.0, 0.0, 0.0], [6.0, 0.0, 0.0], [5.0, 1.0, 0.0]];
-        let snaps = [
-            mesh(&[far]),
-            mesh(&[far, y]),
-            mesh(&[far, y, x, w]),
-            mesh(&[far, y, w]),
-        ];
-        let mut b = SessionBuilder::new();
-        for (i, m) in snaps.iter().enumerate() {
-            b.push(&format!("{i}.obj"), m, None).expect("valid");
-        }
-        let session = b.finish().expect("session");
-        let graph = DepGraph::build(&session, &mut Control::quiet()).expect("graph");
-        let mut s = Summarizer::new(&session, &graph, Weights::default()).expect("weights");
-        let zx = s.nodes[1].adj[&2];
-        let (dx, wit) = s.exact_dx(1, 2);
-        assert!(wit.is_some());
-        let e = &mut s.edges[zx as usize];
-        (e.dx, e.dx_exact, e.wit) = (dx, true, wit);
-        let boxed = s.nodes[3].bounds.dist2(&s.nodes[1].bounds).sqrt();
-        assert_eq!(boxed, dx, "the tie this test is about");
-        assert!(!s.nodes[3].adj.contains_key(&1));
-        let merge = s.nodes[2].adj[&3];
-        s.contract(merge);
-        let e = s.edges[zx as usize];
-        assert!(e.alive && (e.a, e.b) == (1, 2));
-        let fresh = s.exact_dx(1, 2).0;
-        assert!(fresh > dx, "w is farther from y than x was");
-        if e.dx_exact {
-            assert_eq!(e.dx, fresh);
-        } else {
-            assert!(e.dx <= fresh);
-        }
-    }
-}
+mod tests;
