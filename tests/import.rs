@@ -734,3 +734,98 @@ fn a_synthetic_session_in_binary_ply_reads_as_its_obj_twin() {
         );
     }
 }
+
+/// What the page's helper workers do, natively: snapshots parsed out of order from
+/// separate handles on the archive, handed to a `SessionReader` in order, give the
+/// session `read_session` gives, sidecars and their warnings included.
+#[test]
+fn snapshots_parsed_out_of_order_and_pushed_in_order_give_the_same_session() {
+    use threedflow::io::{parse_snapshot, session_bin, SessionReader};
+    let mut entries: Vec<(String, Vec<u8>)> = Vec::new();
+    let gen = threedflow::synth::Generator::new(threedflow::synth::SynthConfig::mixed(11, 8, 14));
+    let mut broken = false;
+    for (name, mesh, ann) in gen {
+        let mut obj = Vec::new();
+        threedflow::synth::write_obj(&mesh, &mut obj).expect("obj");
+        let stem = name.trim_end_matches(".obj").to_string();
+        entries.push((name, obj));
+        let side = format!("{stem}.json");
+        match ann {
+            // One sidecar is broken: its warning must come through too.
+            _ if !broken => {
+                broken = true;
+                entries.push((side, b"{ not json".to_vec()));
+            }
+            Some(a) => entries.push((
+                side,
+                threedflow::io::sidecar::write_sidecar(&a).into_bytes(),
+            )),
+            None => {}
+        }
+    }
+    let refs: Vec<(&str, &[u8])> = entries
+        .iter()
+        .map(|(n, b)| (n.as_str(), b.as_slice()))
+        .collect();
+    let zip = zip_of(&refs);
+    let mut whole = Source::zip_bytes("s.zip", zip.clone()).expect("zip");
+    let (want, want_import) = read_session(&mut whole, &mut Control::quiet()).expect("session");
+
+    let src = Source::zip_bytes("s.zip", zip.clone()).expect("zip");
+    let mut reader = SessionReader::new(&src).expect("plan");
+    let snaps = reader.snapshots().to_vec();
+    // Two "helpers", each with its own handle, parse every other snapshot, latest first.
+    let mut parsed: Vec<Option<_>> = (0..snaps.len()).map(|_| None).collect();
+    for h in 0..2 {
+        let mut mine = Source::zip_bytes("s.zip", zip.clone()).expect("zip");
+        for k in (h..snaps.len()).step_by(2).rev() {
+            parsed[k] = Some(parse_snapshot(&mut mine, &snaps[k].0, snaps[k].1));
+        }
+    }
+    for p in parsed {
+        reader
+            .push(p.expect("parsed"), &mut Control::quiet())
+            .expect("diffed");
+    }
+    assert!(reader.done());
+    let (got, import) = reader.finish(&mut Control::quiet()).expect("session");
+    assert_eq!(session_bin::encode(&got), session_bin::encode(&want));
+    assert_eq!(import.bytes_read, want_import.bytes_read);
+    assert_eq!(got.snapshots, want.snapshots);
+    assert!(
+        want.snapshots.iter().any(|r| !r.warnings.is_empty()),
+        "the broken sidecar warns"
+    );
+    assert!(
+        want.snapshots.iter().any(|r| r.annotation.is_some()),
+        "sidecars are read"
+    );
+}
+
+/// Counted in the reader, the whole archive's limit refuses the snapshot that passes it,
+/// naming the archive, the entry and the limit.
+#[test]
+fn the_readers_total_limit_refuses_the_snapshot_past_it() {
+    use threedflow::io::{parse_snapshot, SessionReader};
+    let zip = zip_of(&[
+        ("s/1.obj", QUAD.as_bytes()),
+        ("s/2.obj", QUAD_UP.as_bytes()),
+    ]);
+    let mut src = Source::zip_bytes("s.zip", zip).expect("zip");
+    let mut reader = SessionReader::new(&src).expect("plan");
+    reader.limit_total(QUAD.len() as u64 + 10);
+    let snaps = reader.snapshots().to_vec();
+    let first = parse_snapshot(&mut src, &snaps[0].0, snaps[0].1);
+    reader
+        .push(first, &mut Control::quiet())
+        .expect("within the limit");
+    let second = parse_snapshot(&mut src, &snaps[1].0, snaps[1].1);
+    let e = reader
+        .push(second, &mut Control::quiet())
+        .expect_err("past the limit")
+        .to_string();
+    assert!(
+        e.contains("s.zip") && e.contains("s/2.obj") && e.contains("whole archive"),
+        "{e}"
+    );
+}

@@ -90,3 +90,48 @@ both_targets! {
         eprintln!("{line}");
     }
 }
+
+both_targets! {
+    /// Not a check: prints the time of each phase of reading one in-memory session zip
+    /// (inflating, parsing, diffing), one thread, so that wasm32 and native can be
+    /// compared phase by phase (BENCHMARKS.md). Opt-in natively as above.
+    fn read_timing_same_input() {
+        let native_opt_in = cfg!(target_arch = "wasm32") || option_env!("THREEDFLOW_TIMING").is_some();
+        if !native_opt_in {
+            return;
+        }
+        use threedflow::io::{classify, EntryKind, Source};
+        let mut zip = std::io::Cursor::new(Vec::new());
+        let gen = Generator::new(SynthConfig::sculpt(3, 200, 40, 200 * 200 / 20 + 1));
+        threedflow::synth::write_zip(gen, &mut zip).expect("zip");
+        let bytes = zip.into_inner();
+        let now = web_time::Instant::now;
+        let mut src = Source::zip_bytes("timing.zip", bytes).expect("zip");
+        let meshes: Vec<String> = src.entries().iter().filter(|e| matches!(classify(e), EntryKind::Mesh(_))).cloned().collect();
+        let (mut inflate, mut parse, mut diff) = (0.0, 0.0, 0.0);
+        let mut b = threedflow::flow::SessionBuilder::new();
+        let mut inflated = 0usize;
+        for e in &meshes {
+            let t0 = now();
+            let data = src.read(e).expect("entry");
+            let t1 = now();
+            let mesh = threedflow::io::obj::read_obj(e, &data).expect("obj");
+            let t2 = now();
+            b.push(e, &mesh, None).expect("diff");
+            let t3 = now();
+            inflated += data.len();
+            inflate += (t1 - t0).as_secs_f64();
+            parse += (t2 - t1).as_secs_f64();
+            diff += (t3 - t2).as_secs_f64();
+        }
+        let s = b.finish().expect("session");
+        let line = format!(
+            "read timing ({}): {} snapshots, {} MB inflated, {} faces: inflate {:.3} s, parse {:.3} s, diff {:.3} s",
+            if cfg!(target_arch = "wasm32") { "wasm32" } else { "native" },
+            meshes.len(), inflated >> 20, s.num_faces(), inflate, parse, diff);
+        #[cfg(target_arch = "wasm32")]
+        wasm_bindgen_test::console_log!("{}", line);
+        #[cfg(not(target_arch = "wasm32"))]
+        eprintln!("{line}");
+    }
+}

@@ -258,6 +258,8 @@ pub struct Status {
     pub worker_summarize_seconds: Option<f64>,
     /// The worker's read time (s).
     pub worker_read_seconds: Option<f64>,
+    /// Workers that inflated and parsed the session's snapshots (its helpers, or 1).
+    pub worker_readers: Option<usize>,
 }
 
 impl Status {
@@ -339,6 +341,7 @@ mod tests {
             mesh_build_ms: Some(39.0),
             worker_summarize_seconds: Some(0.03),
             worker_read_seconds: Some(0.24),
+            worker_readers: Some(2),
         }
     }
 
@@ -408,6 +411,7 @@ mod tests {
             "meshBuildMs",
             "workerSummarizeSeconds",
             "workerReadSeconds",
+            "workerReaders",
         ];
         let mut got = keys.clone();
         got.sort_unstable();

@@ -13,6 +13,7 @@ pub mod gltf;
 pub mod natural;
 pub mod obj;
 pub mod ply;
+pub mod reader;
 pub mod session_bin;
 pub mod sidecar;
 pub mod stl;
@@ -20,8 +21,9 @@ pub mod summary_json;
 
 pub use archive::{classify, EntryKind, Limits, MeshFormat, Source};
 pub use error::ImportError;
+pub use reader::{parse_snapshot, Parsed, ParsedSnapshot, SessionReader};
 
-use crate::flow::{Control, Phase, PolyMesh, Session, SessionBuilder};
+use crate::flow::{Control, PolyMesh, Session};
 
 /// What reading a source found besides the snapshots.
 #[derive(Clone, Debug, Default, serde::Serialize)]
@@ -51,93 +53,13 @@ pub fn read_mesh(
     }
 }
 
-/// One parsed snapshot: entry, mesh, sidecar, sidecar warning, bytes read.
-type Parsed = Result<
-    (
-        String,
-        PolyMesh,
-        Option<crate::flow::Annotation>,
-        Option<String>,
-        u64,
-    ),
-    ImportError,
->;
-
-/// Reads and parses one snapshot entry and its sidecar; an error names the archive or
-/// folder the entry is in.
-fn parse_entry(source: &mut Source, entry: &str, format: MeshFormat) -> Parsed {
-    parse_entry_inner(source, entry, format).map_err(|e| e.qualified(|n| source.describe(n)))
-}
-
-fn parse_entry_inner(source: &mut Source, entry: &str, format: MeshFormat) -> Parsed {
-    let bytes = source.read(entry)?;
-    let n = bytes.len() as u64;
-    let mesh = read_mesh(source, entry, format, &bytes)?;
-    drop(bytes);
-    let side = archive::sidecar_path(entry);
-    let mut warning = None;
-    let annotation = if source.contains(&side) {
-        let b = source.read(&side)?;
-        match sidecar::read_sidecar(&side, &b) {
-            Ok(a) => Some(a),
-            Err(w) => {
-                warning = Some(w);
-                None
-            }
-        }
-    } else {
-        None
-    };
-    Ok((entry.to_string(), mesh, annotation, warning, n))
-}
-
 /// Reads every snapshot of `source` in natural order and diffs them into a session,
 /// holding at most one parsed snapshot (plus the previous one's face list) at a time.
 pub fn read_session(
     source: &mut Source,
     control: &mut Control<'_>,
 ) -> Result<(Session, ImportSummary), ImportError> {
-    let entries: Vec<String> = source.entries().to_vec();
-    let mut summary = ImportSummary::default();
-    let meshes: Vec<(String, MeshFormat)> = entries
-        .iter()
-        .filter_map(|e| match classify(e) {
-            EntryKind::Mesh(f) => Some((e.clone(), f)),
-            _ => None,
-        })
-        .collect();
-    for e in &entries {
-        match classify(e) {
-            EntryKind::Other => summary.skipped.push(e.clone()),
-            EntryKind::Sidecar => {
-                let has_mesh = meshes.iter().any(|(m, _)| archive::sidecar_path(m) == *e);
-                if !has_mesh {
-                    summary.orphan_sidecars.push(e.clone());
-                }
-            }
-            _ => {}
-        }
-    }
-    if meshes.is_empty() {
-        return Err(ImportError::NoSnapshots {
-            file: source.name().to_string(),
-            skipped: summary.skipped.len() + summary.orphan_sidecars.len(),
-        });
-    }
-    let mut builder = SessionBuilder::new();
-    let total = meshes.len() as u64;
-    let mut bytes_read = 0u64;
-    let mut push =
-        |k: usize, parsed: Parsed, control: &mut Control<'_>| -> Result<(), ImportError> {
-            control.report(Phase::Reading, k as u64, total)?;
-            let (entry, mesh, annotation, warning, n) = parsed?;
-            bytes_read += n;
-            builder.push(&entry, &mesh, annotation)?;
-            if let Some(w) = warning {
-                builder.warn_last(w);
-            }
-            Ok(())
-        };
+    let mut reader = SessionReader::new(source)?;
     #[cfg(not(target_arch = "wasm32"))]
     {
         // Inflate and parse on other threads while this one diffs: two at once, each on
@@ -145,6 +67,7 @@ pub fn read_session(
         // be opened twice (a zip file, a folder); else one. This thread takes them back
         // in order.
         let mut second = source.second_handle();
+        let meshes = reader.snapshots().to_vec();
         std::thread::scope(|scope| -> Result<(), ImportError> {
             let mut handles: Vec<&mut Source> = vec![&mut *source];
             if let Some(s) = second.as_mut() {
@@ -158,7 +81,7 @@ pub fn read_session(
                 rxs.push(rx);
                 scope.spawn(move || {
                     for (entry, format) in meshes.iter().skip(t).step_by(n) {
-                        let r = parse_entry(src, entry, *format);
+                        let r = parse_snapshot(src, entry, *format);
                         let stop = r.is_err();
                         if tx.send(r).is_err() || stop {
                             return;
@@ -166,29 +89,21 @@ pub fn read_session(
                     }
                 });
             }
-            for k in 0..meshes.len() {
+            while !reader.done() {
                 // A thread that stopped on an error sent it last: it arrives in order.
-                let Ok(parsed) = rxs[k % n].recv() else {
+                let Ok(parsed) = rxs[reader.next() % n].recv() else {
                     break;
                 };
-                push(k, parsed, control)?;
+                reader.push(parsed, control)?;
             }
             Ok(())
         })?;
     }
     #[cfg(target_arch = "wasm32")]
-    for (k, (entry, format)) in meshes.iter().enumerate() {
-        let parsed = parse_entry(source, entry, *format);
-        push(k, parsed, control)?;
+    while !reader.done() {
+        let (entry, format) = reader.snapshots()[reader.next()].clone();
+        let parsed = parse_snapshot(source, &entry, format);
+        reader.push(parsed, control)?;
     }
-    control.report(Phase::Reading, total, total)?;
-    summary.bytes_read = bytes_read;
-    let session = builder.finish()?;
-    if session.num_faces() == 0 {
-        return Err(ImportError::NoFaces {
-            file: source.name().to_string(),
-            snapshots: session.num_deltas(),
-        });
-    }
-    Ok((session, summary))
+    reader.finish(control)
 }

@@ -19,38 +19,65 @@ pub fn read_obj(entry: &str, bytes: &[u8]) -> Result<PolyMesh, ImportError> {
     }
 }
 
-fn split_ws(line: &[u8]) -> impl Iterator<Item = &[u8]> {
-    line.split(|&c| c == b' ' || c == b'\t' || c == b'\r')
-        .filter(|t| !t.is_empty())
+/// The tokens of one line: runs of bytes between spaces, tabs and carriage returns.
+struct Tokens<'a> {
+    line: &'a [u8],
 }
 
-/// Exact powers of ten in f32 (10^10 is the largest that is exact).
-const POW10: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+impl<'a> Iterator for Tokens<'a> {
+    type Item = &'a [u8];
+    fn next(&mut self) -> Option<&'a [u8]> {
+        let is_sep = |c: u8| c == b' ' || c == b'\t' || c == b'\r';
+        let start = self.line.iter().position(|&c| !is_sep(c))?;
+        let rest = &self.line[start..];
+        let len = rest.iter().position(|&c| is_sep(c)).unwrap_or(rest.len());
+        self.line = &rest[len..];
+        Some(&rest[..len])
+    }
+}
 
-/// Parses a decimal as f32, bit-identical to `str::parse::<f32>`. Plain decimals whose
-/// digits fit in 24 bits with at most 10 fraction digits (what exporters write, e.g.
-/// `-1.364790`) take Clinger's fast path: the integer and the power of ten are both exact
-/// in f32, so one division rounds correctly. Everything else goes to the standard parser.
+fn split_ws(line: &[u8]) -> Tokens<'_> {
+    Tokens { line }
+}
+
+/// Exact powers of ten in f64 (10^22 is the largest that is exact).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Parses a decimal as f32, bit-identical to `str::parse::<f32>`. Plain decimals with at
+/// most 15 significant digits and 22 fraction digits (what exporters write: `-1.364790`,
+/// or the shortest round trip `0.123456789`) take Clinger's fast path in f64: the integer
+/// and the power of ten are both exact in f64, so one division gives `q`, the f64 nearest
+/// the decimal `x`. Rounding `q` to f32 gives the f32 nearest `x` unless `q` is exactly
+/// halfway between two f32s: an f32 midpoint strictly between `x` and `q` would be an f64
+/// nearer `x` than `q` is. That case, f32 subnormals and everything else go to the
+/// standard parser.
 fn parse_f32(t: &[u8]) -> Option<f32> {
     let (neg, body) = match t.first()? {
         b'-' => (true, &t[1..]),
         b'+' => (false, &t[1..]),
         _ => (false, t),
     };
-    let mut m: u32 = 0;
+    let mut m: u64 = 0;
     let mut frac = 0usize;
     let mut dot = false;
-    let mut digits = 0usize;
+    let mut seen_digit = false;
+    let mut significant = 0usize;
     let mut fast = !body.is_empty();
     for &c in body {
         match c {
             b'0'..=b'9' => {
-                m = m.wrapping_mul(10).wrapping_add((c - b'0') as u32);
-                digits += 1;
+                seen_digit = true;
+                m = m * 10 + (c - b'0') as u64;
+                if m != 0 {
+                    significant += 1;
+                }
                 if dot {
                     frac += 1;
                 }
-                if digits > 8 {
+                if significant > 15 || frac > 22 {
                     fast = false;
                     break;
                 }
@@ -62,9 +89,13 @@ fn parse_f32(t: &[u8]) -> Option<f32> {
             }
         }
     }
-    if fast && digits > 0 && m < (1 << 24) && frac <= 10 {
-        let v = m as f32 / POW10[frac];
-        return Some(if neg { -v } else { v });
+    if fast && seen_digit {
+        let q = m as f64 / POW10[frac];
+        let halfway = q.to_bits() & ((1 << 29) - 1) == 1 << 28;
+        if !halfway && (q == 0.0 || q >= f32::MIN_POSITIVE as f64) {
+            let v = q as f32;
+            return Some(if neg { -v } else { v });
+        }
     }
     let v: f32 = std::str::from_utf8(t).ok()?.parse().ok()?;
     v.is_finite().then_some(v)
@@ -96,7 +127,16 @@ pub fn read_obj_fast(bytes: &[u8]) -> Option<PolyMesh> {
     let mut corner: Vec<u32> = Vec::with_capacity(16);
     // Positive indices may refer forward; they are checked once all vertices are known.
     let mut max_index = 0u32;
-    for raw in bytes.split(|&c| c == b'\n') {
+    let mut rest = bytes;
+    while !rest.is_empty() {
+        let raw = match memchr::memchr(b'\n', rest) {
+            Some(k) => {
+                let line = &rest[..k];
+                rest = &rest[k + 1..];
+                line
+            }
+            None => std::mem::take(&mut rest),
+        };
         let line = match raw.iter().position(|&c| c != b' ' && c != b'\t') {
             Some(k) => &raw[k..],
             None => continue,
@@ -355,5 +395,56 @@ mod tests {
         }
         assert_eq!(parse_f32(b"inf"), None);
         assert_eq!(parse_f32(b"x"), None);
+    }
+
+    /// Strings that must agree with `str::parse` to the bit: each f32's shortest round
+    /// trip and its 9-digit form (what `{}` and `%.9g` write), 10–17 digit decimals that
+    /// need rounding, and exact f32 midpoints (the one case the f64 path must leave).
+    #[test]
+    fn long_decimals_parse_bit_exact() {
+        let check = |s: &str| {
+            let want: f32 = s.parse().expect("valid");
+            assert_eq!(
+                parse_f32(s.as_bytes()).map(f32::to_bits),
+                Some(want.to_bits()),
+                "{s}"
+            );
+        };
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        for _ in 0..200_000 {
+            let bits = next() as u32;
+            let f = f32::from_bits(bits & 0xbfff_ffff); // |f| < 2: no infinities or NaNs
+            if !f.is_finite() {
+                continue;
+            }
+            check(&format!("{f}"));
+            check(&format!("{f:.9}"));
+            let digits = next() % 100_000_000_000_000_000;
+            let frac = (next() % 18) as usize;
+            let s = format!("{digits:018}");
+            check(&format!("{}.{}", &s[..18 - frac], &s[18 - frac..]));
+            // An exact midpoint between two f32s, written out in full: for integers
+            // from 2^24 to 2^49 it has at most 15 digits, so the f64 path sees it.
+            let big = f32::from_bits(0x4b80_0000 + (next() as u32 % 0x0c80_0000));
+            let mid = (big as f64 + f32::from_bits(big.to_bits() + 1) as f64) / 2.0;
+            check(&format!("{mid}"));
+            check(&format!(
+                "{g}",
+                g = (f as f64 + f32::from_bits(f.to_bits() + 1) as f64) / 2.0
+            ));
+        }
+        for s in [
+            "16777217",
+            "0.000000000000000000001",
+            "1.00000005960464477539",
+        ] {
+            check(s);
+        }
     }
 }

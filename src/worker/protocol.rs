@@ -123,6 +123,10 @@ pub struct SessionInfo {
     pub skipped: Vec<String>,
     /// Seconds spent reading and diffing.
     pub seconds: f64,
+    /// Workers that inflated and parsed the snapshots: the worker itself (1), or its
+    /// helpers (0 for a bundle).
+    #[serde(default)]
+    pub readers: usize,
     /// Opened from a `.3dflow` bundle: the view it was saved at (a deep link's fragment,
     /// maybe empty); its summary follows as it was saved.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -332,6 +336,7 @@ mod tests {
                     snapshots: 25,
                     skipped: vec!["notes.txt".into()],
                     seconds: 0.25,
+                    readers: 2,
                     bundle_view: None,
                 },
             },
@@ -340,6 +345,7 @@ mod tests {
                     snapshots: 25,
                     skipped: vec![],
                     seconds: 0.0,
+                    readers: 0,
                     bundle_view: Some("level=5".into()),
                 },
             },

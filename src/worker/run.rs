@@ -5,17 +5,19 @@
 
 use super::blob::BlobReader;
 use super::budget::{check_entries, over_budget, MEMORY_BUDGET};
+use super::helpers::{self, Steps as _};
 use super::protocol::{SessionInfo, ToPage, ToWorker};
 use super::wire::{self, memory_bytes};
 use crate::flow::{Control, CostKind, Session, Summary, Weights};
 use crate::io::gif::GifWriter;
-use crate::io::{bundle, read_session, session_bin, summary_json, Source};
+use crate::io::{bundle, read_session, session_bin, summary_json, ImportSummary, Limits};
+use crate::io::{SessionReader, Source};
 use std::cell::Cell;
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, Ordering};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
-use web_sys::{DedicatedWorkerGlobalScope, MessageEvent};
+use web_sys::{Blob, DedicatedWorkerGlobalScope, MessageEvent};
 
 thread_local! {
     /// The session read last, and the file it came from.
@@ -107,31 +109,110 @@ fn summarize_and_post(session: &Session, weights: Weights, cost: CostKind, file:
     }
 }
 
-/// Reads `source`, posts the session and then its summary, and keeps the session.
-fn read_and_summarize(mut source: Source, weights: Weights, cost: CostKind) {
+/// Reads `source`, posts the session and then its summary, and keeps the session. A zip
+/// given as a blob is inflated and parsed on helper workers where they can be started
+/// (`helpers`), else here.
+fn read_and_summarize(mut source: Source, blob: Option<Blob>, weights: Weights, cost: CostKind) {
+    helpers::abandon();
     if let Err(e) = check_entries(&mut source, MEMORY_BUDGET) {
         return post_error(e);
     }
     let file = source.name().to_string();
-    let budget = Budget::default();
     let t0 = js_sys::Date::now();
-    let mut ctl = control(&budget);
+    if let Some(blob) = blob {
+        let reader = match SessionReader::new(&source) {
+            Ok(r) => r,
+            Err(e) => return post_error(e.to_string()),
+        };
+        drop(source);
+        let steps = Box::new(ReadSteps {
+            budget: Budget::default(),
+            file: file.clone(),
+        });
+        let (name, again) = (file.clone(), blob.clone());
+        let on_end: helpers::OnEnd = Box::new(move |ended| match ended {
+            helpers::Ended::Read(read, readers) => {
+                after_read(&name, t0, *read, readers, weights, cost)
+            }
+            helpers::Ended::Alone => match BlobReader::new(again)
+                .and_then(|r| Source::zip(&name, Box::new(r)).map_err(|e| e.to_string()))
+            {
+                Ok(source) => read_alone(source, t0, weights, cost),
+                Err(e) => post_error(e),
+            },
+        });
+        let limit = Limits::default().total_bytes;
+        if let Err(e) = helpers::start(&file, blob.clone(), reader, limit, steps, on_end) {
+            web_sys::console::warn_1(&JsValue::from_str(&format!(
+                "no helper workers ({e}): reading in one worker"
+            )));
+            helpers::abandon();
+            match BlobReader::new(blob)
+                .and_then(|r| Source::zip(&file, Box::new(r)).map_err(|e| e.to_string()))
+            {
+                Ok(source) => read_alone(source, t0, weights, cost),
+                Err(e) => post_error(e),
+            }
+        }
+        return;
+    }
+    read_alone(source, t0, weights, cost);
+}
+
+/// Reads `source` in this worker alone.
+fn read_alone(mut source: Source, t0: f64, weights: Weights, cost: CostKind) {
+    let file = source.name().to_string();
+    let steps = ReadSteps {
+        budget: Budget::default(),
+        file: file.clone(),
+    };
+    let mut ctl = steps.control();
     let read = read_session(&mut source, &mut ctl);
     drop(ctl);
+    drop(source);
+    let read = read.map_err(|e| steps.message(e.to_string()));
+    after_read(&file, t0, read, 1, weights, cost);
+}
+
+/// The read's control and messages: progress at most every 50 ms, stopped past the
+/// memory budget.
+struct ReadSteps {
+    budget: Budget,
+    file: String,
+}
+
+impl helpers::Steps for ReadSteps {
+    fn control(&self) -> Control<'_> {
+        control(&self.budget)
+    }
+    fn message(&self, e: String) -> String {
+        job_error(&self.file, e, &self.budget)
+    }
+}
+
+/// Posts the session read (or why it could not be) and then its summary, and keeps it.
+fn after_read(
+    file: &str,
+    t0: f64,
+    read: Result<(Session, ImportSummary), String>,
+    readers: usize,
+    weights: Weights,
+    cost: CostKind,
+) {
     let (session, import) = match read {
         Ok(r) => r,
-        Err(e) => return post_error(job_error(&file, e, &budget)),
+        Err(e) => return post_error(e),
     };
-    drop(source);
     let info = SessionInfo {
         snapshots: session.num_deltas(),
         skipped: import.skipped,
         seconds: (js_sys::Date::now() - t0) / 1000.0,
+        readers,
         bundle_view: None,
     };
     post(&ToPage::Session { info }, &[&session_bin::encode(&session)]);
-    summarize_and_post(&session, weights, cost, &file);
-    SESSION.with(|s| *s.borrow_mut() = Some((file, session)));
+    summarize_and_post(&session, weights, cost, file);
+    SESSION.with(|s| *s.borrow_mut() = Some((file.to_string(), session)));
 }
 
 /// The most a bundle's data may inflate to in the worker: with the session built from
@@ -149,6 +230,7 @@ fn open_bundle(name: &str, bytes: &[u8]) {
         snapshots: b.session.num_deltas(),
         skipped: Vec::new(),
         seconds: (js_sys::Date::now() - t0) / 1000.0,
+        readers: 0,
         bundle_view: Some(b.header.view.clone()),
     };
     post(
@@ -173,7 +255,7 @@ fn archive_source(
     blobs: &mut Vec<web_sys::Blob>,
 ) -> Result<ArchiveInput, String> {
     if let Some(blob) = blobs.pop() {
-        let mut r = BlobReader::new(blob)?;
+        let mut r = BlobReader::new(blob.clone())?;
         let mut head = [0u8; 8];
         let n = std::io::Read::read(&mut r, &mut head).map_err(|e| format!("{name}: {e}"))?;
         std::io::Seek::seek(&mut r, std::io::SeekFrom::Start(0))
@@ -186,7 +268,7 @@ fn archive_source(
                 .map_err(|e| format!("{name}: {e}"));
         }
         return Source::zip(name, Box::new(r))
-            .map(ArchiveInput::Zip)
+            .map(|s| ArchiveInput::Zip(s, Some(blob.clone())))
             .map_err(|e| e.to_string());
     }
     let bytes = buffers.pop().unwrap_or_default();
@@ -194,13 +276,14 @@ fn archive_source(
         return Ok(ArchiveInput::Bundle(bytes));
     }
     Source::zip_bytes(name, bytes)
-        .map(ArchiveInput::Zip)
+        .map(|s| ArchiveInput::Zip(s, None))
         .map_err(|e| e.to_string())
 }
 
 /// What one opened file turned out to be.
 enum ArchiveInput {
-    Zip(Source),
+    /// A zip, and the blob it is read from (when it is one).
+    Zip(Source, Option<Blob>),
     Bundle(Vec<u8>),
 }
 
@@ -221,7 +304,7 @@ fn handle(data: JsValue) {
     match msg {
         ToWorker::Open { name, .. } => match archive_source(&name, &mut buffers, &mut blobs) {
             Ok(ArchiveInput::Bundle(bytes)) => open_bundle(&name, &bytes),
-            Ok(ArchiveInput::Zip(source)) => read_and_summarize(source, weights, cost),
+            Ok(ArchiveInput::Zip(source, blob)) => read_and_summarize(source, blob, weights, cost),
             Err(e) => post_error(e),
         },
         ToWorker::Files { name, names, .. } => {
@@ -234,7 +317,7 @@ fn handle(data: JsValue) {
                 }
             }
             let files = names.into_iter().zip(contents).collect();
-            read_and_summarize(Source::files(&name, files), weights, cost);
+            read_and_summarize(Source::files(&name, files), None, weights, cost);
         }
         // A fresh worker (after a cancel) takes over the page's session.
         ToWorker::Adopt => match session_bin::decode(&buffers.pop().unwrap_or_default()) {
@@ -319,6 +402,9 @@ fn handle(data: JsValue) {
 /// Installs the message handler and says "ready".
 pub fn start() {
     console_error_panic_hook::set_once();
+    if helpers::is_helper() {
+        return helpers::serve();
+    }
     let on_message =
         Closure::<dyn FnMut(MessageEvent)>::new(move |ev: MessageEvent| handle(ev.data()));
     scope().set_onmessage(Some(on_message.as_ref().unchecked_ref()));

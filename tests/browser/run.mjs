@@ -407,9 +407,12 @@ await test("dropping a zip, then several snapshot files, opens them; a drag show
     const quad = (z) => `v 0 0 0\nv 1 0 0\nv 1 1 ${z}\nv 0 1 0\nf 1 2 3 4\n`;
     let s = await afterJob(page, () => dropFiles(page, [{ name: "b/10.obj", text: quad(0.5) }, { name: "b/9.obj", text: quad(0) }]), ["ready"], 30000);
     assert(s.snapshots === 2 && s.levels === 2, `two dropped files make a 2-snapshot session: ${JSON.stringify(s)}`);
+    assert(s.workerReaders === 1, `loose files are read by the worker alone: ${s.workerReaders}`);
     // A zip.
     s = await afterJob(page, () => dropFiles(page, [{ name: "dropped.zip", url: "static/demo.zip" }]), ["ready"], 60000);
     assert(s.snapshots === 25, `the dropped zip opened: ${JSON.stringify(s)}`);
+    // A zip is inflated and parsed by the worker's helpers, at least two.
+    assert(s.workerReaders >= 2, `the zip was read by helper workers: ${s.workerReaders}`);
   } finally { await browser.close(); }
 });
 
@@ -1687,7 +1690,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const during = long.filter(([t]) => t < summaryAt).map(([, d]) => d);
         const after = long.filter(([t]) => t >= summaryAt).map(([, d]) => d);
         if (s.state === "error") console.log(`     ${how}: error after ${t.toFixed(1)} s: ${s.error}`);
-        else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(1)} s, summarize ${s.workerSummarizeSeconds.toFixed(1)} s); ${s.snapshots} snapshots`);
+        else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(1)} s with ${s.workerReaders} reading, summarize ${s.workerSummarizeSeconds.toFixed(1)} s); ${s.snapshots} snapshots`);
         const wasm = s.memory ? `page ${mib(s.memory.page)}, worker ${mib(s.memory.worker)}` : "not reported";
         console.log(`       wasm memory: ${wasm}; Chromium at peak: ${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)} (before opening: RSS ${mib(idle.rss)}, PSS ${mib(idle.pss)})`);
         const say = (l) => `${l.length}${l.length ? `, longest ${Math.max(...l).toFixed(0)} ms` : ""}`;

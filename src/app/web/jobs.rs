@@ -176,6 +176,7 @@ impl ThreeFlowApp {
                 match session_bin::decode(buffers.first().map_or(&[][..], |b| b.as_slice())) {
                     Ok(session) => {
                         self.read_seconds = Some(info.seconds);
+                        self.readers = Some(info.readers);
                         let name = session
                             .snapshots
                             .first()

@@ -235,6 +235,7 @@ impl ThreeFlowApp {
             mesh_build_ms: self.mesh_build_ms,
             worker_summarize_seconds: self.worker_seconds,
             worker_read_seconds: self.read_seconds,
+            worker_readers: self.readers,
         }
     }
 

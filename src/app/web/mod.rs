@@ -225,6 +225,7 @@ pub struct ThreeFlowApp {
     dimmed_steps: usize,
     worker_seconds: Option<f64>,
     read_seconds: Option<f64>,
+    readers: Option<usize>,
     /// Where the timeline and its rows were drawn.
     timeline: panels::timeline::Drawn,
     /// Named controls reported by `layout()` (e.g. "settingsButton", "nextStep").
@@ -375,6 +376,7 @@ impl ThreeFlowApp {
             dimmed_steps: 0,
             worker_seconds: None,
             read_seconds: None,
+            readers: None,
             timeline: Default::default(),
             controls: Vec::new(),
             timeline_memory: Default::default(),

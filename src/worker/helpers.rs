@@ -1,0 +1,355 @@
+//! A zip read on several workers (wasm32): the reading worker starts helper workers (the
+//! same script, started under [`HELPER_NAME`]), each inflating and parsing every n-th
+//! snapshot from the same file, at most [`AHEAD`] at a time; the reading worker diffs what
+//! comes back in natural order, between messages. A helper that cannot start makes the
+//! reading worker read alone, as before; one that fails later stops the read with its
+//! reason. A cancel terminates the reading worker, and its helpers with it.
+
+use super::blob::BlobReader;
+use super::helper_protocol::{parsed_message, parsed_snapshot, FromHelper, ToHelper};
+use super::wire;
+use crate::flow::{Control, Session};
+use crate::io::{classify, parse_snapshot, EntryKind, ImportSummary, ParsedSnapshot};
+use crate::io::{SessionReader, Source};
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
+use web_sys::{Blob, DedicatedWorkerGlobalScope, ErrorEvent, MessageEvent, Worker};
+
+/// The name a helper worker is started under: how it knows it is one.
+pub const HELPER_NAME: &str = "threedflow-helper";
+
+/// How many snapshots each helper is asked for ahead of the one being diffed: enough to
+/// keep it busy, few enough that parsed snapshots do not pile up.
+const AHEAD: usize = 2;
+
+fn scope() -> DedicatedWorkerGlobalScope {
+    js_sys::global().unchecked_into()
+}
+
+/// True in a worker started as a helper.
+pub fn is_helper() -> bool {
+    scope().name() == HELPER_NAME
+}
+
+// The helper's side.
+
+thread_local! {
+    /// The zip a helper reads from, or why it could not be opened.
+    static OPENED: RefCell<Option<Result<Source, String>>> = const { RefCell::new(None) };
+    /// The read in progress in the reading worker.
+    static READ: RefCell<Option<Parallel>> = const { RefCell::new(None) };
+}
+
+fn post_to_reader(msg: &FromHelper, buffers: &[&[u8]]) {
+    let (v, transfer) = wire::envelope(msg, buffers);
+    if let Err(e) = scope().post_message_with_transfer(&v, &transfer) {
+        web_sys::console::error_2(&JsValue::from_str("helper: postMessage failed"), &e);
+    }
+}
+
+fn parse_one(index: usize, entry: &str) -> Result<ParsedSnapshot, String> {
+    let EntryKind::Mesh(format) = classify(entry) else {
+        return Err(format!("{entry}: not a snapshot; reload the page"));
+    };
+    OPENED.with(|o| match &mut *o.borrow_mut() {
+        Some(Ok(source)) => parse_snapshot(source, entry, format).map_err(|e| e.to_string()),
+        Some(Err(e)) => Err(e.clone()),
+        None => Err(format!(
+            "snapshot {index}: the helper was given no file; reload the page"
+        )),
+    })
+}
+
+fn serve_message(data: JsValue) {
+    match wire::open::<ToHelper>(&data, "the reading worker") {
+        Ok((ToHelper::Open { name }, _, mut blobs)) => {
+            let opened = match blobs.pop() {
+                Some(blob) => BlobReader::new(blob)
+                    .and_then(|r| Source::zip(&name, Box::new(r)).map_err(|e| e.to_string())),
+                None => Err(format!(
+                    "{name}: the helper was given no file; reload the page"
+                )),
+            };
+            OPENED.with(|o| *o.borrow_mut() = Some(opened));
+        }
+        Ok((ToHelper::Parse { index, entry }, _, _)) => match parse_one(index, &entry) {
+            Ok(p) => {
+                let (msg, buffers) = parsed_message(index, &p);
+                post_to_reader(&msg, &buffers);
+            }
+            Err(message) => post_to_reader(&FromHelper::Failed { index, message }, &[]),
+        },
+        Err(message) => post_to_reader(
+            &FromHelper::Failed {
+                index: usize::MAX,
+                message,
+            },
+            &[],
+        ),
+    }
+}
+
+/// A helper's message loop: it says it is ready, then answers each request.
+pub fn serve() {
+    let on_message =
+        Closure::<dyn FnMut(MessageEvent)>::new(move |ev: MessageEvent| serve_message(ev.data()));
+    scope().set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+    on_message.forget();
+    post_to_reader(&FromHelper::Ready, &[]);
+}
+
+// The reading worker's side.
+
+/// How a parallel read ended.
+pub enum Ended {
+    /// Every snapshot diffed: the session (or why not), and how many helpers read.
+    Read(Box<ReadResult>, usize),
+    /// A helper could not start before any work was done: read alone instead.
+    Alone,
+}
+
+/// How one event of the read ended it, if it did.
+enum Outcome {
+    Read(Box<ReadResult>),
+    Alone,
+}
+
+impl Outcome {
+    fn read(r: ReadResult) -> Outcome {
+        Outcome::Read(Box::new(r))
+    }
+}
+
+/// A session read (and what reading found besides), or why it could not be.
+pub type ReadResult = Result<(Session, ImportSummary), String>;
+
+/// What the reading worker does with the end of a read.
+pub type OnEnd = Box<dyn FnOnce(Ended)>;
+
+/// Makes the control for one step of the read, and turns an engine error into the
+/// message the page shows (the memory budget's, when that is what stopped it).
+pub trait Steps {
+    /// A control reporting progress (and stopping past the budget).
+    fn control(&self) -> Control<'_>;
+    /// The message for an error of the read.
+    fn message(&self, e: String) -> String;
+}
+
+struct Helper {
+    worker: Worker,
+    ready: bool,
+    /// The next snapshot to ask this helper for (it parses `k`, `k + n`, …).
+    next: usize,
+    /// How many it has been asked for and not yet answered.
+    asked: usize,
+    _on_message: Closure<dyn FnMut(MessageEvent)>,
+    _on_error: Closure<dyn FnMut(ErrorEvent)>,
+}
+
+struct Parallel {
+    reader: SessionReader,
+    file: String,
+    blob: Blob,
+    helpers: Vec<Helper>,
+    /// Snapshots back from the helpers, not yet diffed (what comes next in order waits
+    /// for the one before it).
+    pending: BTreeMap<usize, Result<ParsedSnapshot, String>>,
+    steps: Box<dyn Steps>,
+    on_end: Option<OnEnd>,
+}
+
+/// How many helpers: one core for each, one left for the page, at least two (the
+/// reading worker's own time goes to diffing) and at most four.
+fn helper_count() -> usize {
+    let cores = scope().navigator().hardware_concurrency() as usize;
+    cores.saturating_sub(1).clamp(2, 4)
+}
+
+/// Starts reading `blob` (already opened as `reader`'s source) on helpers. `Err` when
+/// no helper could be made: the caller reads alone.
+pub fn start(
+    file: &str,
+    blob: Blob,
+    mut reader: SessionReader,
+    total_limit: u64,
+    steps: Box<dyn Steps>,
+    on_end: OnEnd,
+) -> Result<(), String> {
+    abandon();
+    // Each helper counts only what it inflates: the whole archive's limit is kept here.
+    reader.limit_total(total_limit);
+    let href = scope().location().href();
+    let n = helper_count().min(reader.snapshots().len());
+    let mut helpers = Vec::with_capacity(n);
+    for i in 0..n {
+        let opts = web_sys::WorkerOptions::new();
+        opts.set_name(HELPER_NAME);
+        let worker = Worker::new_with_options(&href, &opts).map_err(|e| format!("{e:?}"))?;
+        let on_message = Closure::<dyn FnMut(MessageEvent)>::new(move |ev: MessageEvent| {
+            step(|p| p.on_message(i, ev.data()))
+        });
+        let on_error = Closure::<dyn FnMut(ErrorEvent)>::new(move |ev: ErrorEvent| {
+            ev.prevent_default();
+            step(|p| p.on_error(i, ev.message()))
+        });
+        worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+        worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
+        helpers.push(Helper {
+            worker,
+            ready: false,
+            next: i,
+            asked: 0,
+            _on_message: on_message,
+            _on_error: on_error,
+        });
+    }
+    let p = Parallel {
+        reader,
+        file: file.to_string(),
+        blob,
+        helpers,
+        pending: BTreeMap::new(),
+        steps,
+        on_end: Some(on_end),
+    };
+    READ.with(|r| *r.borrow_mut() = Some(p));
+    Ok(())
+}
+
+/// Stops a read in progress, if any (a new file was opened): its helpers are terminated.
+pub fn abandon() {
+    if let Some(p) = READ.with(|r| r.borrow_mut().take()) {
+        p.stop();
+    }
+}
+
+/// Runs one event of the read; once it has ended, the read is taken down and its end
+/// handed over (outside the borrow: the handler posts and summarizes).
+fn step(f: impl FnOnce(&mut Parallel) -> Option<Outcome>) {
+    let ended = READ.with(|r| {
+        let mut r = r.borrow_mut();
+        let p = r.as_mut()?;
+        let n = p.helpers.len();
+        f(p).map(|o| match o {
+            Outcome::Read(read) => Ended::Read(read, n),
+            Outcome::Alone => Ended::Alone,
+        })
+    });
+    if let Some(ended) = ended {
+        if let Some(mut p) = READ.with(|r| r.borrow_mut().take()) {
+            let on_end = p.on_end.take();
+            p.stop();
+            if let Some(on_end) = on_end {
+                on_end(ended);
+            }
+        }
+    }
+}
+
+impl Parallel {
+    fn stop(&self) {
+        for h in &self.helpers {
+            h.worker.terminate();
+        }
+    }
+
+    fn on_error(&mut self, i: usize, message: String) -> Option<Outcome> {
+        if !self.helpers[i].ready && self.reader.next() == 0 {
+            return Some(Outcome::Alone);
+        }
+        Some(Outcome::read(Err(format!(
+            "{}: reading stopped, a helper worker failed ({message}); reload the page and \
+             open the file again",
+            self.file
+        ))))
+    }
+
+    fn on_message(&mut self, i: usize, data: JsValue) -> Option<Outcome> {
+        let (msg, buffers, _) = match wire::open::<FromHelper>(&data, "a helper worker") {
+            Ok(m) => m,
+            Err(e) => return Some(Outcome::read(Err(e))),
+        };
+        match msg {
+            FromHelper::Ready => {
+                let h = &mut self.helpers[i];
+                h.ready = true;
+                let open = ToHelper::Open {
+                    name: self.file.clone(),
+                };
+                let (v, transfer) =
+                    wire::envelope_with_blobs(&open, &[], std::slice::from_ref(&self.blob));
+                if let Err(e) = h.worker.post_message_with_transfer(&v, &transfer) {
+                    return Some(Outcome::read(Err(format!("{}: {e:?}", self.file))));
+                }
+            }
+            FromHelper::Failed { index, message } => {
+                self.helpers[i].asked = self.helpers[i].asked.saturating_sub(1);
+                if index == usize::MAX {
+                    return Some(Outcome::read(Err(message)));
+                }
+                self.pending.insert(index, Err(message));
+            }
+            msg @ FromHelper::Parsed { .. } => {
+                self.helpers[i].asked = self.helpers[i].asked.saturating_sub(1);
+                match parsed_snapshot(msg, buffers) {
+                    Some(Ok((index, p))) => {
+                        self.pending.insert(index, Ok(p));
+                    }
+                    Some(Err(e)) => return Some(Outcome::read(Err(e))),
+                    None => {}
+                }
+            }
+        }
+        if let Some(end) = self.diff_what_is_in() {
+            return Some(end);
+        }
+        self.ask();
+        None
+    }
+
+    /// Diffs every snapshot that is next in order and back; the end once all are in or
+    /// one failed.
+    fn diff_what_is_in(&mut self) -> Option<Outcome> {
+        while let Some(parsed) = self.pending.remove(&self.reader.next()) {
+            let p = match parsed {
+                Ok(p) => p,
+                Err(message) => return Some(Outcome::read(Err(message))),
+            };
+            let mut ctl = self.steps.control();
+            let pushed = self.reader.push(Ok(p), &mut ctl);
+            drop(ctl);
+            if let Err(e) = pushed {
+                return Some(Outcome::read(Err(self.steps.message(e.to_string()))));
+            }
+        }
+        if !self.reader.done() {
+            return None;
+        }
+        let mut ctl = self.steps.control();
+        let read = self.reader.finish(&mut ctl).map_err(|e| e.to_string());
+        drop(ctl);
+        Some(Outcome::read(read.map_err(|e| self.steps.message(e))))
+    }
+
+    /// Keeps every ready helper [`AHEAD`] snapshots ahead.
+    fn ask(&mut self) {
+        let n = self.helpers.len();
+        let total = self.reader.snapshots().len();
+        for h in self.helpers.iter_mut().filter(|h| h.ready) {
+            while h.asked < AHEAD && h.next < total {
+                let msg = ToHelper::Parse {
+                    index: h.next,
+                    entry: self.reader.snapshots()[h.next].0.clone(),
+                };
+                let (v, transfer) = wire::envelope(&msg, &[]);
+                if h.worker.post_message_with_transfer(&v, &transfer).is_err() {
+                    break;
+                }
+                h.next += n;
+                h.asked += 1;
+            }
+        }
+    }
+}
