@@ -76,14 +76,27 @@ both_targets! {
         }
         let s = b.finish().expect("session");
         let mut best = f64::INFINITY;
+        // The best run's time until the contraction's first report: the dependency graph.
+        let mut graph = 0.0;
         for _ in 0..3 {
             let t0 = web_time::Instant::now();
-            let sum = Summary::compute(&s, Weights::default(), &mut Control::quiet()).expect("summary");
-            best = best.min(t0.elapsed().as_secs_f64());
+            let mut graph_done = None;
+            let mut ctl = Control::new(|p| {
+                if p.phase == threedflow::flow::Phase::Summarizing && graph_done.is_none() {
+                    graph_done = Some(t0.elapsed().as_secs_f64());
+                }
+            }, None);
+            let sum = Summary::compute(&s, Weights::default(), &mut ctl).expect("summary");
+            drop(ctl);
+            let t = t0.elapsed().as_secs_f64();
+            if t < best {
+                best = t;
+                graph = graph_done.unwrap_or(0.0);
+            }
             assert_eq!(sum.merges.len(), 800);
         }
-        let line = format!("engine timing ({}): {} deltas, summarize best of 3: {:.3} s",
-            if cfg!(target_arch = "wasm32") { "wasm32" } else { "native" }, s.num_deltas(), best);
+        let line = format!("engine timing ({}): {} deltas, summarize best of 3: {:.3} s (of which the dependency graph {:.3} s)",
+            if cfg!(target_arch = "wasm32") { "wasm32" } else { "native" }, s.num_deltas(), best, graph);
         #[cfg(target_arch = "wasm32")]
         wasm_bindgen_test::console_log!("{}", line);
         #[cfg(not(target_arch = "wasm32"))]

@@ -56,6 +56,13 @@ fn bits(p: [f32; 3]) -> [u32; 3] {
     [p[0].to_bits(), p[1].to_bits(), p[2].to_bits()]
 }
 
+/// `a == b` for short lists, item by item: on wasm32 a slice's or an array's `==` is a
+/// call to a byte-by-byte `memcmp`, and these run for every vertex and face.
+#[inline(always)]
+fn same(a: &[u32], b: &[u32]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x == y)
+}
+
 impl SessionBuilder {
     /// A builder with no snapshot yet.
     pub fn new() -> Self {
@@ -114,7 +121,7 @@ impl SessionBuilder {
         // another global vertex.
         if !self.no_caches {
             for (v, &p) in mesh.positions.iter().enumerate() {
-                if self.prev_bits.get(v) == Some(&bits(p)) {
+                if self.prev_bits.get(v).is_some_and(|q| same(q, &bits(p))) {
                     self.local[v] = self.prev_local[v];
                 }
             }
@@ -139,7 +146,7 @@ impl SessionBuilder {
                     let g = local.get(i as usize).copied().unwrap_or(NONE);
                     g != NONE && prev_local.get(i as usize) == Some(&g)
                 };
-                if prev == idx && idx.iter().all(unchanged) {
+                if same(prev, idx) && idx.iter().all(unchanged) {
                     // The same face over the same positions: the previous snapshot's face
                     // (or, like it, dropped as degenerate).
                     let slot = self.prev_slot[fi];
@@ -168,7 +175,7 @@ impl SessionBuilder {
                 let pi = bits(mesh.positions[i as usize]);
                 if idx[..k]
                     .iter()
-                    .all(|&j| bits(mesh.positions[j as usize]) != pi)
+                    .all(|&j| !same(&bits(mesh.positions[j as usize]), &pi))
                 {
                     distinct += 1;
                     if distinct >= 3 {
@@ -191,7 +198,7 @@ impl SessionBuilder {
             self.cur_cycles.push(&self.scratch);
             let same = !self.no_caches
                 && k < self.prev_cycles.len()
-                && self.prev_cycles.get(k) == &self.scratch[..];
+                && same(self.prev_cycles.get(k), &self.scratch);
             let f = if same {
                 self.prev_faces[k]
             } else {
@@ -252,7 +259,7 @@ impl SessionBuilder {
             for k in 0..m {
                 let a = key(self.scratch[(r + k) % m]);
                 let b = key(self.scratch[(best + k) % m]);
-                if a != b {
+                if !same(&a, &b) {
                     if a < b {
                         best = r;
                     }
@@ -266,7 +273,7 @@ impl SessionBuilder {
         let faces = &self.faces;
         if let Some(&f) = self
             .face_table
-            .find(hash, |&f| faces.get(f as usize) == seq.as_slice())
+            .find(hash, |&f| same(faces.get(f as usize), seq))
         {
             return f;
         }
