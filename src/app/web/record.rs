@@ -10,6 +10,10 @@ use std::cell::Cell;
 /// A recording in progress.
 pub(super) struct Recording {
     recorder: web_sys::MediaRecorder,
+    /// The canvas's video track: asked for a frame on every frame drawn, so that a step
+    /// held still is in the video for as long as it is on screen (a canvas that does not
+    /// change gives the recorder no frames of its own).
+    track: Option<web_sys::CanvasCaptureMediaStreamTrack>,
     plan: VideoPlan,
     started: f64,
     row: usize,
@@ -30,9 +34,12 @@ impl Recording {
 
 /// The first WebM type this browser records.
 fn webm_type() -> Option<&'static str> {
+    // VP8 first: it encodes several times faster than VP9 in software, and an encoder
+    // that falls behind loses the frames still queued when the recording stops (on a
+    // loaded 2-core machine a 3 s clip came out 1.3 s long with VP9).
     [
-        "video/webm;codecs=vp9",
         "video/webm;codecs=vp8",
+        "video/webm;codecs=vp9",
         "video/webm",
     ]
     .into_iter()
@@ -69,6 +76,11 @@ impl ThreeFlowApp {
             let stream = canvas
                 .capture_stream_with_frame_request_rate(30.0)
                 .map_err(|e| format!("the canvas cannot be recorded ({e:?})"))?;
+            let track = stream
+                .get_video_tracks()
+                .get(0)
+                .dyn_into::<web_sys::CanvasCaptureMediaStreamTrack>()
+                .ok();
             let opts = web_sys::MediaRecorderOptions::new();
             opts.set_mime_type(mime);
             opts.set_video_bits_per_second(5_000_000);
@@ -114,6 +126,7 @@ impl ThreeFlowApp {
                 .map_err(|e| format!("the video recorder did not start ({e:?})"))?;
             Ok(Recording {
                 recorder,
+                track,
                 plan: VideoPlan::with_hold(steps, clip.hold_ms as f64),
                 started: now_ms(),
                 row,
@@ -145,6 +158,9 @@ impl ThreeFlowApp {
             return;
         };
         let elapsed = now_ms() - r.started;
+        if let Some(t) = &r.track {
+            t.request_frame();
+        }
         let target = r.plan.step_at(elapsed);
         let (row, steps) = (r.row, r.plan.steps);
         if r.turntable {
