@@ -1486,13 +1486,15 @@ await test("GIF: Export GIF makes a looping GIF of the level at the chosen width
     await chooseInShareRow(page, "gifWidth320", (s) => s.clip.gifWidth === 320, "the width chosen");
     await page.screenshot({ path: path.join(out, "share-row.png") });
     const seen = new Set();
-    let view = null;
+    // The view as laid out while the GIF was made (the first poll may still see the
+    // frame before the capture's layout: the share row open).
+    const views = [];
     const watch = (async () => {
       for (let i = 0; i < 2400; i++) {
         const s = await status(page);
         if (s.gif !== null) {
           seen.add(s.step);
-          view = view || (await layoutOf(page)).view;
+          views.push((await layoutOf(page)).view);
         }
         if (s.gif === null && seen.size) return;
         await page.waitForTimeout(50);
@@ -1502,8 +1504,8 @@ await test("GIF: Export GIF makes a looping GIF of the level at the chosen width
     await watch;
     const gif = readGif(g.bytes);
     assert(g.name === "demo-level4.gif" && gif.complete && gif.loops, `${g.name}: ${JSON.stringify(gif)}`);
-    const ratio = view.h / view.w;
-    assert(gif.width === 320 && Math.abs(gif.height - 320 * ratio) <= 2, `320 wide, the view's aspect: ${gif.width} × ${gif.height} for a view ${view.w} × ${view.h}`);
+    const fits = (v) => Math.abs(gif.height - 320 * v.h / v.w) <= 2;
+    assert(gif.width === 320 && views.some(fits), `320 wide, the view's aspect: ${gif.width} × ${gif.height} for views ${views.map((v) => `${v.w} × ${v.h}`).join(", ")}`);
     assert(JSON.stringify(gif.frames.map((f) => f.delay)) === "[60,60,60,120]", `a frame a step, 0.6 s each, the last twice: ${JSON.stringify(gif.frames)}`);
     assert(gif.frames.every((f) => f.palette && f.w === 320), "each frame has its own palette");
     assert(seen.has(0) && seen.has(3), `the GIF went through the level: ${[...seen]}`);
