@@ -111,3 +111,9 @@ impl Seek for BlobReader {
         }
     }
 }
+
+/// A zip read from `blob` where it lies, named `name` in messages.
+pub fn zip_source(name: &str, blob: Blob) -> Result<crate::io::Source, String> {
+    let r = BlobReader::new(blob)?;
+    crate::io::Source::zip(name, Box::new(r)).map_err(|e| e.to_string())
+}

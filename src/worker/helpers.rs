@@ -5,12 +5,12 @@
 //! reading worker read alone, as before; one that fails later stops the read with its
 //! reason. A cancel terminates the reading worker, and its helpers with it.
 
-use super::blob::BlobReader;
+use super::blob::zip_source;
 use super::helper_protocol::{parsed_message, parsed_snapshot, FromHelper, ToHelper};
 use super::wire;
 use crate::flow::{Control, Session};
 use crate::io::{classify, parse_snapshot, EntryKind, ImportSummary, ParsedSnapshot};
-use crate::io::{SessionReader, Source};
+use crate::io::{Limits, SessionReader, Source};
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 use wasm_bindgen::prelude::*;
@@ -66,8 +66,7 @@ fn serve_message(data: JsValue) {
     match wire::open::<ToHelper>(&data, "the reading worker") {
         Ok((ToHelper::Open { name }, _, mut blobs)) => {
             let opened = match blobs.pop() {
-                Some(blob) => BlobReader::new(blob)
-                    .and_then(|r| Source::zip(&name, Box::new(r)).map_err(|e| e.to_string())),
+                Some(blob) => zip_source(&name, blob),
                 None => Err(format!(
                     "{name}: the helper was given no file; reload the page"
                 )),
@@ -108,18 +107,6 @@ pub enum Ended {
     Read(Box<ReadResult>, usize),
     /// A helper could not start before any work was done: read alone instead.
     Alone,
-}
-
-/// How one event of the read ended it, if it did.
-enum Outcome {
-    Read(Box<ReadResult>),
-    Alone,
-}
-
-impl Outcome {
-    fn read(r: ReadResult) -> Outcome {
-        Outcome::Read(Box::new(r))
-    }
 }
 
 /// A session read (and what reading found besides), or why it could not be.
@@ -167,26 +154,31 @@ fn helper_count() -> usize {
     cores.saturating_sub(1).clamp(2, 4)
 }
 
-/// Starts reading `blob` (already opened as `reader`'s source) on helpers. `Err` when
-/// no helper could be made: the caller reads alone.
+/// Starts reading `blob` (already opened as `reader`'s source) on helpers, once the
+/// caller has [`abandon`]ed any read before. `Err` when a helper could not be made (none
+/// is left running): the caller reads alone.
 pub fn start(
     file: &str,
     blob: Blob,
     mut reader: SessionReader,
-    total_limit: u64,
     steps: Box<dyn Steps>,
     on_end: OnEnd,
 ) -> Result<(), String> {
-    abandon();
     // Each helper counts only what it inflates: the whole archive's limit is kept here.
-    reader.limit_total(total_limit);
+    reader.limit_total(Limits::default().total_bytes);
     let href = scope().location().href();
     let n = helper_count().min(reader.snapshots().len());
     let mut helpers = Vec::with_capacity(n);
     for i in 0..n {
         let opts = web_sys::WorkerOptions::new();
         opts.set_name(HELPER_NAME);
-        let worker = Worker::new_with_options(&href, &opts).map_err(|e| format!("{e:?}"))?;
+        let worker = match Worker::new_with_options(&href, &opts) {
+            Ok(w) => w,
+            Err(e) => {
+                helpers.iter().for_each(|h: &Helper| h.worker.terminate());
+                return Err(format!("{e:?}"));
+            }
+        };
         let on_message = Closure::<dyn FnMut(MessageEvent)>::new(move |ev: MessageEvent| {
             step(|p| p.on_message(i, ev.data()))
         });
@@ -227,16 +219,8 @@ pub fn abandon() {
 
 /// Runs one event of the read; once it has ended, the read is taken down and its end
 /// handed over (outside the borrow: the handler posts and summarizes).
-fn step(f: impl FnOnce(&mut Parallel) -> Option<Outcome>) {
-    let ended = READ.with(|r| {
-        let mut r = r.borrow_mut();
-        let p = r.as_mut()?;
-        let n = p.helpers.len();
-        f(p).map(|o| match o {
-            Outcome::Read(read) => Ended::Read(read, n),
-            Outcome::Alone => Ended::Alone,
-        })
-    });
+fn step(f: impl FnOnce(&mut Parallel) -> Option<Ended>) {
+    let ended = READ.with(|r| r.borrow_mut().as_mut().and_then(f));
     if let Some(ended) = ended {
         if let Some(mut p) = READ.with(|r| r.borrow_mut().take()) {
             let on_end = p.on_end.take();
@@ -249,27 +233,32 @@ fn step(f: impl FnOnce(&mut Parallel) -> Option<Outcome>) {
 }
 
 impl Parallel {
+    /// The read ended with `read`.
+    fn end(&self, read: ReadResult) -> Option<Ended> {
+        Some(Ended::Read(Box::new(read), self.helpers.len()))
+    }
+
     fn stop(&self) {
         for h in &self.helpers {
             h.worker.terminate();
         }
     }
 
-    fn on_error(&mut self, i: usize, message: String) -> Option<Outcome> {
+    fn on_error(&mut self, i: usize, message: String) -> Option<Ended> {
         if !self.helpers[i].ready && self.reader.next() == 0 {
-            return Some(Outcome::Alone);
+            return Some(Ended::Alone);
         }
-        Some(Outcome::read(Err(format!(
+        self.end(Err(format!(
             "{}: reading stopped, a helper worker failed ({message}); reload the page and \
              open the file again",
             self.file
-        ))))
+        )))
     }
 
-    fn on_message(&mut self, i: usize, data: JsValue) -> Option<Outcome> {
+    fn on_message(&mut self, i: usize, data: JsValue) -> Option<Ended> {
         let (msg, buffers, _) = match wire::open::<FromHelper>(&data, "a helper worker") {
             Ok(m) => m,
-            Err(e) => return Some(Outcome::read(Err(e))),
+            Err(e) => return self.end(Err(e)),
         };
         match msg {
             FromHelper::Ready => {
@@ -281,13 +270,13 @@ impl Parallel {
                 let (v, transfer) =
                     wire::envelope_with_blobs(&open, &[], std::slice::from_ref(&self.blob));
                 if let Err(e) = h.worker.post_message_with_transfer(&v, &transfer) {
-                    return Some(Outcome::read(Err(format!("{}: {e:?}", self.file))));
+                    return self.end(Err(format!("{}: {e:?}", self.file)));
                 }
             }
             FromHelper::Failed { index, message } => {
                 self.helpers[i].asked = self.helpers[i].asked.saturating_sub(1);
                 if index == usize::MAX {
-                    return Some(Outcome::read(Err(message)));
+                    return self.end(Err(message));
                 }
                 self.pending.insert(index, Err(message));
             }
@@ -297,7 +286,7 @@ impl Parallel {
                     Some(Ok((index, p))) => {
                         self.pending.insert(index, Ok(p));
                     }
-                    Some(Err(e)) => return Some(Outcome::read(Err(e))),
+                    Some(Err(e)) => return self.end(Err(e)),
                     None => {}
                 }
             }
@@ -311,17 +300,17 @@ impl Parallel {
 
     /// Diffs every snapshot that is next in order and back; the end once all are in or
     /// one failed.
-    fn diff_what_is_in(&mut self) -> Option<Outcome> {
+    fn diff_what_is_in(&mut self) -> Option<Ended> {
         while let Some(parsed) = self.pending.remove(&self.reader.next()) {
             let p = match parsed {
                 Ok(p) => p,
-                Err(message) => return Some(Outcome::read(Err(message))),
+                Err(message) => return self.end(Err(message)),
             };
             let mut ctl = self.steps.control();
             let pushed = self.reader.push(Ok(p), &mut ctl);
             drop(ctl);
             if let Err(e) = pushed {
-                return Some(Outcome::read(Err(self.steps.message(e.to_string()))));
+                return self.end(Err(self.steps.message(e.to_string())));
             }
         }
         if !self.reader.done() {
@@ -330,7 +319,7 @@ impl Parallel {
         let mut ctl = self.steps.control();
         let read = self.reader.finish(&mut ctl).map_err(|e| e.to_string());
         drop(ctl);
-        Some(Outcome::read(read.map_err(|e| self.steps.message(e))))
+        self.end(read.map_err(|e| self.steps.message(e)))
     }
 
     /// Keeps every ready helper [`AHEAD`] snapshots ahead.

@@ -3,14 +3,14 @@
 //! (`blob::BlobReader`): the zip is never whole in the worker's memory. Past a memory
 //! budget the worker stops and says what to do instead.
 
-use super::blob::BlobReader;
+use super::blob::{zip_source, BlobReader};
 use super::budget::{check_entries, over_budget, MEMORY_BUDGET};
 use super::helpers::{self, Steps as _};
 use super::protocol::{SessionInfo, ToPage, ToWorker};
 use super::wire::{self, memory_bytes};
 use crate::flow::{Control, CostKind, Session, Summary, Weights};
 use crate::io::gif::GifWriter;
-use crate::io::{bundle, read_session, session_bin, summary_json, ImportSummary, Limits};
+use crate::io::{bundle, read_session, session_bin, summary_json, ImportSummary};
 use crate::io::{SessionReader, Source};
 use std::cell::Cell;
 use std::cell::RefCell;
@@ -124,7 +124,6 @@ fn read_and_summarize(mut source: Source, blob: Option<Blob>, weights: Weights, 
             Ok(r) => r,
             Err(e) => return post_error(e.to_string()),
         };
-        drop(source);
         let steps = Box::new(ReadSteps {
             budget: Budget::default(),
             file: file.clone(),
@@ -134,27 +133,18 @@ fn read_and_summarize(mut source: Source, blob: Option<Blob>, weights: Weights, 
             helpers::Ended::Read(read, readers) => {
                 after_read(&name, t0, *read, readers, weights, cost)
             }
-            helpers::Ended::Alone => match BlobReader::new(again)
-                .and_then(|r| Source::zip(&name, Box::new(r)).map_err(|e| e.to_string()))
-            {
+            // A helper that did not start: the blob is opened again, here.
+            helpers::Ended::Alone => match zip_source(&name, again) {
                 Ok(source) => read_alone(source, t0, weights, cost),
                 Err(e) => post_error(e),
             },
         });
-        let limit = Limits::default().total_bytes;
-        if let Err(e) = helpers::start(&file, blob.clone(), reader, limit, steps, on_end) {
-            web_sys::console::warn_1(&JsValue::from_str(&format!(
+        match helpers::start(&file, blob, reader, steps, on_end) {
+            Ok(()) => return,
+            Err(e) => web_sys::console::warn_1(&JsValue::from_str(&format!(
                 "no helper workers ({e}): reading in one worker"
-            )));
-            helpers::abandon();
-            match BlobReader::new(blob)
-                .and_then(|r| Source::zip(&file, Box::new(r)).map_err(|e| e.to_string()))
-            {
-                Ok(source) => read_alone(source, t0, weights, cost),
-                Err(e) => post_error(e),
-            }
+            ))),
         }
-        return;
     }
     read_alone(source, t0, weights, cost);
 }
