@@ -16,6 +16,9 @@ pub const GIF_WIDTHS: [u32; 4] = [320, 480, 640, 0];
 /// 10 frames a second, each delay a whole number of the GIF's hundredths.
 pub const GIF_FRAME_MS: f64 = 100.0;
 
+/// A video frame's time when the clip moves between steps, ms: 30 frames a second.
+pub const VIDEO_FRAME_MS: f64 = 1000.0 / 30.0;
+
 /// What a clip is made with: the Share row's choices.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "camelCase")]
@@ -39,16 +42,18 @@ impl Default for Clip {
     }
 }
 
-/// One frame of a GIF: what is on screen and for how long.
+/// One frame of a clip (a GIF or a video): what is on screen and for how long.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GifFrame {
+pub struct ClipFrame {
     /// The step on screen.
     pub step: usize,
     /// The clip's clock at this frame, ms from its start (a warp plays by it).
     pub at_ms: f64,
     /// The turntable's turn at this frame, radians (0 without it).
     pub turn: f32,
-    /// How long the frame shows, hundredths of a second.
+    /// How long the frame shows, ms.
+    pub show_ms: f64,
+    /// How long the frame shows in a GIF, hundredths of a second.
     pub delay_cs: u16,
 }
 
@@ -84,34 +89,52 @@ impl VideoPlan {
         (std::f64::consts::TAU * self.progress(elapsed)) as f32
     }
 
-    /// The GIF of this plan. A still clip (no warp, no turntable) is one frame a step,
-    /// shown for the hold (the last for two); a moving one is sampled every
-    /// [`GIF_FRAME_MS`] and its frames show that long.
-    pub fn gif_frames(&self, moving: bool) -> Vec<GifFrame> {
+    /// The GIF of this plan: see [`VideoPlan::frames`]; a moving one at 10 frames a
+    /// second.
+    pub fn gif_frames(&self, moving: bool) -> Vec<ClipFrame> {
+        self.frames(moving, GIF_FRAME_MS)
+    }
+
+    /// The video of this plan: see [`VideoPlan::frames`]; a moving one at 30 frames a
+    /// second.
+    pub fn video_frames(&self, moving: bool) -> Vec<ClipFrame> {
+        self.frames(moving, VIDEO_FRAME_MS)
+    }
+
+    /// The frames of this plan. A still clip (no warp, no turntable) is one frame a step,
+    /// shown for the hold (the last for two); a moving one is sampled every `frame_ms`
+    /// and its frames show that long (the last until the clip ends).
+    pub fn frames(&self, moving: bool, frame_ms: f64) -> Vec<ClipFrame> {
         let cs = |ms: f64| (ms / 10.0).round().clamp(2.0, u16::MAX as f64) as u16;
         if !moving {
             return (0..self.steps)
-                .map(|k| GifFrame {
-                    step: k,
-                    at_ms: k as f64 * self.hold_ms,
-                    turn: 0.0,
-                    delay_cs: cs(if k + 1 == self.steps {
+                .map(|k| {
+                    let show = if k + 1 == self.steps {
                         2.0 * self.hold_ms
                     } else {
                         self.hold_ms
-                    }),
+                    };
+                    ClipFrame {
+                        step: k,
+                        at_ms: k as f64 * self.hold_ms,
+                        turn: 0.0,
+                        show_ms: show,
+                        delay_cs: cs(show),
+                    }
                 })
                 .collect();
         }
-        let n = (self.length_ms() / GIF_FRAME_MS).ceil() as usize;
+        let n = (self.length_ms() / frame_ms).ceil() as usize;
         (0..n)
             .filter_map(|i| {
-                let at = i as f64 * GIF_FRAME_MS;
-                Some(GifFrame {
+                let at = i as f64 * frame_ms;
+                let show = frame_ms.min(self.length_ms() - at);
+                Some(ClipFrame {
                     step: self.step_at(at)?,
                     at_ms: at,
                     turn: self.turn_at(at),
-                    delay_cs: cs(GIF_FRAME_MS.min(self.length_ms() - at)),
+                    show_ms: show,
+                    delay_cs: cs(show),
                 })
             })
             .collect()
@@ -214,5 +237,34 @@ mod tests {
         }
         assert_eq!(VideoPlan::with_hold(3, f64::NAN).hold_ms, HOLD_MS);
         assert_eq!(VideoPlan::with_hold(3, 1.0).hold_ms, 50.0);
+    }
+
+    #[test]
+    fn a_video_lasts_its_plan_at_30_frames_a_second() {
+        for (steps, hold) in [(1usize, 300.0), (4, 600.0), (7, 1200.0), (3, 250.0)] {
+            let p = VideoPlan::with_hold(steps, hold);
+            for moving in [false, true] {
+                let f = p.video_frames(moving);
+                // Back to back: each frame shows until the next, the last until the end.
+                for w in f.windows(2) {
+                    assert!((w[0].at_ms + w[0].show_ms - w[1].at_ms).abs() < 1e-9);
+                }
+                let end = f.last().map(|l| l.at_ms + l.show_ms).expect("frames");
+                assert!(
+                    (end - p.length_ms()).abs() < 1e-9,
+                    "{steps} × {hold}: {end}"
+                );
+                assert_eq!(f[0].at_ms, 0.0);
+                let seen: Vec<usize> = f.iter().map(|f| f.step).collect();
+                assert!(seen.windows(2).all(|w| w[1] == w[0] || w[1] == w[0] + 1));
+                assert_eq!(seen.last(), Some(&(steps - 1)));
+                if moving {
+                    assert!(f.iter().all(|f| f.show_ms <= VIDEO_FRAME_MS + 1e-9));
+                    assert_eq!(f.len(), (p.length_ms() / VIDEO_FRAME_MS).ceil() as usize);
+                } else {
+                    assert_eq!(f.len(), steps);
+                }
+            }
+        }
     }
 }

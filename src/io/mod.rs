@@ -18,6 +18,7 @@ pub mod session_bin;
 pub mod sidecar;
 pub mod stl;
 pub mod summary_json;
+pub mod webm;
 
 pub use archive::{classify, EntryKind, Limits, MeshFormat, Source};
 pub use error::ImportError;

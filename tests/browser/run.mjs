@@ -1395,37 +1395,64 @@ await test("video: Record video plays the level step by step and downloads a Web
     await afterDraw(page, () => page.evaluate(() => window.threedflow.select(4, 2)));
     const item = await shareItem(page, "recordVideo");
     const seen = new Set();
+    // Polled while it records: the steps it plays, and the notice once it ends.
     const watch = (async () => {
       for (let i = 0; i < 2400; i++) {
         const s = await status(page);
         if (s.recording !== null) seen.add(s.step);
-        if (s.recording === null && seen.size) return;
+        if (s.recording === null && seen.size) return s;
         await page.waitForTimeout(50);
       }
-    })();
+      return null;
+    })().catch(() => null);
     // Five holds of 0.6 s, or longer where frames are slow (a step waits to be drawn).
     const v = await download(page, () => page.mouse.click(...center(item)), 120000);
-    await watch;
+    const ended = await watch;
     assert(v.name === "demo-level4.webm", v.name);
     assert(v.bytes.subarray(0, 4).toString("hex") === "1a45dfa3" && v.bytes.includes(Buffer.from("webm")), "a WebM (EBML) file");
     assert(seen.has(0) && seen.has(3), `the recording played the level from its first step to its last: ${[...seen]}`);
-    // Its length, as a video element reads it (MediaRecorder leaves it out of the header:
-    // seeking to the end finds it).
-    const secs = await page.evaluate(async (b64) => {
+    // Its length, as a video element reads it: the file says it (every frame carries the
+    // clip's own time, so a loaded machine gives the same video); and what it shows, a
+    // frame of each step decoded at its time, as a player would.
+    const seen_ = await page.evaluate(async (b64) => {
       const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
       const el = document.createElement("video");
       el.muted = true;
+      // On the page (a player shows it): a seek then presents its frame, and says so.
+      el.style.cssText = "position:fixed;left:0;top:0;width:64px;height:36px";
+      document.body.appendChild(el);
       el.src = URL.createObjectURL(new Blob([bytes], { type: "video/webm" }));
       await new Promise((r, e) => { el.onloadedmetadata = r; el.onerror = () => e(new Error("the video does not load")); });
-      if (!isFinite(el.duration)) {
-        el.currentTime = 1e7;
-        await new Promise((r) => { el.ontimeupdate = r; setTimeout(r, 3000); });
+      const c = document.createElement("canvas");
+      c.width = 64; c.height = 36;
+      const g = c.getContext("2d", { willReadFrequently: true });
+      const frames = [];
+      for (const t of [0.3, 0.9, 1.5, 2.7]) {
+        const shown = new Promise((r) => el.requestVideoFrameCallback((_, m) => r(m.mediaTime)));
+        el.currentTime = t;
+        const media = await Promise.race([shown, new Promise((r) => setTimeout(() => r(null), 10000))]);
+        g.drawImage(el, 0, 0, c.width, c.height);
+        const px = g.getImageData(0, 0, c.width, c.height).data;
+        let sum = 0, lo = 255, hi = 0;
+        for (let i = 0; i < px.length; i += 4) { const v = px[i] + px[i + 1] + px[i + 2]; sum = (sum * 31 + v) % 1000000007; lo = Math.min(lo, v / 3); hi = Math.max(hi, v / 3); }
+        frames.push({ t, media, sum, range: hi - lo });
       }
-      return el.duration;
+      el.remove();
+      return { duration: el.duration, width: el.videoWidth, height: el.videoHeight, frames };
     }, v.bytes.toString("base64"));
-    assert(secs > 1.5 && secs < 60, `the video lasts ${secs} s for 4 steps held at least 0.6 s each (and the last once more)`);
-    console.log(`     ${v.name}: ${v.bytes.length} bytes, ${secs.toFixed(2)} s, steps ${[...seen].sort()}`);
-    // Cancel stops a recording and saves nothing.
+    const secs = seen_.duration;
+    assert(Math.abs(secs - 3.0) < 0.05, `the video lasts ${secs} s: 4 steps held 0.6 s each, and the last once more (3 s)`);
+    assert(seen_.width >= 100 && seen_.height >= 60 && seen_.width % 2 === 0 && seen_.height % 2 === 0, `size ${seen_.width} × ${seen_.height}`);
+    assert(seen_.frames.map((f) => f.media).join() === "0,0.6,1.2,1.8", `each time shows its step's frame (0, 0.6, 1.2 and 1.8 s): ${JSON.stringify(seen_.frames)}`);
+    assert(seen_.frames.every((f) => f.range > 20), `every step decodes to a picture: ${JSON.stringify(seen_.frames)}`);
+    assert(new Set(seen_.frames.map((f) => f.sum)).size === 4, `each step's time shows its own picture: ${JSON.stringify(seen_.frames)}`);
+    const notice = ended && ended.notice;
+    assert(/^saved demo-level4\.webm \((VP8|VP9), 3\.0 s, 4 frames\)$/.test(notice), `notice when it ended: ${notice}`);
+    console.log(`     ${v.name}: ${v.bytes.length} bytes, ${secs.toFixed(2)} s, ${seen_.width} × ${seen_.height}, steps ${[...seen].sort()}; ${notice}`);
+    // Cancel stops a recording and saves nothing (a long one, whatever the machine: the
+    // turntable at 30 frames a second, 5 holds of 1.2 s, 180 frames).
+    await chooseInShareRow(page, "hold1200", (s) => s.clip.holdMs === 1200, "the hold chosen");
+    await chooseInShareRow(page, "turntable", (s) => s.clip.turntable, "the turntable on");
     const again = await shareItem(page, "recordVideo");
     await page.mouse.click(...center(again));
     await waitFor(page, (s) => s.recording !== null, "recording", 10000);

@@ -15,7 +15,7 @@ impl ThreeFlowApp {
                     self.cancel();
                 } else {
                     self.cancel_recording();
-                    self.cancel_gif();
+                    self.cancel_clip();
                 }
             }
             AppCommand::RecordVideo => self.record_video(ctx),

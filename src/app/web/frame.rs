@@ -52,7 +52,7 @@ impl eframe::App for ThreeFlowApp {
             ctx.request_repaint();
         }
         // A clip being made holds the summary on screen still.
-        let clip = self.recording.is_some() || self.gif.is_some();
+        let clip = self.recording.is_some() || self.clip_export.is_some();
         if self.resummarize_pending && !self.busy() && self.has_summary() && !clip {
             self.resummarize_pending = false;
             self.resummarize();
@@ -172,7 +172,7 @@ impl eframe::App for ThreeFlowApp {
             );
         }
         self.drive_recording(&ctx);
-        self.drive_gif(&ctx);
+        self.drive_clip(&ctx);
         // Both run: the compared run follows the selection.
         let rebuilt = self.ensure_mesh() | self.ensure_compare();
         if let Some(goal) = self.camera_goal {
@@ -246,8 +246,12 @@ impl ThreeFlowApp {
                     elapsed: 0.0,
                 });
                 video.or_else(|| {
-                    self.gif.as_ref().map(|g| panels::top_bar::Job {
-                        phase: "making the GIF",
+                    self.clip_export.as_ref().map(|g| panels::top_bar::Job {
+                        phase: if g.is_video() {
+                            "recording video"
+                        } else {
+                            "making the GIF"
+                        },
                         progress: g.progress(),
                         elapsed: 0.0,
                     })

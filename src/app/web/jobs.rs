@@ -242,7 +242,7 @@ impl ThreeFlowApp {
             ),
             Msg::Worker(ToPage::Error { message }, _) => {
                 // The GIF the worker was making, if any, is lost with it.
-                self.end_gif();
+                self.end_clip();
                 self.set_error(message)
             }
             Msg::Error(e) => self.set_error(e),

@@ -208,8 +208,14 @@ impl ThreeFlowApp {
                 .as_ref()
                 .is_some_and(|l| l.bundle_view.is_some()),
             link: self.address.fragment.clone(),
-            recording: self.recording.as_ref().map(|r| r.progress()),
-            gif: self.gif.as_ref().map(|g| g.progress()),
+            recording: self.recording.as_ref().map(|r| r.progress()).or_else(|| {
+                (self.clip_export.as_ref())
+                    .filter(|c| c.is_video())
+                    .map(|c| c.progress())
+            }),
+            gif: (self.clip_export.as_ref())
+                .filter(|c| !c.is_video())
+                .map(|c| c.progress()),
             clip: self.clip,
             memory: crate::app::status::MemoryStatus {
                 page: wire::memory_bytes(),

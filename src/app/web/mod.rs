@@ -36,16 +36,17 @@ use std::sync::{Arc, Mutex};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
+mod clip;
 mod commands;
 mod dom;
 mod frame;
-mod gif;
 mod jobs;
 mod js_api;
 mod paint;
 mod record;
 mod share;
 mod view3d;
+mod webcodecs;
 mod worker_link;
 
 use super::command::{
@@ -243,12 +244,12 @@ pub struct ThreeFlowApp {
     link_pending: Option<crate::app::link::Link>,
     /// A camera a deep link asked for, put in place once the model is framed.
     camera_wanted: Option<crate::app::link::CameraView>,
-    /// A video being recorded.
+    /// A video being recorded live (`MediaRecorder`: a browser without WebCodecs).
     recording: Option<record::Recording>,
     /// The last recording stopped, kept until its file is made (its callbacks live on).
     stopped_recording: Option<record::Recording>,
-    /// A GIF being made.
-    gif: Option<gif::GifExport>,
+    /// A clip being made frame by frame: a GIF, or a video with WebCodecs.
+    clip_export: Option<clip::ClipExport>,
     /// The worker's wasm memory as it last said, bytes.
     worker_memory: u64,
     /// How clips (video, GIF) are made: the Share row's choices.
@@ -263,6 +264,7 @@ impl ThreeFlowApp {
         }
         cc.egui_ctx.set_theme(egui::Theme::Dark);
         view3d::no_long_press(&cc.egui_ctx);
+        webcodecs::probe();
         let inbox: Inbox = Rc::new(RefCell::new(VecDeque::new()));
         let mut error = None;
         let epoch = Rc::new(std::cell::Cell::new(0));
@@ -388,7 +390,7 @@ impl ThreeFlowApp {
             camera_wanted: None,
             recording: None,
             stopped_recording: None,
-            gif: None,
+            clip_export: None,
             clip: Default::default(),
             worker_memory: 0,
             _listeners: listeners,

@@ -125,7 +125,7 @@ impl ThreeFlowApp {
     pub(super) fn ensure_mesh(&mut self) -> bool {
         // A clip plays a step a hold, on its own clock: its warp ends within the hold,
         // as in playback.
-        let clip = (self.recording.is_some() || self.gif.is_some())
+        let clip = (self.recording.is_some() || self.clip_export.is_some())
             .then(|| 1000.0 / self.clip.hold_ms.max(1) as f64);
         let clock = self.clip_now();
         let Some(loaded) = &mut self.loaded else {

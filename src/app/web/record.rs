@@ -47,9 +47,10 @@ fn webm_type() -> Option<&'static str> {
 }
 
 impl ThreeFlowApp {
-    /// Starts recording the level on screen from its first step.
-    pub(super) fn record_video(&mut self, ctx: &egui::Context) {
-        if self.recording.is_some() || self.gif.is_some() || self.busy() {
+    /// Starts recording the level on screen from its first step, live (a browser without
+    /// WebCodecs).
+    pub(super) fn record_video_live(&mut self, ctx: &egui::Context) {
+        if self.recording.is_some() || self.clip_export.is_some() || self.busy() {
             return;
         }
         let Some(steps) = self
@@ -204,7 +205,7 @@ impl ThreeFlowApp {
         }
     }
 
-    fn set_notice_error(&mut self, e: String) {
+    pub(super) fn set_notice_error(&mut self, e: String) {
         web_sys::console::error_1(&JsValue::from_str(&e));
         self.notice = Some((e, now_ms()));
     }

@@ -92,6 +92,7 @@ impl ThreeFlowApp {
         // Playback and a recording move through the steps by themselves: they update the
         // current entry, so that Back is not a walk through every step played.
         let playing = self.recording.is_some()
+            || self.clip_export.is_some()
             || self
                 .loaded
                 .as_ref()

@@ -18,7 +18,7 @@ impl ThreeFlowApp {
             embed: url.as_deref(),
             engaged: ENGAGED.load(Ordering::Relaxed),
             caption: caption.as_deref(),
-            capturing: self.gif.is_some(),
+            capturing: self.clip_export.is_some(),
         };
         let mut moves = Sent::default();
         let drawn = view_input(ui, &v, &mut moves);
@@ -126,7 +126,7 @@ impl ThreeFlowApp {
                 rgb(theme::TEXT),
             );
         }
-        if self.gif.is_none() {
+        if self.clip_export.is_none() {
             self.hover_ring(ui, rect);
         }
         view_overlay(ui, full, &v, sent);
