@@ -302,6 +302,13 @@ fn session_bin_round_trips() {
         .iter()
         .any(|r| r.annotation.as_ref().is_some_and(|a| !a.strokes.is_empty())));
     let bytes = threedflow::io::session_bin::encode(&s);
+    // Made at its size at once: never grown (at 300 MB, a grown buffer is the worker's peak).
+    assert_eq!(bytes.len(), threedflow::io::session_bin::encoded_size(&s));
+    assert_eq!(
+        bytes.capacity(),
+        bytes.len(),
+        "the buffer was grown while filled"
+    );
     let t = threedflow::io::session_bin::decode(&bytes).expect("decode");
     assert_eq!(s.to_parts(), t.to_parts());
     assert_eq!(summarize(&s).merges, summarize(&t).merges);

@@ -82,26 +82,33 @@ impl Session {
         }
     }
 
-    /// The raw columns (see [`SessionParts`]).
+    /// The raw columns (see [`SessionParts`]), copied.
     pub fn to_parts(&self) -> SessionParts {
+        let c = self.columns();
         SessionParts {
-            raw_positions: self.raw_positions.clone(),
-            face_start: self.faces.starts().to_vec(),
-            face_verts: self.faces.items().to_vec(),
-            inst_face: self.inst_face.clone(),
-            inst_add: self.inst_add.clone(),
-            inst_del: self.inst_del.clone(),
-            names: self.snapshots.iter().map(|s| s.name.clone()).collect(),
-            counts: self
-                .snapshots
-                .iter()
-                .map(|s| [s.faces as u32, s.dropped_degenerate as u32])
-                .collect(),
-            annotations: self
-                .snapshots
-                .iter()
-                .map(|s| s.annotation.clone())
-                .collect(),
+            raw_positions: c.raw_positions.to_vec(),
+            face_start: c.face_start.to_vec(),
+            face_verts: c.face_verts.to_vec(),
+            inst_face: c.inst_face.to_vec(),
+            inst_add: c.inst_add.to_vec(),
+            inst_del: c.inst_del.to_vec(),
+            names: c.snapshots.iter().map(|s| s.name.clone()).collect(),
+            counts: c.snapshots.iter().map(SnapshotReport::counts).collect(),
+            annotations: c.snapshots.iter().map(|s| s.annotation.clone()).collect(),
+        }
+    }
+
+    /// The raw columns, borrowed: what [`Session::to_parts`] copies, for writing them out
+    /// without a copy of the whole session (`io::session_bin`).
+    pub fn columns(&self) -> PartsRef<'_> {
+        PartsRef {
+            raw_positions: &self.raw_positions,
+            face_start: self.faces.starts(),
+            face_verts: self.faces.items(),
+            inst_face: &self.inst_face,
+            inst_add: &self.inst_add,
+            inst_del: &self.inst_del,
+            snapshots: &self.snapshots,
         }
     }
 
@@ -168,6 +175,33 @@ impl Session {
             dels: Lists::from_lists(del_lists),
             reports,
         }))
+    }
+}
+
+/// The raw columns of a [`Session`], borrowed ([`Session::columns`]); the snapshots'
+/// names, counts ([`SnapshotReport::counts`]) and annotations are in `snapshots`.
+#[derive(Clone, Copy, Debug)]
+pub struct PartsRef<'a> {
+    /// Distinct positions as parsed.
+    pub raw_positions: &'a [[f32; 3]],
+    /// Face offsets into `face_verts` (len = faces + 1).
+    pub face_start: &'a [u32],
+    /// Canonical vertex cycles.
+    pub face_verts: &'a [u32],
+    /// Face of each instance.
+    pub inst_face: &'a [u32],
+    /// Adding delta of each instance.
+    pub inst_add: &'a [u32],
+    /// Deleting delta of each instance, or `NONE`.
+    pub inst_del: &'a [u32],
+    /// The snapshots: names, counts and annotations.
+    pub snapshots: &'a [SnapshotReport],
+}
+
+impl SnapshotReport {
+    /// Faces and dropped faces, as [`SessionParts::counts`] holds them.
+    pub fn counts(&self) -> [u32; 2] {
+        [self.faces as u32, self.dropped_degenerate as u32]
     }
 }
 

@@ -8,55 +8,74 @@ use crate::flow::{FlowError, Session};
 const MAGIC: &[u8; 4] = b"3DFS";
 const VERSION: u32 = 2;
 
-fn put_u32s(out: &mut Vec<u8>, v: impl ExactSizeIterator<Item = u32>) {
-    out.extend((v.len() as u32).to_le_bytes());
+fn put_u32s(out: &mut Vec<u8>, n: usize, v: impl Iterator<Item = u32>) {
+    out.extend((n as u32).to_le_bytes());
     for x in v {
         out.extend(x.to_le_bytes());
     }
 }
 
-/// Encodes a session.
+/// The annotations' bytes: the JSON of each snapshot's sidecar (empty when none).
+fn annotation_bytes(session: &Session) -> Vec<Vec<u8>> {
+    (session.columns().snapshots.iter())
+        .map(|s| super::sidecar::annotation_bytes(s.annotation.as_ref()))
+        .collect()
+}
+
+/// The length of [`encode`]'s bytes, given the annotations' bytes.
+fn size_with(session: &Session, annotations: &[Vec<u8>]) -> usize {
+    let c = session.columns();
+    let columns = 12 * c.raw_positions.len()
+        + 4 * (c.face_start.len() + c.face_verts.len())
+        + 4 * (c.inst_face.len() + c.inst_add.len() + c.inst_del.len())
+        + 8 * c.snapshots.len();
+    let names: usize = c.snapshots.iter().map(|s| 4 + s.name.len()).sum();
+    let notes: usize = annotations.iter().map(|a| 4 + a.len()).sum();
+    // The magic, the version, 7 column lengths and the name count.
+    8 + 7 * 4 + 4 + columns + names + notes
+}
+
+/// The length of [`encode`]'s bytes, known before encoding: the buffer is made that size
+/// at once (at the paper's scale it is 300 MB, and a buffer that grows as it is filled
+/// holds twice that, and the old one beside it, while it moves).
+pub fn encoded_size(session: &Session) -> usize {
+    size_with(session, &annotation_bytes(session))
+}
+
+/// Encodes a session, its columns written straight from the session (no copy of it).
 pub fn encode(session: &Session) -> Vec<u8> {
-    let p = session.to_parts();
-    let mut out = Vec::with_capacity(
-        16 + 12 * p.raw_positions.len()
-            + 4 * (p.face_start.len() + p.face_verts.len() + 3 * p.inst_face.len()),
-    );
+    let c = session.columns();
+    let annotations = annotation_bytes(session);
+    let mut out = Vec::with_capacity(size_with(session, &annotations));
     out.extend(MAGIC);
     out.extend(VERSION.to_le_bytes());
     put_u32s(
         &mut out,
-        p.raw_positions
-            .iter()
-            .flatten()
-            .map(|x| x.to_bits())
-            .collect::<Vec<_>>()
-            .into_iter(),
+        3 * c.raw_positions.len(),
+        c.raw_positions.iter().flatten().map(|x| x.to_bits()),
     );
-    put_u32s(&mut out, p.face_start.iter().copied());
-    put_u32s(&mut out, p.face_verts.iter().copied());
-    put_u32s(&mut out, p.inst_face.iter().copied());
-    put_u32s(&mut out, p.inst_add.iter().copied());
-    put_u32s(&mut out, p.inst_del.iter().copied());
+    for col in [
+        c.face_start,
+        c.face_verts,
+        c.inst_face,
+        c.inst_add,
+        c.inst_del,
+    ] {
+        put_u32s(&mut out, col.len(), col.iter().copied());
+    }
     put_u32s(
         &mut out,
-        p.counts
-            .iter()
-            .flatten()
-            .copied()
-            .collect::<Vec<_>>()
-            .into_iter(),
+        2 * c.snapshots.len(),
+        c.snapshots.iter().flat_map(|s| s.counts()),
     );
-    out.extend((p.names.len() as u32).to_le_bytes());
-    for n in &p.names {
-        out.extend((n.len() as u32).to_le_bytes());
-        out.extend(n.as_bytes());
+    out.extend((c.snapshots.len() as u32).to_le_bytes());
+    for s in c.snapshots {
+        out.extend((s.name.len() as u32).to_le_bytes());
+        out.extend(s.name.as_bytes());
     }
-    // Annotations: the JSON of each snapshot's sidecar (empty when none).
-    for a in &p.annotations {
-        let j = super::sidecar::annotation_bytes(a.as_ref());
+    for j in &annotations {
         out.extend((j.len() as u32).to_le_bytes());
-        out.extend(&j);
+        out.extend(j);
     }
     out
 }
