@@ -128,11 +128,12 @@ pub fn encode(
     precision: Precision,
 ) -> Result<Vec<u8>, String> {
     let summary = SummaryFile::parse(summary_json)?;
-    let p = session.to_parts();
-    let n = p.names.len();
+    // The columns borrowed, not copied: at the paper's scale a copy is 300 MB more.
+    let p = session.columns();
+    let n = p.snapshots.len();
     let mut body = Vec::with_capacity(8 * p.raw_positions.len() + 4 * p.face_verts.len());
     let quant = match precision {
-        Precision::Quantized16 => Some(quantization(&p.raw_positions)),
+        Precision::Quantized16 => Some(quantization(p.raw_positions)),
         Precision::Exact => None,
     };
     match &quant {
@@ -168,21 +169,21 @@ pub fn encode(
     for w in p.face_start.windows(2) {
         varint(&mut body, (w[1] - w[0]) as u64);
     }
-    put_planes(&mut body, &from_running_max(&p.face_verts), 4);
+    put_planes(&mut body, &from_running_max(p.face_verts), 4);
     put_deltas(&mut body, p.inst_face.iter().copied());
     put_deltas(&mut body, p.inst_add.iter().copied());
-    for (&a, &d) in p.inst_add.iter().zip(&p.inst_del) {
+    for (&a, &d) in p.inst_add.iter().zip(p.inst_del) {
         varint(&mut body, if d == NONE { 0 } else { (d - a) as u64 });
     }
-    for c in &p.counts {
+    for c in p.snapshots.iter().map(|s| s.counts()) {
         varint(&mut body, c[0] as u64);
         varint(&mut body, c[1] as u64);
     }
-    for name in &p.names {
-        put_bytes(&mut body, name.as_bytes());
+    for s in p.snapshots {
+        put_bytes(&mut body, s.name.as_bytes());
     }
-    for a in &p.annotations {
-        put_bytes(&mut body, &sidecar::annotation_bytes(a.as_ref()));
+    for s in p.snapshots {
+        put_bytes(&mut body, &sidecar::annotation_bytes(s.annotation.as_ref()));
     }
     put_bytes(&mut body, summary_json.as_bytes());
 
