@@ -56,8 +56,8 @@ pub(super) struct ClipExport {
 }
 
 impl ClipExport {
-    /// How far it is, 0..1: frames encoded of all (a video's: given to the encoder,
-    /// which may hold some back until the end).
+    /// How far it is, 0..1: a GIF's frames encoded (the worker says), a video's given to
+    /// the encoder (it may hold some back until the end) of all.
     pub(super) fn progress(&self) -> f64 {
         let done = if self.is_video() {
             self.sent
@@ -122,17 +122,19 @@ impl ThreeFlowApp {
         }
         let plan = VideoPlan::with_hold(steps, self.clip.hold_ms as f64);
         let moving = self.display.warps() || self.clip.turntable;
-        let (frames, name) = match sink {
-            Sink::Gif { .. } => (plan.gif_frames(moving), self.clip_name(steps, "gif")),
-            Sink::Video { .. } => (plan.video_frames(moving), self.clip_name(steps, "webm")),
+        let (frames, name, doing) = match sink {
+            Sink::Gif { .. } => (
+                plan.gif_frames(moving),
+                self.clip_name(steps, "gif"),
+                "making",
+            ),
+            Sink::Video { .. } => (
+                plan.video_frames(moving),
+                self.clip_name(steps, "webm"),
+                "recording",
+            ),
         };
-        self.notice = Some((
-            match sink {
-                Sink::Gif { .. } => format!("making {name}…"),
-                Sink::Video { .. } => format!("recording {name}…"),
-            },
-            now_ms(),
-        ));
+        self.notice = Some((format!("{doing} {name}…"), now_ms()));
         self.clip_export = Some(ClipExport {
             frames,
             next: 0,
@@ -167,7 +169,6 @@ impl ThreeFlowApp {
         };
         ctx.request_repaint();
         if let Sink::Video { sink: Some(v), .. } = &g.sink {
-            g.encoded = v.encoded();
             let failed = v.error();
             if failed.is_some() {
                 v.cancel();

@@ -10,10 +10,6 @@ use std::cell::Cell;
 /// A recording in progress.
 pub(super) struct Recording {
     recorder: web_sys::MediaRecorder,
-    /// The canvas's video track: asked for a frame on every frame drawn, so that a step
-    /// held still is in the video for as long as it is on screen (a canvas that does not
-    /// change gives the recorder no frames of its own).
-    track: Option<web_sys::CanvasCaptureMediaStreamTrack>,
     plan: VideoPlan,
     started: f64,
     row: usize,
@@ -34,9 +30,10 @@ impl Recording {
 
 /// The first WebM type this browser records.
 fn webm_type() -> Option<&'static str> {
-    // VP8 first: it encodes several times faster than VP9 in software, and an encoder
-    // that falls behind loses the frames still queued when the recording stops (on a
-    // loaded 2-core machine a 3 s clip came out 1.3 s long with VP9).
+    // VP8 first: it encodes several times faster than VP9 in software. The video's length
+    // still depends on the machine: a canvas that does not change gives the recorder no
+    // frames (so the last hold is not in the file), and frames still queued when it
+    // stops are lost. That is why `webcodecs` is used wherever the browser has it.
     [
         "video/webm;codecs=vp8",
         "video/webm;codecs=vp9",
@@ -77,11 +74,6 @@ impl ThreeFlowApp {
             let stream = canvas
                 .capture_stream_with_frame_request_rate(30.0)
                 .map_err(|e| format!("the canvas cannot be recorded ({e:?})"))?;
-            let track = stream
-                .get_video_tracks()
-                .get(0)
-                .dyn_into::<web_sys::CanvasCaptureMediaStreamTrack>()
-                .ok();
             let opts = web_sys::MediaRecorderOptions::new();
             opts.set_mime_type(mime);
             opts.set_video_bits_per_second(5_000_000);
@@ -127,7 +119,6 @@ impl ThreeFlowApp {
                 .map_err(|e| format!("the video recorder did not start ({e:?})"))?;
             Ok(Recording {
                 recorder,
-                track,
                 plan: VideoPlan::with_hold(steps, clip.hold_ms as f64),
                 started: now_ms(),
                 row,
@@ -159,9 +150,6 @@ impl ThreeFlowApp {
             return;
         };
         let elapsed = now_ms() - r.started;
-        if let Some(t) = &r.track {
-            t.request_frame();
-        }
         let target = r.plan.step_at(elapsed);
         let (row, steps) = (r.row, r.plan.steps);
         if r.turntable {

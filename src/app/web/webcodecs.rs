@@ -169,11 +169,6 @@ impl VideoSink {
         self.encoder.encode_queue_size() as usize
     }
 
-    /// Frames encoded so far.
-    pub(super) fn encoded(&self) -> usize {
-        self.out.borrow().frames.len()
-    }
-
     /// What went wrong, if anything did.
     pub(super) fn error(&self) -> Option<String> {
         self.out.borrow().error.clone()
@@ -214,7 +209,7 @@ impl VideoSink {
                 }
             };
             let msg = match made.and_then(|(bytes, n)| {
-                let kind = if codec == "vp8" { "VP8" } else { "VP9" };
+                let kind = webm::codec_id(codec).map_or(codec, |id| id.trim_start_matches("V_"));
                 save_bytes(&name, &bytes, "video/webm").map(|saved| {
                     format!(
                         "saved {saved} ({kind}, {:.1} s, {})",
