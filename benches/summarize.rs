@@ -1,5 +1,6 @@
 //! Benchmarks (`cargo bench`): summarizing in memory at the paper's Table 1 scales, and
-//! ingest (read + diff) against inflating alone. Prints one line per case; results are
+//! ingest (read + diff) against inflating alone, and what the page does with a summary
+//! (`first-step/…`). Prints one line per case; results are
 //! recorded in BENCHMARKS.md. Filter by name: `cargo bench -- monster ingest`.
 //!
 //! Peak memory is the process's VmHWM, reset before each case via /proc/self/clear_refs.
@@ -90,6 +91,74 @@ fn summarize_scale(sc: &Scale) {
         s.dx_evaluations,
         s.dx_reused,
         s.index_bytes() as f64 / (1 << 20) as f64,
+    );
+}
+
+/// What the page does once a summary arrives, at a Table 1 scale: the session decoded
+/// from the worker's buffer, the replay index, the first step drawn (its highlight: every
+/// added corner's exact distance to the deleted surface), then the highlight of every
+/// step of the level shown first, the slowest and their sum (what choosing each step
+/// costs the page's thread).
+fn first_step_scale(sc: &Scale) {
+    use threedflow::app::{state::ViewState, step_cache::StepCache};
+    use threedflow::flow::view::{step_delta, ReplayIndex};
+    use threedflow::io::session_bin;
+    use threedflow::render::step_mesh::step_marks;
+    let grid = 256;
+    let per_edit = (sc.added - grid * grid) / (sc.deltas - 1) * 112 / 100;
+    let mut b = SessionBuilder::new();
+    for (name, mesh, ann) in Generator::new(SynthConfig::sculpt(42, grid, sc.deltas - 1, per_edit))
+    {
+        b.push(&name, &mesh, ann).expect("valid");
+    }
+    let built = b.finish().expect("session");
+    let summary =
+        threedflow::flow::Summary::compute(&built, Weights::default(), &mut Control::quiet())
+            .expect("summary");
+    let bytes = session_bin::encode(&built);
+    drop(built);
+    let t = Instant::now();
+    let session = session_bin::decode(&bytes).expect("decodes");
+    let decode = t.elapsed().as_secs_f64();
+    let levels = &summary.levels;
+    let t = Instant::now();
+    let index = ReplayIndex::new(&session, levels);
+    let indexed = t.elapsed().as_secs_f64();
+    let mut view = ViewState::new(levels, true);
+    let t = Instant::now();
+    StepCache::new()
+        .update(
+            &session,
+            levels,
+            &index,
+            &mut view,
+            &Default::default(),
+            None,
+        )
+        .expect("a step");
+    let first = t.elapsed().as_secs_f64();
+    let row = view.row;
+    let nodes = view.row_nodes(levels, row).to_vec();
+    let (mut slowest, mut sum) = (0.0f64, 0.0);
+    for &node in &nodes {
+        let t = Instant::now();
+        let d = step_delta(&session, levels, &index, node);
+        std::hint::black_box(step_marks(&session, &d));
+        let s = t.elapsed().as_secs_f64();
+        slowest = slowest.max(s);
+        sum += s;
+    }
+    println!(
+        "first-step/{:<7} session {:>4} MiB  | decode {:>5.2} s  replay index {:>5.2} s  first step {:>5.2} s  | highlights of the {} steps of level {}: slowest {:.2} s, all {:.2} s",
+        sc.name,
+        bytes.len() >> 20,
+        decode,
+        indexed,
+        first,
+        nodes.len(),
+        view.rows.get(row).copied().unwrap_or(1),
+        slowest,
+        sum,
     );
 }
 
@@ -395,6 +464,11 @@ fn main() {
     for sc in &SCALES {
         if want(&format!("summarize/{}", sc.name)) {
             summarize_scale(sc);
+        }
+    }
+    for sc in &SCALES {
+        if want(&format!("first-step/{}", sc.name)) {
+            first_step_scale(sc);
         }
     }
     if want("pick/100k") {

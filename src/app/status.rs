@@ -20,6 +20,15 @@ pub enum State {
     Error,
 }
 
+/// How often the page redraws to show a job's progress. Where it is drawn on the CPU (a
+/// software renderer such as SwiftShader or llvmpipe: no GPU, or one the browser blocks),
+/// one frame of the page costs a core for most of a second (0.7 s of the renderer's CPU
+/// time a frame, measured on the build machine), taken from the workers reading the
+/// session: progress shows every 2 s there. With a GPU, 5 times a second.
+pub fn progress_every(software: bool) -> std::time::Duration {
+    std::time::Duration::from_millis(if software { 2000 } else { 200 })
+}
+
 impl State {
     /// Its name, as the status spells it.
     pub fn name(self) -> &'static str {
@@ -159,6 +168,9 @@ pub struct Status {
     pub drawn_version: u64,
     /// Times the camera was framed on the model.
     pub framed: u64,
+    /// Frames the page has drawn since it started (each costs a core for most of a second
+    /// where the renderer draws on the CPU).
+    pub frames: u64,
     /// Outline and wireframe segments drawn.
     pub edge_segments: usize,
     /// Faces the selected step adds (over its shown span).
@@ -170,6 +182,8 @@ pub struct Status {
     pub rescale: &'static str,
     /// "webgpu" or "webgl".
     pub renderer: String,
+    /// The renderer draws on the CPU (its adapter is a software one).
+    pub software: bool,
     /// Wireframe on.
     pub wireframe: bool,
     /// How changes are coloured: "gold", "gyw", "multi", "signed", "matcap" or "off".
@@ -290,11 +304,13 @@ mod tests {
             mesh_version: 1,
             drawn_version: 1,
             framed: 1,
+            frames: 3,
             edge_segments: 10,
             step_added: 3,
             step_deleted: 4,
             rescale: "local",
             renderer: "webgl".into(),
+            software: false,
             wireframe: false,
             highlight: "gold",
             strokes: true,
@@ -363,11 +379,13 @@ mod tests {
             "meshVersion",
             "drawnVersion",
             "framed",
+            "frames",
             "edgeSegments",
             "stepAdded",
             "stepDeleted",
             "rescale",
             "renderer",
+            "software",
             "wireframe",
             "highlight",
             "strokes",

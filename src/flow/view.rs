@@ -132,15 +132,28 @@ impl DeletedSurface {
         DeletedSurface { faces, tree }
     }
 
+    fn dist2(&self, session: &Session, p: DVec3, k: usize) -> f64 {
+        session
+            .face_triangles(self.faces[k])
+            .map(|t| point_triangle_dist2(p, &t))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// The squared distance from `p` to the surface, and the face nearest (its index in
-    /// `faces`).
-    fn nearest(&self, session: &Session, p: DVec3) -> (f64, Option<usize>) {
-        let (d2, hit) = self.tree.nearest_point(p, f64::INFINITY, &mut |k, _| {
-            session
-                .face_triangles(self.faces[k as usize])
-                .map(|t| point_triangle_dist2(p, &t))
-                .fold(f64::INFINITY, f64::min)
-        });
+    /// `faces`; among faces at the same distance, the first the tree's walk meets).
+    ///
+    /// `near` is a face likely to be close (the one nearest to the point queried before,
+    /// a neighbour): the walk starts with a bound just above its distance, so that it
+    /// skips what cannot be nearer, and still finds the same face as a walk without a
+    /// bound. The walk's order depends on the boxes alone; a subtree holding a face at
+    /// the least distance `d*` is never skipped before a face at `d*` is found, since
+    /// the bound stays above `d*` until then (it starts above the start face's distance,
+    /// which is ≥ `d*`). So the first face at `d*` in that order is found either way.
+    fn nearest(&self, session: &Session, p: DVec3, near: Option<usize>) -> (f64, Option<usize>) {
+        let start = near.map_or(f64::INFINITY, |k| self.dist2(session, p, k).next_up());
+        let (d2, hit) = self
+            .tree
+            .nearest_point(p, start, &mut |k, _| self.dist2(session, p, k as usize));
         (d2, hit.map(|k| k as usize))
     }
 }
@@ -165,6 +178,9 @@ pub fn highlight(session: &Session, delta: &StepDelta) -> Vec<Vec<Mark>> {
         on_surface.extend(session.face_vertices(f).iter().copied());
     }
     let mut memo: rustc_hash::FxHashMap<u32, f64> = rustc_hash::FxHashMap::default();
+    // The face nearest to the corner queried last: added faces come in runs of
+    // neighbours, so it bounds the next corner's search closely.
+    let mut near = None;
     delta
         .added
         .iter()
@@ -180,7 +196,8 @@ pub fn highlight(session: &Session, delta: &StepDelta) -> Vec<Vec<Mark>> {
                         return Mark::Moved(d);
                     }
                     let p = session.position(v);
-                    let (d2, hit) = surface.nearest(session, p);
+                    let (d2, hit) = surface.nearest(session, p, near);
+                    near = hit.or(near);
                     let d = d2.sqrt();
                     let sign = match hit {
                         Some(k) => {
@@ -223,6 +240,7 @@ pub fn warp_starts(session: &Session, delta: &StepDelta) -> Vec<Vec<DVec3>> {
     }
     let surface = DeletedSurface::new(session, delta);
     let mut memo: rustc_hash::FxHashMap<u32, DVec3> = rustc_hash::FxHashMap::default();
+    let mut near = None;
     delta
         .added
         .iter()
@@ -232,7 +250,8 @@ pub fn warp_starts(session: &Session, delta: &StepDelta) -> Vec<Vec<DVec3>> {
                 .map(|&v| {
                     *memo.entry(v).or_insert_with(|| {
                         let p = session.position(v);
-                        let (_, hit) = surface.nearest(session, p);
+                        let (_, hit) = surface.nearest(session, p, near);
+                        near = hit.or(near);
                         hit.map_or(p, |k| nearest_on_face(session, surface.faces[k], p))
                     })
                 })
@@ -328,4 +347,71 @@ pub fn kept_annotations(session: &Session, deltas: &[u32], keep: f64) -> Vec<u32
     let mut out: Vec<u32> = with.into_iter().take(n).map(|(_, d)| d).collect();
     out.sort_unstable();
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flow::SessionBuilder;
+    use crate::synth::{Generator, Rng, SynthConfig};
+
+    fn session(cfg: SynthConfig) -> Session {
+        let mut b = SessionBuilder::new();
+        for (name, mesh, _) in Generator::new(cfg) {
+            b.push(&name, &mesh, None).expect("a snapshot");
+        }
+        b.finish().expect("a session")
+    }
+
+    /// The bounded walk finds the same distance and the same face as the walk without a
+    /// bound, whatever face it starts from: sculpted grids (many corners equidistant from
+    /// two or more faces) and mixed sessions, corners of added faces and deleted ones.
+    #[test]
+    fn a_start_face_changes_nothing_found() {
+        let mut checked = 0;
+        let mut ties = 0;
+        for seed in 0..8u64 {
+            let cfg = if seed % 2 == 0 {
+                SynthConfig::sculpt(seed, 12, 12, 30)
+            } else {
+                SynthConfig::mixed(seed, 10, 12)
+            };
+            let s = session(cfg);
+            let mut rng = Rng::new(seed);
+            let n = s.num_deltas();
+            for _ in 0..6 {
+                let lo = 1 + rng.below(n - 1);
+                let hi = (lo + 1 + rng.below(4)).min(n);
+                let delta = StepDelta {
+                    added: (lo..hi).flat_map(|d| s.added(d).to_vec()).collect(),
+                    deleted: (lo..hi).flat_map(|d| s.deleted(d).to_vec()).collect(),
+                };
+                if delta.deleted.is_empty() {
+                    continue;
+                }
+                let surface = DeletedSurface::new(&s, &delta);
+                let m = surface.faces.len();
+                let corners = delta.added.iter().chain(&delta.deleted);
+                let mut last = None;
+                for &i in corners {
+                    for &v in s.face_vertices(s.face_of(i)) {
+                        let p = s.position(v);
+                        let free = surface.nearest(&s, p, None);
+                        let k = free.1.expect("a nearest face");
+                        let equal = (0..m).filter(|&j| surface.dist2(&s, p, j) == free.0);
+                        ties += usize::from(equal.count() > 1);
+                        for near in [last, Some(rng.below(m)), Some(k), Some(m - 1)] {
+                            assert_eq!(surface.nearest(&s, p, near), free, "seed {seed}");
+                            checked += 1;
+                        }
+                        last = Some(k);
+                    }
+                }
+            }
+        }
+        assert!(
+            checked > 50_000 && ties > 5_000,
+            "{checked} walks, {ties} ties"
+        );
+    }
 }

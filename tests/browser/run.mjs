@@ -234,7 +234,7 @@ await test("demo loads, summarizes and renders (WebGPU flags)", async () => {
     const shot = await page.screenshot({ path: path.join(out, "demo.png") });
     const st = stats(shot, view);
     assert(st.std > 8 && st.colors > 20, `the 3D view looks blank: ${JSON.stringify({ mean: st.mean, std: st.std, colors: st.colors })}`);
-    console.log(`     renderer ${s.renderer}; view std ${st.std.toFixed(1)}, ${st.colors} colours; ${s.faces} faces`);
+    console.log(`     renderer ${s.renderer}${s.software ? " (software)" : ""}; view std ${st.std.toFixed(1)}, ${st.colors} colours; ${s.faces} faces`);
     const foreign = requests.filter((u) => !u.startsWith(origin) && !u.startsWith("data:") && !u.startsWith("blob:"));
     assert(foreign.length === 0, `requests left the origin: ${foreign.join(", ")}`);
     const errors = logs.filter((l) => l.startsWith("pageerror") || l.includes("panicked"));
@@ -567,6 +567,8 @@ await test("without WebGPU the WebGL2 path renders", async () => {
   try {
     const s = await waitFirstJob(page);
     assert(s.renderer === "webgl", `renderer is ${s.renderer}`);
+    // SwiftShader draws on the CPU: the page knows it (and redraws progress less often).
+    assert(s.software === true, `SwiftShader is not seen as a software renderer: ${JSON.stringify(s)}`);
     await drawn(page);
     const view = rectOf((await layoutOf(page)).view);
     const shot = await page.screenshot({ path: path.join(out, "webgl.png") });
@@ -1661,6 +1663,21 @@ function chromiumMemory() {
   }
   return { rss, pss, n };
 }
+// CPU seconds each kind of Chromium process has used (the browser, the GPU process, the
+// renderers with their workers, utilities), from /proc/*/stat (clock ticks of 10 ms).
+function chromiumCpu() {
+  const out = {};
+  for (const pid of fs.readdirSync("/proc").filter((d) => /^\d+$/.test(d))) {
+    try {
+      if (!fs.readlinkSync(`/proc/${pid}/exe`).includes("chromium")) continue;
+      const type = (/--type=([a-z-]+)/.exec(fs.readFileSync(`/proc/${pid}/cmdline`, "utf8")) || [, "browser"])[1];
+      const stat = fs.readFileSync(`/proc/${pid}/stat`, "utf8");
+      const f = stat.slice(stat.lastIndexOf(")") + 2).split(" ");
+      out[type] = (out[type] || 0) + (Number(f[11]) + Number(f[12])) / 100;
+    } catch (e) { /* gone meanwhile */ }
+  }
+  return out;
+}
 if (process.env.PERF_BIG && process.env.PERF_FILE) {
   await test("perf: a big session picked from disk and by ?url=", async () => {
     const file = path.join(path.resolve(process.env.PERF_DIR), process.env.PERF_FILE);
@@ -1671,6 +1688,8 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         await waitFirstJob(page);
         await drawn(page);
         const idle = chromiumMemory();
+        const cpu0 = chromiumCpu();
+        const frames0 = (await status(page)).frames;
         // Long tasks, and when the page's state changed (to tell reading from the rest).
         await page.evaluate(() => {
           window.__long = [];
@@ -1711,6 +1730,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         }
         const s = await waitFor(page, (s) => s.state === "error" || (s.drawnVersion === s.meshVersion && s.meshVersion > 0), "drawn", 300000);
         const t = (Date.now() - t0) / 1000;
+        const cpu1 = chromiumCpu();
         sampling = false;
         await sampler;
         const [long, states] = await page.evaluate(() => [window.__long, window.__states]);
@@ -1722,6 +1742,8 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(1)} s with ${s.workerReaders} reading, summarize ${s.workerSummarizeSeconds.toFixed(1)} s); ${s.snapshots} snapshots`);
         const wasm = s.memory ? `page ${mib(s.memory.page)}, worker ${mib(s.memory.worker)}` : "not reported";
         console.log(`       wasm memory: ${wasm}; Chromium at peak: ${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)} (before opening: RSS ${mib(idle.rss)}, PSS ${mib(idle.pss)})`);
+        const used = Object.keys(cpu1).map((k) => `${k} ${(cpu1[k] - (cpu0[k] || 0)).toFixed(1)} s`).join(", ");
+        console.log(`       the page drew ${s.frames - frames0} frames (software renderer: ${s.software}); CPU time from opening to drawn: ${used}`);
         const say = (l) => `${l.length}${l.length ? `, longest ${Math.max(...l).toFixed(0)} ms` : ""}`;
         console.log(`       main-thread long tasks (> 50 ms) while the worker read and summarized: ${say(during)}; after, building the levels and the first step: ${say(after)} (${states.map(([t, st]) => `${st}@${(t / 1000).toFixed(1)}s`).join(" ")})`);
       } finally { await browser.close(); }

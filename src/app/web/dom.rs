@@ -75,7 +75,7 @@ pub(super) fn rect_js(r: Rect) -> JsValue {
 
 /// Downloads `url` into a blob (browser memory, spilled to disk by the browser when
 /// large; neither the page's memory nor a JavaScript copy holds it), reporting progress
-/// to `inbox`. `XMLHttpRequest` rather than `fetch`: it hands over the body as a blob and
+/// to `inbox` (redrawn at most every `every`). `XMLHttpRequest` rather than `fetch`: it hands over the body as a blob and
 /// still reports progress, where reading a `fetch` stream for progress would copy every
 /// chunk once more. Aborting `signal` stops it.
 pub(super) async fn download(
@@ -83,6 +83,7 @@ pub(super) async fn download(
     signal: Option<web_sys::AbortSignal>,
     inbox: &Inbox,
     ctx: &egui::Context,
+    every: std::time::Duration,
 ) -> Result<web_sys::Blob, String> {
     let network = || {
         format!(
@@ -99,7 +100,7 @@ pub(super) async fn download(
         Closure::<dyn FnMut(web_sys::ProgressEvent)>::new(move |e: web_sys::ProgressEvent| {
             let total = e.length_computable().then(|| e.total());
             ib.borrow_mut().push_back(Msg::Download(e.loaded(), total));
-            c.request_repaint_after(std::time::Duration::from_millis(200));
+            c.request_repaint_after(every);
         });
     xhr.set_onprogress(Some(on_progress.as_ref().unchecked_ref()));
     // Settles with "load", "error" or "abort".

@@ -6,6 +6,7 @@ use super::*;
 impl eframe::App for ThreeFlowApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
+        self.frames += 1;
         let size = ctx.content_rect().size();
         let page = PageLayout::for_size(size.x, size.y, self.embed);
         if page.target != self.page.target {
@@ -217,7 +218,7 @@ impl eframe::App for ThreeFlowApp {
         self.sync_address(&ctx);
         self.publish_status();
         if self.busy() {
-            ctx.request_repaint_after(std::time::Duration::from_millis(200));
+            ctx.request_repaint_after(self.progress_every);
         }
         if self.notice.is_some() {
             ctx.request_repaint_after(std::time::Duration::from_millis(1000));
@@ -269,6 +270,11 @@ impl ThreeFlowApp {
     }
 
     fn settings_panel(&mut self, ui: &mut egui::Ui, sent: &mut Sent) {
+        let renderer = if self.software {
+            format!("{}, drawn on the CPU (no GPU in use)", self.renderer)
+        } else {
+            self.renderer.clone()
+        };
         let input = panels::settings::Settings {
             has_summary: self.has_summary(),
             busy: self.busy(),
@@ -280,7 +286,7 @@ impl ThreeFlowApp {
             display: self.display,
             artist_views: self.loaded.as_ref().map_or(0, |l| l.artist_views),
             cost: self.cost,
-            renderer: &self.renderer,
+            renderer: &renderer,
             filter: panels::settings::FilterSettings {
                 radius: self.filter_radius,
                 extent: self

@@ -19,11 +19,12 @@ impl ThreeFlowApp {
         let token = self.load_token;
         let inbox = self.inbox.clone();
         let ctx = ctx.clone();
+        let every = self.progress_every;
         // Cancel (or a newer load) stops the download itself, not just its result.
         self.abort = web_sys::AbortController::new().ok();
         let signal = self.abort.as_ref().map(|a| a.signal());
         wasm_bindgen_futures::spawn_local(async move {
-            let msg = match download(&url, signal, &inbox, &ctx).await {
+            let msg = match download(&url, signal, &inbox, &ctx, every).await {
                 Ok(blob) => {
                     let name = url
                         .rsplit('/')

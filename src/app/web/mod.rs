@@ -205,8 +205,14 @@ pub struct ThreeFlowApp {
     drawn_version: u64,
     /// Times the camera was framed on the model (`status().framed`).
     framed: u64,
+    /// Frames drawn (`status().frames`).
+    frames: u64,
     embed: bool,
     renderer: String,
+    /// The renderer draws on the CPU: progress redraws less often ([`progress_every`]).
+    software: bool,
+    /// How often a job's progress is redrawn.
+    progress_every: std::time::Duration,
     camera: OrbitCamera,
     pending: PendingMesh,
     /// The compared run's geometry waiting for upload (slot 1).
@@ -258,7 +264,7 @@ pub struct ThreeFlowApp {
 }
 
 impl ThreeFlowApp {
-    fn new(cc: &eframe::CreationContext<'_>, renderer: String) -> ThreeFlowApp {
+    fn new(cc: &eframe::CreationContext<'_>, renderer: String, software: bool) -> ThreeFlowApp {
         if let Some(rs) = &cc.wgpu_render_state {
             paint::init(rs);
         }
@@ -268,13 +274,15 @@ impl ThreeFlowApp {
         let inbox: Inbox = Rc::new(RefCell::new(VecDeque::new()));
         let mut error = None;
         let epoch = Rc::new(std::cell::Cell::new(0));
-        let link = match WorkerLink::spawn(inbox.clone(), cc.egui_ctx.clone(), epoch) {
-            Ok(l) => Some(l),
-            Err(e) => {
-                error = Some(e);
-                None
-            }
-        };
+        let progress_every = crate::app::status::progress_every(software);
+        let link =
+            match WorkerLink::spawn(inbox.clone(), cc.egui_ctx.clone(), epoch, progress_every) {
+                Ok(l) => Some(l),
+                Err(e) => {
+                    error = Some(e);
+                    None
+                }
+            };
         let bridge = Rc::new(RefCell::new(Bridge::default()));
         let mut listeners = install_js_api(&bridge, &cc.egui_ctx);
         // Back and forward (and a fragment edited by hand) move the view.
@@ -350,8 +358,11 @@ impl ThreeFlowApp {
             shown: StepCounts::default(),
             drawn_version: 0,
             framed: 0,
+            frames: 0,
             embed,
             renderer,
+            software,
+            progress_every,
             camera: OrbitCamera::default(),
             pending: Arc::new(Mutex::new(None)),
             pending_compare: Arc::new(Mutex::new(None)),
@@ -503,17 +514,24 @@ pub fn start() {
                 canvas,
                 options,
                 Box::new(move |cc| {
-                    let name = match &cc.wgpu_render_state {
-                        Some(rs) => match rs.adapter.get_info().backend {
-                            wgpu::Backend::BrowserWebGpu => "webgpu",
-                            wgpu::Backend::Gl => "webgl",
-                            _ => "other",
-                        },
+                    let info = cc
+                        .wgpu_render_state
+                        .as_ref()
+                        .map(|rs| rs.adapter.get_info());
+                    let name = match info.as_ref().map(|i| i.backend) {
+                        Some(wgpu::Backend::BrowserWebGpu) => "webgpu",
+                        Some(wgpu::Backend::Gl) => "webgl",
+                        Some(_) => "other",
                         None => "none",
                     }
                     .to_string();
-                    *r2.borrow_mut() = name.clone();
-                    Ok(Box::new(ThreeFlowApp::new(cc, name)))
+                    let software = info.is_some_and(|i| i.device_type == wgpu::DeviceType::Cpu);
+                    *r2.borrow_mut() = if software {
+                        format!("{name} (drawn on the CPU)")
+                    } else {
+                        name.clone()
+                    };
+                    Ok(Box::new(ThreeFlowApp::new(cc, name, software)))
                 }),
             )
             .await;

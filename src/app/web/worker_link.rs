@@ -13,6 +13,8 @@ pub(super) struct WorkerLink {
     pub(super) queued: Vec<(JsValue, Array)>,
     pub(super) inbox: Inbox,
     pub(super) ctx: egui::Context,
+    /// How often progress is redrawn.
+    pub(super) progress_every: std::time::Duration,
     pub(super) _on_message: Closure<dyn FnMut(web_sys::MessageEvent)>,
     pub(super) _on_error: Closure<dyn FnMut(web_sys::ErrorEvent)>,
 }
@@ -22,6 +24,7 @@ impl WorkerLink {
         inbox: Inbox,
         ctx: egui::Context,
         epoch: Rc<std::cell::Cell<u64>>,
+        progress_every: std::time::Duration,
     ) -> Result<WorkerLink, String> {
         let worker = web_sys::Worker::new(&base_url("worker_loader.js"))
             .map_err(|e| format!("could not start the worker: {e:?}"))?;
@@ -36,12 +39,12 @@ impl WorkerLink {
                     Ok((m, buffers, _)) => Msg::Worker(m, buffers),
                     Err(e) => Msg::Error(e),
                 };
-                // Progress repaints at most 5 times a second: where the page renders on
-                // the CPU, every repaint competes with the worker.
+                // Progress repaints at most every `progress_every`: where the page
+                // renders on the CPU, every repaint competes with the worker.
                 let progress = matches!(msg, Msg::Worker(ToPage::Progress { .. }, _));
                 ib.borrow_mut().push_back(msg);
                 if progress {
-                    c.request_repaint_after(std::time::Duration::from_millis(200));
+                    c.request_repaint_after(progress_every);
                 } else {
                     c.request_repaint();
                 }
@@ -67,6 +70,7 @@ impl WorkerLink {
             queued: Vec::new(),
             inbox,
             ctx,
+            progress_every,
             _on_message: on_message,
             _on_error: on_error,
         })
@@ -111,7 +115,12 @@ impl WorkerLink {
         self.inbox
             .borrow_mut()
             .retain(|m| !matches!(m, Msg::Worker(..) | Msg::Error(_)));
-        *self = WorkerLink::spawn(self.inbox.clone(), self.ctx.clone(), self.epoch.clone())?;
+        *self = WorkerLink::spawn(
+            self.inbox.clone(),
+            self.ctx.clone(),
+            self.epoch.clone(),
+            self.progress_every,
+        )?;
         Ok(())
     }
 }
