@@ -220,12 +220,14 @@ impl Bvh {
         if self.is_empty() {
             return (best2, None);
         }
-        let mut stack: Vec<u32> = vec![0];
-        while let Some(a) = stack.pop() {
-            let na = &self.nodes[a as usize];
-            if na.bb().dist2_point(p) >= best2 {
+        // Each node with its box's distance, computed once when its parent is opened.
+        let mut stack: Vec<(u32, f64)> = Vec::with_capacity(64);
+        stack.push((0, self.nodes[0].bb().dist2_point(p)));
+        while let Some((a, da)) = stack.pop() {
+            if da >= best2 {
                 continue;
             }
+            let na = &self.nodes[a as usize];
             if na.count > 0 {
                 for &i in &self.items[na.start as usize..(na.start + na.count) as usize] {
                     let d = dist2(i, best2);
@@ -240,11 +242,11 @@ impl Bvh {
                 let dl = self.nodes[l as usize].bb().dist2_point(p);
                 let dr = self.nodes[r as usize].bb().dist2_point(p);
                 if dl <= dr {
-                    stack.push(r);
-                    stack.push(l);
+                    stack.push((r, dr));
+                    stack.push((l, dl));
                 } else {
-                    stack.push(l);
-                    stack.push(r);
+                    stack.push((l, dl));
+                    stack.push((r, dr));
                 }
             }
         }

@@ -151,9 +151,18 @@ impl DeletedSurface {
     /// which is ≥ `d*`). So the first face at `d*` in that order is found either way.
     fn nearest(&self, session: &Session, p: DVec3, near: Option<usize>) -> (f64, Option<usize>) {
         let start = near.map_or(f64::INFINITY, |k| self.dist2(session, p, k).next_up());
-        let (d2, hit) = self
-            .tree
-            .nearest_point(p, start, &mut |k, _| self.dist2(session, p, k as usize));
+        // A face whose box is farther than the best so far cannot be taken: its exact
+        // distance is skipped. Farther by a margin: the box's distance is a lower bound
+        // of the face's, but both are rounded, and where the face is flat along an axis
+        // the box's can come out a few ulps above the face's own. The margin (relative
+        // 1e-9, absolute 1e-20, coordinates being in [0, 1]) is far above those errors.
+        let (d2, hit) = self.tree.nearest_point(p, start, &mut |k, best2| {
+            let f = self.faces[k as usize];
+            if session.face_box(f).dist2_point(p) > best2 * (1.0 + 1e-9) + 1e-20 {
+                return f64::INFINITY;
+            }
+            self.dist2(session, p, k as usize)
+        });
         (d2, hit.map(|k| k as usize))
     }
 }
@@ -363,25 +372,28 @@ mod tests {
         b.finish().expect("a session")
     }
 
-    /// The bounded walk finds the same distance and the same face as the walk without a
-    /// bound, whatever face it starts from: sculpted grids (many corners equidistant from
+    /// The walk finds the least distance of all (brute force), and the bounded walk the
+    /// same distance and the same face as the walk without a bound, whatever face it
+    /// starts from: sculpted grids (many corners equidistant from
     /// two or more faces) and mixed sessions, corners of added faces and deleted ones.
     #[test]
     fn a_start_face_changes_nothing_found() {
         let mut checked = 0;
         let mut ties = 0;
-        for seed in 0..8u64 {
-            let cfg = if seed % 2 == 0 {
+        for seed in 0..12u64 {
+            let cfg = if seed < 4 {
                 SynthConfig::sculpt(seed, 12, 12, 30)
             } else {
-                SynthConfig::mixed(seed, 10, 12)
+                SynthConfig::mixed(seed - 3, 8, 24)
             };
             let s = session(cfg);
             let mut rng = Rng::new(seed);
             let n = s.num_deltas();
-            for _ in 0..6 {
+            for _ in 0..10 {
                 let lo = 1 + rng.below(n - 1);
-                let hi = (lo + 1 + rng.below(4)).min(n);
+                // Short runs and long ones (half the session and more).
+                let long = rng.below(2) == 0;
+                let hi = (lo + 1 + rng.below(if long { n } else { 4 })).min(n);
                 let delta = StepDelta {
                     added: (lo..hi).flat_map(|d| s.added(d).to_vec()).collect(),
                     deleted: (lo..hi).flat_map(|d| s.deleted(d).to_vec()).collect(),
@@ -398,8 +410,10 @@ mod tests {
                         let p = s.position(v);
                         let free = surface.nearest(&s, p, None);
                         let k = free.1.expect("a nearest face");
-                        let equal = (0..m).filter(|&j| surface.dist2(&s, p, j) == free.0);
-                        ties += usize::from(equal.count() > 1);
+                        let all: Vec<f64> = (0..m).map(|j| surface.dist2(&s, p, j)).collect();
+                        let least = all.iter().copied().fold(f64::INFINITY, f64::min);
+                        assert_eq!((free.0, all[k]), (least, least), "seed {seed}");
+                        ties += usize::from(all.iter().filter(|&&d| d == least).count() > 1);
                         for near in [last, Some(rng.below(m)), Some(k), Some(m - 1)] {
                             assert_eq!(surface.nearest(&s, p, near), free, "seed {seed}");
                             checked += 1;
@@ -410,7 +424,7 @@ mod tests {
             }
         }
         assert!(
-            checked > 50_000 && ties > 5_000,
+            checked > 200_000 && ties > 20_000,
             "{checked} walks, {ties} ties"
         );
     }
