@@ -20,13 +20,20 @@ pub enum State {
     Error,
 }
 
-/// How often the page redraws to show a job's progress. Where it is drawn on the CPU (a
-/// software renderer such as SwiftShader or llvmpipe: no GPU, or one the browser blocks),
-/// one frame of the page costs a core for most of a second (0.7 s of the renderer's CPU
-/// time a frame, measured on the build machine), taken from the workers reading the
-/// session: progress shows every 2 s there. With a GPU, 5 times a second.
-pub fn progress_every(software: bool) -> std::time::Duration {
-    std::time::Duration::from_millis(if software { 2000 } else { 200 })
+/// How often the page redraws to show the progress of a job that has run `running_ms`.
+/// Where it is drawn on the CPU (a software renderer such as SwiftShader or llvmpipe: no
+/// GPU, or one the browser blocks), one frame of the page costs a core for most of a
+/// second (0.7–1.1 s of the renderer's CPU time a frame, measured on the build machine),
+/// taken from the workers reading the session: progress shows every 2 s there, and every
+/// 5 s once the job has run 20 s (a session read for minutes). With a GPU, 5 times a
+/// second.
+pub fn progress_every(software: bool, running_ms: f64) -> std::time::Duration {
+    let ms = match (software, running_ms < 20_000.0) {
+        (false, _) => 200,
+        (true, true) => 2000,
+        (true, false) => 5000,
+    };
+    std::time::Duration::from_millis(ms)
 }
 
 impl State {
@@ -293,6 +300,14 @@ impl Status {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn progress_is_redrawn_less_often_on_a_cpu_renderer_and_in_long_jobs() {
+        let ms = |software, running| progress_every(software, running).as_millis();
+        assert_eq!((ms(false, 0.0), ms(false, 600_000.0)), (200, 200));
+        assert_eq!((ms(true, 0.0), ms(true, 19_999.0)), (2000, 2000));
+        assert_eq!((ms(true, 20_000.0), ms(true, 600_000.0)), (5000, 5000));
+    }
 
     fn sample() -> Status {
         Status {

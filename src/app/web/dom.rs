@@ -83,7 +83,7 @@ pub(super) async fn download(
     signal: Option<web_sys::AbortSignal>,
     inbox: &Inbox,
     ctx: &egui::Context,
-    every: std::time::Duration,
+    every: Rc<std::cell::Cell<std::time::Duration>>,
 ) -> Result<web_sys::Blob, String> {
     let network = || {
         format!(
@@ -100,7 +100,7 @@ pub(super) async fn download(
         Closure::<dyn FnMut(web_sys::ProgressEvent)>::new(move |e: web_sys::ProgressEvent| {
             let total = e.length_computable().then(|| e.total());
             ib.borrow_mut().push_back(Msg::Download(e.loaded(), total));
-            c.request_repaint_after(every);
+            c.request_repaint_after(every.get());
         });
     xhr.set_onprogress(Some(on_progress.as_ref().unchecked_ref()));
     // Settles with "load", "error" or "abort".

@@ -218,7 +218,9 @@ impl eframe::App for ThreeFlowApp {
         self.sync_address(&ctx);
         self.publish_status();
         if self.busy() {
-            ctx.request_repaint_after(self.progress_every);
+            let every = crate::app::status::progress_every(self.software, now_ms() - self.started);
+            self.progress_every.set(every);
+            ctx.request_repaint_after(every);
         }
         if self.notice.is_some() {
             ctx.request_repaint_after(std::time::Duration::from_millis(1000));

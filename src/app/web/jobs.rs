@@ -19,7 +19,7 @@ impl ThreeFlowApp {
         let token = self.load_token;
         let inbox = self.inbox.clone();
         let ctx = ctx.clone();
-        let every = self.progress_every;
+        let every = self.progress_every.clone();
         // Cancel (or a newer load) stops the download itself, not just its result.
         self.abort = web_sys::AbortController::new().ok();
         let signal = self.abort.as_ref().map(|a| a.signal());

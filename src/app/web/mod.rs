@@ -211,8 +211,9 @@ pub struct ThreeFlowApp {
     renderer: String,
     /// The renderer draws on the CPU: progress redraws less often ([`progress_every`]).
     software: bool,
-    /// How often a job's progress is redrawn.
-    progress_every: std::time::Duration,
+    /// How often a job's progress is redrawn, set each frame (shared with the worker's
+    /// link and downloads, whose progress asks for the redraws).
+    progress_every: Rc<std::cell::Cell<std::time::Duration>>,
     camera: OrbitCamera,
     pending: PendingMesh,
     /// The compared run's geometry waiting for upload (slot 1).
@@ -274,15 +275,21 @@ impl ThreeFlowApp {
         let inbox: Inbox = Rc::new(RefCell::new(VecDeque::new()));
         let mut error = None;
         let epoch = Rc::new(std::cell::Cell::new(0));
-        let progress_every = crate::app::status::progress_every(software);
-        let link =
-            match WorkerLink::spawn(inbox.clone(), cc.egui_ctx.clone(), epoch, progress_every) {
-                Ok(l) => Some(l),
-                Err(e) => {
-                    error = Some(e);
-                    None
-                }
-            };
+        let progress_every = Rc::new(std::cell::Cell::new(crate::app::status::progress_every(
+            software, 0.0,
+        )));
+        let link = match WorkerLink::spawn(
+            inbox.clone(),
+            cc.egui_ctx.clone(),
+            epoch,
+            progress_every.clone(),
+        ) {
+            Ok(l) => Some(l),
+            Err(e) => {
+                error = Some(e);
+                None
+            }
+        };
         let bridge = Rc::new(RefCell::new(Bridge::default()));
         let mut listeners = install_js_api(&bridge, &cc.egui_ctx);
         // Back and forward (and a fragment edited by hand) move the view.

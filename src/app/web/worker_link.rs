@@ -14,7 +14,7 @@ pub(super) struct WorkerLink {
     pub(super) inbox: Inbox,
     pub(super) ctx: egui::Context,
     /// How often progress is redrawn.
-    pub(super) progress_every: std::time::Duration,
+    pub(super) progress_every: Rc<std::cell::Cell<std::time::Duration>>,
     pub(super) _on_message: Closure<dyn FnMut(web_sys::MessageEvent)>,
     pub(super) _on_error: Closure<dyn FnMut(web_sys::ErrorEvent)>,
 }
@@ -24,12 +24,13 @@ impl WorkerLink {
         inbox: Inbox,
         ctx: egui::Context,
         epoch: Rc<std::cell::Cell<u64>>,
-        progress_every: std::time::Duration,
+        progress_every: Rc<std::cell::Cell<std::time::Duration>>,
     ) -> Result<WorkerLink, String> {
         let worker = web_sys::Worker::new(&base_url("worker_loader.js"))
             .map_err(|e| format!("could not start the worker: {e:?}"))?;
         let mine = epoch.get();
         let (ib, c, current) = (inbox.clone(), ctx.clone(), epoch.clone());
+        let every = progress_every.clone();
         let on_message =
             Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |ev: web_sys::MessageEvent| {
                 if current.get() != mine {
@@ -44,7 +45,7 @@ impl WorkerLink {
                 let progress = matches!(msg, Msg::Worker(ToPage::Progress { .. }, _));
                 ib.borrow_mut().push_back(msg);
                 if progress {
-                    c.request_repaint_after(progress_every);
+                    c.request_repaint_after(every.get());
                 } else {
                     c.request_repaint();
                 }
@@ -119,7 +120,7 @@ impl WorkerLink {
             self.inbox.clone(),
             self.ctx.clone(),
             self.epoch.clone(),
-            self.progress_every,
+            self.progress_every.clone(),
         )?;
         Ok(())
     }
