@@ -52,17 +52,22 @@ const SCALES: [Scale; 4] = [
     },
 ];
 
-fn summarize_scale(sc: &Scale) {
+/// The synthetic sculpting session of a scale (a 256² quad grid, seeded strokes).
+fn scale_session(sc: &Scale) -> threedflow::flow::Session {
     let grid = 256;
     // The generator's strokes touch ~12% fewer faces than asked; aim a little higher.
     let per_edit = (sc.added - grid * grid) / (sc.deltas - 1) * 112 / 100;
-    let t0 = Instant::now();
     let mut b = SessionBuilder::new();
     for (name, mesh, ann) in Generator::new(SynthConfig::sculpt(42, grid, sc.deltas - 1, per_edit))
     {
         b.push(&name, &mesh, ann).expect("valid");
     }
-    let session = b.finish().expect("session");
+    b.finish().expect("session")
+}
+
+fn summarize_scale(sc: &Scale) {
+    let t0 = Instant::now();
+    let session = scale_session(sc);
     let build = t0.elapsed().as_secs_f64();
     let added: usize = (0..session.num_deltas())
         .map(|d| session.added(d).len())
@@ -104,14 +109,7 @@ fn first_step_scale(sc: &Scale) {
     use threedflow::flow::view::{step_delta, ReplayIndex};
     use threedflow::io::session_bin;
     use threedflow::render::step_mesh::step_marks;
-    let grid = 256;
-    let per_edit = (sc.added - grid * grid) / (sc.deltas - 1) * 112 / 100;
-    let mut b = SessionBuilder::new();
-    for (name, mesh, ann) in Generator::new(SynthConfig::sculpt(42, grid, sc.deltas - 1, per_edit))
-    {
-        b.push(&name, &mesh, ann).expect("valid");
-    }
-    let built = b.finish().expect("session");
+    let built = scale_session(sc);
     let summary =
         threedflow::flow::Summary::compute(&built, Weights::default(), &mut Control::quiet())
             .expect("summary");

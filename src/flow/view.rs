@@ -118,9 +118,11 @@ pub enum Mark {
     Moved(f64),
 }
 
-/// The surface a step deleted, for exact nearest queries: its faces and a BVH over them.
+/// The surface a step deleted, for exact nearest queries: its faces, their boxes and a
+/// BVH over them.
 struct DeletedSurface {
     faces: Vec<u32>,
+    boxes: Vec<Aabb>,
     tree: Bvh,
 }
 
@@ -129,7 +131,7 @@ impl DeletedSurface {
         let faces: Vec<u32> = delta.deleted.iter().map(|&i| session.face_of(i)).collect();
         let boxes: Vec<Aabb> = faces.iter().map(|&f| session.face_box(f)).collect();
         let tree = Bvh::build(&boxes, (0..faces.len() as u32).collect());
-        DeletedSurface { faces, tree }
+        DeletedSurface { faces, boxes, tree }
     }
 
     fn dist2(&self, session: &Session, p: DVec3, k: usize) -> f64 {
@@ -157,8 +159,7 @@ impl DeletedSurface {
         // the box's can come out a few ulps above the face's own. The margin (relative
         // 1e-9, absolute 1e-20, coordinates being in [0, 1]) is far above those errors.
         let (d2, hit) = self.tree.nearest_point(p, start, &mut |k, best2| {
-            let f = self.faces[k as usize];
-            if session.face_box(f).dist2_point(p) > best2 * (1.0 + 1e-9) + 1e-20 {
+            if self.boxes[k as usize].dist2_point(p) > best2 * (1.0 + 1e-9) + 1e-20 {
                 return f64::INFINITY;
             }
             self.dist2(session, p, k as usize)

@@ -272,11 +272,6 @@ impl ThreeFlowApp {
     }
 
     fn settings_panel(&mut self, ui: &mut egui::Ui, sent: &mut Sent) {
-        let renderer = if self.software {
-            format!("{}, drawn on the CPU (no GPU in use)", self.renderer)
-        } else {
-            self.renderer.clone()
-        };
         let input = panels::settings::Settings {
             has_summary: self.has_summary(),
             busy: self.busy(),
@@ -288,7 +283,7 @@ impl ThreeFlowApp {
             display: self.display,
             artist_views: self.loaded.as_ref().map_or(0, |l| l.artist_views),
             cost: self.cost,
-            renderer: &renderer,
+            renderer: &self.renderer_label,
             filter: panels::settings::FilterSettings {
                 radius: self.filter_radius,
                 extent: self

@@ -211,6 +211,8 @@ pub struct ThreeFlowApp {
     renderer: String,
     /// The renderer draws on the CPU: progress redraws less often ([`progress_every`]).
     software: bool,
+    /// The renderer as Settings names it (and the console's start line).
+    renderer_label: String,
     /// How often a job's progress is redrawn, set each frame (shared with the worker's
     /// link and downloads, whose progress asks for the redraws).
     progress_every: Rc<std::cell::Cell<std::time::Duration>>,
@@ -367,6 +369,7 @@ impl ThreeFlowApp {
             framed: 0,
             frames: 0,
             embed,
+            renderer_label: renderer_label(&renderer, software),
             renderer,
             software,
             progress_every,
@@ -468,6 +471,15 @@ impl ThreeFlowApp {
     }
 }
 
+/// "webgl", or "webgl, drawn on the CPU (no GPU in use)" for a software adapter.
+fn renderer_label(name: &str, software: bool) -> String {
+    if software {
+        format!("{name}, drawn on the CPU (no GPU in use)")
+    } else {
+        name.to_string()
+    }
+}
+
 impl ThreeFlowApp {
     fn busy(&self) -> bool {
         self.state.busy()
@@ -533,11 +545,7 @@ pub fn start() {
                     }
                     .to_string();
                     let software = info.is_some_and(|i| i.device_type == wgpu::DeviceType::Cpu);
-                    *r2.borrow_mut() = if software {
-                        format!("{name} (drawn on the CPU)")
-                    } else {
-                        name.clone()
-                    };
+                    *r2.borrow_mut() = renderer_label(&name, software);
                     Ok(Box::new(ThreeFlowApp::new(cc, name, software)))
                 }),
             )
