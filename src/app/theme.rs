@@ -4,10 +4,10 @@
 /// An sRGB colour.
 pub type Rgb = [u8; 3];
 
-/// The page's background behind the 3D view.
+/// The page's background: the canvas is cleared to it each frame, and the 3D view and
+/// the panels are drawn over it without a fill of their own (where the browser draws on
+/// the CPU, each fill the size of the page costs a fifth of a second a frame).
 pub const VIEW_BG: Rgb = [28, 30, 36];
-/// Panels (egui's dark theme).
-pub const PANEL_BG: Rgb = [27, 27, 27];
 /// Body text.
 pub const TEXT: Rgb = [215, 215, 215];
 /// Secondary text (hints, small labels).
@@ -49,16 +49,14 @@ pub fn contrast(a: Rgb, b: Rgb) -> f64 {
 }
 
 /// Every (text, background) pair the page draws.
-pub const TEXT_ON: [(Rgb, Rgb); 9] = [
+pub const TEXT_ON: [(Rgb, Rgb); 7] = [
     (BUTTON_TEXT, BUTTON_BG),
     (BUTTON_TEXT, BUTTON_HOVER_BG),
-    (TEXT, PANEL_BG),
-    (WEAK_TEXT, PANEL_BG),
     (TEXT, VIEW_BG),
     (WEAK_TEXT, VIEW_BG),
     (ON_ACCENT, ACCENT),
     (ERROR_TEXT, ERROR_BG),
-    (ACCENT, PANEL_BG),
+    (ACCENT, VIEW_BG),
 ];
 
 #[cfg(test)]

@@ -28,6 +28,8 @@ pub fn apply_style(ctx: &egui::Context, target: f32) {
             ),
         ]
         .into();
+        // Panels leave their background to the canvas's clear colour (theme::VIEW_BG).
+        style.visuals.panel_fill = Color32::TRANSPARENT;
         style.visuals.weak_text_color = Some(c(theme::WEAK_TEXT));
         style.visuals.widgets.noninteractive.fg_stroke.color = c(theme::TEXT);
         style.visuals.widgets.inactive.fg_stroke.color = c(theme::BUTTON_TEXT);

@@ -175,11 +175,15 @@ pub fn timeline(
             rows_out.push((rows[r], rect));
             let p = ui.painter_at(rect);
             let is_sel_row = r == selected_row;
-            p.rect_filled(
-                rect,
-                0.0,
-                Color32::from_gray(if is_sel_row { 60 } else { 38 }),
-            );
+            // The row's steps cover it but for a pixel above and below: only that
+            // edge is filled (each fill costs where the browser draws on the CPU).
+            let edge = Color32::from_gray(if is_sel_row { 60 } else { 38 });
+            for y in [
+                rect.top()..=rect.top() + 1.0,
+                rect.bottom() - 1.0..=rect.bottom(),
+            ] {
+                p.rect_filled(Rect::from_x_y_ranges(rect.x_range(), y), 0.0, edge);
+            }
             let nodes = s.view.row_nodes(s.levels, r).to_vec();
             let x_of = |pos: u32| rect.left() + pos as f32 / n as f32 * rect.width();
             for (k, &t) in nodes.iter().enumerate() {

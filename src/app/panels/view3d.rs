@@ -32,6 +32,9 @@ pub struct View3d<'a> {
     /// A GIF is captured from the view: the picture and the caption only (no buttons,
     /// legend or hints in its frames).
     pub capturing: bool,
+    /// Paint the view's background. The page leaves it to its canvas's clear colour,
+    /// the same colour (see `theme::VIEW_BG`).
+    pub background: bool,
 }
 
 /// What the 3D view did this frame, besides the commands it sent.
@@ -93,7 +96,9 @@ pub fn view_input(ui: &mut egui::Ui, v: &View3d, sent: &mut Sent) -> ViewDrawn {
             (-scroll.y * 0.002).exp(),
         )));
     }
-    ui.painter().rect_filled(rect, 0.0, rgb(theme::VIEW_BG));
+    if v.background {
+        ui.painter().rect_filled(rect, 0.0, rgb(theme::VIEW_BG));
+    }
     ViewDrawn { rect, pressed }
 }
 

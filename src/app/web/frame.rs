@@ -4,6 +4,13 @@
 use super::*;
 
 impl eframe::App for ThreeFlowApp {
+    /// The page's background (`theme::VIEW_BG`): the 3D view and the panels paint none
+    /// of their own.
+    fn clear_color(&self, _visuals: &egui::Visuals) -> [f32; 4] {
+        let [r, g, b] = theme::VIEW_BG;
+        egui::Color32::from_rgb(r, g, b).to_normalized_gamma_f32()
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         self.frames += 1;
