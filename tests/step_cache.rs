@@ -2,7 +2,9 @@
 //! what a visitor does (select, step, change level, toggle "fewer rows", change every
 //! display option, pick and clear the spatial filter) on sessions long enough that "fewer
 //! rows" leaves levels out, what the cache hands the 3D view equals the step drawn from
-//! scratch, and it hands nothing when nothing changed.
+//! scratch, and it hands nothing when nothing changed. A second cache, whose marks come
+//! from the worker's side (`worker::marks`, through the bytes they travel as) whenever it
+//! asks for them, hands the same.
 #![cfg(not(target_arch = "wasm32"))]
 
 mod common;
@@ -16,6 +18,7 @@ use threedflow::app::step_cache::{draw_step, drawn_faces, StepCache};
 use threedflow::flow::view::{shown_span, span_delta, ReplayIndex};
 use threedflow::flow::PolyMesh;
 use threedflow::synth::{Generator, Rng, SynthConfig};
+use threedflow::worker::marks;
 
 #[test]
 fn the_cache_draws_what_a_rebuild_draws() {
@@ -30,6 +33,10 @@ fn the_cache_draws_what_a_rebuild_draws() {
         let mut view = ViewState::new(&levels, seed % 2 == 0);
         let mut display = Display::default();
         let mut cache = StepCache::new();
+        // The page's cache where the worker makes each step's marks (through the bytes
+        // they travel as) before it is drawn.
+        let mut remote = StepCache::new();
+        let mut asked = 0;
         let update = |cache: &mut StepCache,
                       view: &mut ViewState,
                       display: &Display,
@@ -100,7 +107,29 @@ fn the_cache_draws_what_a_rebuild_draws() {
                 &display,
                 filter.selection(),
             );
-            match update(&mut cache, &mut view, &display, &filter) {
+            if let Some((node, d)) = remote.wanted(&session, &levels, &index, &mut view, &display) {
+                assert_eq!(node, view.selected(&levels));
+                let bytes = marks::answer(
+                    &session,
+                    marks::shape(&session),
+                    &marks::ids_to_bytes(&d.added),
+                    &marks::ids_to_bytes(&d.deleted),
+                )
+                .expect("an answer");
+                let m = marks::marks_from_bytes(&session, &d, &bytes).expect("marks");
+                remote.insert(node, d, m);
+                asked += 1;
+                assert!(remote
+                    .wanted(&session, &levels, &index, &mut view, &display)
+                    .is_none());
+            }
+            let from_worker = update(&mut remote, &mut view, &display, &filter);
+            let here = update(&mut cache, &mut view, &display, &filter);
+            assert_eq!(
+                from_worker, here,
+                "seed {seed}, action {step}: marks from the worker drew another step"
+            );
+            match here {
                 Some(got) => {
                     assert_eq!(
                         got, want,
@@ -133,6 +162,10 @@ fn the_cache_draws_what_a_rebuild_draws() {
             "seed {seed}: the walk visited several steps"
         );
         assert!(picks > 0, "seed {seed}: the walk picked a region");
+        assert!(
+            asked > 0,
+            "seed {seed}: the worker was asked for no step's marks"
+        );
         cache.redraw();
         assert!(update(&mut cache, &mut view, &display, &filter).is_some());
     }

@@ -281,6 +281,10 @@ pub struct Status {
     pub worker_read_seconds: Option<f64>,
     /// Workers that inflated and parsed the session's snapshots (its helpers, or 1).
     pub worker_readers: Option<usize>,
+    /// Steps whose highlight the worker made (the page's thread drew them only).
+    pub marks_from_worker: u64,
+    /// Seconds the worker spent on the last of them.
+    pub marks_seconds: Option<f64>,
 }
 
 impl Status {
@@ -373,6 +377,8 @@ mod tests {
             worker_summarize_seconds: Some(0.03),
             worker_read_seconds: Some(0.24),
             worker_readers: Some(2),
+            marks_from_worker: 1,
+            marks_seconds: Some(0.2),
         }
     }
 
@@ -445,6 +451,8 @@ mod tests {
             "workerSummarizeSeconds",
             "workerReadSeconds",
             "workerReaders",
+            "marksFromWorker",
+            "marksSeconds",
         ];
         let mut got = keys.clone();
         got.sort_unstable();

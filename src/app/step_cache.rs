@@ -261,6 +261,34 @@ impl StepCache {
         ))
     }
 
+    /// The selected step and its change when its marks are to be made elsewhere (the
+    /// page's worker) before [`update`](Self::update) draws it. None when the cache holds
+    /// it, and where the colours are scaled to the level or the session: those need
+    /// other steps' marks too, and `update` makes them all itself.
+    pub fn wanted(
+        &self,
+        session: &Session,
+        levels: &Levels,
+        index: &ReplayIndex,
+        view: &mut ViewState,
+        display: &Display,
+    ) -> Option<(u32, StepDelta)> {
+        if display.highlight.is_on() && display.rescale != Rescale::Step {
+            return None;
+        }
+        let node = view.selected(levels);
+        if self.changes.contains_key(&node) {
+            return None;
+        }
+        let sp = shown_span(levels, node);
+        Some((node, span_delta(session, levels, index, sp.lo, sp.hi)))
+    }
+
+    /// Keeps the change of `node` with marks made elsewhere (see [`wanted`](Self::wanted)).
+    pub fn insert(&mut self, node: u32, delta: StepDelta, marks: Vec<Vec<Mark>>) {
+        self.changes.insert(node, (delta, marks));
+    }
+
     /// The next [`update`](Self::update) returns the step even if it is unchanged.
     pub fn redraw(&mut self) {
         self.last = None;

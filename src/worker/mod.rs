@@ -11,6 +11,7 @@ pub mod budget;
 pub mod helper_protocol;
 #[cfg(all(feature = "web", target_arch = "wasm32"))]
 pub mod helpers;
+pub mod marks;
 pub mod protocol;
 #[cfg(all(feature = "web", target_arch = "wasm32"))]
 pub mod run;

@@ -79,6 +79,16 @@ pub enum ToWorker {
     },
     /// Drop the GIF being written.
     GifCancel,
+    /// Make the highlight of a step's change (the two buffers: the instances it adds and
+    /// deletes, `worker::marks`) in the session of `shape`, and send it back.
+    Marks {
+        /// The page's number for the summary the step belongs to, sent back.
+        token: u64,
+        /// The step (a tree node), sent back.
+        node: u32,
+        /// The session the page holds (`marks::shape`).
+        shape: [u64; 3],
+    },
 }
 
 /// What the worker is doing, as the protocol spells it.
@@ -187,6 +197,19 @@ pub enum ToPage {
         /// Its size, pixels.
         height: u32,
     },
+    /// The marks asked for by `ToWorker::Marks` (the one buffer, `worker::marks`), or
+    /// why there are none (the buffer empty).
+    Marks {
+        /// As asked.
+        token: u64,
+        /// As asked.
+        node: u32,
+        /// Why the worker could not make them (the page makes them itself).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        error: Option<String>,
+        /// Seconds the worker spent on them.
+        seconds: f64,
+    },
     /// Something went wrong; the message says what and what to do.
     Error {
         /// For the visitor.
@@ -205,6 +228,7 @@ impl Buffers for ToWorker {
         match self {
             ToWorker::Open { .. } | ToWorker::Adopt | ToWorker::GifFrame { .. } => 1,
             ToWorker::Files { names, .. } => names.len(),
+            ToWorker::Marks { .. } => 2,
             ToWorker::Summarize { .. }
             | ToWorker::Bundle { .. }
             | ToWorker::GifStart { .. }
@@ -217,7 +241,10 @@ impl Buffers for ToWorker {
 impl Buffers for ToPage {
     fn buffers(&self) -> usize {
         match self {
-            ToPage::Session { .. } | ToPage::Bundle { .. } | ToPage::Gif { .. } => 1,
+            ToPage::Session { .. }
+            | ToPage::Bundle { .. }
+            | ToPage::Gif { .. }
+            | ToPage::Marks { .. } => 1,
             _ => 0,
         }
     }
@@ -319,6 +346,11 @@ mod tests {
                 name: "demo-level4.gif".into(),
             },
             ToWorker::GifCancel,
+            ToWorker::Marks {
+                token: 7,
+                node: 12,
+                shape: [25, 9000, 4100],
+            },
         ]
     }
 
@@ -363,6 +395,18 @@ mod tests {
                 json: "{\"merges\":[]}".into(),
                 seconds: 0.5,
                 memory: 0,
+            },
+            ToPage::Marks {
+                token: 7,
+                node: 12,
+                error: None,
+                seconds: 0.25,
+            },
+            ToPage::Marks {
+                token: 7,
+                node: 12,
+                error: Some("the worker holds another session".into()),
+                seconds: 0.0,
             },
             ToPage::Error {
                 message: "a.zip › 1.obj, line 7: bad index".into(),

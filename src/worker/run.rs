@@ -6,6 +6,7 @@
 use super::blob::{zip_source, BlobReader};
 use super::budget::{check_entries, over_budget, MEMORY_BUDGET};
 use super::helpers::{self, Steps as _};
+use super::marks;
 use super::protocol::{SessionInfo, ToPage, ToWorker};
 use super::wire::{self, memory_bytes};
 use crate::flow::{Control, CostKind, Session, Summary, Weights};
@@ -386,6 +387,29 @@ fn handle(data: JsValue) {
             Some((file, session)) => summarize_and_post(session, weights, cost, file),
             None => post_error("no session is loaded; open one first".into()),
         }),
+        // A step's highlight, made here so that the page's thread stays free.
+        ToWorker::Marks { token, node, shape } => {
+            let t0 = js_sys::Date::now();
+            let (deleted, added) = (buffers.pop().unwrap_or_default(), buffers.pop());
+            let made = SESSION.with(|s| match &*s.borrow() {
+                Some((_, session)) => {
+                    marks::answer(session, shape, &added.unwrap_or_default(), &deleted)
+                }
+                None => Err("the worker holds no session".into()),
+            });
+            let seconds = (js_sys::Date::now() - t0) / 1000.0;
+            let (error, bytes) = match made {
+                Ok(b) => (None, b),
+                Err(e) => (Some(e), Vec::new()),
+            };
+            let msg = ToPage::Marks {
+                token,
+                node,
+                error,
+                seconds,
+            };
+            post(&msg, &[&bytes]);
+        }
     }
 }
 

@@ -477,6 +477,49 @@ if (fixtures.has("/fixtures/big.zip")) {
   console.log("skip cancel in every phase (no tests/browser/out/big.zip: run scripts/browser-test.sh)");
 }
 
+if (fixtures.has("/fixtures/big.zip")) {
+  await test("a big step's highlight is made by the worker and draws as the page's own", async () => {
+    // The same steps in two pages: one where the worker makes big steps' highlights (the
+    // default), one where the page makes every highlight itself (?marks=page).
+    const steps = [[8, 2], [5, 0], [12, 7], [8, 2]];
+    const shots = {};
+    for (const mode of ["worker", "page"]) {
+      const q = `?renderer=webgl&url=fixtures/big.zip${mode === "page" ? "&marks=page" : ""}`;
+      const { browser, page, logs } = await open(WEBGL, q);
+      try {
+        await waitFirstJob(page);
+        let s = await drawn(page);
+        shots[mode] = [];
+        for (const [lv, st] of steps) {
+          s = await afterDraw(page, () => page.evaluate(([l, k]) => window.threedflow.select(l, k), [lv, st]));
+          assert(s.level === lv && s.step === st && s.stepAdded > 0, `level ${lv} step ${st + 1} drawn: ${JSON.stringify(s)}`);
+          const view = rectOf((await layoutOf(page)).view);
+          shots[mode].push(PNG.sync.read(await page.screenshot({ clip: view, path: path.join(out, `marks-${mode}-${lv}-${st}.png`) })));
+        }
+        if (mode === "worker") {
+          // The first step and the three new ones (the repeated one is cached).
+          assert(s.marksFromWorker >= 3 && s.marksSeconds > 0, `the worker made the highlights: ${s.marksFromWorker}, ${s.marksSeconds}`);
+        } else {
+          assert(s.marksFromWorker === 0, `?marks=page: the page made them all (${s.marksFromWorker} from the worker)`);
+        }
+        const warned = logs.filter((l) => l.includes("could not make a step's highlight") || l.includes("panicked"));
+        assert(warned.length === 0, `no fallback or panic: ${warned.join(" | ")}`);
+        console.log(`     ${mode}: ${s.marksFromWorker} highlights made by the worker (the last in ${(s.marksSeconds || 0).toFixed(3)} s)`);
+      } finally { await browser.close(); }
+    }
+    steps.forEach(([lv, st], i) => {
+      const [a, b] = [shots.worker[i], shots.page[i]];
+      assert(a.width === b.width && a.height === b.height, `level ${lv} step ${st + 1}: views of one size`);
+      let differ = 0;
+      for (let k = 0; k < a.data.length; k += 4) {
+        if (a.data[k] !== b.data[k] || a.data[k + 1] !== b.data[k + 1] || a.data[k + 2] !== b.data[k + 2]) differ++;
+      }
+      assert(differ === 0, `level ${lv} step ${st + 1}: ${differ} pixels differ between the worker's highlight and the page's`);
+    });
+    console.log(`     ${steps.length} steps drawn alike, pixel for pixel, with either highlight`);
+  });
+}
+
 if (fixtures.has("/fixtures/blender.zip")) {
   await test("a session recorded in Blender opens in the page", async () => {
     const { browser, page } = await open(WEBGL, "?renderer=webgl&url=fixtures/blender.zip");
@@ -1683,7 +1726,8 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
     const file = path.join(path.resolve(process.env.PERF_DIR), process.env.PERF_FILE);
     const mib = (b) => `${(b / (1 << 20)).toFixed(0)} MiB`;
     for (const how of (process.env.PERF_HOW || "picked,url").split(",")) {
-      const { browser, page } = await open(WEBGL, "?renderer=webgl");
+      // PERF_QUERY=marks=page: every highlight made on the page's thread (for comparison).
+      const { browser, page } = await open(WEBGL, `?renderer=webgl${process.env.PERF_QUERY ? `&${process.env.PERF_QUERY}` : ""}`);
       try {
         await waitFirstJob(page);
         await drawn(page);
@@ -1746,12 +1790,48 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         console.log(`       the page drew ${s.frames - frames0} frames (software renderer: ${s.software}); CPU time from opening to drawn: ${used}`);
         const say = (l) => `${l.length}${l.length ? `, longest ${Math.max(...l).toFixed(0)} ms` : ""}`;
         console.log(`       main-thread long tasks (> 50 ms) while the worker read and summarized: ${say(during)}; after, building the levels and the first step: ${say(after)} (${states.map(([t, st]) => `${st}@${(t / 1000).toFixed(1)}s`).join(" ")})`);
+        if (s.state === "error") continue;
+        const by = (s) => s.marksFromWorker > 0 ? `the worker (${s.marksFromWorker} steps, the last in ${s.marksSeconds.toFixed(2)} s)` : "the page";
+        console.log(`       the first step's highlight made by ${by(s)}`);
+        // Then the visitor picks the level's other steps, one after the other.
+        const picks = [], longBefore = (await page.evaluate(() => window.__long.length));
+        for (let k = 1; k <= 4; k++) {
+          const tp = Date.now();
+          const got = await afterDraw(page, () => page.evaluate((k) => window.threedflow.select(8, k), k), 300000);
+          picks.push((Date.now() - tp) / 1000);
+          assert(got.level === 8 && got.step === k && got.faces > 0, `step ${k} of level 8 drawn: ${JSON.stringify(got)}`);
+        }
+        const [pickLong, last] = await page.evaluate((n) => [window.__long.slice(n).map(([, d]) => d), window.threedflow.status()], longBefore);
+        console.log(`       steps 2-5 of level 8 picked in turn: ${picks.map((p) => `${p.toFixed(2)} s`).join(", ")} to drawn; long tasks meanwhile: ${say(pickLong)}; highlights made by ${by(last)}`);
       } finally { await browser.close(); }
     }
   });
 }
 
 if (process.env.PERF) {
+  await test("perf: what one frame of the page costs the GPU process", async () => {
+    // The demo on screen, the pointer moved over the view once a second for 10 s (each
+    // move redraws the page): the GPU process's CPU time per frame drawn. Where the
+    // browser draws on the CPU (SwiftShader here) that is the frame's rasterizing.
+    for (const [w, h] of [[1200, 800], [600, 400]]) {
+      const { browser, page } = await open(WEBGL, "?renderer=webgl", { width: w, height: h });
+      try {
+        await waitFirstJob(page);
+        await drawn(page);
+        await page.waitForTimeout(2000);
+        const gpu = () => chromiumCpu()["gpu-process"] || 0;
+        const [f0, c0] = [(await status(page)).frames, gpu()];
+        for (let i = 0; i < 10; i++) {
+          await page.mouse.move(w * (0.3 + 0.02 * i), h * 0.35);
+          await page.waitForTimeout(1000);
+        }
+        const [f1, c1] = [(await status(page)).frames, gpu()];
+        const s = await status(page);
+        console.log(`     ${w} × ${h} (${s.renderer}${s.software ? ", drawn on the CPU" : ""}): ${f1 - f0} frames in 10 s, the GPU process ${(c1 - c0).toFixed(2)} s of CPU: ${((c1 - c0) / Math.max(1, f1 - f0)).toFixed(3)} s a frame`);
+      } finally { await browser.close(); }
+    }
+  });
+
   await test("perf: frame times while summarizing and time to a new step", async () => {
     const { browser, page } = await open(WEBGPU, "");
     try {

@@ -190,7 +190,8 @@ impl eframe::App for ThreeFlowApp {
             }
             ctx.request_repaint();
         }
-        if self.frame_pending && self.has_summary() && !rebuilt {
+        // (Not while the step waits for its highlight: what is drawn is the step before.)
+        if self.frame_pending && self.has_summary() && !rebuilt && self.marks.asked.is_none() {
             self.frame_pending = false;
             self.frame_drawn();
             ctx.request_repaint();

@@ -112,6 +112,8 @@ impl ThreeFlowApp {
         self.incoming = None;
         self.arrived = None;
         if let Some(link) = &mut self.link {
+            // A highlight asked of the old worker never comes.
+            self.marks.asked = None;
             if let Err(e) = link.restart() {
                 return self.set_error(e);
             }
@@ -241,6 +243,20 @@ impl ThreeFlowApp {
                 buffers.first().map(|b| b.as_slice()),
                 (width, height, frames),
             ),
+            Msg::Worker(
+                ToPage::Marks {
+                    token,
+                    node,
+                    error,
+                    seconds,
+                },
+                buffers,
+            ) => self.on_marks(
+                (token, node),
+                error,
+                seconds,
+                buffers.first().map(|b| b.as_slice()),
+            ),
             Msg::Worker(ToPage::Error { message }, _) => {
                 // The GIF the worker was making, if any, is lost with it.
                 self.end_clip();
@@ -278,6 +294,7 @@ impl ThreeFlowApp {
         };
         match parse_summary(&json, loaded.session.num_deltas()) {
             Ok((levels, weights, cost)) => {
+                self.marks.new_summary();
                 let index = ReplayIndex::new(&loaded.session, &levels);
                 let mut view = ViewState::new(&levels, keep_simplify);
                 view.set_filter(loaded.filter.touched());

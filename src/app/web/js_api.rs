@@ -244,6 +244,8 @@ impl ThreeFlowApp {
             worker_summarize_seconds: self.worker_seconds,
             worker_read_seconds: self.read_seconds,
             worker_readers: self.readers,
+            marks_from_worker: self.marks.from_worker,
+            marks_seconds: self.marks.seconds,
         }
     }
 

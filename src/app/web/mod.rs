@@ -48,6 +48,7 @@ mod share;
 mod view3d;
 mod webcodecs;
 mod worker_link;
+mod worker_marks;
 
 use super::command::{
     AppCommand, Display, Highlight, Rescale, Setting, Show, MAX_WARP_MS, MIN_WARP_MS,
@@ -263,6 +264,8 @@ pub struct ThreeFlowApp {
     worker_memory: u64,
     /// How clips (video, GIF) are made: the Share row's choices.
     clip: crate::app::video::Clip,
+    /// Steps' highlights made by the worker.
+    marks: worker_marks::WorkerMarks,
     _listeners: Vec<Closure<dyn FnMut(JsValue)>>,
 }
 
@@ -413,6 +416,10 @@ impl ThreeFlowApp {
             stopped_recording: None,
             clip_export: None,
             clip: Default::default(),
+            marks: worker_marks::WorkerMarks {
+                on_page: param("marks").as_deref() == Some("page"),
+                ..Default::default()
+            },
             worker_memory: 0,
             _listeners: listeners,
         };

@@ -128,6 +128,11 @@ impl ThreeFlowApp {
         let clip = (self.recording.is_some() || self.clip_export.is_some())
             .then(|| 1000.0 / self.clip.hold_ms.max(1) as f64);
         let clock = self.clip_now();
+        // A big step's highlight is made by the worker; the step is drawn once it is
+        // back (a clip being made draws each step at once).
+        if clip.is_none() && self.ask_marks() {
+            return false;
+        }
         let Some(loaded) = &mut self.loaded else {
             return false;
         };

@@ -1,0 +1,127 @@
+//! A step's highlight made by the worker: the page asks it for the marks of the selected
+//! step's change (the worker holds the session too) and draws the step when they arrive,
+//! so that the nearest-face searches of a big step never hold the page's thread. A small
+//! step, a busy worker, colours scaled to the level or the session, or `?marks=page`
+//! make them here, as before; so does a worker that could not (it says why, once, in the
+//! console).
+
+use super::*;
+use crate::flow::view::StepDelta;
+use crate::worker::marks;
+
+/// Below this many corners of added faces a step's marks are made on the page: a few
+/// milliseconds, less than the frame a reply waits for.
+const MIN_CORNERS: usize = 4096;
+
+/// The request on its way.
+pub(super) struct Asked {
+    token: u64,
+    node: u32,
+    delta: StepDelta,
+}
+
+/// Where the worker's marks stand.
+#[derive(Default)]
+pub(super) struct WorkerMarks {
+    /// The summary on screen, numbered (another summary's steps are other nodes).
+    pub(super) token: u64,
+    /// The request on its way: the view keeps the step drawn before until it is back.
+    pub(super) asked: Option<Asked>,
+    /// The page makes every step's marks itself (`?marks=page`, or the worker failed).
+    pub(super) on_page: bool,
+    /// Steps whose marks the worker made (`status().marksFromWorker`).
+    pub(super) from_worker: u64,
+    /// The worker's time on the last of them, seconds.
+    pub(super) seconds: Option<f64>,
+}
+
+impl WorkerMarks {
+    /// A new summary is on screen: a reply still on its way is for another.
+    pub(super) fn new_summary(&mut self) {
+        self.token += 1;
+        self.asked = None;
+    }
+}
+
+impl ThreeFlowApp {
+    /// Asks the worker for the selected step's marks where it should make them; true
+    /// while the step waits for them (it is drawn once they are back).
+    pub(super) fn ask_marks(&mut self) -> bool {
+        if self.marks.asked.is_some() {
+            return true;
+        }
+        if self.marks.on_page || self.busy() {
+            return false;
+        }
+        let (Some(l), Some(link)) = (&mut self.loaded, &mut self.link) else {
+            return false;
+        };
+        let Some(s) = &mut l.summary else {
+            return false;
+        };
+        let Some((node, delta)) =
+            s.steps
+                .wanted(&l.session, &s.levels, &s.index, &mut s.view, &self.display)
+        else {
+            return false;
+        };
+        let corners: usize = delta
+            .added
+            .iter()
+            .map(|&i| l.session.face_vertices(l.session.face_of(i)).len())
+            .sum();
+        if delta.deleted.is_empty() || corners < MIN_CORNERS {
+            return false;
+        }
+        let token = self.marks.token;
+        let msg = ToWorker::Marks {
+            token,
+            node,
+            shape: marks::shape(&l.session),
+        };
+        let (added, deleted) = (
+            marks::ids_to_bytes(&delta.added),
+            marks::ids_to_bytes(&delta.deleted),
+        );
+        link.send(&msg, &[&added, &deleted]);
+        self.marks.asked = Some(Asked { token, node, delta });
+        true
+    }
+
+    /// The worker's reply: the step's change is kept with its marks and drawn on the
+    /// next frame; without marks, the page makes them from now on.
+    pub(super) fn on_marks(
+        &mut self,
+        (token, node): (u64, u32),
+        error: Option<String>,
+        seconds: f64,
+        bytes: Option<&[u8]>,
+    ) {
+        let Some(asked) = self
+            .marks
+            .asked
+            .take_if(|a| a.token == token && a.node == node)
+        else {
+            return; // for a summary no longer on screen
+        };
+        let Some(l) = &mut self.loaded else { return };
+        let Some(s) = &mut l.summary else { return };
+        let made = match error {
+            Some(e) => Err(e),
+            None => marks::marks_from_bytes(&l.session, &asked.delta, bytes.unwrap_or(&[])),
+        };
+        match made {
+            Ok(m) => {
+                s.steps.insert(node, asked.delta, m);
+                self.marks.from_worker += 1;
+                self.marks.seconds = Some(seconds);
+            }
+            Err(e) => {
+                warn(&format!(
+                    "the worker could not make a step's highlight ({e}); the page makes them"
+                ));
+                self.marks.on_page = true;
+            }
+        }
+    }
+}
