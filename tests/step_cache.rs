@@ -107,8 +107,15 @@ fn the_cache_draws_what_a_rebuild_draws() {
                 &display,
                 filter.selection(),
             );
-            if let Some((node, d)) = remote.wanted(&session, &levels, &index, &mut view, &display) {
-                assert_eq!(node, view.selected(&levels));
+            // The selected step's marks, and now and then the next step's (made ahead).
+            let node = view.selected(&levels);
+            let (row, at) = (view.row, view.step);
+            let next = view.row_nodes(&levels, row).get(at + 1).copied();
+            let ahead = next.filter(|_| rng.below(3) == 0);
+            for node in std::iter::once(node).chain(ahead) {
+                let Some(d) = remote.wanted(&session, &levels, &index, node, &display) else {
+                    continue;
+                };
                 let bytes = marks::answer(
                     &session,
                     marks::shape(&session),
@@ -120,7 +127,7 @@ fn the_cache_draws_what_a_rebuild_draws() {
                 remote.insert(node, d, m);
                 asked += 1;
                 assert!(remote
-                    .wanted(&session, &levels, &index, &mut view, &display)
+                    .wanted(&session, &levels, &index, node, &display)
                     .is_none());
             }
             let from_worker = update(&mut remote, &mut view, &display, &filter);

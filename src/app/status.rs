@@ -283,6 +283,8 @@ pub struct Status {
     pub worker_readers: Option<usize>,
     /// Steps whose highlight the worker made (the page's thread drew them only).
     pub marks_from_worker: u64,
+    /// Of them, made ahead for the step after the one on screen.
+    pub marks_ahead: u64,
     /// Seconds the worker spent on the last of them.
     pub marks_seconds: Option<f64>,
 }
@@ -378,6 +380,7 @@ mod tests {
             worker_read_seconds: Some(0.24),
             worker_readers: Some(2),
             marks_from_worker: 1,
+            marks_ahead: 0,
             marks_seconds: Some(0.2),
         }
     }
@@ -452,6 +455,7 @@ mod tests {
             "workerReadSeconds",
             "workerReaders",
             "marksFromWorker",
+            "marksAhead",
             "marksSeconds",
         ];
         let mut got = keys.clone();

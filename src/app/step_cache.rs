@@ -261,27 +261,26 @@ impl StepCache {
         ))
     }
 
-    /// The selected step and its change when its marks are to be made elsewhere (the
-    /// page's worker) before [`update`](Self::update) draws it. None when the cache holds
-    /// it, and where the colours are scaled to the level or the session: those need
-    /// other steps' marks too, and `update` makes them all itself.
+    /// The change of step `node` when its marks are to be made elsewhere (the page's
+    /// worker) before [`update`](Self::update) draws it. None when the cache holds it, and
+    /// where the colours are scaled to the level or the session: those need other steps'
+    /// marks too, and `update` makes them all itself.
     pub fn wanted(
         &self,
         session: &Session,
         levels: &Levels,
         index: &ReplayIndex,
-        view: &mut ViewState,
+        node: u32,
         display: &Display,
-    ) -> Option<(u32, StepDelta)> {
+    ) -> Option<StepDelta> {
         if display.highlight.is_on() && display.rescale != Rescale::Step {
             return None;
         }
-        let node = view.selected(levels);
         if self.changes.contains_key(&node) {
             return None;
         }
         let sp = shown_span(levels, node);
-        Some((node, span_delta(session, levels, index, sp.lo, sp.hi)))
+        Some(span_delta(session, levels, index, sp.lo, sp.hi))
     }
 
     /// Keeps the change of `node` with marks made elsewhere (see [`wanted`](Self::wanted)).

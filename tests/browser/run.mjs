@@ -481,7 +481,7 @@ if (fixtures.has("/fixtures/big.zip")) {
   await test("a big step's highlight is made by the worker and draws as the page's own", async () => {
     // The same steps in two pages: one where the worker makes big steps' highlights (the
     // default), one where the page makes every highlight itself (?marks=page).
-    const steps = [[8, 2], [5, 0], [12, 7], [8, 2]];
+    const steps = [[4, 1], [4, 2], [8, 2], [12, 7], [4, 1]];
     const shots = {};
     for (const mode of ["worker", "page"]) {
       const q = `?renderer=webgl&url=fixtures/big.zip${mode === "page" ? "&marks=page" : ""}`;
@@ -495,16 +495,20 @@ if (fixtures.has("/fixtures/big.zip")) {
           assert(s.level === lv && s.step === st && s.stepAdded > 0, `level ${lv} step ${st + 1} drawn: ${JSON.stringify(s)}`);
           const view = rectOf((await layoutOf(page)).view);
           shots[mode].push(PNG.sync.read(await page.screenshot({ clip: view, path: path.join(out, `marks-${mode}-${lv}-${st}.png`) })));
+          if (mode === "worker" && lv === 4 && st === 1 && s.marksAhead === 0) {
+            // With step 2 on screen, the worker makes step 3's highlight ahead.
+            s = await waitFor(page, (s) => s.marksAhead >= 1, "the next step's highlight made ahead", 60000);
+          }
         }
         if (mode === "worker") {
-          // The first step and the three new ones (the repeated one is cached).
-          assert(s.marksFromWorker >= 3 && s.marksSeconds > 0, `the worker made the highlights: ${s.marksFromWorker}, ${s.marksSeconds}`);
+          assert(s.marksFromWorker >= 4 && s.marksAhead >= 1 && s.marksSeconds > 0,
+            `the worker made the highlights: ${s.marksFromWorker} (${s.marksAhead} ahead), ${s.marksSeconds}`);
         } else {
           assert(s.marksFromWorker === 0, `?marks=page: the page made them all (${s.marksFromWorker} from the worker)`);
         }
         const warned = logs.filter((l) => l.includes("could not make a step's highlight") || l.includes("panicked"));
         assert(warned.length === 0, `no fallback or panic: ${warned.join(" | ")}`);
-        console.log(`     ${mode}: ${s.marksFromWorker} highlights made by the worker (the last in ${(s.marksSeconds || 0).toFixed(3)} s)`);
+        console.log(`     ${mode}: ${s.marksFromWorker} highlights made by the worker, ${s.marksAhead} of them ahead (the last in ${(s.marksSeconds || 0).toFixed(3)} s)`);
       } finally { await browser.close(); }
     }
     steps.forEach(([lv, st], i) => {
@@ -1791,7 +1795,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const say = (l) => `${l.length}${l.length ? `, longest ${Math.max(...l).toFixed(0)} ms` : ""}`;
         console.log(`       main-thread long tasks (> 50 ms) while the worker read and summarized: ${say(during)}; after, building the levels and the first step: ${say(after)} (${states.map(([t, st]) => `${st}@${(t / 1000).toFixed(1)}s`).join(" ")})`);
         if (s.state === "error") continue;
-        const by = (s) => s.marksFromWorker > 0 ? `the worker (${s.marksFromWorker} steps, the last in ${s.marksSeconds.toFixed(2)} s)` : "the page";
+        const by = (s) => s.marksFromWorker > 0 ? `the worker (${s.marksFromWorker} steps, ${s.marksAhead} of them ahead, the last in ${s.marksSeconds.toFixed(2)} s)` : "the page";
         console.log(`       the first step's highlight made by ${by(s)}`);
         // Then the visitor picks the level's other steps, one after the other.
         const picks = [], longBefore = (await page.evaluate(() => window.__long.length));

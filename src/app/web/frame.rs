@@ -191,7 +191,7 @@ impl eframe::App for ThreeFlowApp {
             ctx.request_repaint();
         }
         // (Not while the step waits for its highlight: what is drawn is the step before.)
-        if self.frame_pending && self.has_summary() && !rebuilt && self.marks.asked.is_none() {
+        if self.frame_pending && self.has_summary() && !rebuilt && !self.marks.waiting {
             self.frame_pending = false;
             self.frame_drawn();
             ctx.request_repaint();

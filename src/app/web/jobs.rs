@@ -114,6 +114,7 @@ impl ThreeFlowApp {
         if let Some(link) = &mut self.link {
             // A highlight asked of the old worker never comes.
             self.marks.asked = None;
+            self.marks.waiting = false;
             if let Err(e) = link.restart() {
                 return self.set_error(e);
             }

@@ -245,6 +245,7 @@ impl ThreeFlowApp {
             worker_read_seconds: self.read_seconds,
             worker_readers: self.readers,
             marks_from_worker: self.marks.from_worker,
+            marks_ahead: self.marks.ahead,
             marks_seconds: self.marks.seconds,
         }
     }

@@ -130,7 +130,8 @@ impl ThreeFlowApp {
         let clock = self.clip_now();
         // A big step's highlight is made by the worker; the step is drawn once it is
         // back (a clip being made draws each step at once).
-        if clip.is_none() && self.ask_marks() {
+        self.marks.waiting = clip.is_none() && self.ask_marks();
+        if self.marks.waiting {
             return false;
         }
         let Some(loaded) = &mut self.loaded else {
