@@ -678,7 +678,6 @@ fn view_harness(has_summary: bool, engaged: bool, embed: bool) -> Harness<'stati
                     engaged: p.engaged,
                     caption: Some("snapshots 2–4 · draw ×3"),
                     capturing: p.capturing,
-                    background: true,
                 };
                 let drawn = view_input(ui, &v, &mut p.sent);
                 p.engaged |= drawn.pressed;

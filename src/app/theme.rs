@@ -6,7 +6,7 @@ pub type Rgb = [u8; 3];
 
 /// The page's background: the canvas is cleared to it each frame, and the 3D view and
 /// the panels are drawn over it without a fill of their own (where the browser draws on
-/// the CPU, each fill the size of the page costs a fifth of a second a frame).
+/// the CPU, a fill the size of a 1200 × 800 page costs about a quarter of a second a frame).
 pub const VIEW_BG: Rgb = [28, 30, 36];
 /// Body text.
 pub const TEXT: Rgb = [215, 215, 215];

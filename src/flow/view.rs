@@ -360,12 +360,13 @@ pub fn kept_annotations(session: &Session, deltas: &[u32], keep: f64) -> Vec<u32
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::flow::SessionBuilder;
     use crate::synth::{Generator, Rng, SynthConfig};
 
-    fn session(cfg: SynthConfig) -> Session {
+    /// The session a generator makes (also for other modules' tests).
+    pub(crate) fn session(cfg: SynthConfig) -> Session {
         let mut b = SessionBuilder::new();
         for (name, mesh, _) in Generator::new(cfg) {
             b.push(&name, &mesh, None).expect("a snapshot");

@@ -65,6 +65,15 @@ pub fn answer(
     Ok(marks_to_bytes(&step_marks(session, &delta)))
 }
 
+/// The corners of the faces `delta` adds: the marks it has.
+pub fn corners(session: &Session, delta: &StepDelta) -> usize {
+    delta
+        .added
+        .iter()
+        .map(|&i| session.face_vertices(session.face_of(i)).len())
+        .sum()
+}
+
 /// Marks as bytes.
 pub fn marks_to_bytes(marks: &[Vec<Mark>]) -> Vec<u8> {
     marks
@@ -84,11 +93,7 @@ pub fn marks_from_bytes(
     delta: &StepDelta,
     bytes: &[u8],
 ) -> Result<Vec<Vec<Mark>>, String> {
-    let corners: usize = delta
-        .added
-        .iter()
-        .map(|&i| session.face_vertices(session.face_of(i)).len())
-        .sum();
+    let corners = corners(session, delta);
     if bytes.len() != corners * 8 {
         return Err(format!(
             "the worker sent {} bytes of marks for {corners} corners",
@@ -117,21 +122,16 @@ pub fn marks_from_bytes(
 mod tests {
     use super::*;
     use crate::flow::view::{step_delta, ReplayIndex};
-    use crate::flow::{Control, SessionBuilder, Summary, Weights};
-    use crate::synth::{Generator, SynthConfig};
+    use crate::flow::{Control, Summary, Weights};
+    use crate::synth::SynthConfig;
 
     /// Sculpted grids (moved corners) and mixed sessions (added parts too).
     fn session(seed: u64) -> Session {
-        let cfg = if seed.is_multiple_of(2) {
+        crate::flow::view::tests::session(if seed.is_multiple_of(2) {
             SynthConfig::sculpt(seed, 10, 12, 30)
         } else {
             SynthConfig::mixed(seed, 6, 16)
-        };
-        let mut b = SessionBuilder::new();
-        for (name, mesh, _) in Generator::new(cfg) {
-            b.push(&name, &mesh, None).expect("a snapshot");
-        }
-        b.finish().expect("a session")
+        })
     }
 
     /// The marks the worker sends are the ones the page would make, step by step, on

@@ -32,9 +32,6 @@ pub struct View3d<'a> {
     /// A GIF is captured from the view: the picture and the caption only (no buttons,
     /// legend or hints in its frames).
     pub capturing: bool,
-    /// Paint the view's background. The page leaves it to its canvas's clear colour,
-    /// the same colour (see `theme::VIEW_BG`).
-    pub background: bool,
 }
 
 /// What the 3D view did this frame, besides the commands it sent.
@@ -46,7 +43,8 @@ pub struct ViewDrawn {
     pub pressed: bool,
 }
 
-/// Takes the rest of `ui` for the view, paints its background and sends the camera moves
+/// Takes the rest of `ui` for the view (its background is the page's clear colour,
+/// `theme::VIEW_BG`) and sends the camera moves
 /// the pointer, touch and wheel made.
 pub fn view_input(ui: &mut egui::Ui, v: &View3d, sent: &mut Sent) -> ViewDrawn {
     let (rect, resp) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
@@ -95,9 +93,6 @@ pub fn view_input(ui: &mut egui::Ui, v: &View3d, sent: &mut Sent) -> ViewDrawn {
         sent.send(AppCommand::Camera(CameraMove::Zoom(
             (-scroll.y * 0.002).exp(),
         )));
-    }
-    if v.background {
-        ui.painter().rect_filled(rect, 0.0, rgb(theme::VIEW_BG));
     }
     ViewDrawn { rect, pressed }
 }

@@ -113,8 +113,7 @@ impl ThreeFlowApp {
         self.arrived = None;
         if let Some(link) = &mut self.link {
             // A highlight asked of the old worker never comes.
-            self.marks.asked = None;
-            self.marks.waiting = false;
+            self.marks.forget_asked();
             if let Err(e) = link.restart() {
                 return self.set_error(e);
             }

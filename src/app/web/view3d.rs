@@ -19,7 +19,6 @@ impl ThreeFlowApp {
             engaged: ENGAGED.load(Ordering::Relaxed),
             caption: caption.as_deref(),
             capturing: self.clip_export.is_some(),
-            background: false,
         };
         let mut moves = Sent::default();
         let drawn = view_input(ui, &v, &mut moves);

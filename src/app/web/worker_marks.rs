@@ -54,9 +54,15 @@ impl WorkerMarks {
     /// A new summary is on screen: a reply still on its way is for another.
     pub(super) fn new_summary(&mut self) {
         self.token += 1;
+        self.forget_asked();
+        self.small.clear();
+    }
+
+    /// The request on its way will not be answered (its worker was stopped), or not for
+    /// the summary on screen: nothing waits for it.
+    pub(super) fn forget_asked(&mut self) {
         self.asked = None;
         self.waiting = false;
-        self.small.clear();
     }
 }
 
@@ -83,7 +89,7 @@ impl ThreeFlowApp {
             .is_some_and(|a| now_ms() - a.at > GIVE_UP_MS)
         {
             warn("the worker did not answer for a step's highlight; the page makes them");
-            self.marks.asked = None;
+            self.marks.forget_asked();
             self.marks.on_page = true;
             return false;
         }
@@ -100,12 +106,7 @@ impl ThreeFlowApp {
             let d = s
                 .steps
                 .wanted(&l.session, &s.levels, &s.index, node, &self.display)?;
-            let corners: usize = d
-                .added
-                .iter()
-                .map(|&i| l.session.face_vertices(l.session.face_of(i)).len())
-                .sum();
-            let big = !d.deleted.is_empty() && corners >= MIN_CORNERS;
+            let big = !d.deleted.is_empty() && marks::corners(&l.session, &d) >= MIN_CORNERS;
             if !big {
                 small.insert(node);
             }
