@@ -135,6 +135,45 @@ fn first_step_scale(sc: &Scale) {
         )
         .expect("a step");
     let first = t.elapsed().as_secs_f64();
+    // The first step's parts: its change, its highlight, its mesh (what is left to the
+    // page's thread where the worker makes the highlight).
+    let node = view.selected(levels);
+    let span = threedflow::flow::view::shown_span(levels, node);
+    let t = Instant::now();
+    let delta = threedflow::flow::view::span_delta(&session, levels, &index, span.lo, span.hi);
+    let change = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let marks = step_marks(&session, &delta);
+    let marked = t.elapsed().as_secs_f64();
+    let shown = threedflow::app::command::Display::default();
+    let t = Instant::now();
+    let mesh = threedflow::render::step_mesh::build(
+        &session,
+        &index,
+        span,
+        &delta,
+        &marks,
+        threedflow::render::step_mesh::StepView {
+            show: shown.show,
+            highlight: shown.highlight,
+            global_max: None,
+            wireframe: false,
+            selected: None,
+            warp: false,
+        },
+    );
+    let built = t.elapsed().as_secs_f64();
+    // The timeline's quality figure of the level shown first (once per level).
+    let k = view
+        .rows
+        .get(view.row)
+        .copied()
+        .unwrap_or(1)
+        .saturating_sub(1)
+        .max(1);
+    let t = Instant::now();
+    std::hint::black_box(threedflow::flow::quality::quality(&session, levels, k));
+    let rated = t.elapsed().as_secs_f64();
     let row = view.row;
     let nodes = view.row_nodes(levels, row).to_vec();
     let (mut slowest, mut sum) = (0.0f64, 0.0);
@@ -147,12 +186,17 @@ fn first_step_scale(sc: &Scale) {
         sum += s;
     }
     println!(
-        "first-step/{:<7} session {:>4} MiB  | decode {:>5.2} s  replay index {:>5.2} s  first step {:>5.2} s  | highlights of the {} steps of level {}: slowest {:.2} s, all {:.2} s",
+        "first-step/{:<7} session {:>4} MiB  | decode {:>5.2} s  replay index {:>5.2} s  first step {:>5.2} s (change {:.2} s, highlight {:.2} s, mesh of {} faces {:.2} s), the level's quality {:.2} s  | highlights of the {} steps of level {}: slowest {:.2} s, all {:.2} s",
         sc.name,
         bytes.len() >> 20,
         decode,
         indexed,
         first,
+        change,
+        marked,
+        mesh.faces,
+        built,
+        rated,
         nodes.len(),
         view.rows.get(row).copied().unwrap_or(1),
         slowest,

@@ -317,6 +317,127 @@ fn session_bin_round_trips() {
     }
 }
 
+/// Everything a session holds, to the bit: its columns, its per-delta lists in order,
+/// its normalized positions and its face areas.
+fn assert_same_session(a: &threedflow::flow::Session, b: &threedflow::flow::Session, what: &str) {
+    assert_eq!(a.to_parts(), b.to_parts(), "{what}: columns");
+    assert_eq!(
+        a.normalization(),
+        b.normalization(),
+        "{what}: normalization"
+    );
+    let bits = |s: &threedflow::flow::Session| -> Vec<u64> {
+        (s.positions().iter())
+            .flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+            .chain((0..s.num_faces() as u32).map(|f| s.face_area(f).to_bits()))
+            .collect()
+    };
+    assert!(bits(a) == bits(b), "{what}: positions or areas differ");
+    for d in 0..a.num_deltas() {
+        assert_eq!(a.added(d), b.added(d), "{what}: delta {d} adds");
+        assert_eq!(a.deleted(d), b.deleted(d), "{what}: delta {d} deletes");
+    }
+}
+
+/// The page decodes a session a slice at a time (`session_bin::Decoding`) between
+/// frames: whatever the slice, it makes the session the builder made, to the bit, and a
+/// damaged buffer fails the same way as in one go.
+#[test]
+fn a_session_decoded_in_slices_is_the_one_decoded_at_once() {
+    use threedflow::flow::parts::Assembly;
+    use threedflow::io::session_bin::{decode, encode, Decoding};
+    let decode_in = |bytes: &[u8], work: usize| {
+        let mut d = Decoding::new(bytes)?;
+        let mut steps = 0usize;
+        loop {
+            steps += 1;
+            if let Some(s) = d.step(work)? {
+                return Ok::<_, threedflow::flow::FlowError>((s, steps));
+            }
+        }
+    };
+    for (k, cfg) in [
+        SynthConfig::mixed(11, 5, 15),
+        SynthConfig::sculpt(3, 12, 9, 20),
+        SynthConfig::mixed(29, 7, 25),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut b = threedflow::flow::SessionBuilder::new();
+        for (name, mesh, ann) in Generator::new(cfg) {
+            b.push(&name, &mesh, ann).expect("valid");
+        }
+        let s = b.finish().expect("session");
+        let bytes = encode(&s);
+        let whole = decode(&bytes).expect("decodes");
+        // The worker's session and the page's are the same to the bit: a level's measure
+        // (sums in list order) is the same on either side.
+        assert_same_session(&s, &whole, &format!("session {k} at once"));
+        let mut last_steps = usize::MAX;
+        for work in [1, 2, 7, 64, 997, 1 << 20] {
+            let (t, steps) = decode_in(&bytes, work).expect("decodes in slices");
+            assert_same_session(&s, &t, &format!("session {k} in slices of {work}"));
+            assert!(steps <= last_steps, "bigger slices take no more steps");
+            if work == 1 {
+                assert!(steps > s.num_faces(), "a slice of 1 does little each step");
+            }
+            last_steps = steps;
+        }
+        for cut in [0, 3, 8, bytes.len() / 2, bytes.len() - 1] {
+            assert!(decode_in(&bytes[..cut], 5).is_err(), "cut at {cut}");
+        }
+        // Each damaged column fails with the message of the one-go check, at any slice.
+        let parts = s.to_parts();
+        let n = parts.names.len() as u32;
+        let damaged: Vec<(&str, threedflow::flow::session::SessionParts)> = vec![
+            ("a face vertex", {
+                let mut p = parts.clone();
+                *p.face_verts.last_mut().expect("a face") = p.raw_positions.len() as u32;
+                p
+            }),
+            ("a face's offsets", {
+                let mut p = parts.clone();
+                p.face_start[1] = p.face_start[2] + 1;
+                p
+            }),
+            ("an adding delta", {
+                let mut p = parts.clone();
+                *p.inst_add.last_mut().expect("an instance") = n;
+                p
+            }),
+            ("an instance's face", {
+                let mut p = parts.clone();
+                p.inst_face[0] = u32::MAX;
+                p
+            }),
+            ("a column's length", {
+                let mut p = parts.clone();
+                p.inst_del.pop();
+                p
+            }),
+        ];
+        for (what, p) in damaged {
+            let want = threedflow::flow::Session::from_parts(p.clone())
+                .err()
+                .unwrap_or_else(|| panic!("{what}: damaged parts were accepted"))
+                .to_string();
+            for work in [1, 13, 1 << 20] {
+                let got = Assembly::new(p.clone()).and_then(|mut a| loop {
+                    if let Some(s) = a.step(work)? {
+                        break Ok(s);
+                    }
+                });
+                assert_eq!(
+                    got.err().map(|e| e.to_string()),
+                    Some(want.clone()),
+                    "{what}, slices of {work}"
+                );
+            }
+        }
+    }
+}
+
 /// The viewer's fast queries against brute force: live faces after every step of every
 /// level, and each step's merged delta (cancellation inside the step).
 #[test]

@@ -28,20 +28,19 @@ pub fn delta_labels(session: &Session) -> Vec<String> {
         .collect()
 }
 
-/// The area of the faces each original delta adds, in the session's own units (squared):
-/// for the timeline's tooltip.
-pub fn delta_areas(session: &Session) -> Vec<f64> {
+/// The area of the faces each original delta in `range` adds, in the session's own units
+/// (squared): for the timeline's tooltip (the page sums them a few deltas at a time).
+pub fn delta_areas(
+    session: &Session,
+    range: std::ops::Range<usize>,
+) -> impl Iterator<Item = f64> + '_ {
     let extent = session.normalization().1;
-    (0..session.num_deltas())
-        .map(|d| {
-            let a: f64 = session
-                .added(d)
-                .iter()
-                .map(|&i| session.face_area(session.face_of(i)))
-                .sum();
-            a * extent * extent
-        })
-        .collect()
+    range.map(move |d| {
+        let a: f64 = (session.added(d).iter())
+            .map(|&i| session.face_area(session.face_of(i)))
+            .sum();
+        a * extent * extent
+    })
 }
 
 /// The surface the edits of `deltas` add, in words ("adds 0.42 units² of surface").

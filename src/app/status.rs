@@ -287,6 +287,13 @@ pub struct Status {
     pub marks_ahead: u64,
     /// Seconds the worker spent on the last of them.
     pub marks_seconds: Option<f64>,
+    /// The last session from the worker as the page decoded it: in how many slices
+    /// (each a task of the page's thread shorter than a long task).
+    pub decode_slices: Option<u64>,
+    /// And how long from its arrival to whole (s).
+    pub decode_seconds: Option<f64>,
+    /// Levels whose quality measure the worker made.
+    pub quality_from_worker: u64,
 }
 
 impl Status {
@@ -382,6 +389,9 @@ mod tests {
             marks_from_worker: 1,
             marks_ahead: 0,
             marks_seconds: Some(0.2),
+            decode_slices: Some(3),
+            decode_seconds: Some(0.05),
+            quality_from_worker: 1,
         }
     }
 
@@ -457,6 +467,9 @@ mod tests {
             "marksFromWorker",
             "marksAhead",
             "marksSeconds",
+            "decodeSlices",
+            "decodeSeconds",
+            "qualityFromWorker",
         ];
         let mut got = keys.clone();
         got.sort_unstable();

@@ -33,6 +33,9 @@ pub struct SessionBuilder {
     local: Vec<u32>,
     cur_faces: Vec<u32>,
     scratch: Vec<u32>,
+    /// The instances the snapshot being pushed deletes, listed in id order once all are
+    /// found (as a session decoded from its columns lists them: the two are the same).
+    deleted_now: Vec<u32>,
     // Positional caches: exporters keep vertex and face order between snapshots, so most
     // vertices and faces equal the previous snapshot's at the same index. A hit skips the
     // hash lookups; a miss falls back to them, so results never depend on the caches.
@@ -347,9 +350,14 @@ impl SessionBuilder {
                     self.fifo_tail[f as usize] = NONE;
                 }
                 self.inst_del[inst as usize] = delta;
-                self.dels.push_item(inst);
+                self.deleted_now.push(inst);
             }
         }
+        self.deleted_now.sort_unstable();
+        for &inst in &self.deleted_now {
+            self.dels.push_item(inst);
+        }
+        self.deleted_now.clear();
         self.adds.end_list();
         self.dels.end_list();
         std::mem::swap(&mut self.prev_faces, &mut self.cur_faces);

@@ -43,6 +43,13 @@ impl Lists {
         ok.then_some(Lists { start, items })
     }
 
+    /// From offsets and items already checked as [`Lists::from_raw`] checks them (a
+    /// session's columns, checked a slice at a time by `flow::parts`).
+    pub(crate) fn from_checked(start: Vec<u32>, items: Vec<u32>) -> Self {
+        debug_assert!(Lists::from_raw(start.clone(), items.clone()).is_some());
+        Lists { start, items }
+    }
+
     /// Number of closed lists.
     pub fn len(&self) -> usize {
         self.start.len() - 1

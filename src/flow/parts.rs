@@ -26,9 +26,109 @@ pub(super) struct Columns {
     pub reports: Vec<SnapshotReport>,
 }
 
-impl Session {
-    /// Normalizes the positions (ALGORITHM.md §2) and computes each face's area.
-    pub(super) fn assemble(c: Columns) -> Session {
+/// Appends `f(i)` for the next indices of `dst` (its length is where it resumes), at most
+/// `work` of them, until it holds `total`; true once it does. What each slice of an
+/// [`Assembly`] is made of.
+pub(crate) fn fill<T>(
+    dst: &mut Vec<T>,
+    total: usize,
+    work: &mut usize,
+    f: impl FnMut(usize) -> T,
+) -> bool {
+    let start = dst.len();
+    let end = total.min(start.saturating_add(*work));
+    dst.extend((start..end).map(f));
+    *work -= end - start;
+    dst.len() == total
+}
+
+/// Runs `f(i)` for the next indices from `*at`, at most `work` of them, until `total`;
+/// `Ok(true)` once every index passed, the first error otherwise.
+fn scan<E>(
+    at: &mut usize,
+    total: usize,
+    work: &mut usize,
+    mut f: impl FnMut(usize) -> Result<(), E>,
+) -> Result<bool, E> {
+    let end = total.min(at.saturating_add(*work));
+    for i in *at..end {
+        f(i)?;
+    }
+    *work -= end - *at;
+    *at = end;
+    Ok(end == total)
+}
+
+/// Normalizing [`Columns`] into a [`Session`] (ALGORITHM.md §2: positions into the unit
+/// box, each face's area), a slice at a time.
+struct Normalizing {
+    c: Columns,
+    /// Vertices whose bounds are taken.
+    bounded: usize,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    /// Where the bounds put the positions, once taken: the box's smallest corner and
+    /// its largest side.
+    frame: Option<(DVec3, f64)>,
+    positions: Vec<DVec3>,
+    face_area: Vec<f64>,
+    pts: Vec<DVec3>,
+}
+
+impl Normalizing {
+    fn new(c: Columns) -> Normalizing {
+        Normalizing {
+            positions: Vec::with_capacity(c.verts.len()),
+            face_area: Vec::with_capacity(c.faces.len()),
+            c,
+            bounded: 0,
+            lo: [f64::INFINITY; 3],
+            hi: [f64::NEG_INFINITY; 3],
+            frame: None,
+            pts: Vec::new(),
+        }
+    }
+
+    /// At most about `work` more items done; true once the session can be made.
+    fn step(&mut self, work: &mut usize) -> bool {
+        let verts = &self.c.verts;
+        let (lo, hi) = (&mut self.lo, &mut self.hi);
+        let bounded = scan(&mut self.bounded, verts.len(), work, |i| {
+            let p = verts[i];
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k] as f64);
+                hi[k] = hi[k].max(p[k] as f64);
+            }
+            Ok::<(), ()>(())
+        });
+        if bounded != Ok(true) {
+            return false;
+        }
+        let (min, extent) = *self.frame.get_or_insert_with(|| {
+            if verts.is_empty() {
+                (DVec3::ZERO, 1.0)
+            } else {
+                let ext = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
+                (DVec3::from(*lo), if ext > 0.0 { ext } else { 1.0 })
+            }
+        });
+        if !fill(&mut self.positions, verts.len(), work, |i| {
+            let p = verts[i];
+            (DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) - min) / extent
+        }) {
+            return false;
+        }
+        let (faces, positions, pts) = (&self.c.faces, &self.positions, &mut self.pts);
+        fill(&mut self.face_area, faces.len(), work, |f| {
+            pts.clear();
+            pts.extend(faces.get(f).iter().map(|&v| positions[v as usize]));
+            polygon_area(pts)
+        })
+    }
+
+    /// The session, once [`Normalizing::step`] said so.
+    fn finish(self) -> Session {
+        let (normalize_min, normalize_extent) = self.frame.unwrap_or((DVec3::ZERO, 1.0));
         let Columns {
             verts,
             faces,
@@ -38,41 +138,14 @@ impl Session {
             adds,
             dels,
             reports,
-        } = c;
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in &verts {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k] as f64);
-                hi[k] = hi[k].max(p[k] as f64);
-            }
-        }
-        let (min, extent) = if verts.is_empty() {
-            (DVec3::ZERO, 1.0)
-        } else {
-            let ext = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
-            (DVec3::from(lo), if ext > 0.0 { ext } else { 1.0 })
-        };
-        let positions: Vec<DVec3> = verts
-            .iter()
-            .map(|p| (DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) - min) / extent)
-            .collect();
-        let mut pts = Vec::new();
-        let face_area = faces
-            .iter()
-            .map(|face| {
-                pts.clear();
-                pts.extend(face.iter().map(|&v| positions[v as usize]));
-                polygon_area(&pts)
-            })
-            .collect();
+        } = self.c;
         Session {
             raw_positions: verts,
-            positions,
-            normalize_min: min,
-            normalize_extent: extent,
+            positions: self.positions,
+            normalize_min,
+            normalize_extent,
             faces,
-            face_area,
+            face_area: self.face_area,
             inst_face,
             inst_add,
             inst_del,
@@ -80,6 +153,17 @@ impl Session {
             dels,
             snapshots: reports,
         }
+    }
+}
+
+impl Session {
+    /// Normalizes the positions (ALGORITHM.md §2) and computes each face's area.
+    pub(super) fn assemble(c: Columns) -> Session {
+        let mut n = Normalizing::new(c);
+        let mut work = usize::MAX;
+        let done = n.step(&mut work);
+        debug_assert!(done, "unbounded work normalizes in one step");
+        n.finish()
     }
 
     /// The raw columns (see [`SessionParts`]), copied.
@@ -114,44 +198,194 @@ impl Session {
 
     /// Rebuilds a session from its columns, checking every index; the per-delta lists are
     /// derived again (instances are numbered in delta order, adds in snapshot order).
+    /// [`Assembly`] does the same a slice at a time.
     pub fn from_parts(p: SessionParts) -> Result<Session, FlowError> {
-        let bad = |what: &str| FlowError::Malformed {
-            snapshot: "(session data)".into(),
-            what: what.to_string(),
-        };
+        let mut a = Assembly::new(p)?;
+        loop {
+            if let Some(s) = a.step(usize::MAX)? {
+                return Ok(s);
+            }
+        }
+    }
+}
+
+/// A session rebuilt from its columns a slice at a time, every index checked: what
+/// [`Session::from_parts`] does in one go, split so that the page's thread can do it
+/// between frames (each [`Assembly::step`] does about as much work as it is given).
+pub struct Assembly {
+    stage: Stage,
+}
+
+enum Stage {
+    Checking(Box<Checking>),
+    Normalizing(Box<Normalizing>),
+    Done,
+}
+
+/// The columns' indices checked, and the per-delta lists counted, then filled.
+struct Checking {
+    p: SessionParts,
+    /// Faces whose offsets were checked, face-vertex items checked, instances checked
+    /// (and counted), instances placed in their deltas' lists.
+    faces_checked: usize,
+    items_checked: usize,
+    instances_checked: usize,
+    instances_placed: usize,
+    /// Instances each delta adds and deletes, counted; then where each list starts
+    /// (`n + 1` offsets) and where its next item goes.
+    add_start: Vec<u32>,
+    del_start: Vec<u32>,
+    add_next: Vec<u32>,
+    del_next: Vec<u32>,
+    add_items: Vec<u32>,
+    del_items: Vec<u32>,
+}
+
+fn malformed(what: &str) -> FlowError {
+    FlowError::Malformed {
+        snapshot: "(session data)".into(),
+        what: what.to_string(),
+    }
+}
+
+impl Assembly {
+    /// Starts from the columns; the checks that need no pass over them are made here.
+    pub fn new(p: SessionParts) -> Result<Assembly, FlowError> {
         let n = p.names.len();
         if n == 0 {
             return Err(FlowError::NoSnapshots);
         }
-        let faces = Lists::from_raw(p.face_start, p.face_verts)
-            .filter(|f| f.iter().all(|face| face.len() >= 3))
-            .ok_or_else(|| bad("face table is inconsistent"))?;
-        let nf = faces.len();
-        if faces
-            .items()
-            .iter()
-            .any(|&v| v as usize >= p.raw_positions.len())
+        if p.face_start.first() != Some(&0)
+            || p.face_start.last().map(|&e| e as usize) != Some(p.face_verts.len())
         {
-            return Err(bad("face refers to a missing vertex"));
+            return Err(malformed("face table is inconsistent"));
         }
         let ni = p.inst_face.len();
         if p.inst_add.len() != ni || p.inst_del.len() != ni || p.counts.len() != n {
-            return Err(bad("instance columns differ in length"));
+            return Err(malformed("instance columns differ in length"));
         }
-        let mut add_lists: Vec<Vec<u32>> = vec![Vec::new(); n];
-        let mut del_lists: Vec<Vec<u32>> = vec![Vec::new(); n];
-        for i in 0..ni {
+        Ok(Assembly {
+            stage: Stage::Checking(Box::new(Checking {
+                p,
+                faces_checked: 0,
+                items_checked: 0,
+                instances_checked: 0,
+                instances_placed: 0,
+                add_start: vec![0; n + 1],
+                del_start: vec![0; n + 1],
+                add_next: Vec::new(),
+                del_next: Vec::new(),
+                add_items: Vec::new(),
+                del_items: Vec::new(),
+            })),
+        })
+    }
+
+    /// About `work` more items checked, copied or computed; the session once it is made,
+    /// or the first column found wrong.
+    pub fn step(&mut self, work: usize) -> Result<Option<Session>, FlowError> {
+        let mut work = work.max(1);
+        loop {
+            match &mut self.stage {
+                Stage::Checking(c) => {
+                    if !c.step(&mut work)? {
+                        return Ok(None);
+                    }
+                    let Stage::Checking(c) = std::mem::replace(&mut self.stage, Stage::Done) else {
+                        unreachable!("the stage was Checking just above")
+                    };
+                    self.stage = Stage::Normalizing(Box::new(Normalizing::new(c.finish())));
+                }
+                Stage::Normalizing(n) => {
+                    if !n.step(&mut work) {
+                        return Ok(None);
+                    }
+                    let Stage::Normalizing(n) = std::mem::replace(&mut self.stage, Stage::Done)
+                    else {
+                        unreachable!("the stage was Normalizing just above")
+                    };
+                    return Ok(Some(n.finish()));
+                }
+                Stage::Done => return Err(malformed("the session was already assembled")),
+            }
+        }
+    }
+}
+
+impl Checking {
+    /// True once every index is checked and the per-delta lists are filled.
+    fn step(&mut self, work: &mut usize) -> Result<bool, FlowError> {
+        let p = &self.p;
+        let n = p.names.len();
+        let nf = p.face_start.len() - 1;
+        let starts = &p.face_start;
+        if !scan(&mut self.faces_checked, nf, work, |f| {
+            if starts[f] <= starts[f + 1] && starts[f + 1] - starts[f] >= 3 {
+                Ok(())
+            } else {
+                Err(malformed("face table is inconsistent"))
+            }
+        })? {
+            return Ok(false);
+        }
+        let nv = p.raw_positions.len();
+        let items = &p.face_verts;
+        if !scan(&mut self.items_checked, items.len(), work, |k| {
+            if (items[k] as usize) < nv {
+                Ok(())
+            } else {
+                Err(malformed("face refers to a missing vertex"))
+            }
+        })? {
+            return Ok(false);
+        }
+        let ni = p.inst_face.len();
+        let (add_count, del_count) = (&mut self.add_start, &mut self.del_start);
+        if !scan(&mut self.instances_checked, ni, work, |i| {
             let (f, a, d) = (p.inst_face[i], p.inst_add[i], p.inst_del[i]);
             if f as usize >= nf || a as usize >= n || (d != NONE && (d as usize >= n || d <= a)) {
-                return Err(bad("instance refers to a missing face or delta"));
+                return Err(malformed("instance refers to a missing face or delta"));
             }
-            add_lists[a as usize].push(i as u32);
+            add_count[a as usize + 1] += 1;
             if d != NONE {
-                del_lists[d as usize].push(i as u32);
+                del_count[d as usize + 1] += 1;
             }
+            Ok(())
+        })? {
+            return Ok(false);
         }
+        if self.add_next.is_empty() {
+            // The counts become offsets, and each list's first free place.
+            for k in 0..n {
+                self.add_start[k + 1] += self.add_start[k];
+                self.del_start[k + 1] += self.del_start[k];
+            }
+            self.add_next = self.add_start[..n].to_vec();
+            self.del_next = self.del_start[..n].to_vec();
+            self.add_items = vec![0; self.add_start[n] as usize];
+            self.del_items = vec![0; self.del_start[n] as usize];
+        }
+        let (add_next, del_next) = (&mut self.add_next, &mut self.del_next);
+        let (add_items, del_items) = (&mut self.add_items, &mut self.del_items);
+        scan(&mut self.instances_placed, ni, work, |i| {
+            let a = &mut add_next[p.inst_add[i] as usize];
+            add_items[*a as usize] = i as u32;
+            *a += 1;
+            let d = p.inst_del[i];
+            if d != NONE {
+                let d = &mut del_next[d as usize];
+                del_items[*d as usize] = i as u32;
+                *d += 1;
+            }
+            Ok::<(), FlowError>(())
+        })
+    }
+
+    /// The checked columns, the per-delta lists made, for normalizing.
+    fn finish(self) -> Columns {
+        let p = self.p;
         let mut annotations = p.annotations;
-        annotations.resize(n, None);
+        annotations.resize(p.names.len(), None);
         let reports = p
             .names
             .into_iter()
@@ -165,16 +399,16 @@ impl Session {
                 ..Default::default()
             })
             .collect();
-        Ok(Session::assemble(Columns {
+        Columns {
+            faces: Lists::from_checked(p.face_start, p.face_verts),
             verts: p.raw_positions,
-            faces,
             inst_face: p.inst_face,
             inst_add: p.inst_add,
             inst_del: p.inst_del,
-            adds: Lists::from_lists(add_lists),
-            dels: Lists::from_lists(del_lists),
+            adds: Lists::from_checked(self.add_start, self.add_items),
+            dels: Lists::from_checked(self.del_start, self.del_items),
             reports,
-        }))
+        }
     }
 }
 

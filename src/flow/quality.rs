@@ -169,12 +169,24 @@ pub fn summary_steps(levels: &Levels, k: usize) -> Vec<Vec<u32>> {
 /// The summary's `k` steps of edits against `k` uniform runs (`k` at most the number
 /// of edits).
 pub fn quality(session: &Session, levels: &Levels, k: usize) -> Quality {
+    let k = quality_k(session, k);
+    quality_of(session, k, &summary_steps(levels, k))
+}
+
+/// The `k` [`quality`] measures: clamped to the number of edits.
+pub fn quality_k(session: &Session, k: usize) -> usize {
     let edits = session.num_deltas().saturating_sub(1);
-    let k = k.clamp(1, edits.max(1));
+    k.clamp(1, edits.max(1))
+}
+
+/// [`quality`] given the summary's steps of edits at that level ([`summary_steps`]),
+/// where the levels are not at hand (the page's worker: the page sends the steps). Every
+/// delta named must be one of the session's, and in one step at most.
+pub fn quality_of(session: &Session, k: usize, summary: &[Vec<u32>]) -> Quality {
     let centres = centres(session);
     Quality {
         k,
-        summary: measure_with(session, &centres, &summary_steps(levels, k)),
+        summary: measure_with(session, &centres, summary),
         uniform: measure_with(session, &centres, &uniform_runs(session.num_deltas(), k)),
     }
 }

@@ -1,7 +1,9 @@
 //! A compact binary form of a [`Session`], for handing a read session from the web worker
 //! to the page in one transferable buffer: little-endian u32/f32 columns behind a magic
-//! and a version. Decoding checks every length and index (`Session::from_parts`).
+//! and a version. Decoding checks every length and index (`Session::from_parts`), in one go or a slice at a
+//! time ([`Decoding`]).
 
+use crate::flow::parts::{fill, Assembly};
 use crate::flow::session::SessionParts;
 use crate::flow::{FlowError, Session};
 
@@ -91,18 +93,12 @@ impl Reader<'_> {
         self.at += 4;
         Some(u32::from_le_bytes([s[0], s[1], s[2], s[3]]))
     }
-    fn u32s(&mut self) -> Option<Vec<u32>> {
+    /// A column's place: where its `n` values start, skipped over.
+    fn column(&mut self) -> Option<(usize, usize)> {
         let n = self.u32()? as usize;
-        let bytes = self
-            .b
-            .get(self.at..self.at.checked_add(n.checked_mul(4)?)?)?;
-        self.at += n * 4;
-        Some(
-            bytes
-                .chunks_exact(4)
-                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                .collect(),
-        )
+        let at = self.at;
+        self.bytes(n.checked_mul(4)?)?;
+        Some((at, n))
     }
     fn bytes(&mut self, n: usize) -> Option<&[u8]> {
         let s = self.b.get(self.at..self.at.checked_add(n)?)?;
@@ -111,65 +107,160 @@ impl Reader<'_> {
     }
 }
 
-/// Decodes a session encoded by [`encode`].
-pub fn decode(bytes: &[u8]) -> Result<Session, FlowError> {
-    let bad = || FlowError::Malformed {
+fn bad() -> FlowError {
+    FlowError::Malformed {
         snapshot: "(session data)".into(),
         what: "the session buffer is truncated or from another version; reload the page".into(),
-    };
-    let mut r = Reader { b: bytes, at: 0 };
-    if r.bytes(4) != Some(MAGIC.as_slice()) || r.u32() != Some(VERSION) {
-        return Err(bad());
     }
-    let pos = r.u32s().ok_or_else(bad)?;
-    if pos.len() % 3 != 0 {
-        return Err(bad());
+}
+
+/// The `i`-th little-endian u32 from `at`.
+fn u32_at(b: &[u8], at: usize, i: usize) -> u32 {
+    let k = at + 4 * i;
+    u32::from_le_bytes([b[k], b[k + 1], b[k + 2], b[k + 3]])
+}
+
+/// Decodes a session encoded by [`encode`].
+pub fn decode(bytes: &[u8]) -> Result<Session, FlowError> {
+    let mut d = Decoding::new(bytes)?;
+    loop {
+        if let Some(s) = d.step(usize::MAX)? {
+            return Ok(s);
+        }
     }
-    let raw_positions = pos
-        .chunks_exact(3)
-        .map(|c| {
-            [
-                f32::from_bits(c[0]),
-                f32::from_bits(c[1]),
-                f32::from_bits(c[2]),
-            ]
+}
+
+/// A session being decoded a slice at a time: what [`decode`] does in one go, split so
+/// that the page's thread can decode a session of hundreds of megabytes between frames
+/// (each [`Decoding::step`] does about as much work as it is given: values copied,
+/// indices checked, areas computed).
+pub struct Decoding<B> {
+    /// The encoded bytes, until every column is copied out of them.
+    bytes: Option<B>,
+    /// Where each column starts and how many values it has: positions (3 per vertex),
+    /// face offsets, face vertices, instance faces, adds, deletes, and the counts.
+    columns: [(usize, usize); 7],
+    /// Where each snapshot's annotation lies.
+    notes: Vec<(usize, usize)>,
+    parts: SessionParts,
+    counts: Vec<u32>,
+    assembly: Option<Assembly>,
+}
+
+impl<B: AsRef<[u8]>> Decoding<B> {
+    /// Reads the header, the columns' lengths and the names; the columns are copied by
+    /// [`Decoding::step`].
+    pub fn new(bytes: B) -> Result<Decoding<B>, FlowError> {
+        let mut r = Reader {
+            b: bytes.as_ref(),
+            at: 0,
+        };
+        if r.bytes(4) != Some(MAGIC.as_slice()) || r.u32() != Some(VERSION) {
+            return Err(bad());
+        }
+        let mut columns = [(0, 0); 7];
+        for c in &mut columns {
+            *c = r.column().ok_or_else(bad)?;
+        }
+        if columns[0].1 % 3 != 0 {
+            return Err(bad());
+        }
+        let nn = r.u32().ok_or_else(bad)? as usize;
+        let mut names = Vec::with_capacity(nn.min(1 << 20));
+        for _ in 0..nn {
+            let len = r.u32().ok_or_else(bad)? as usize;
+            let s = r.bytes(len).ok_or_else(bad)?;
+            names.push(String::from_utf8_lossy(s).into_owned());
+        }
+        if columns[6].1 != 2 * nn {
+            return Err(bad());
+        }
+        let mut notes = Vec::with_capacity(nn);
+        for _ in 0..nn {
+            let len = r.u32().ok_or_else(bad)? as usize;
+            let at = r.at;
+            r.bytes(len).ok_or_else(bad)?;
+            notes.push((at, len));
+        }
+        let mut parts = SessionParts {
+            names,
+            ..Default::default()
+        };
+        parts.raw_positions.reserve_exact(columns[0].1 / 3);
+        Ok(Decoding {
+            bytes: Some(bytes),
+            columns,
+            notes,
+            parts,
+            counts: Vec::new(),
+            assembly: None,
         })
-        .collect();
-    let face_start = r.u32s().ok_or_else(bad)?;
-    let face_verts = r.u32s().ok_or_else(bad)?;
-    let inst_face = r.u32s().ok_or_else(bad)?;
-    let inst_add = r.u32s().ok_or_else(bad)?;
-    let inst_del = r.u32s().ok_or_else(bad)?;
-    let counts = r.u32s().ok_or_else(bad)?;
-    let nn = r.u32().ok_or_else(bad)? as usize;
-    let mut names = Vec::with_capacity(nn.min(1 << 20));
-    for _ in 0..nn {
-        let len = r.u32().ok_or_else(bad)? as usize;
-        let s = r.bytes(len).ok_or_else(bad)?;
-        names.push(String::from_utf8_lossy(s).into_owned());
     }
-    if counts.len() != 2 * nn {
-        return Err(bad());
+
+    /// About `work` more values decoded; the session once it is whole, or the first
+    /// thing found wrong.
+    pub fn step(&mut self, work: usize) -> Result<Option<Session>, FlowError> {
+        let mut work = work.max(1);
+        if let Some(bytes) = self.bytes.take() {
+            if !self.copy(bytes.as_ref(), &mut work)? {
+                self.bytes = Some(bytes);
+                return Ok(None);
+            }
+            // The bytes are let go of here, before the session is assembled.
+            let mut parts = std::mem::take(&mut self.parts);
+            parts.counts = self.counts.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
+            self.assembly = Some(Assembly::new(parts)?);
+        }
+        match &mut self.assembly {
+            Some(a) => a.step(work),
+            None => Err(bad()),
+        }
     }
-    let mut annotations = Vec::with_capacity(nn);
-    for _ in 0..nn {
-        let len = r.u32().ok_or_else(bad)? as usize;
-        let s = r.bytes(len).ok_or_else(bad)?;
-        let a = super::sidecar::annotation_from_bytes(s).map_err(|e| FlowError::Malformed {
-            snapshot: names.get(annotations.len()).cloned().unwrap_or_default(),
-            what: format!("its annotation does not decode ({e}); reload the page"),
-        })?;
-        annotations.push(a);
+
+    /// Copies the next values out of the bytes; true once every column is out.
+    fn copy(&mut self, b: &[u8], work: &mut usize) -> Result<bool, FlowError> {
+        let c = self.columns;
+        let p = &mut self.parts;
+        let (at, n) = c[0];
+        if !fill(&mut p.raw_positions, n / 3, work, |v| {
+            let x = |k| f32::from_bits(u32_at(b, at, 3 * v + k));
+            [x(0), x(1), x(2)]
+        }) {
+            return Ok(false);
+        }
+        for (col, &(at, n)) in [
+            &mut p.face_start,
+            &mut p.face_verts,
+            &mut p.inst_face,
+            &mut p.inst_add,
+            &mut p.inst_del,
+            &mut self.counts,
+        ]
+        .into_iter()
+        .zip(&c[1..])
+        {
+            if !fill(col, n, work, |i| u32_at(b, at, i)) {
+                return Ok(false);
+            }
+        }
+        while p.annotations.len() < self.notes.len() {
+            if *work == 0 {
+                return Ok(false);
+            }
+            let (at, len) = self.notes[p.annotations.len()];
+            let a = super::sidecar::annotation_from_bytes(&b[at..at + len]).map_err(|e| {
+                FlowError::Malformed {
+                    snapshot: p
+                        .names
+                        .get(p.annotations.len())
+                        .cloned()
+                        .unwrap_or_default(),
+                    what: format!("its annotation does not decode ({e}); reload the page"),
+                }
+            })?;
+            p.annotations.push(a);
+            *work = work.saturating_sub(1 + len / 16);
+        }
+        Ok(true)
     }
-    Session::from_parts(SessionParts {
-        raw_positions,
-        face_start,
-        face_verts,
-        inst_face,
-        inst_add,
-        inst_del,
-        names,
-        counts: counts.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
-        annotations,
-    })
 }

@@ -13,6 +13,7 @@ pub mod helper_protocol;
 pub mod helpers;
 pub mod marks;
 pub mod protocol;
+pub mod quality;
 #[cfg(all(feature = "web", target_arch = "wasm32"))]
 pub mod run;
 #[cfg(all(feature = "web", target_arch = "wasm32"))]

@@ -89,6 +89,18 @@ pub enum ToWorker {
         /// The session the page holds (`marks::shape`).
         shape: [u64; 3],
     },
+    /// Measure a level's `k` steps of edits (`worker::quality`) in the session of
+    /// `shape`, and send it back.
+    Quality {
+        /// The page's number for the summary, sent back.
+        token: u64,
+        /// Steps of edits, sent back.
+        k: usize,
+        /// Each step's original deltas (the initial mesh's step left out).
+        steps: Vec<Vec<u32>>,
+        /// The session the page holds (`marks::shape`).
+        shape: [u64; 3],
+    },
 }
 
 /// What the worker is doing, as the protocol spells it.
@@ -210,6 +222,21 @@ pub enum ToPage {
         /// Seconds the worker spent on them.
         seconds: f64,
     },
+    /// The measure asked for by `ToWorker::Quality`, or why there is none.
+    Quality {
+        /// As asked.
+        token: u64,
+        /// As asked.
+        k: usize,
+        /// The measure.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        quality: Option<super::quality::QualityMsg>,
+        /// Why the worker could not make it (the page measures itself).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        error: Option<String>,
+        /// Seconds the worker spent on it.
+        seconds: f64,
+    },
     /// Something went wrong; the message says what and what to do.
     Error {
         /// For the visitor.
@@ -230,6 +257,7 @@ impl Buffers for ToWorker {
             ToWorker::Files { names, .. } => names.len(),
             ToWorker::Marks { .. } => 2,
             ToWorker::Summarize { .. }
+            | ToWorker::Quality { .. }
             | ToWorker::Bundle { .. }
             | ToWorker::GifStart { .. }
             | ToWorker::GifEnd { .. }
@@ -351,6 +379,12 @@ mod tests {
                 node: 12,
                 shape: [25, 9000, 4100],
             },
+            ToWorker::Quality {
+                token: 7,
+                k: 2,
+                steps: vec![vec![1, 2], vec![3]],
+                shape: [4, 9000, 4100],
+            },
         ]
     }
 
@@ -405,6 +439,34 @@ mod tests {
             ToPage::Marks {
                 token: 7,
                 node: 12,
+                error: Some("the worker holds another session".into()),
+                seconds: 0.0,
+            },
+            ToPage::Quality {
+                token: 7,
+                k: 2,
+                quality: Some(super::super::quality::QualityMsg {
+                    k: 2,
+                    summary: super::super::quality::MeasureMsg {
+                        dispersion: 0.1,
+                        spread: 0.25,
+                        area: 1.0 / 3.0,
+                        steps: 2,
+                    },
+                    uniform: super::super::quality::MeasureMsg {
+                        dispersion: 0.2,
+                        spread: 0.5,
+                        area: 0.0,
+                        steps: 2,
+                    },
+                }),
+                error: None,
+                seconds: 0.1,
+            },
+            ToPage::Quality {
+                token: 7,
+                k: 2,
+                quality: None,
                 error: Some("the worker holds another session".into()),
                 seconds: 0.0,
             },

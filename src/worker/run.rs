@@ -8,6 +8,7 @@ use super::budget::{check_entries, over_budget, MEMORY_BUDGET};
 use super::helpers::{self, Steps as _};
 use super::marks;
 use super::protocol::{SessionInfo, ToPage, ToWorker};
+use super::quality;
 use super::wire::{self, memory_bytes};
 use crate::flow::{Control, CostKind, Session, Summary, Weights};
 use crate::io::gif::GifWriter;
@@ -409,6 +410,30 @@ fn handle(data: JsValue) {
                 seconds,
             };
             post(&msg, &[&bytes]);
+        }
+        ToWorker::Quality {
+            token,
+            k,
+            steps,
+            shape,
+        } => {
+            let t0 = js_sys::Date::now();
+            let made = SESSION.with(|s| match &*s.borrow() {
+                Some((_, session)) => quality::answer(session, shape, k, &steps),
+                None => Err("the worker holds no session".into()),
+            });
+            let (quality, error) = match made {
+                Ok(q) => (Some(q.into()), None),
+                Err(e) => (None, Some(e)),
+            };
+            let msg = ToPage::Quality {
+                token,
+                k,
+                quality,
+                error,
+                seconds: (js_sys::Date::now() - t0) / 1000.0,
+            };
+            post(&msg, &[]);
         }
     }
 }

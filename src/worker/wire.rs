@@ -37,9 +37,23 @@ pub fn envelope_with_blobs<T: Serialize>(
 /// A posted message, its buffers and its blobs.
 pub type Opened<T> = (T, Vec<Vec<u8>>, Vec<web_sys::Blob>);
 
+/// A posted message, its buffers where they lie (in JavaScript's memory, not yet copied
+/// into this side's) and its blobs.
+pub type OpenedJs<T> = (T, Vec<Uint8Array>, Vec<web_sys::Blob>);
+
 /// Reads a posted message; `from` names the sender in errors. Its kind's count of
 /// buffers is of buffers and blobs together.
 pub fn open<T>(data: &JsValue, from: &str) -> Result<Opened<T>, String>
+where
+    T: for<'de> Deserialize<'de> + Buffers,
+{
+    let (msg, buffers, blobs) = open_js(data, from)?;
+    Ok((msg, buffers.iter().map(Uint8Array::to_vec).collect(), blobs))
+}
+
+/// [`open`], the buffers left where they lie: the page copies a session of hundreds of
+/// megabytes into its memory a slice at a time.
+pub fn open_js<T>(data: &JsValue, from: &str) -> Result<OpenedJs<T>, String>
 where
     T: for<'de> Deserialize<'de> + Buffers,
 {
@@ -62,7 +76,7 @@ where
                 "a message from {from} holds a buffer that is not an ArrayBuffer; reload the page"
             ));
         }
-        buffers.push(Uint8Array::new(&b).to_vec());
+        buffers.push(Uint8Array::new(&b));
     }
     let mut blobs = Vec::new();
     if let Some(list) = field("blobs").dyn_ref::<Array>() {

@@ -478,21 +478,26 @@ if (fixtures.has("/fixtures/big.zip")) {
 }
 
 if (fixtures.has("/fixtures/big.zip")) {
-  await test("a big step's highlight is made by the worker and draws as the page's own", async () => {
+  await test("a big step's highlight and a level's measure are made by the worker, alike the page's own", async () => {
     // The same steps in two pages: one where the worker makes big steps' highlights (the
     // default), one where the page makes every highlight itself (?marks=page).
+    // The levels' quality measures too (?quality=page: made on the page).
     const steps = [[4, 1], [4, 2], [8, 2], [12, 7], [4, 1]];
-    const shots = {};
+    const shots = {}, measures = {};
     for (const mode of ["worker", "page"]) {
-      const q = `?renderer=webgl&url=fixtures/big.zip${mode === "page" ? "&marks=page" : ""}`;
+      const q = `?renderer=webgl&url=fixtures/big.zip${mode === "page" ? "&marks=page&quality=page" : ""}`;
       const { browser, page, logs } = await open(WEBGL, q);
       try {
         await waitFirstJob(page);
         let s = await drawn(page);
         shots[mode] = [];
+        measures[mode] = [];
         for (const [lv, st] of steps) {
           s = await afterDraw(page, () => page.evaluate(([l, k]) => window.threedflow.select(l, k), [lv, st]));
           assert(s.level === lv && s.step === st && s.stepAdded > 0, `level ${lv} step ${st + 1} drawn: ${JSON.stringify(s)}`);
+          // The measure of a level shown, once it is made (the worker's comes a frame later).
+          const m = await waitFor(page, (t) => t.quality !== null && t.quality.steps === lv - 1, `level ${lv}'s measure`, 60000);
+          measures[mode].push(JSON.stringify(m.quality));
           const view = rectOf((await layoutOf(page)).view);
           shots[mode].push(PNG.sync.read(await page.screenshot({ clip: view, path: path.join(out, `marks-${mode}-${lv}-${st}.png`) })));
           if (mode === "worker" && lv === 4 && st === 1 && s.marksAhead === 0) {
@@ -500,6 +505,10 @@ if (fixtures.has("/fixtures/big.zip")) {
             s = await waitFor(page, (s) => s.marksAhead >= 1, "the next step's highlight made ahead", 60000);
           }
         }
+        // The session came from the worker and was decoded between frames, in slices.
+        assert(s.decodeSlices >= 2 && s.decodeSeconds >= 0, `decoded in slices: ${s.decodeSlices} in ${s.decodeSeconds} s`);
+        const made = (await status(page)).qualityFromWorker;
+        assert(mode === "worker" ? made >= 3 : made === 0, `levels measured by the worker: ${made} (${mode})`);
         if (mode === "worker") {
           assert(s.marksFromWorker >= 4 && s.marksAhead >= 1 && s.marksSeconds > 0,
             `the worker made the highlights: ${s.marksFromWorker} (${s.marksAhead} ahead), ${s.marksSeconds}`);
@@ -511,6 +520,8 @@ if (fixtures.has("/fixtures/big.zip")) {
         console.log(`     ${mode}: ${s.marksFromWorker} highlights made by the worker, ${s.marksAhead} of them ahead (the last in ${(s.marksSeconds || 0).toFixed(3)} s)`);
       } finally { await browser.close(); }
     }
+    steps.forEach(([lv], i) => assert(measures.worker[i] === measures.page[i],
+      `level ${lv}: the worker's measure is the page's: ${measures.worker[i]} against ${measures.page[i]}`));
     steps.forEach(([lv, st], i) => {
       const [a, b] = [shots.worker[i], shots.page[i]];
       assert(a.width === b.width && a.height === b.height, `level ${lv} step ${st + 1}: views of one size`);
@@ -1787,13 +1798,14 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const during = long.filter(([t]) => t < summaryAt).map(([, d]) => d);
         const after = long.filter(([t]) => t >= summaryAt).map(([, d]) => d);
         if (s.state === "error") console.log(`     ${how}: error after ${t.toFixed(1)} s: ${s.error}`);
-        else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(1)} s with ${s.workerReaders} reading, summarize ${s.workerSummarizeSeconds.toFixed(1)} s); ${s.snapshots} snapshots`);
+        else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(1)} s with ${s.workerReaders} reading, summarize ${s.workerSummarizeSeconds.toFixed(1)} s; the page decoded the session in ${s.decodeSlices} slices, ${s.decodeSeconds.toFixed(2)} s); ${s.snapshots} snapshots`);
         const wasm = s.memory ? `page ${mib(s.memory.page)}, worker ${mib(s.memory.worker)}` : "not reported";
         console.log(`       wasm memory: ${wasm}; Chromium at peak: ${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)} (before opening: RSS ${mib(idle.rss)}, PSS ${mib(idle.pss)})`);
         const used = Object.keys(cpu1).map((k) => `${k} ${(cpu1[k] - (cpu0[k] || 0)).toFixed(1)} s`).join(", ");
         console.log(`       the page drew ${s.frames - frames0} frames (software renderer: ${s.software}); CPU time from opening to drawn: ${used}`);
         const say = (l) => `${l.length}${l.length ? `, longest ${Math.max(...l).toFixed(0)} ms` : ""}`;
         console.log(`       main-thread long tasks (> 50 ms) while the worker read and summarized: ${say(during)}; after, building the levels and the first step: ${say(after)} (${states.map(([t, st]) => `${st}@${(t / 1000).toFixed(1)}s`).join(" ")})`);
+        if (process.env.PERF_LONG) console.log(`       each long task (start s: ms): ${long.map(([t, d]) => `${(t / 1000).toFixed(2)}: ${d.toFixed(0)}`).join(", ")}`);
         if (s.state === "error") continue;
         const by = (s) => s.marksFromWorker > 0 ? `the worker (${s.marksFromWorker} steps, ${s.marksAhead} of them ahead, the last in ${s.marksSeconds.toFixed(2)} s)` : "the page";
         console.log(`       the first step's highlight made by ${by(s)}`);
@@ -1824,14 +1836,16 @@ if (process.env.PERF) {
         await drawn(page);
         await page.waitForTimeout(2000);
         const gpu = () => chromiumCpu()["gpu-process"] || 0;
-        const [f0, c0] = [(await status(page)).frames, gpu()];
+        const renderer = () => chromiumCpu().renderer || 0;
+        const [f0, c0, r0] = [(await status(page)).frames, gpu(), renderer()];
         for (let i = 0; i < 10; i++) {
           await page.mouse.move(w * (0.3 + 0.02 * i), h * 0.35);
           await page.waitForTimeout(1000);
         }
-        const [f1, c1] = [(await status(page)).frames, gpu()];
+        const [f1, c1, r1] = [(await status(page)).frames, gpu(), renderer()];
         const s = await status(page);
-        console.log(`     ${w} × ${h} (${s.renderer}${s.software ? ", drawn on the CPU" : ""}): ${f1 - f0} frames in 10 s, the GPU process ${(c1 - c0).toFixed(2)} s of CPU: ${((c1 - c0) / Math.max(1, f1 - f0)).toFixed(3)} s a frame`);
+        const n = Math.max(1, f1 - f0);
+        console.log(`     ${w} × ${h} (${s.renderer}${s.software ? ", drawn on the CPU" : ""}): ${f1 - f0} frames in 10 s, the GPU process ${(c1 - c0).toFixed(2)} s of CPU: ${((c1 - c0) / n).toFixed(3)} s a frame; the page's process ${((r1 - r0) / n).toFixed(3)} s a frame`);
       } finally { await browser.close(); }
     }
   });

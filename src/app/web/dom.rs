@@ -240,3 +240,20 @@ pub(super) fn full_page_url() -> String {
         Err(_) => href,
     }
 }
+
+/// Lets the browser run what waits (input, a frame, the worker's messages) before going
+/// on: a message posted to ourselves, which, unlike a nested timer, is not held back 4 ms.
+pub(super) async fn yield_to_browser() {
+    let promise = js_sys::Promise::new(&mut |resolve, _| match web_sys::MessageChannel::new() {
+        Ok(ch) => {
+            ch.port1().set_onmessage(Some(&resolve));
+            if ch.port2().post_message(&JsValue::NULL).is_err() {
+                let _ = window().set_timeout_with_callback(&resolve);
+            }
+        }
+        Err(_) => {
+            let _ = window().set_timeout_with_callback(&resolve);
+        }
+    });
+    let _ = wasm_bindgen_futures::JsFuture::from(promise).await;
+}

@@ -27,7 +27,7 @@ impl eframe::App for ThreeFlowApp {
             .unwrap_or_default();
         for n in notes {
             self.screenshot_pending = false;
-            self.handle(Msg::Notice(n));
+            self.handle(Msg::Notice(n), &ctx);
         }
         // A notice shows for 5 s.
         if self
@@ -46,17 +46,20 @@ impl eframe::App for ThreeFlowApp {
         for cmd in asked {
             self.run(cmd, &ctx);
         }
-        if let Some((json, seconds)) = self.arrived.take() {
-            self.finish_summary(json, seconds, &ctx);
+        // A summary that came before its session is decoded waits for it.
+        if self.decoding.is_none() {
+            if let Some((json, seconds)) = self.arrived.take() {
+                self.finish_summary(json, seconds, &ctx);
+            }
         }
         let msgs: Vec<Msg> = self.inbox.borrow_mut().drain(..).collect();
         for m in msgs {
             match m {
                 Msg::Address(fragment) => self.follow_address(fragment, &ctx),
-                m => self.handle(m),
+                m => self.handle(m, &ctx),
             }
         }
-        if self.arrived.is_some() {
+        if self.arrived.is_some() && self.decoding.is_none() {
             ctx.request_repaint();
         }
         // A clip being made holds the summary on screen still.

@@ -48,6 +48,8 @@ impl ThreeFlowApp {
             return self.set_error("the summarizing worker is not running; reload the page".into());
         }
         self.start_job(State::Loading, format!("reading {name}"));
+        // A session still being decoded from an earlier open is not wanted any more.
+        self.forget_decoding();
         self.opening.0 = name.clone();
         let Some(link) = &mut self.link else { return };
         let weights = self.weights.values.0;
@@ -110,10 +112,12 @@ impl ThreeFlowApp {
             a.abort();
         }
         self.incoming = None;
+        self.forget_decoding();
         self.arrived = None;
         if let Some(link) = &mut self.link {
-            // A highlight asked of the old worker never comes.
+            // A highlight or a measure asked of the old worker never comes.
             self.marks.forget_asked();
+            self.worker_quality.forget_asked();
             if let Err(e) = link.restart() {
                 return self.set_error(e);
             }
@@ -134,7 +138,7 @@ impl ThreeFlowApp {
         self.phase = "cancelled".into();
     }
 
-    pub(super) fn handle(&mut self, msg: Msg) {
+    pub(super) fn handle(&mut self, msg: Msg, ctx: &egui::Context) {
         match msg {
             Msg::Worker(ToPage::Ready, _) => {
                 if let Some(l) = &mut self.link {
@@ -176,36 +180,10 @@ impl ThreeFlowApp {
                 self.publish_status();
             }
             Msg::Worker(ToPage::Session { info }, buffers) => {
-                match session_bin::decode(buffers.first().map_or(&[][..], |b| b.as_slice())) {
-                    Ok(session) => {
-                        self.read_seconds = Some(info.seconds);
-                        self.readers = Some(info.readers);
-                        let name = session
-                            .snapshots
-                            .first()
-                            .map(|s| s.name.clone())
-                            .unwrap_or_default();
-                        self.incoming = Some(Loaded {
-                            name,
-                            file: self.opening.0.clone(),
-                            bundle_view: info.bundle_view,
-                            labels: crate::app::describe::delta_labels(&session),
-                            areas: crate::app::describe::delta_areas(&session),
-                            artist_views: (0..session.num_deltas())
-                                .filter(|&d| {
-                                    session.annotation(d).is_some_and(|a| a.view.is_some())
-                                })
-                                .count(),
-                            session,
-                            summary: None,
-                            filter: SpatialFilter::new(),
-                            compare: None,
-                        });
-                        self.state = State::Summarizing;
-                    }
-                    Err(e) => self.set_error(e.to_string()),
-                }
+                let bytes = buffers.into_iter().next();
+                self.on_session(info, bytes, ctx);
             }
+            Msg::Decoded(token, loaded) => self.on_decoded(token, loaded),
             Msg::Worker(
                 ToPage::Summary {
                     json,
@@ -224,7 +202,7 @@ impl ThreeFlowApp {
             }
             Msg::Worker(ToPage::Bundle { name }, buffers) => {
                 let saved = match buffers.first() {
-                    Some(b) => save_bytes(&name, b, "application/octet-stream"),
+                    Some(b) => save_bytes(&name, &b.to_vec(), "application/octet-stream"),
                     None => Err("the worker sent no bundle; try again".into()),
                 };
                 self.report(saved);
@@ -240,7 +218,7 @@ impl ThreeFlowApp {
                 buffers,
             ) => self.on_gif(
                 name,
-                buffers.first().map(|b| b.as_slice()),
+                buffers.first().map(|b| b.to_vec()).as_deref(),
                 (width, height, frames),
             ),
             Msg::Worker(
@@ -255,8 +233,18 @@ impl ThreeFlowApp {
                 (token, node),
                 error,
                 seconds,
-                buffers.first().map(|b| b.as_slice()),
+                buffers.first().map(|b| b.to_vec()).as_deref(),
             ),
+            Msg::Worker(
+                ToPage::Quality {
+                    token,
+                    k,
+                    quality,
+                    error,
+                    ..
+                },
+                _,
+            ) => self.on_quality((token, k), quality, error),
             Msg::Worker(ToPage::Error { message }, _) => {
                 // The GIF the worker was making, if any, is lost with it.
                 self.end_clip();

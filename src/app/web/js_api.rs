@@ -247,6 +247,9 @@ impl ThreeFlowApp {
             marks_from_worker: self.marks.from_worker,
             marks_ahead: self.marks.ahead,
             marks_seconds: self.marks.seconds,
+            decode_slices: self.decoded.map(|d| d.0),
+            decode_seconds: self.decoded.map(|d| d.1),
+            quality_from_worker: self.worker_quality.from_worker,
         }
     }
 

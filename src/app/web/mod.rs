@@ -36,6 +36,7 @@ use std::sync::{Arc, Mutex};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
+mod arrival;
 mod clip;
 mod commands;
 mod dom;
@@ -49,6 +50,7 @@ mod view3d;
 mod webcodecs;
 mod worker_link;
 mod worker_marks;
+mod worker_quality;
 
 use super::command::{
     AppCommand, Display, Highlight, Rescale, Setting, Show, MAX_WARP_MS, MIN_WARP_MS,
@@ -73,8 +75,9 @@ static ENGAGED: AtomicBool = AtomicBool::new(false);
 
 /// Messages arriving from the worker, downloads and the file picker.
 enum Msg {
-    /// From the worker, with the buffers it sent.
-    Worker(ToPage, Vec<Vec<u8>>),
+    /// From the worker, with the buffers it sent (where they lie: copied into the
+    /// page's memory by whoever reads them).
+    Worker(ToPage, Vec<js_sys::Uint8Array>),
     Error(String),
     /// Files to open, as the browser holds them: (name, files); one file that is not a
     /// snapshot is opened as an archive (a zip, or a `.3dflow` bundle).
@@ -89,6 +92,9 @@ enum Msg {
     Notice(String),
     /// The address's fragment changed (back/forward, or edited by hand).
     Address(String),
+    /// The worker's session decoded (for decoding number `token`), or why not.
+    /// With the number of slices it took.
+    Decoded(u64, Result<(Box<Loaded>, u64), String>),
 }
 
 type Inbox = Rc<RefCell<VecDeque<Msg>>>;
@@ -144,6 +150,14 @@ pub struct ThreeFlowApp {
     /// A session read by the worker whose summary has not arrived yet: it replaces
     /// `loaded` only then, so that a cancel in any phase keeps the session on screen.
     incoming: Option<Loaded>,
+    /// The worker's session being decoded between frames (its decoding's number; the
+    /// summary waits for it), and the number of the latest one started.
+    decoding: Option<u64>,
+    decode_token: u64,
+    /// When the session being decoded arrived (ms), and the last one decoded: in how
+    /// many slices, in how many seconds (`status().decodeSlices`, `decodeSeconds`).
+    decode_started: f64,
+    decoded: Option<(u64, f64)>,
     /// Number of the latest job (load, open, re-summarize) started; `status().job`.
     job: u64,
     /// Stops the download in progress.
@@ -266,6 +280,8 @@ pub struct ThreeFlowApp {
     clip: crate::app::video::Clip,
     /// Steps' highlights made by the worker.
     marks: worker_marks::WorkerMarks,
+    /// Levels' quality measures asked of the worker.
+    worker_quality: worker_quality::WorkerQuality,
     _listeners: Vec<Closure<dyn FnMut(JsValue)>>,
 }
 
@@ -341,6 +357,10 @@ impl ThreeFlowApp {
             phase_started: now_ms(),
             loaded: None,
             incoming: None,
+            decoding: None,
+            decode_token: 0,
+            decode_started: 0.0,
+            decoded: None,
             job: 0,
             abort: None,
             arrived: None,
@@ -420,6 +440,10 @@ impl ThreeFlowApp {
                 on_page: param("marks").as_deref() == Some("page"),
                 ..Default::default()
             },
+            worker_quality: worker_quality::WorkerQuality {
+                on_page: param("quality").as_deref() == Some("page"),
+                ..Default::default()
+            },
             worker_memory: 0,
             _listeners: listeners,
         };
@@ -434,26 +458,11 @@ impl ThreeFlowApp {
         self.state = State::Error;
         // A failed load leaves the session on screen as it was.
         self.incoming = None;
+        self.forget_decoding();
     }
 
     fn has_summary(&self) -> bool {
         self.loaded.as_ref().is_some_and(|l| l.summary.is_some())
-    }
-
-    /// The quality measure of the level on screen (its steps of edits against as many
-    /// uniform runs), computed once per level; none at level 1.
-    fn level_quality(&mut self) -> Option<crate::flow::quality::Quality> {
-        let l = self.loaded.as_mut()?;
-        let s = l.summary.as_mut()?;
-        let k = s.view.rows.get(s.view.row).copied()?.checked_sub(1)?;
-        if k == 0 || k >= l.session.num_deltas() {
-            return None;
-        }
-        Some(
-            *s.quality
-                .entry(k)
-                .or_insert_with(|| crate::flow::quality::quality(&l.session, &s.levels, k)),
-        )
     }
 
     /// The number of steps of the level on screen (1 without a summary).

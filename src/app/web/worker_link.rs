@@ -36,7 +36,7 @@ impl WorkerLink {
                 if current.get() != mine {
                     return; // from a worker stopped since
                 }
-                let msg = match wire::open::<ToPage>(&ev.data(), "the worker") {
+                let msg = match wire::open_js::<ToPage>(&ev.data(), "the worker") {
                     Ok((m, buffers, _)) => Msg::Worker(m, buffers),
                     Err(e) => Msg::Error(e),
                 };

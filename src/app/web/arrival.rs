@@ -1,0 +1,137 @@
+//! The session from the worker, decoded a slice at a time between the browser's other
+//! tasks (frames, input, the worker's messages), so that no task of the page's thread
+//! runs long: at the paper's scale decoding takes a second or more (BENCHMARKS.md). The
+//! summary, if it comes first, waits for it.
+
+use super::*;
+use crate::io::session_bin::Decoding;
+use crate::worker::protocol::SessionInfo;
+
+/// How long one slice of decoding may hold the page's thread, ms (a long task is 50).
+const SLICE_MS: f64 = 12.0;
+
+/// Values decoded between two looks at the clock (a few hundred microseconds' work).
+const WORK: usize = 1 << 14;
+
+/// Bytes copied into the page's memory between two looks at the clock.
+const COPY: usize = 4 << 20;
+
+/// Deltas whose added area is summed between two looks at the clock.
+const DELTAS: usize = 64;
+
+impl ThreeFlowApp {
+    /// The worker's read session arrived: it is decoded between frames, and becomes the
+    /// incoming session once whole.
+    pub(super) fn on_session(
+        &mut self,
+        info: SessionInfo,
+        bytes: Option<js_sys::Uint8Array>,
+        ctx: &egui::Context,
+    ) {
+        self.read_seconds = Some(info.seconds);
+        self.readers = Some(info.readers);
+        self.decode_token += 1;
+        let token = self.decode_token;
+        self.decoding = Some(token);
+        self.decode_started = now_ms();
+        self.state = State::Summarizing;
+        let file = self.opening.0.clone();
+        let (inbox, ctx) = (self.inbox.clone(), ctx.clone());
+        wasm_bindgen_futures::spawn_local(async move {
+            let loaded = decode_between_frames(bytes, file, info.bundle_view).await;
+            inbox.borrow_mut().push_back(Msg::Decoded(token, loaded));
+            ctx.request_repaint();
+        });
+    }
+
+    /// A decoded session: the incoming one, unless the job was cancelled or another
+    /// session came since.
+    pub(super) fn on_decoded(&mut self, token: u64, loaded: Result<(Box<Loaded>, u64), String>) {
+        if self.decoding != Some(token) {
+            return;
+        }
+        self.decoding = None;
+        match loaded {
+            Ok((l, slices)) => {
+                self.decoded = Some((slices, (now_ms() - self.decode_started) / 1000.0));
+                self.incoming = Some(*l);
+                self.state = State::Summarizing;
+            }
+            Err(e) => self.set_error(e),
+        }
+    }
+
+    /// Forgets a decoding in progress (a cancel, an error): its session is dropped when
+    /// it is whole.
+    pub(super) fn forget_decoding(&mut self) {
+        self.decoding = None;
+    }
+}
+
+/// The session, decoded a slice of at most [`SLICE_MS`] at a time, and what the page
+/// keeps beside it; and how many slices it took.
+async fn decode_between_frames(
+    bytes: Option<js_sys::Uint8Array>,
+    file: String,
+    bundle_view: Option<String>,
+) -> Result<(Box<Loaded>, u64), String> {
+    let mut slices = 0;
+    // Into the page's memory first, a slice at a time (300 MB at the paper's scale).
+    let js = bytes.ok_or("the worker sent no session; reload the page")?;
+    let n = js.length() as usize;
+    let mut bytes = Vec::with_capacity(n);
+    while bytes.len() < n {
+        slices += 1;
+        let t0 = now_ms();
+        while bytes.len() < n && now_ms() - t0 < SLICE_MS {
+            let (from, to) = (bytes.len(), n.min(bytes.len() + COPY));
+            bytes.resize(to, 0);
+            js.subarray(from as u32, to as u32)
+                .copy_to(&mut bytes[from..to]);
+        }
+        yield_to_browser().await;
+    }
+    drop(js);
+    let mut d = Decoding::new(bytes).map_err(|e| e.to_string())?;
+    let session = 'decoded: loop {
+        slices += 1;
+        let t0 = now_ms();
+        while now_ms() - t0 < SLICE_MS {
+            if let Some(s) = d.step(WORK).map_err(|e| e.to_string())? {
+                break 'decoded s;
+            }
+        }
+        yield_to_browser().await;
+    };
+    drop(d);
+    yield_to_browser().await;
+    let mut areas = Vec::with_capacity(session.num_deltas());
+    while areas.len() < session.num_deltas() {
+        slices += 1;
+        let t0 = now_ms();
+        while areas.len() < session.num_deltas() && now_ms() - t0 < SLICE_MS {
+            let from = areas.len();
+            let to = (from + DELTAS).min(session.num_deltas());
+            areas.extend(crate::app::describe::delta_areas(&session, from..to));
+        }
+        yield_to_browser().await;
+    }
+    let name = (session.snapshots.first())
+        .map(|s| s.name.clone())
+        .unwrap_or_default();
+    let loaded = Box::new(Loaded {
+        name,
+        file,
+        bundle_view,
+        labels: crate::app::describe::delta_labels(&session),
+        areas,
+        artist_views: (0..session.num_deltas())
+            .filter(|&d| session.annotation(d).is_some_and(|a| a.view.is_some()))
+            .count(),
+        session,
+        summary: None,
+        filter: SpatialFilter::new(),
+        compare: None,
+    });
+    Ok((loaded, slices))
+}

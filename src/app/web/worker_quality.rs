@@ -1,0 +1,121 @@
+//! A level's quality measure (docs/QUALITY.md) made by the worker, which holds the
+//! session too: at the paper's scale it takes a third of a second natively, and the
+//! page's thread would hold a frame that long each time a level is first shown. The
+//! timeline shows the figure once it is back (a worker summarizing again is asked once it
+//! is done). A small session and `?quality=page` measure on the page, as before; so does
+//! a worker that could not (it says why, once, in the console).
+
+use super::*;
+use crate::flow::quality::{quality_k, summary_steps, Quality};
+use crate::worker::marks::shape;
+use crate::worker::quality::QualityMsg;
+
+/// Below this many face instances a level is measured on the page: a few milliseconds,
+/// less than the frame a reply waits for (the demo has 18,430).
+const MIN_INSTANCES: usize = 20_000;
+
+/// A request unanswered this long (the worker crashed, or is stuck) is given up.
+const GIVE_UP_MS: f64 = 60_000.0;
+
+/// Where the worker's measures stand.
+#[derive(Default)]
+pub(super) struct WorkerQuality {
+    /// The request on its way: the summary's number, the level's `k`, when it was sent.
+    pub(super) asked: Option<(u64, usize, f64)>,
+    /// The page measures every level itself (`?quality=page`, or the worker failed).
+    pub(super) on_page: bool,
+    /// Levels the worker measured (`status().qualityFromWorker`).
+    pub(super) from_worker: u64,
+}
+
+impl WorkerQuality {
+    /// The request on its way will not be answered (its worker was stopped).
+    pub(super) fn forget_asked(&mut self) {
+        self.asked = None;
+    }
+}
+
+impl ThreeFlowApp {
+    /// The quality measure of the level on screen (its steps of edits against as many
+    /// uniform runs), made once per level; none at level 1, and none yet while the
+    /// worker makes it.
+    pub(super) fn level_quality(&mut self) -> Option<Quality> {
+        let token = self.marks.token;
+        let busy = self.busy();
+        let l = self.loaded.as_mut()?;
+        let s = l.summary.as_mut()?;
+        let k = s.view.rows.get(s.view.row).copied()?.checked_sub(1)?;
+        if k == 0 || k >= l.session.num_deltas() {
+            return None;
+        }
+        if let Some(q) = s.quality.get(&k) {
+            return Some(*q);
+        }
+        let wq = &mut self.worker_quality;
+        if wq
+            .asked
+            .is_some_and(|(_, _, at)| now_ms() - at > GIVE_UP_MS)
+        {
+            warn("the worker did not answer for a level's measure; the page measures them");
+            wq.asked = None;
+            wq.on_page = true;
+        }
+        let by_worker = !wq.on_page && l.session.num_instances() >= MIN_INSTANCES;
+        match (by_worker, &mut self.link) {
+            (true, Some(link)) => {
+                // One request at a time: another level's answer comes first; a worker
+                // summarizing again is asked once it is done.
+                if wq.asked.is_none() && !busy {
+                    let k = quality_k(&l.session, k);
+                    let msg = ToWorker::Quality {
+                        token,
+                        k,
+                        steps: summary_steps(&s.levels, k),
+                        shape: shape(&l.session),
+                    };
+                    link.send(&msg, &[]);
+                    wq.asked = Some((token, k, now_ms()));
+                }
+                None
+            }
+            _ => Some(
+                *s.quality
+                    .entry(k)
+                    .or_insert_with(|| crate::flow::quality::quality(&l.session, &s.levels, k)),
+            ),
+        }
+    }
+
+    /// The worker's measure of level `k + 1` (or why not: the page measures from then on).
+    pub(super) fn on_quality(
+        &mut self,
+        (token, k): (u64, usize),
+        quality: Option<QualityMsg>,
+        error: Option<String>,
+    ) {
+        let wq = &mut self.worker_quality;
+        if wq.asked.is_none_or(|(t, kk, _)| (t, kk) != (token, k)) {
+            return; // for a summary no longer on screen, or a stopped worker
+        }
+        wq.asked = None;
+        if token != self.marks.token {
+            return;
+        }
+        match (quality, error) {
+            (Some(q), None) => {
+                let Some(s) = self.loaded.as_mut().and_then(|l| l.summary.as_mut()) else {
+                    return;
+                };
+                s.quality.insert(k, q.into());
+                wq.from_worker += 1;
+            }
+            (_, e) => {
+                warn(&format!(
+                    "the worker could not measure a level ({}); the page measures them",
+                    e.unwrap_or_else(|| "no measure came".into())
+                ));
+                wq.on_page = true;
+            }
+        }
+    }
+}
