@@ -290,6 +290,11 @@ pub fn build(
     // Per-instance highlight lookup.
     let mut special: rustc_hash::FxHashMap<u32, usize> = rustc_hash::FxHashMap::default();
     if view.highlight.is_on() {
+        special.reserve(if before {
+            delta.deleted.len()
+        } else {
+            delta.added.len()
+        });
         if before {
             for (k, &i) in delta.deleted.iter().enumerate() {
                 special.insert(i, k);
@@ -345,25 +350,30 @@ pub fn build(
         };
         // Colours other than a moved corner's carry no matcap weight.
         let plain = |c: [f32; 4]| [c[0], c[1], c[2], 0.0];
+        // Looked up once a face (the corners are many), and no `f64::min` / `f32::max`
+        // below: on wasm32 each is a call (libm's NaN rule), per corner.
+        let marked = special.get(&inst).copied();
         let corner_color = |k: usize| -> [f32; 4] {
-            match special.get(&inst) {
+            match marked {
                 None => plain(NEUTRAL),
                 Some(_) if before => plain(DELETED),
-                Some(&idx) => match marks.get(idx).and_then(|m| m.get(k)) {
+                Some(idx) => match marks.get(idx).and_then(|m| m.get(k)) {
                     Some(Mark::Added) | None => plain(ADDED),
                     Some(Mark::Moved(d)) => {
                         let t = if scale > 0.0 {
-                            (d.abs() / scale).min(1.0) as f32
+                            crate::flow::geometry::min(d.abs() / scale, 1.0) as f32
                         } else {
                             0.0
                         };
+                        let tint = t.sqrt();
+                        let tint = if tint > MIN_TINT { tint } else { MIN_TINT };
                         // A corner left on the old surface takes its face's direction.
                         let outward = if *d != 0.0 {
                             *d > 0.0
                         } else {
                             face_outward(idx)
                         };
-                        view.highlight.moved(t.sqrt().max(MIN_TINT), outward)
+                        view.highlight.moved(tint, outward)
                     }
                 },
             }
@@ -422,8 +432,10 @@ pub fn build(
     out
 }
 
-/// Appends the edges of the faces of `instances` as line segments, each edge once; with
-/// `boundary_only`, only the edges of one face of the set (the region's outline).
+/// Appends the edges of the faces of `instances` as line segments, each edge once, in
+/// the order of their vertex ids; with `boundary_only`, only the edges of one face of the
+/// set (the region's outline). The edges are sorted rather than counted in a hash table:
+/// at the paper's scale a step's outline has hundreds of thousands of them.
 fn push_edges(
     session: &Session,
     instances: &[u32],
@@ -431,25 +443,20 @@ fn push_edges(
     color: [f32; 4],
     boundary_only: bool,
 ) {
-    let mut count: rustc_hash::FxHashMap<(u32, u32), u32> = rustc_hash::FxHashMap::default();
-    let mut order: Vec<(u32, u32)> = Vec::new();
+    let mut keys: Vec<u64> = Vec::with_capacity(4 * instances.len());
     for &inst in instances {
         let v = session.face_vertices(session.face_of(inst));
         for k in 0..v.len() {
             let (a, b) = (v[k], v[(k + 1) % v.len()]);
-            let e = (a.min(b), a.max(b));
-            let c = count.entry(e).or_insert(0);
-            if *c == 0 {
-                order.push(e);
-            }
-            *c += 1;
+            keys.push(((a.min(b) as u64) << 32) | a.max(b) as u64);
         }
     }
-    for e in order {
-        if boundary_only && count[&e] != 1 {
+    keys.sort_unstable();
+    for run in keys.chunk_by(|a, b| a == b) {
+        if boundary_only && run.len() != 1 {
             continue;
         }
-        for v in [e.0, e.1] {
+        for v in [(run[0] >> 32) as u32, run[0] as u32] {
             out.push(Vertex {
                 pos: session.position(v).as_vec3().to_array(),
                 normal: [0.0, 0.0, 1.0],
@@ -544,4 +551,44 @@ pub fn build_node(
         Vec::new()
     };
     build(session, index, span, &delta, &marks, view)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flow::view::tests::session;
+    use crate::synth::SynthConfig;
+    use std::collections::BTreeMap;
+
+    /// The edges drawn for a set of faces, against counting each face's edges in an
+    /// ordered map: every edge once, and with `boundary_only` those of one face alone.
+    #[test]
+    fn edges_match_counting_them() {
+        for seed in [2, 9, 17] {
+            let s = session(SynthConfig::mixed(seed, 6, 12));
+            for d in 0..s.num_deltas() {
+                for set in [s.added(d), s.deleted(d)] {
+                    let mut count: BTreeMap<(u32, u32), usize> = BTreeMap::new();
+                    for &i in set {
+                        let v = s.face_vertices(s.face_of(i));
+                        for k in 0..v.len() {
+                            let (a, b) = (v[k], v[(k + 1) % v.len()]);
+                            *count.entry((a.min(b), a.max(b))).or_default() += 1;
+                        }
+                    }
+                    for boundary in [false, true] {
+                        let mut out = Vec::new();
+                        push_edges(&s, set, &mut out, OUTLINE, boundary);
+                        let want: Vec<[f32; 3]> = (count.iter())
+                            .filter(|(_, &n)| !boundary || n == 1)
+                            .flat_map(|(&(a, b), _)| [a, b])
+                            .map(|v| s.position(v).as_vec3().to_array())
+                            .collect();
+                        let got: Vec<[f32; 3]> = out.iter().map(|v| v.pos).collect();
+                        assert_eq!(got, want, "seed {seed}, delta {d}, boundary {boundary}");
+                    }
+                }
+            }
+        }
+    }
 }

@@ -1811,6 +1811,13 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         console.log(`       the first step's highlight made by ${by(s)}`);
         // Then the visitor picks the level's other steps, one after the other.
         const picks = [], longBefore = (await page.evaluate(() => window.__long.length));
+        // PERF_PROFILE=1: a CPU profile of the page's thread while the steps are picked.
+        const cdp = process.env.PERF_PROFILE ? await page.context().newCDPSession(page) : null;
+        if (cdp) {
+          await cdp.send("Profiler.enable");
+          await cdp.send("Profiler.setSamplingInterval", { interval: 500 });
+          await cdp.send("Profiler.start");
+        }
         for (let k = 1; k <= 4; k++) {
           const tp = Date.now();
           const got = await afterDraw(page, () => page.evaluate((k) => window.threedflow.select(8, k), k), 300000);
@@ -1818,7 +1825,17 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
           assert(got.level === 8 && got.step === k && got.faces > 0, `step ${k} of level 8 drawn: ${JSON.stringify(got)}`);
         }
         const [pickLong, last] = await page.evaluate((n) => [window.__long.slice(n).map(([, d]) => d), window.threedflow.status()], longBefore);
-        console.log(`       steps 2-5 of level 8 picked in turn: ${picks.map((p) => `${p.toFixed(2)} s`).join(", ")} to drawn; long tasks meanwhile: ${say(pickLong)}; highlights made by ${by(last)}`);
+        console.log(`       steps 2-5 of level 8 picked in turn: ${picks.map((p) => `${p.toFixed(2)} s`).join(", ")} to drawn; long tasks meanwhile: ${say(pickLong)}; highlights made by ${by(last)}; levels measured by the worker: ${last.qualityFromWorker}`);
+        if (cdp) {
+          const { profile } = await cdp.send("Profiler.stop");
+          const self = new Map(), byId = new Map(profile.nodes.map((n) => [n.id, n]));
+          profile.samples.forEach((id, i) => {
+            const f = byId.get(id).callFrame.functionName || "(anonymous)";
+            self.set(f, (self.get(f) || 0) + (profile.timeDeltas[i] || 0));
+          });
+          const top = [...self.entries()].filter(([f]) => f !== "(idle)" && f !== "(program)").sort((a, b) => b[1] - a[1]).slice(0, 15);
+          console.log(`       the page's thread while picking, self time: ${top.map(([f, us]) => `${f.slice(0, 70)} ${(us / 1000).toFixed(0)} ms`).join("; ")}`);
+        }
       } finally { await browser.close(); }
     }
   });
