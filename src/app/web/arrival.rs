@@ -32,25 +32,36 @@ impl ThreeFlowApp {
         self.readers = Some(info.readers);
         self.decode_token += 1;
         let token = self.decode_token;
-        self.decoding = Some(token);
+        self.decoding.set(token);
         self.decode_started = now_ms();
         self.state = State::Summarizing;
         let file = self.opening.0.clone();
-        let (inbox, ctx) = (self.inbox.clone(), ctx.clone());
+        let (inbox, ctx, wanted) = (self.inbox.clone(), ctx.clone(), self.decoding.clone());
         wasm_bindgen_futures::spawn_local(async move {
-            let loaded = decode_between_frames(bytes, file, info.bundle_view).await;
+            let still = || wanted.get() == token;
+            // A decoding no longer wanted (a cancel, another file) stops at its next slice.
+            let loaded = match decode_between_frames(bytes, file, info.bundle_view, still).await {
+                Ok(None) => return,
+                Ok(Some(l)) => Ok(l),
+                Err(e) => Err(e),
+            };
             inbox.borrow_mut().push_back(Msg::Decoded(token, loaded));
             ctx.request_repaint();
         });
     }
 
+    /// A session from the worker is being decoded (the summary waits for it).
+    pub(super) fn decoding_session(&self) -> bool {
+        self.decoding.get() != 0
+    }
+
     /// A decoded session: the incoming one, unless the job was cancelled or another
     /// session came since.
     pub(super) fn on_decoded(&mut self, token: u64, loaded: Result<(Box<Loaded>, u64), String>) {
-        if self.decoding != Some(token) {
+        if self.decoding.get() != token {
             return;
         }
-        self.decoding = None;
+        self.decoding.set(0);
         match loaded {
             Ok((l, slices)) => {
                 self.decoded = Some((slices, (now_ms() - self.decode_started) / 1000.0));
@@ -61,20 +72,22 @@ impl ThreeFlowApp {
         }
     }
 
-    /// Forgets a decoding in progress (a cancel, an error): its session is dropped when
-    /// it is whole.
+    /// Stops a decoding in progress (a cancel, an error, another file): it ends at its
+    /// next slice, and its memory is let go of.
     pub(super) fn forget_decoding(&mut self) {
-        self.decoding = None;
+        self.decoding.set(0);
     }
 }
 
 /// The session, decoded a slice of at most [`SLICE_MS`] at a time, and what the page
-/// keeps beside it; and how many slices it took.
+/// keeps beside it, and how many slices it took; `None` once `still` says it is not
+/// wanted any more (checked after each slice).
 async fn decode_between_frames(
     bytes: Option<js_sys::Uint8Array>,
     file: String,
     bundle_view: Option<String>,
-) -> Result<(Box<Loaded>, u64), String> {
+    still: impl Fn() -> bool,
+) -> Result<Option<(Box<Loaded>, u64)>, String> {
     let mut slices = 0;
     // Into the page's memory first, a slice at a time (300 MB at the paper's scale).
     let js = bytes.ok_or("the worker sent no session; reload the page")?;
@@ -90,6 +103,9 @@ async fn decode_between_frames(
                 .copy_to(&mut bytes[from..to]);
         }
         yield_to_browser().await;
+        if !still() {
+            return Ok(None);
+        }
     }
     drop(js);
     let mut d = Decoding::new(bytes).map_err(|e| e.to_string())?;
@@ -102,9 +118,11 @@ async fn decode_between_frames(
             }
         }
         yield_to_browser().await;
+        if !still() {
+            return Ok(None);
+        }
     };
     drop(d);
-    yield_to_browser().await;
     let mut areas = Vec::with_capacity(session.num_deltas());
     while areas.len() < session.num_deltas() {
         slices += 1;
@@ -115,6 +133,9 @@ async fn decode_between_frames(
             areas.extend(crate::app::describe::delta_areas(&session, from..to));
         }
         yield_to_browser().await;
+        if !still() {
+            return Ok(None);
+        }
     }
     let name = (session.snapshots.first())
         .map(|s| s.name.clone())
@@ -133,5 +154,5 @@ async fn decode_between_frames(
         filter: SpatialFilter::new(),
         compare: None,
     });
-    Ok((loaded, slices))
+    Ok(Some((loaded, slices)))
 }

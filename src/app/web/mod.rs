@@ -150,9 +150,9 @@ pub struct ThreeFlowApp {
     /// A session read by the worker whose summary has not arrived yet: it replaces
     /// `loaded` only then, so that a cancel in any phase keeps the session on screen.
     incoming: Option<Loaded>,
-    /// The worker's session being decoded between frames (its decoding's number; the
-    /// summary waits for it), and the number of the latest one started.
-    decoding: Option<u64>,
+    /// The number of the worker's session being decoded between frames (0: none; the
+    /// summary waits for it), shared with the decoding, which stops when it changes.
+    decoding: Rc<std::cell::Cell<u64>>,
     decode_token: u64,
     /// When the session being decoded arrived (ms), and the last one decoded: in how
     /// many slices, in how many seconds (`status().decodeSlices`, `decodeSeconds`).
@@ -357,7 +357,7 @@ impl ThreeFlowApp {
             phase_started: now_ms(),
             loaded: None,
             incoming: None,
-            decoding: None,
+            decoding: Default::default(),
             decode_token: 0,
             decode_started: 0.0,
             decoded: None,
