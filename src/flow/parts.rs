@@ -29,12 +29,7 @@ pub(super) struct Columns {
 /// Appends `f(i)` for the next indices of `dst` (its length is where it resumes), at most
 /// `work` of them, until it holds `total`; true once it does. What each slice of an
 /// [`Assembly`] is made of.
-pub(crate) fn fill<T>(
-    dst: &mut Vec<T>,
-    total: usize,
-    work: &mut usize,
-    f: impl FnMut(usize) -> T,
-) -> bool {
+fn fill<T>(dst: &mut Vec<T>, total: usize, work: &mut usize, f: impl FnMut(usize) -> T) -> bool {
     let start = dst.len();
     let end = total.min(start.saturating_add(*work));
     dst.extend((start..end).map(f));

@@ -3,7 +3,7 @@
 //! and a version. Decoding checks every length and index (`Session::from_parts`), in one go or a slice at a
 //! time ([`Decoding`]).
 
-use crate::flow::parts::{fill, Assembly};
+use crate::flow::parts::Assembly;
 use crate::flow::session::SessionParts;
 use crate::flow::{FlowError, Session};
 
@@ -114,10 +114,22 @@ fn bad() -> FlowError {
     }
 }
 
-/// The `i`-th little-endian u32 from `at`.
-fn u32_at(b: &[u8], at: usize, i: usize) -> u32 {
-    let k = at + 4 * i;
-    u32::from_le_bytes([b[k], b[k + 1], b[k + 2], b[k + 3]])
+/// Appends the next values of `src` (`N` bytes each, `read` turning them into one) to
+/// `dst`, whose length is where it resumes, at most `work` of them; true once it holds
+/// every value. A run of whole chunks, which the compiler turns into plain loads.
+fn copy_values<T, const N: usize>(
+    dst: &mut Vec<T>,
+    src: &[u8],
+    work: &mut usize,
+    read: impl Fn(&[u8; N]) -> T,
+) -> bool {
+    let total = src.len() / N;
+    let start = dst.len();
+    let end = total.min(start.saturating_add(*work));
+    let (chunks, _) = src[N * start..N * end].as_chunks::<N>();
+    dst.extend(chunks.iter().map(read));
+    *work -= end - start;
+    dst.len() == total
 }
 
 /// Decodes a session encoded by [`encode`].
@@ -182,11 +194,18 @@ impl<B: AsRef<[u8]>> Decoding<B> {
             r.bytes(len).ok_or_else(bad)?;
             notes.push((at, len));
         }
-        let mut parts = SessionParts {
+        // Each column made at its size at once: grown as it fills, a column of hundreds of
+        // megabytes would be copied each time it doubles.
+        let parts = SessionParts {
+            raw_positions: Vec::with_capacity(columns[0].1 / 3),
+            face_start: Vec::with_capacity(columns[1].1),
+            face_verts: Vec::with_capacity(columns[2].1),
+            inst_face: Vec::with_capacity(columns[3].1),
+            inst_add: Vec::with_capacity(columns[4].1),
+            inst_del: Vec::with_capacity(columns[5].1),
             names,
             ..Default::default()
         };
-        parts.raw_positions.reserve_exact(columns[0].1 / 3);
         Ok(Decoding {
             bytes: Some(bytes),
             columns,
@@ -222,10 +241,15 @@ impl<B: AsRef<[u8]>> Decoding<B> {
         let c = self.columns;
         let p = &mut self.parts;
         let (at, n) = c[0];
-        if !fill(&mut p.raw_positions, n / 3, work, |v| {
-            let x = |k| f32::from_bits(u32_at(b, at, 3 * v + k));
-            [x(0), x(1), x(2)]
-        }) {
+        if !copy_values(
+            &mut p.raw_positions,
+            &b[at..at + 4 * n],
+            work,
+            |x: &[u8; 12]| {
+                let f = |k: usize| f32::from_le_bytes([x[k], x[k + 1], x[k + 2], x[k + 3]]);
+                [f(0), f(4), f(8)]
+            },
+        ) {
             return Ok(false);
         }
         for (col, &(at, n)) in [
@@ -239,7 +263,9 @@ impl<B: AsRef<[u8]>> Decoding<B> {
         .into_iter()
         .zip(&c[1..])
         {
-            if !fill(col, n, work, |i| u32_at(b, at, i)) {
+            if !copy_values(col, &b[at..at + 4 * n], work, |x: &[u8; 4]| {
+                u32::from_le_bytes(*x)
+            }) {
                 return Ok(false);
             }
         }

@@ -1772,6 +1772,20 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
             await new Promise((r) => setTimeout(r, 100));
           }
         })();
+        // PERF_PROFILE=1: a CPU profile of the page's thread from the session's arrival
+        // (the state turns "summarizing") to the first step drawn.
+        const arrival = process.env.PERF_PROFILE ? await page.context().newCDPSession(page) : null;
+        let profiling = null;
+        if (arrival) {
+          await arrival.send("Profiler.enable");
+          await arrival.send("Profiler.setSamplingInterval", { interval: 500 });
+          profiling = (async () => {
+            while (sampling) {
+              if ((await status(page)).state === "summarizing") return arrival.send("Profiler.start");
+              await new Promise((r) => setTimeout(r, 100));
+            }
+          })();
+        }
         let t0 = Date.now();
         if (how === "picked") {
           const button = (await layoutOf(page)).openButton;
@@ -1806,6 +1820,10 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const say = (l) => `${l.length}${l.length ? `, longest ${Math.max(...l).toFixed(0)} ms` : ""}`;
         console.log(`       main-thread long tasks (> 50 ms) while the worker read and summarized: ${say(during)}; after, building the levels and the first step: ${say(after)} (${states.map(([t, st]) => `${st}@${(t / 1000).toFixed(1)}s`).join(" ")})`);
         if (process.env.PERF_LONG) console.log(`       each long task (start s: ms): ${long.map(([t, d]) => `${(t / 1000).toFixed(2)}: ${d.toFixed(0)}`).join(", ")}`);
+        if (arrival) {
+          await profiling;
+          console.log(`       the page's thread from the session's arrival to the first step drawn, self time: ${topSelf((await arrival.send("Profiler.stop")).profile)}`);
+        }
         if (s.state === "error") continue;
         const by = (s) => s.marksFromWorker > 0 ? `the worker (${s.marksFromWorker} steps, ${s.marksAhead} of them ahead, the last in ${s.marksSeconds.toFixed(2)} s)` : "the page";
         console.log(`       the first step's highlight made by ${by(s)}`);
@@ -1827,18 +1845,22 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const [pickLong, last] = await page.evaluate((n) => [window.__long.slice(n).map(([, d]) => d), window.threedflow.status()], longBefore);
         console.log(`       steps 2-5 of level 8 picked in turn: ${picks.map((p) => `${p.toFixed(2)} s`).join(", ")} to drawn; long tasks meanwhile: ${say(pickLong)}; highlights made by ${by(last)}; levels measured by the worker: ${last.qualityFromWorker}`);
         if (cdp) {
-          const { profile } = await cdp.send("Profiler.stop");
-          const self = new Map(), byId = new Map(profile.nodes.map((n) => [n.id, n]));
-          profile.samples.forEach((id, i) => {
-            const f = byId.get(id).callFrame.functionName || "(anonymous)";
-            self.set(f, (self.get(f) || 0) + (profile.timeDeltas[i] || 0));
-          });
-          const top = [...self.entries()].filter(([f]) => f !== "(idle)" && f !== "(program)").sort((a, b) => b[1] - a[1]).slice(0, 15);
-          console.log(`       the page's thread while picking, self time: ${top.map(([f, us]) => `${f.slice(0, 70)} ${(us / 1000).toFixed(0)} ms`).join("; ")}`);
+          console.log(`       the page's thread while picking, self time: ${topSelf((await cdp.send("Profiler.stop")).profile)}`);
         }
       } finally { await browser.close(); }
     }
   });
+}
+
+/** The functions a CPU profile (CDP's) spent most time in, by self time. */
+function topSelf(profile, n = 15) {
+  const self = new Map(), byId = new Map(profile.nodes.map((x) => [x.id, x]));
+  profile.samples.forEach((id, i) => {
+    const f = byId.get(id).callFrame.functionName || "(anonymous)";
+    self.set(f, (self.get(f) || 0) + (profile.timeDeltas[i] || 0));
+  });
+  const top = [...self.entries()].filter(([f]) => f !== "(idle)" && f !== "(program)").sort((a, b) => b[1] - a[1]).slice(0, n);
+  return top.map(([f, us]) => `${f.replace(/::h[0-9a-f]{16}$/, "").slice(0, 70)} ${(us / 1000).toFixed(0)} ms`).join("; ");
 }
 
 if (process.env.PERF) {

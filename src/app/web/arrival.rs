@@ -92,6 +92,8 @@ async fn decode_between_frames(
     // Into the page's memory first, a slice at a time (300 MB at the paper's scale).
     let js = bytes.ok_or("the worker sent no session; reload the page")?;
     let n = js.length() as usize;
+    // Grown a slice at a time: the first write to fresh memory is what costs (at 300 MB,
+    // a second of page faults; zeroed at once, it was one long task).
     let mut bytes = Vec::with_capacity(n);
     while bytes.len() < n {
         slices += 1;
@@ -149,7 +151,7 @@ async fn decode_between_frames(
         artist_views: (0..session.num_deltas())
             .filter(|&d| session.annotation(d).is_some_and(|a| a.view.is_some()))
             .count(),
-        session,
+        session: Rc::new(session),
         summary: None,
         filter: SpatialFilter::new(),
         compare: None,

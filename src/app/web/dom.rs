@@ -241,17 +241,38 @@ pub(super) fn full_page_url() -> String {
     }
 }
 
+thread_local! {
+    /// The channel [`yield_to_browser`] posts to itself through (made once), and the
+    /// yields waiting for their message, in order.
+    static YIELDS: (Option<web_sys::MessageChannel>, RefCell<VecDeque<js_sys::Function>>) = {
+        let ch = web_sys::MessageChannel::new().ok();
+        if let Some(ch) = &ch {
+            let on = Closure::<dyn FnMut()>::new(|| {
+                if let Some(resolve) = YIELDS.with(|y| y.1.borrow_mut().pop_front()) {
+                    let _ = resolve.call0(&JsValue::NULL);
+                }
+            });
+            ch.port1().set_onmessage(Some(on.as_ref().unchecked_ref()));
+            on.forget();
+        }
+        (ch, RefCell::new(VecDeque::new()))
+    };
+}
+
 /// Lets the browser run what waits (input, a frame, the worker's messages) before going
 /// on: a message posted to ourselves, which, unlike a nested timer, is not held back 4 ms.
 pub(super) async fn yield_to_browser() {
-    let promise = js_sys::Promise::new(&mut |resolve, _| match web_sys::MessageChannel::new() {
-        Ok(ch) => {
-            ch.port1().set_onmessage(Some(&resolve));
-            if ch.port2().post_message(&JsValue::NULL).is_err() {
-                let _ = window().set_timeout_with_callback(&resolve);
+    let promise = js_sys::Promise::new(&mut |resolve, _| {
+        let posted = YIELDS.with(|(ch, waiting)| match ch {
+            // Queued after the post: its message is handled in a later task.
+            Some(ch) if ch.port2().post_message(&JsValue::NULL).is_ok() => {
+                waiting.borrow_mut().push_back(resolve.clone());
+                true
             }
-        }
-        Err(_) => {
+            Some(_) => false,
+            None => false,
+        });
+        if !posted {
             let _ = window().set_timeout_with_callback(&resolve);
         }
     });

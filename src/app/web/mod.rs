@@ -106,7 +106,7 @@ struct Loaded {
     file: String,
     /// Opened from a `.3dflow` bundle: the view it was saved at.
     bundle_view: Option<String>,
-    session: Session,
+    session: Rc<Session>,
     summary: Option<ViewSummary>,
     /// The spatial filter (kept across a re-summarize).
     filter: SpatialFilter,
