@@ -438,6 +438,35 @@ fn a_session_decoded_in_slices_is_the_one_decoded_at_once() {
     }
 }
 
+/// The replay index built a slice at a time (the page builds it between frames) is the
+/// one built at once, whatever the slice.
+#[test]
+fn a_replay_index_built_in_slices_is_the_one_built_at_once() {
+    use threedflow::flow::view::{IndexBuilder, ReplayIndex};
+    for seed in [4, 13] {
+        let (_, s) = synth(seed, 6, 20);
+        let sum = summarize(&s);
+        let whole = ReplayIndex::new(&s, &sum.levels);
+        assert_eq!(whole.pos_add.len(), s.num_instances());
+        for work in [1, 3, 50, 1 << 20] {
+            let mut b = IndexBuilder::new(&s, &sum.levels);
+            let mut steps = 1;
+            let index = loop {
+                if let Some(i) = b.step(&s, work) {
+                    break i;
+                }
+                steps += 1;
+            };
+            assert_eq!(index, whole, "seed {seed}, slices of {work}");
+            assert_eq!(
+                steps,
+                s.num_instances().div_ceil(work).max(1),
+                "slices of {work}"
+            );
+        }
+    }
+}
+
 /// The viewer's fast queries against brute force: live faces after every step of every
 /// level, and each step's merged delta (cancellation inside the step).
 #[test]

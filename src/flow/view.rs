@@ -8,7 +8,7 @@ use super::session::{Session, NONE};
 use glam::DVec3;
 
 /// Replay positions of every instance in the finest order, for O(1) membership tests.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ReplayIndex {
     /// Position of the adding delta in the finest order.
     pub pos_add: Vec<u32>,
@@ -17,21 +17,14 @@ pub struct ReplayIndex {
 }
 
 impl ReplayIndex {
-    /// Builds the index (O(instances)).
+    /// Builds the index (O(instances)); [`IndexBuilder`] does it a slice at a time.
     pub fn new(session: &Session, levels: &Levels) -> ReplayIndex {
-        let mut pos_of = vec![0u32; levels.order().len()];
-        for (p, &d) in levels.order().iter().enumerate() {
-            pos_of[d as usize] = p as u32;
+        let mut b = IndexBuilder::new(session, levels);
+        loop {
+            if let Some(index) = b.step(session, usize::MAX) {
+                return index;
+            }
         }
-        let n = session.num_instances();
-        let mut pos_add = Vec::with_capacity(n);
-        let mut pos_del = Vec::with_capacity(n);
-        for i in 0..n as u32 {
-            pos_add.push(pos_of[session.adder(i) as usize]);
-            let d = session.deleter(i);
-            pos_del.push(if d == NONE { NONE } else { pos_of[d as usize] });
-        }
-        ReplayIndex { pos_add, pos_del }
     }
 
     /// Instances live after replaying the first `prefix` deltas of the finest order.
@@ -39,6 +32,51 @@ impl ReplayIndex {
         (0..self.pos_add.len() as u32)
             .filter(|&i| self.pos_add[i as usize] < prefix && self.pos_del[i as usize] >= prefix)
             .collect()
+    }
+}
+
+/// A [`ReplayIndex`] built a slice at a time (the page builds it between frames: at the
+/// paper's scale it is ten million instances).
+#[derive(Clone, Debug)]
+pub struct IndexBuilder {
+    /// Each delta's position in the finest order.
+    pos_of: Vec<u32>,
+    index: ReplayIndex,
+}
+
+impl IndexBuilder {
+    /// Starts the index of `session` in the finest order of `levels`.
+    pub fn new(session: &Session, levels: &Levels) -> IndexBuilder {
+        let mut pos_of = vec![0u32; levels.order().len()];
+        for (p, &d) in levels.order().iter().enumerate() {
+            pos_of[d as usize] = p as u32;
+        }
+        let n = session.num_instances();
+        IndexBuilder {
+            pos_of,
+            index: ReplayIndex {
+                pos_add: Vec::with_capacity(n),
+                pos_del: Vec::with_capacity(n),
+            },
+        }
+    }
+
+    /// About `work` more instances placed (of the same `session`); the index once every
+    /// one is.
+    pub fn step(&mut self, session: &Session, work: usize) -> Option<ReplayIndex> {
+        let n = session.num_instances();
+        let from = self.index.pos_add.len();
+        let to = n.min(from.saturating_add(work.max(1)));
+        let pos_of = &self.pos_of;
+        let at = |d: u32| pos_of.get(d as usize).copied().unwrap_or(NONE);
+        for i in from as u32..to as u32 {
+            self.index.pos_add.push(at(session.adder(i)));
+            let d = session.deleter(i);
+            self.index
+                .pos_del
+                .push(if d == NONE { NONE } else { at(d) });
+        }
+        (to == n).then(|| std::mem::take(&mut self.index))
     }
 }
 

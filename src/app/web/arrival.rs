@@ -72,10 +72,13 @@ impl ThreeFlowApp {
         }
     }
 
-    /// Stops a decoding in progress (a cancel, an error, another file): it ends at its
-    /// next slice, and its memory is let go of.
+    /// Stops a decoding in progress, and the replay index of a summary being built (a
+    /// cancel, an error, another file): each ends at its next slice, and its memory is
+    /// let go of.
     pub(super) fn forget_decoding(&mut self) {
         self.decoding.set(0);
+        self.indexing.set(0);
+        self.prepared = None;
     }
 }
 
@@ -157,4 +160,83 @@ async fn decode_between_frames(
         compare: None,
     });
     Ok(Some((loaded, slices)))
+}
+
+/// A summary from the worker, read (its levels, weights and cost), waiting for its replay
+/// index, which is built between frames.
+pub(super) struct Prepared {
+    pub(super) json: String,
+    pub(super) seconds: f64,
+    pub(super) levels: Levels,
+    pub(super) weights: crate::flow::Weights,
+    pub(super) cost: crate::flow::CostKind,
+}
+
+/// Instances placed in the replay index between two looks at the clock.
+const INSTANCES: usize = 1 << 16;
+
+impl ThreeFlowApp {
+    /// The summary that arrived, read; its replay index is built a slice at a time, and
+    /// the summary shown once it is whole ([`Msg::Indexed`]).
+    pub(super) fn prepare_summary(&mut self, json: String, seconds: f64, ctx: &egui::Context) {
+        let Some(session) =
+            (self.incoming.as_ref().or(self.loaded.as_ref())).map(|l| l.session.clone())
+        else {
+            return;
+        };
+        let (levels, weights, cost) = match super::jobs::parse_summary(&json, session.num_deltas())
+        {
+            Ok(l) => l,
+            Err(e) => return self.set_error(e),
+        };
+        self.decode_token += 1;
+        let token = self.decode_token;
+        self.indexing.set(token);
+        let mut builder = crate::flow::view::IndexBuilder::new(&session, &levels);
+        self.prepared = Some(Prepared {
+            json,
+            seconds,
+            levels,
+            weights,
+            cost,
+        });
+        let (inbox, ctx, wanted) = (self.inbox.clone(), ctx.clone(), self.indexing.clone());
+        wasm_bindgen_futures::spawn_local(async move {
+            let index = loop {
+                let t0 = now_ms();
+                let mut done = None;
+                while done.is_none() && now_ms() - t0 < SLICE_MS {
+                    done = builder.step(&session, INSTANCES);
+                }
+                if let Some(index) = done {
+                    break index;
+                }
+                yield_to_browser().await;
+                if wanted.get() != token {
+                    return;
+                }
+            };
+            inbox
+                .borrow_mut()
+                .push_back(Msg::Indexed(token, Box::new(index)));
+            ctx.request_repaint();
+        });
+    }
+
+    /// A summary's replay index is built: the summary is shown, unless the job was
+    /// cancelled or another came since.
+    pub(super) fn on_indexed(&mut self, token: u64, index: ReplayIndex, ctx: &egui::Context) {
+        if self.indexing.get() != token {
+            return;
+        }
+        self.indexing.set(0);
+        if let Some(p) = self.prepared.take() {
+            self.finish_summary(p, index, ctx);
+        }
+    }
+
+    /// A summary's replay index is being built (the next one waits for it).
+    pub(super) fn indexing_summary(&self) -> bool {
+        self.indexing.get() != 0
+    }
 }

@@ -47,9 +47,9 @@ impl eframe::App for ThreeFlowApp {
             self.run(cmd, &ctx);
         }
         // A summary that came before its session is decoded waits for it.
-        if !self.decoding_session() {
+        if !self.decoding_session() && !self.indexing_summary() {
             if let Some((json, seconds)) = self.arrived.take() {
-                self.finish_summary(json, seconds, &ctx);
+                self.prepare_summary(json, seconds, &ctx);
             }
         }
         let msgs: Vec<Msg> = self.inbox.borrow_mut().drain(..).collect();

@@ -2,6 +2,7 @@
 //! the worker sends back; a new session replaces the one on screen only when ready.
 
 use super::*;
+use arrival::Prepared;
 
 impl ThreeFlowApp {
     pub(super) fn load_url(&mut self, url: String, ctx: &egui::Context) {
@@ -184,6 +185,7 @@ impl ThreeFlowApp {
                 self.on_session(info, bytes, ctx);
             }
             Msg::Decoded(token, loaded) => self.on_decoded(token, loaded),
+            Msg::Indexed(token, index) => self.on_indexed(token, *index, ctx),
             Msg::Worker(
                 ToPage::Summary {
                     json,
@@ -268,7 +270,19 @@ impl ThreeFlowApp {
 
     /// Turns the summary that arrived into levels, and shows it: a new session replaces
     /// the one on screen only now.
-    pub(super) fn finish_summary(&mut self, json: String, seconds: f64, ctx: &egui::Context) {
+    pub(super) fn finish_summary(
+        &mut self,
+        prepared: Prepared,
+        index: ReplayIndex,
+        ctx: &egui::Context,
+    ) {
+        let Prepared {
+            json,
+            seconds,
+            levels,
+            weights,
+            cost,
+        } = prepared;
         self.worker_seconds = Some(seconds);
         let fresh = self.incoming.is_some();
         let keep_simplify = self
@@ -280,52 +294,46 @@ impl ThreeFlowApp {
         let Some(loaded) = self.incoming.as_mut().or(self.loaded.as_mut()) else {
             return;
         };
-        match parse_summary(&json, loaded.session.num_deltas()) {
-            Ok((levels, weights, cost)) => {
-                self.marks.new_summary();
-                let index = ReplayIndex::new(&loaded.session, &levels);
-                let mut view = ViewState::new(&levels, keep_simplify);
-                view.set_filter(loaded.filter.touched());
-                // A re-summarize keeps the level and the moment on screen.
-                if let Some(m) = self.moment.take().filter(|_| !fresh) {
-                    view.go_to(&levels, m);
-                }
-                loaded.summary = Some(ViewSummary {
-                    levels,
-                    json,
-                    index,
-                    view,
-                    steps: StepCache::new(),
-                    quality: Default::default(),
-                });
-                if fresh {
-                    self.loaded = self.incoming.take();
-                    self.frame_pending = true;
-                    self.camera = OrbitCamera::default();
-                    self.session_url = self.opening.1.take();
-                    // The settings show what the summary was made with (a bundle's own).
-                    if weights != self.weights.values {
-                        self.weights = crate::app::weights::WeightFields::new(weights);
-                    }
-                    self.cost = cost;
-                }
-                self.state = State::Ready;
-                self.phase = "ready".into();
-                self.progress = 1.0;
-                if fresh {
-                    // The address's view first, else the one a bundle was saved at.
-                    let bundle = self
-                        .loaded
-                        .as_ref()
-                        .and_then(|l| l.bundle_view.clone())
-                        .filter(|v| !v.is_empty())
-                        .map(|v| crate::app::link::Link::parse(&v).0);
-                    if let Some(link) = self.link_pending.take().or(bundle) {
-                        self.apply_link(&link, ctx);
-                    }
-                }
+        self.marks.new_summary();
+        let mut view = ViewState::new(&levels, keep_simplify);
+        view.set_filter(loaded.filter.touched());
+        // A re-summarize keeps the level and the moment on screen.
+        if let Some(m) = self.moment.take().filter(|_| !fresh) {
+            view.go_to(&levels, m);
+        }
+        loaded.summary = Some(ViewSummary {
+            levels,
+            json,
+            index,
+            view,
+            steps: StepCache::new(),
+            quality: Default::default(),
+        });
+        if fresh {
+            self.loaded = self.incoming.take();
+            self.frame_pending = true;
+            self.camera = OrbitCamera::default();
+            self.session_url = self.opening.1.take();
+            // The settings show what the summary was made with (a bundle's own).
+            if weights != self.weights.values {
+                self.weights = crate::app::weights::WeightFields::new(weights);
             }
-            Err(e) => self.set_error(e),
+            self.cost = cost;
+        }
+        self.state = State::Ready;
+        self.phase = "ready".into();
+        self.progress = 1.0;
+        if fresh {
+            // The address's view first, else the one a bundle was saved at.
+            let bundle = self
+                .loaded
+                .as_ref()
+                .and_then(|l| l.bundle_view.clone())
+                .filter(|v| !v.is_empty())
+                .map(|v| crate::app::link::Link::parse(&v).0);
+            if let Some(link) = self.link_pending.take().or(bundle) {
+                self.apply_link(&link, ctx);
+            }
         }
     }
 }

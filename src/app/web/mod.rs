@@ -95,6 +95,8 @@ enum Msg {
     /// The worker's session decoded (for decoding number `token`), or why not.
     /// With the number of slices it took.
     Decoded(u64, Result<(Box<Loaded>, u64), String>),
+    /// The replay index of the summary that arrived (for number `token`).
+    Indexed(u64, Box<ReplayIndex>),
 }
 
 type Inbox = Rc<RefCell<VecDeque<Msg>>>;
@@ -153,6 +155,9 @@ pub struct ThreeFlowApp {
     /// The number of the worker's session being decoded between frames (0: none; the
     /// summary waits for it), shared with the decoding, which stops when it changes.
     decoding: Rc<std::cell::Cell<u64>>,
+    /// The same for the replay index of the summary that arrived, and the summary read.
+    indexing: Rc<std::cell::Cell<u64>>,
+    prepared: Option<arrival::Prepared>,
     decode_token: u64,
     /// When the session being decoded arrived (ms), and the last one decoded: in how
     /// many slices, in how many seconds (`status().decodeSlices`, `decodeSeconds`).
@@ -358,6 +363,8 @@ impl ThreeFlowApp {
             loaded: None,
             incoming: None,
             decoding: Default::default(),
+            indexing: Default::default(),
+            prepared: None,
             decode_token: 0,
             decode_started: 0.0,
             decoded: None,
