@@ -92,55 +92,45 @@ async fn decode_between_frames(
     still: impl Fn() -> bool,
 ) -> Result<Option<(Box<Loaded>, u64)>, String> {
     let mut slices = 0;
-    // Into the page's memory first, a slice at a time (300 MB at the paper's scale).
+    // Into the page's memory first (300 MB at the paper's scale), grown a slice at a
+    // time: the first write to fresh memory is what costs (a second of page faults at
+    // 300 MB; zeroed at once, it was one long task).
     let js = bytes.ok_or("the worker sent no session; reload the page")?;
     let n = js.length() as usize;
-    // Grown a slice at a time: the first write to fresh memory is what costs (at 300 MB,
-    // a second of page faults; zeroed at once, it was one long task).
     let mut bytes = Vec::with_capacity(n);
-    while bytes.len() < n {
-        slices += 1;
-        let t0 = now_ms();
-        while bytes.len() < n && now_ms() - t0 < SLICE_MS {
-            let (from, to) = (bytes.len(), n.min(bytes.len() + COPY));
-            bytes.resize(to, 0);
-            js.subarray(from as u32, to as u32)
-                .copy_to(&mut bytes[from..to]);
-        }
-        yield_to_browser().await;
-        if !still() {
-            return Ok(None);
-        }
+    let copied = in_slices(&still, &mut slices, || {
+        let (from, to) = (bytes.len(), n.min(bytes.len() + COPY));
+        bytes.resize(to, 0);
+        js.subarray(from as u32, to as u32)
+            .copy_to(&mut bytes[from..to]);
+        Ok(to == n)
+    });
+    if !copied.await? {
+        return Ok(None);
     }
     drop(js);
     let mut d = Decoding::new(bytes).map_err(|e| e.to_string())?;
-    let session = 'decoded: loop {
-        slices += 1;
-        let t0 = now_ms();
-        while now_ms() - t0 < SLICE_MS {
-            if let Some(s) = d.step(WORK).map_err(|e| e.to_string())? {
-                break 'decoded s;
-            }
-        }
-        yield_to_browser().await;
-        if !still() {
-            return Ok(None);
-        }
-    };
+    let mut session = None;
+    let decoded = in_slices(&still, &mut slices, || {
+        session = d.step(WORK).map_err(|e| e.to_string())?;
+        Ok(session.is_some())
+    });
+    if !decoded.await? {
+        return Ok(None);
+    }
     drop(d);
+    let Some(session) = session else {
+        return Err("the session from the worker did not decode; reload the page".into());
+    };
     let mut areas = Vec::with_capacity(session.num_deltas());
-    while areas.len() < session.num_deltas() {
-        slices += 1;
-        let t0 = now_ms();
-        while areas.len() < session.num_deltas() && now_ms() - t0 < SLICE_MS {
-            let from = areas.len();
-            let to = (from + DELTAS).min(session.num_deltas());
-            areas.extend(crate::app::describe::delta_areas(&session, from..to));
-        }
-        yield_to_browser().await;
-        if !still() {
-            return Ok(None);
-        }
+    let summed = in_slices(&still, &mut slices, || {
+        let (from, n) = (areas.len(), session.num_deltas());
+        let to = n.min(from + DELTAS);
+        areas.extend(crate::app::describe::delta_areas(&session, from..to));
+        Ok(to == n)
+    });
+    if !summed.await? {
+        return Ok(None);
     }
     let name = (session.snapshots.first())
         .map(|s| s.name.clone())
@@ -160,6 +150,31 @@ async fn decode_between_frames(
         compare: None,
     });
     Ok(Some((loaded, slices)))
+}
+
+/// Runs `step` (true once the work is done) over and over for slices of at most
+/// [`SLICE_MS`], yielding to the browser after each and counting them in `slices`:
+/// true once done, false as soon as `still` says the work is not wanted any more.
+async fn in_slices(
+    still: &impl Fn() -> bool,
+    slices: &mut u64,
+    mut step: impl FnMut() -> Result<bool, String>,
+) -> Result<bool, String> {
+    loop {
+        *slices += 1;
+        let t0 = now_ms();
+        let mut done = false;
+        while !done && now_ms() - t0 < SLICE_MS {
+            done = step()?;
+        }
+        yield_to_browser().await;
+        if !still() {
+            return Ok(false);
+        }
+        if done {
+            return Ok(true);
+        }
+    }
 }
 
 /// A summary from the worker, read (its levels, weights and cost), waiting for its replay
@@ -202,24 +217,18 @@ impl ThreeFlowApp {
         });
         let (inbox, ctx, wanted) = (self.inbox.clone(), ctx.clone(), self.indexing.clone());
         wasm_bindgen_futures::spawn_local(async move {
-            let index = loop {
-                let t0 = now_ms();
-                let mut done = None;
-                while done.is_none() && now_ms() - t0 < SLICE_MS {
-                    done = builder.step(&session, INSTANCES);
-                }
-                if let Some(index) = done {
-                    break index;
-                }
-                yield_to_browser().await;
-                if wanted.get() != token {
-                    return;
-                }
-            };
-            inbox
-                .borrow_mut()
-                .push_back(Msg::Indexed(token, Box::new(index)));
-            ctx.request_repaint();
+            let (mut index, mut slices) = (None, 0);
+            let still = || wanted.get() == token;
+            let built = in_slices(&still, &mut slices, || {
+                index = builder.step(&session, INSTANCES);
+                Ok(index.is_some())
+            });
+            if let (Ok(true), Some(index)) = (built.await, index) {
+                inbox
+                    .borrow_mut()
+                    .push_back(Msg::Indexed(token, Box::new(index)));
+                ctx.request_repaint();
+            }
         });
     }
 
