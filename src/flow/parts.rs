@@ -26,15 +26,25 @@ pub(super) struct Columns {
     pub reports: Vec<SnapshotReport>,
 }
 
-/// Appends `f(i)` for the next indices of `dst` (its length is where it resumes), at most
-/// `work` of them, until it holds `total`; true once it does. What each slice of an
-/// [`Assembly`] is made of.
-fn fill<T>(dst: &mut Vec<T>, total: usize, work: &mut usize, f: impl FnMut(usize) -> T) -> bool {
+/// Appends the values `next` gives for the next indices of `dst` (its length is where it
+/// resumes), at most `work` of them, until it holds `total`; true once it does. What each
+/// slice of an [`Assembly`] (and of `io::session_bin::Decoding`) is made of.
+pub(crate) fn fill_with<T, I: Iterator<Item = T>>(
+    dst: &mut Vec<T>,
+    total: usize,
+    work: &mut usize,
+    next: impl FnOnce(std::ops::Range<usize>) -> I,
+) -> bool {
     let start = dst.len();
     let end = total.min(start.saturating_add(*work));
-    dst.extend((start..end).map(f));
+    dst.extend(next(start..end));
     *work -= end - start;
     dst.len() == total
+}
+
+/// [`fill_with`] `f(i)` for each index.
+fn fill<T>(dst: &mut Vec<T>, total: usize, work: &mut usize, f: impl FnMut(usize) -> T) -> bool {
+    fill_with(dst, total, work, |r| r.map(f))
 }
 
 /// Runs `f(i)` for the next indices from `*at`, at most `work` of them, until `total`;
@@ -88,15 +98,15 @@ impl Normalizing {
     fn step(&mut self, work: &mut usize) -> bool {
         let verts = &self.c.verts;
         let (lo, hi) = (&mut self.lo, &mut self.hi);
-        let bounded = scan(&mut self.bounded, verts.len(), work, |i| {
+        let Ok(bounded) = scan(&mut self.bounded, verts.len(), work, |i| {
             let p = verts[i];
             for k in 0..3 {
                 lo[k] = lo[k].min(p[k] as f64);
                 hi[k] = hi[k].max(p[k] as f64);
             }
-            Ok::<(), ()>(())
+            Ok::<(), std::convert::Infallible>(())
         });
-        if bounded != Ok(true) {
+        if !bounded {
             return false;
         }
         let (min, extent) = *self.frame.get_or_insert_with(|| {

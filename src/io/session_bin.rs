@@ -3,7 +3,7 @@
 //! and a version. Decoding checks every length and index (`Session::from_parts`), in one go or a slice at a
 //! time ([`Decoding`]).
 
-use crate::flow::parts::Assembly;
+use crate::flow::parts::{fill_with, Assembly};
 use crate::flow::session::SessionParts;
 use crate::flow::{FlowError, Session};
 
@@ -123,13 +123,8 @@ fn copy_values<T, const N: usize>(
     work: &mut usize,
     read: impl Fn(&[u8; N]) -> T,
 ) -> bool {
-    let total = src.len() / N;
-    let start = dst.len();
-    let end = total.min(start.saturating_add(*work));
-    let (chunks, _) = src[N * start..N * end].as_chunks::<N>();
-    dst.extend(chunks.iter().map(read));
-    *work -= end - start;
-    dst.len() == total
+    let (chunks, _) = src.as_chunks::<N>();
+    fill_with(dst, chunks.len(), work, |r| chunks[r].iter().map(read))
 }
 
 /// Decodes a session encoded by [`encode`].
@@ -155,7 +150,6 @@ pub struct Decoding<B> {
     /// Where each snapshot's annotation lies.
     notes: Vec<(usize, usize)>,
     parts: SessionParts,
-    counts: Vec<u32>,
     assembly: Option<Assembly>,
 }
 
@@ -203,6 +197,7 @@ impl<B: AsRef<[u8]>> Decoding<B> {
             inst_face: Vec::with_capacity(columns[3].1),
             inst_add: Vec::with_capacity(columns[4].1),
             inst_del: Vec::with_capacity(columns[5].1),
+            counts: Vec::with_capacity(nn),
             names,
             ..Default::default()
         };
@@ -211,7 +206,6 @@ impl<B: AsRef<[u8]>> Decoding<B> {
             columns,
             notes,
             parts,
-            counts: Vec::new(),
             assembly: None,
         })
     }
@@ -226,9 +220,7 @@ impl<B: AsRef<[u8]>> Decoding<B> {
                 return Ok(None);
             }
             // The bytes are let go of here, before the session is assembled.
-            let mut parts = std::mem::take(&mut self.parts);
-            parts.counts = self.counts.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
-            self.assembly = Some(Assembly::new(parts)?);
+            self.assembly = Some(Assembly::new(std::mem::take(&mut self.parts))?);
         }
         match &mut self.assembly {
             Some(a) => a.step(work),
@@ -258,16 +250,23 @@ impl<B: AsRef<[u8]>> Decoding<B> {
             &mut p.inst_face,
             &mut p.inst_add,
             &mut p.inst_del,
-            &mut self.counts,
         ]
         .into_iter()
-        .zip(&c[1..])
+        .zip(&c[1..6])
         {
             if !copy_values(col, &b[at..at + 4 * n], work, |x: &[u8; 4]| {
                 u32::from_le_bytes(*x)
             }) {
                 return Ok(false);
             }
+        }
+        // Two counts a snapshot: its faces and its dropped faces.
+        let (at, n) = c[6];
+        if !copy_values(&mut p.counts, &b[at..at + 4 * n], work, |x: &[u8; 8]| {
+            let u = |k: usize| u32::from_le_bytes([x[k], x[k + 1], x[k + 2], x[k + 3]]);
+            [u(0), u(4)]
+        }) {
+            return Ok(false);
         }
         while p.annotations.len() < self.notes.len() {
             if *work == 0 {

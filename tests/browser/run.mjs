@@ -505,8 +505,10 @@ if (fixtures.has("/fixtures/big.zip")) {
             s = await waitFor(page, (s) => s.marksAhead >= 1, "the next step's highlight made ahead", 60000);
           }
         }
-        // The session came from the worker and was decoded between frames, in slices.
-        assert(s.decodeSlices >= 2 && s.decodeSeconds >= 0, `decoded in slices: ${s.decodeSlices} in ${s.decodeSeconds} s`);
+        // The session went through the page's sliced decoding (a slice at least each to
+        // copy, decode and sum its areas; that any slice size decodes the same session is
+        // tests/engine.rs's).
+        assert(s.decodeSlices >= 3 && s.decodeSeconds >= 0, `decoded in slices: ${s.decodeSlices} in ${s.decodeSeconds} s`);
         const made = (await status(page)).qualityFromWorker;
         assert(mode === "worker" ? made >= 3 : made === 0, `levels measured by the worker: ${made} (${mode})`);
         if (mode === "worker") {

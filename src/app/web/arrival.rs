@@ -40,19 +40,18 @@ impl ThreeFlowApp {
         wasm_bindgen_futures::spawn_local(async move {
             let still = || wanted.get() == token;
             // A decoding no longer wanted (a cancel, another file) stops at its next slice.
-            let loaded = match decode_between_frames(bytes, file, info.bundle_view, still).await {
-                Ok(None) => return,
-                Ok(Some(l)) => Ok(l),
-                Err(e) => Err(e),
-            };
-            inbox.borrow_mut().push_back(Msg::Decoded(token, loaded));
-            ctx.request_repaint();
+            let decoded = decode_between_frames(bytes, file, info.bundle_view, still).await;
+            if let Some(loaded) = decoded.transpose() {
+                inbox.borrow_mut().push_back(Msg::Decoded(token, loaded));
+                ctx.request_repaint();
+            }
         });
     }
 
-    /// A session from the worker is being decoded (the summary waits for it).
-    pub(super) fn decoding_session(&self) -> bool {
-        self.decoding.get() != 0
+    /// No session is being decoded and no replay index built: a summary that arrived can
+    /// be read now (it waits for its session, and for the summary before it).
+    pub(super) fn summary_can_start(&self) -> bool {
+        self.decoding.get() == 0 && self.indexing.get() == 0
     }
 
     /// A decoded session: the incoming one, unless the job was cancelled or another
@@ -66,7 +65,6 @@ impl ThreeFlowApp {
             Ok((l, slices)) => {
                 self.decoded = Some((slices, (now_ms() - self.decode_started) / 1000.0));
                 self.incoming = Some(*l);
-                self.state = State::Summarizing;
             }
             Err(e) => self.set_error(e),
         }
@@ -242,10 +240,5 @@ impl ThreeFlowApp {
         if let Some(p) = self.prepared.take() {
             self.finish_summary(p, index, ctx);
         }
-    }
-
-    /// A summary's replay index is being built (the next one waits for it).
-    pub(super) fn indexing_summary(&self) -> bool {
-        self.indexing.get() != 0
     }
 }

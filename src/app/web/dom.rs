@@ -269,8 +269,7 @@ pub(super) async fn yield_to_browser() {
                 waiting.borrow_mut().push_back(resolve.clone());
                 true
             }
-            Some(_) => false,
-            None => false,
+            _ => false,
         });
         if !posted {
             let _ = window().set_timeout_with_callback(&resolve);

@@ -47,7 +47,7 @@ impl eframe::App for ThreeFlowApp {
             self.run(cmd, &ctx);
         }
         // A summary that came before its session is decoded waits for it.
-        if !self.decoding_session() && !self.indexing_summary() {
+        if self.summary_can_start() {
             if let Some((json, seconds)) = self.arrived.take() {
                 self.prepare_summary(json, seconds, &ctx);
             }
@@ -59,7 +59,7 @@ impl eframe::App for ThreeFlowApp {
                 m => self.handle(m, &ctx),
             }
         }
-        if self.arrived.is_some() && !self.decoding_session() {
+        if self.arrived.is_some() && self.summary_can_start() {
             ctx.request_repaint();
         }
         // A clip being made holds the summary on screen still.

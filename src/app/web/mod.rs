@@ -158,6 +158,7 @@ pub struct ThreeFlowApp {
     /// The same for the replay index of the summary that arrived, and the summary read.
     indexing: Rc<std::cell::Cell<u64>>,
     prepared: Option<arrival::Prepared>,
+    /// The number of the last decoding or replay index started.
     decode_token: u64,
     /// When the session being decoded arrived (ms), and the last one decoded: in how
     /// many slices, in how many seconds (`status().decodeSlices`, `decodeSeconds`).

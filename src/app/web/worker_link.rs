@@ -3,6 +3,10 @@
 
 use super::*;
 
+/// A request to the worker unanswered this long (it crashed, or is stuck) is given up,
+/// and the page does the work itself (a step's highlight, a level's measure).
+pub(super) const WORKER_GIVE_UP_MS: f64 = 60_000.0;
+
 /// The worker and its message queue. Cancel terminates it and starts a fresh one; a
 /// message the old one posted before it was stopped is dropped (each worker has its own
 /// number, `epoch`).

@@ -14,9 +14,6 @@ use crate::worker::marks;
 /// milliseconds, less than the frame a reply waits for.
 const MIN_CORNERS: usize = 4096;
 
-/// A request unanswered this long (the worker crashed, or is stuck) is given up.
-const GIVE_UP_MS: f64 = 60_000.0;
-
 /// The request on its way.
 pub(super) struct Asked {
     token: u64,
@@ -86,7 +83,7 @@ impl ThreeFlowApp {
             .marks
             .asked
             .as_ref()
-            .is_some_and(|a| now_ms() - a.at > GIVE_UP_MS)
+            .is_some_and(|a| now_ms() - a.at > WORKER_GIVE_UP_MS)
         {
             warn("the worker did not answer for a step's highlight; the page makes them");
             self.marks.forget_asked();

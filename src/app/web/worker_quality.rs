@@ -6,16 +6,13 @@
 //! a worker that could not (it says why, once, in the console).
 
 use super::*;
-use crate::flow::quality::{quality_k, summary_steps, Quality};
+use crate::flow::quality::{summary_steps, Quality};
 use crate::worker::marks::shape;
 use crate::worker::quality::QualityMsg;
 
 /// Below this many face instances a level is measured on the page: a few milliseconds,
 /// less than the frame a reply waits for (the demo has 18,430).
 const MIN_INSTANCES: usize = 20_000;
-
-/// A request unanswered this long (the worker crashed, or is stuck) is given up.
-const GIVE_UP_MS: f64 = 60_000.0;
 
 /// Where the worker's measures stand.
 #[derive(Default)]
@@ -54,7 +51,7 @@ impl ThreeFlowApp {
         let wq = &mut self.worker_quality;
         if wq
             .asked
-            .is_some_and(|(_, _, at)| now_ms() - at > GIVE_UP_MS)
+            .is_some_and(|(_, _, at)| now_ms() - at > WORKER_GIVE_UP_MS)
         {
             warn("the worker did not answer for a level's measure; the page measures them");
             wq.asked = None;
@@ -66,7 +63,6 @@ impl ThreeFlowApp {
                 // One request at a time: another level's answer comes first; a worker
                 // summarizing again is asked once it is done.
                 if wq.asked.is_none() && !busy {
-                    let k = quality_k(&l.session, k);
                     let msg = ToWorker::Quality {
                         token,
                         k,
