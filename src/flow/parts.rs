@@ -101,8 +101,8 @@ impl Normalizing {
         let Ok(bounded) = scan(&mut self.bounded, verts.len(), work, |i| {
             let p = verts[i];
             for k in 0..3 {
-                lo[k] = lo[k].min(p[k] as f64);
-                hi[k] = hi[k].max(p[k] as f64);
+                lo[k] = super::geometry::min(lo[k], p[k] as f64);
+                hi[k] = super::geometry::max(hi[k], p[k] as f64);
             }
             Ok::<(), std::convert::Infallible>(())
         });

@@ -148,14 +148,34 @@ impl Session {
         )
     }
 
+    /// Squared distance from `p` to face `f` (min over its fan triangles).
+    pub fn point_face_dist2(&self, f: u32, p: DVec3) -> f64 {
+        let v = self.face_vertices(f);
+        let at = |k: usize| self.positions[v[k] as usize];
+        let mut best = f64::INFINITY;
+        for i in 1..v.len().saturating_sub(1) {
+            best = super::geometry::min(
+                best,
+                super::geometry::point_triangle_dist2(p, &[at(0), at(i), at(i + 1)]),
+            );
+        }
+        best
+    }
+
     /// Exact squared distance between two faces (min over their fan triangles).
     /// The same for `(f, g)` as for `(g, f)`, to the bit: the faces are taken in id order.
     pub fn face_dist2(&self, f: u32, g: u32, bound2: f64) -> f64 {
         let (f, g) = (f.min(g), f.max(g));
+        let (vf, vg) = (self.face_vertices(f), self.face_vertices(g));
+        let at = |v: u32| self.positions[v as usize];
         let mut best = f64::INFINITY;
-        for s in self.face_triangles(f) {
+        // Each triangle is built where it is used: a triangle taken from an iterator was
+        // moved between stack slots with `memory.copy`, a call in V8, once per pair.
+        for i in 1..vf.len().saturating_sub(1) {
+            let s = [at(vf[0]), at(vf[i]), at(vf[i + 1])];
             let bs = Aabb::from_points(s);
-            for t in self.face_triangles(g) {
+            for j in 1..vg.len().saturating_sub(1) {
+                let t = [at(vg[0]), at(vg[j]), at(vg[j + 1])];
                 if bs.dist2(&Aabb::from_points(t)) >= super::geometry::min(bound2, best) {
                     continue;
                 }

@@ -4,7 +4,7 @@
 //! face; [`pick_brute`] and [`within_brute`] are the plain scans the tests hold it to.
 
 use super::bvh::Bvh;
-use super::geometry::{point_triangle_dist2, ray_triangle};
+use super::geometry::ray_triangle;
 use super::session::Session;
 use glam::DVec3;
 
@@ -31,14 +31,6 @@ fn face_ray(session: &Session, f: u32, o: DVec3, d: DVec3) -> Option<f64> {
         .face_triangles(f)
         .filter_map(|t| ray_triangle(o, d, &t))
         .min_by(f64::total_cmp)
-}
-
-/// Squared distance from `p` to face `f`.
-fn face_dist2(session: &Session, f: u32, p: DVec3) -> f64 {
-    session
-        .face_triangles(f)
-        .map(|t| point_triangle_dist2(p, &t))
-        .fold(f64::INFINITY, f64::min)
 }
 
 impl FaceIndex {
@@ -73,7 +65,7 @@ impl FaceIndex {
         let r2 = r * r;
         let mut out = Vec::new();
         self.bvh.near_point(p, r2, &mut |f| {
-            if session.face_box(f).dist2_point(p) <= r2 && face_dist2(session, f, p) <= r2 {
+            if session.face_box(f).dist2_point(p) <= r2 && session.point_face_dist2(f, p) <= r2 {
                 out.push(f);
             }
         });
@@ -110,7 +102,7 @@ pub fn pick_brute(session: &Session, drawn: &[bool], o: DVec3, d: DVec3) -> Opti
 /// [`FaceIndex::within`] by measuring every face.
 pub fn within_brute(session: &Session, p: DVec3, r: f64) -> Vec<u32> {
     (0..session.num_faces() as u32)
-        .filter(|&f| face_dist2(session, f, p) <= r * r)
+        .filter(|&f| session.point_face_dist2(f, p) <= r * r)
         .collect()
 }
 

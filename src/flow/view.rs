@@ -2,7 +2,7 @@
 //! after a step, and per-vertex highlight magnitudes.
 
 use super::bvh::Bvh;
-use super::geometry::{closest_on_triangle, point_triangle_dist2, Aabb};
+use super::geometry::{closest_on_triangle, Aabb};
 use super::levels::Levels;
 use super::session::{Session, NONE};
 use glam::DVec3;
@@ -173,10 +173,7 @@ impl DeletedSurface {
     }
 
     fn dist2(&self, session: &Session, p: DVec3, k: usize) -> f64 {
-        session
-            .face_triangles(self.faces[k])
-            .map(|t| point_triangle_dist2(p, &t))
-            .fold(f64::INFINITY, f64::min)
+        session.point_face_dist2(self.faces[k], p)
     }
 
     /// The squared distance from `p` to the surface, and the face nearest (its index in
