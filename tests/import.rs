@@ -829,3 +829,56 @@ fn the_readers_total_limit_refuses_the_snapshot_past_it() {
         "{e}"
     );
 }
+
+/// A zip's bytes that records the lowest offset read.
+struct Watched {
+    inner: std::io::Cursor<Vec<u8>>,
+    lowest_read: std::sync::Arc<std::sync::atomic::AtomicU64>,
+}
+
+impl std::io::Read for Watched {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let at = self.inner.position();
+        self.lowest_read
+            .fetch_min(at, std::sync::atomic::Ordering::Relaxed);
+        self.inner.read(buf)
+    }
+}
+
+impl std::io::Seek for Watched {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.inner.seek(to)
+    }
+}
+
+/// An entry's size is the central directory's: once the zip is open, asking for every
+/// entry's reads nothing before the directory. (The page's worker reads a dropped zip where it lies, a chunk
+/// of the file at a time: a seek to each entry's own header read the whole file once
+/// before the first snapshot was parsed.)
+#[test]
+fn entry_sizes_come_from_the_central_directory() {
+    let big = "v 0 0 0\n".repeat(4000);
+    let names = ["s/0.obj", "s/1.obj", "s/2.obj"];
+    let entries: Vec<(&str, &[u8])> = names.iter().map(|&n| (n, big.as_bytes())).collect();
+    let bytes = zip_of(&entries);
+    let dir_start = zip::ZipArchive::new(std::io::Cursor::new(bytes.clone()))
+        .expect("zip")
+        .central_directory_start();
+    let lowest_read = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(u64::MAX));
+    let watched = Watched {
+        inner: std::io::Cursor::new(bytes),
+        lowest_read: lowest_read.clone(),
+    };
+    let mut src = Source::zip("test.zip", Box::new(watched)).expect("zip");
+    lowest_read.store(u64::MAX, std::sync::atomic::Ordering::Relaxed);
+    for n in names {
+        assert_eq!(src.entry_size(n), Some(big.len() as u64), "{n}");
+    }
+    let lowest = lowest_read.load(std::sync::atomic::Ordering::Relaxed);
+    assert!(
+        lowest >= dir_start,
+        "read from byte {lowest}, the directory starts at {dir_start}"
+    );
+    // Reading an entry still works, and is the size said.
+    assert_eq!(src.read("s/1.obj").expect("entry").len(), big.len());
+}

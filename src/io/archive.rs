@@ -289,7 +289,9 @@ impl Source {
                 let idx = z
                     .index_for_name(entry)
                     .or_else(|| z.index_for_name(&format!("./{entry}")))?;
-                z.by_index_raw(idx).ok().map(|f| f.size())
+                // The central directory's size: no seek to the entry's own header (a
+                // read of the whole file, a chunk at a time, where the zip is a Blob).
+                z.by_index_data(idx).ok().map(|f| f.size())
             }
             Backing::Dir(root) => std::fs::metadata(root.join(entry)).ok().map(|m| m.len()),
             Backing::Files(files) => files
