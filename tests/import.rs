@@ -830,18 +830,18 @@ fn the_readers_total_limit_refuses_the_snapshot_past_it() {
     );
 }
 
-/// A zip's bytes that records the lowest offset read.
+/// A zip's bytes that logs where each read starts and how many bytes it returned.
 struct Watched {
     inner: std::io::Cursor<Vec<u8>>,
-    lowest_read: std::sync::Arc<std::sync::atomic::AtomicU64>,
+    reads: std::sync::Arc<std::sync::Mutex<Vec<(u64, usize)>>>,
 }
 
 impl std::io::Read for Watched {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         let at = self.inner.position();
-        self.lowest_read
-            .fetch_min(at, std::sync::atomic::Ordering::Relaxed);
-        self.inner.read(buf)
+        let n = self.inner.read(buf)?;
+        self.reads.lock().expect("log").push((at, n));
+        Ok(n)
     }
 }
 
@@ -851,34 +851,86 @@ impl std::io::Seek for Watched {
     }
 }
 
-/// An entry's size is the central directory's: once the zip is open, asking for every
-/// entry's reads nothing before the directory. (The page's worker reads a dropped zip where it lies, a chunk
-/// of the file at a time: a seek to each entry's own header read the whole file once
-/// before the first snapshot was parsed.)
-#[test]
-fn entry_sizes_come_from_the_central_directory() {
-    let big = "v 0 0 0\n".repeat(4000);
-    let names = ["s/0.obj", "s/1.obj", "s/2.obj"];
-    let entries: Vec<(&str, &[u8])> = names.iter().map(|&n| (n, big.as_bytes())).collect();
+/// A zip of three entries read through [`Watched`], and its read log (emptied once open).
+fn watched_zip(
+    names: &[&str],
+    body: &[u8],
+) -> (
+    Source,
+    u64,
+    std::sync::Arc<std::sync::Mutex<Vec<(u64, usize)>>>,
+) {
+    let entries: Vec<(&str, &[u8])> = names.iter().map(|&n| (n, body)).collect();
     let bytes = zip_of(&entries);
     let dir_start = zip::ZipArchive::new(std::io::Cursor::new(bytes.clone()))
         .expect("zip")
         .central_directory_start();
-    let lowest_read = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(u64::MAX));
+    let reads = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
     let watched = Watched {
         inner: std::io::Cursor::new(bytes),
-        lowest_read: lowest_read.clone(),
+        reads: reads.clone(),
     };
-    let mut src = Source::zip("test.zip", Box::new(watched)).expect("zip");
-    lowest_read.store(u64::MAX, std::sync::atomic::Ordering::Relaxed);
+    let src = Source::zip("test.zip", Box::new(watched)).expect("zip");
+    reads.lock().expect("log").clear();
+    (src, dir_start, reads)
+}
+
+/// An entry's size is the central directory's: once the zip is open, asking for every
+/// entry's reads nothing before the directory. (The page's worker reads a dropped zip
+/// where it lies, a chunk of the file at a time: a seek to each entry's own header read
+/// the whole file once before the first snapshot was parsed.)
+#[test]
+fn entry_sizes_come_from_the_central_directory() {
+    let big = "v 0 0 0\n".repeat(4000);
+    let names = ["s/0.obj", "s/1.obj", "s/2.obj"];
+    let (mut src, dir_start, reads) = watched_zip(&names, big.as_bytes());
     for n in names {
         assert_eq!(src.entry_size(n), Some(big.len() as u64), "{n}");
     }
-    let lowest = lowest_read.load(std::sync::atomic::Ordering::Relaxed);
+    let log = reads.lock().expect("log").clone();
     assert!(
-        lowest >= dir_start,
-        "read from byte {lowest}, the directory starts at {dir_start}"
+        log.iter().all(|&(at, _)| at >= dir_start),
+        "reads {log:?}, the directory starts at {dir_start}"
     );
     // Reading an entry still works, and is the size said.
     assert_eq!(src.read("s/1.obj").expect("entry").len(), big.len());
+}
+
+/// Reading an entry reads only within its extent (what a helper worker fetches from the
+/// file before it inflates the entry), for each entry of a zip, in any order.
+#[test]
+fn reading_an_entry_stays_within_its_extent() {
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let body: String = (0..6000)
+        .map(|_| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            format!("v {} 0 0\n", state % 1000)
+        })
+        .collect();
+    let names = ["s/0.obj", "s/1.obj", "s/2.obj"];
+    let (mut src, _, reads) = watched_zip(&names, body.as_bytes());
+    let mut extents = Vec::new();
+    for n in ["s/2.obj", "s/0.obj", "s/1.obj"] {
+        let (at, len) = src.entry_extent(n).expect("a zip entry has an extent");
+        reads.lock().expect("log").clear();
+        assert_eq!(src.read(n).expect("entry"), body.as_bytes(), "{n}");
+        let log = reads.lock().expect("log").clone();
+        assert!(!log.is_empty());
+        for (r, k) in log {
+            assert!(
+                r >= at && r + k as u64 <= at + len,
+                "{n}: read {k} bytes at {r}, outside {at}+{len}"
+            );
+        }
+        extents.push((at, len));
+    }
+    // Each extent holds its own entry's data, which is far larger than the slack allowed.
+    let compressed = extents.iter().map(|&(_, len)| len).min().expect("3");
+    assert!(compressed > 2048, "{extents:?}");
+    assert_eq!(
+        Source::files("loose", vec![("a.obj".into(), vec![])]).entry_extent("a.obj"),
+        None
+    );
 }

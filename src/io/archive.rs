@@ -122,6 +122,12 @@ fn normalize_name(n: &str) -> String {
     n.trim_start_matches("./").to_string()
 }
 
+/// The index of `entry` in a zip (stored as it is listed, or under `./`).
+fn zip_index(z: &zip::ZipArchive<Box<dyn ReadSeek>>, entry: &str) -> Option<usize> {
+    z.index_for_name(entry)
+        .or_else(|| z.index_for_name(&format!("./{entry}")))
+}
+
 impl Source {
     /// A zip archive read from `reader`; `name` is used in messages.
     pub fn zip(name: &str, reader: Box<dyn ReadSeek>) -> Result<Source, ImportError> {
@@ -286,9 +292,7 @@ impl Source {
     pub fn entry_size(&mut self, entry: &str) -> Option<u64> {
         match &mut self.backing {
             Backing::Zip(z) => {
-                let idx = z
-                    .index_for_name(entry)
-                    .or_else(|| z.index_for_name(&format!("./{entry}")))?;
+                let idx = zip_index(z, entry)?;
                 // The central directory's size: no seek to the entry's own header (a
                 // read of the whole file, a chunk at a time, where the zip is a Blob).
                 z.by_index_data(idx).ok().map(|f| f.size())
@@ -298,6 +302,25 @@ impl Source {
                 .iter()
                 .find(|(n, _)| n == entry)
                 .map(|(_, b)| b.len() as u64),
+        }
+    }
+
+    /// Where a zip entry lies in the archive: its local header's offset, and how many
+    /// bytes from there hold the header and the compressed data (the local header's
+    /// extra field, which the central directory does not give, is allowed 1 KiB). For a
+    /// reader that fetches what is about to be read rather than a fixed chunk. None
+    /// outside a zip.
+    pub fn entry_extent(&self, entry: &str) -> Option<(u64, u64)> {
+        const LOCAL_HEADER: u64 = 30;
+        const EXTRA_ALLOWED: u64 = 1024;
+        match &self.backing {
+            Backing::Zip(z) => {
+                let idx = zip_index(z, entry)?;
+                let f = z.by_index_data(idx).ok()?;
+                let len = LOCAL_HEADER + f.name_raw().len() as u64 + EXTRA_ALLOWED;
+                Some((f.header_start(), len.saturating_add(f.compressed_size())))
+            }
+            Backing::Dir(_) | Backing::Files(_) => None,
         }
     }
 
@@ -327,9 +350,7 @@ impl Source {
         };
         let bytes = match &mut self.backing {
             Backing::Zip(z) => {
-                let idx = z
-                    .index_for_name(entry)
-                    .or_else(|| z.index_for_name(&format!("./{entry}")));
+                let idx = zip_index(z, entry);
                 let Some(idx) = idx else {
                     return Err(ImportError::Entry {
                         entry: entry.to_string(),

@@ -3,11 +3,22 @@
 //! of any size is never copied whole into the worker's memory (wasm32, worker only).
 
 use js_sys::Uint8Array;
+use std::cell::Cell;
 use std::io::{Error, Read, Seek, SeekFrom};
+use std::rc::Rc;
 use web_sys::{Blob, FileReaderSync};
 
 /// How much is read from the blob at a time.
 const CHUNK: u64 = 4 << 20;
+
+/// The most read at once for an [`Expected`] part.
+const EXPECTED_MAX: u64 = 64 << 20;
+
+/// The part of the blob about to be read, `(offset, length)`: a zip entry, its header and
+/// its data. A helper that inflates every other entry reads just that part; a whole
+/// chunk from there would hold the entries that other helpers read, and each helper
+/// would read the whole file.
+pub type Expected = Rc<Cell<Option<(u64, u64)>>>;
 
 /// `Read + Seek` over a blob, one chunk cached.
 pub struct BlobReader {
@@ -18,6 +29,7 @@ pub struct BlobReader {
     /// The chunk read last, and where it starts.
     chunk: Vec<u8>,
     chunk_at: u64,
+    expected: Expected,
 }
 
 impl BlobReader {
@@ -32,7 +44,13 @@ impl BlobReader {
             pos: 0,
             chunk: Vec::new(),
             chunk_at: 0,
+            expected: Expected::default(),
         })
+    }
+
+    /// Where the part about to be read is told (see [`Expected`]).
+    pub fn expected(&self) -> Expected {
+        self.expected.clone()
     }
 
     /// The blob's size, bytes.
@@ -78,7 +96,13 @@ impl Read for BlobReader {
                 self.pos += bytes.len() as u64;
                 return Ok(bytes.len());
             }
-            self.chunk = self.slice(self.pos, CHUNK)?;
+            let len = match self.expected.get() {
+                Some((at, len)) if self.pos >= at && self.pos - at < len => {
+                    (at + len - self.pos).min(EXPECTED_MAX)
+                }
+                _ => CHUNK,
+            };
+            self.chunk = self.slice(self.pos, len)?;
             self.chunk_at = self.pos;
             if self.chunk.is_empty() {
                 return Ok(0);
@@ -114,6 +138,16 @@ impl Seek for BlobReader {
 
 /// A zip read from `blob` where it lies, named `name` in messages.
 pub fn zip_source(name: &str, blob: Blob) -> Result<crate::io::Source, String> {
+    zip_source_expecting(name, blob).map(|(source, _)| source)
+}
+
+/// [`zip_source`], and where to tell its reader which entry comes next.
+pub fn zip_source_expecting(
+    name: &str,
+    blob: Blob,
+) -> Result<(crate::io::Source, Expected), String> {
     let r = BlobReader::new(blob)?;
-    crate::io::Source::zip(name, Box::new(r)).map_err(|e| e.to_string())
+    let expected = r.expected();
+    let source = crate::io::Source::zip(name, Box::new(r)).map_err(|e| e.to_string())?;
+    Ok((source, expected))
 }

@@ -5,7 +5,7 @@
 //! reading worker read alone, as before; one that fails later stops the read with its
 //! reason. A cancel terminates the reading worker, and its helpers with it.
 
-use super::blob::zip_source;
+use super::blob::{zip_source_expecting, Expected};
 use super::helper_protocol::{parsed_message, parsed_snapshot, FromHelper, ToHelper};
 use super::wire;
 use crate::flow::{Control, Session};
@@ -37,7 +37,8 @@ pub fn is_helper() -> bool {
 
 thread_local! {
     /// The zip a helper reads from, or why it could not be opened.
-    static OPENED: RefCell<Option<Result<Source, String>>> = const { RefCell::new(None) };
+    static OPENED: RefCell<Option<Result<(Source, Expected), String>>> =
+        const { RefCell::new(None) };
     /// The read in progress in the reading worker.
     static READ: RefCell<Option<Parallel>> = const { RefCell::new(None) };
 }
@@ -54,7 +55,12 @@ fn parse_one(index: usize, entry: &str) -> Result<ParsedSnapshot, String> {
         return Err(format!("{entry}: not a snapshot; reload the page"));
     };
     OPENED.with(|o| match &mut *o.borrow_mut() {
-        Some(Ok(source)) => parse_snapshot(source, entry, format).map_err(|e| e.to_string()),
+        Some(Ok((source, expected))) => {
+            // Only this entry is read from the file: the entries between are the other
+            // helpers'.
+            expected.set(source.entry_extent(entry));
+            parse_snapshot(source, entry, format).map_err(|e| e.to_string())
+        }
         Some(Err(e)) => Err(e.clone()),
         None => Err(format!(
             "snapshot {index}: the helper was given no file; reload the page"
@@ -66,7 +72,7 @@ fn serve_message(data: JsValue) {
     match wire::open::<ToHelper>(&data, "the reading worker") {
         Ok((ToHelper::Open { name }, _, mut blobs)) => {
             let opened = match blobs.pop() {
-                Some(blob) => zip_source(&name, blob),
+                Some(blob) => zip_source_expecting(&name, blob),
                 None => Err(format!(
                     "{name}: the helper was given no file; reload the page"
                 )),
