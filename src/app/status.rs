@@ -281,6 +281,10 @@ pub struct Status {
     pub worker_read_seconds: Option<f64>,
     /// Workers that inflated and parsed the session's snapshots (its helpers, or 1).
     pub worker_readers: Option<usize>,
+    /// Of them, the helpers started before the read, while the worker was idle.
+    pub worker_warm_readers: Option<usize>,
+    /// Helpers the worker holds started for the next read.
+    pub worker_spares: usize,
     /// Steps whose highlight the worker made (the page's thread drew them only).
     pub marks_from_worker: u64,
     /// Of them, made ahead for the step after the one on screen.
@@ -386,6 +390,8 @@ mod tests {
             worker_summarize_seconds: Some(0.03),
             worker_read_seconds: Some(0.24),
             worker_readers: Some(2),
+            worker_warm_readers: Some(2),
+            worker_spares: 2,
             marks_from_worker: 1,
             marks_ahead: 0,
             marks_seconds: Some(0.2),
@@ -464,6 +470,8 @@ mod tests {
             "workerSummarizeSeconds",
             "workerReadSeconds",
             "workerReaders",
+            "workerWarmReaders",
+            "workerSpares",
             "marksFromWorker",
             "marksAhead",
             "marksSeconds",

@@ -11,8 +11,9 @@ use super::wire;
 use crate::flow::{Control, Session};
 use crate::io::{classify, parse_snapshot, EntryKind, ImportSummary, ParsedSnapshot};
 use crate::io::{Limits, SessionReader, Source};
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
+use std::rc::Rc;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 use web_sys::{Blob, DedicatedWorkerGlobalScope, ErrorEvent, MessageEvent, Worker};
@@ -41,6 +42,8 @@ thread_local! {
         const { RefCell::new(None) };
     /// The read in progress in the reading worker.
     static READ: RefCell<Option<Parallel>> = const { RefCell::new(None) };
+    /// Helpers started ahead, for the next read.
+    static SPARES: RefCell<Vec<Spare>> = const { RefCell::new(Vec::new()) };
 }
 
 fn post_to_reader(msg: &FromHelper, buffers: &[&[u8]]) {
@@ -109,8 +112,9 @@ pub fn serve() {
 
 /// How a parallel read ended.
 pub enum Ended {
-    /// Every snapshot diffed: the session (or why not), and how many helpers read.
-    Read(Box<ReadResult>, usize),
+    /// Every snapshot diffed: the session (or why not), how many helpers read, and how
+    /// many of them were started before the read ([`start_spares`]).
+    Read(Box<ReadResult>, usize, usize),
     /// A helper could not start before any work was done: read alone instead.
     Alone,
 }
@@ -151,6 +155,8 @@ struct Parallel {
     pending: BTreeMap<usize, Result<ParsedSnapshot, String>>,
     steps: Box<dyn Steps>,
     on_end: Option<OnEnd>,
+    /// Helpers taken from the spares.
+    warm: usize,
 }
 
 /// How many helpers: one core for each, one left for the page, at least two (the
@@ -160,9 +166,85 @@ fn helper_count() -> usize {
     cores.saturating_sub(1).clamp(2, 4)
 }
 
-/// Starts reading `blob` (already opened as `reader`'s source) on helpers, once the
-/// caller has [`abandon`]ed any read before. `Err` when a helper could not be made (none
-/// is left running): the caller reads alone.
+/// A helper started before a read, while the reading worker had nothing to read, and
+/// not yet taken by one.
+struct Spare {
+    worker: Worker,
+    /// It said it is ready.
+    ready: Rc<Cell<bool>>,
+    /// It failed to start.
+    failed: Rc<Cell<bool>>,
+    _on_message: Closure<dyn FnMut(MessageEvent)>,
+    _on_error: Closure<dyn FnMut(ErrorEvent)>,
+}
+
+fn new_helper() -> Result<Worker, String> {
+    let opts = web_sys::WorkerOptions::new();
+    opts.set_name(HELPER_NAME);
+    Worker::new_with_options(&scope().location().href(), &opts).map_err(|e| format!("{e:?}"))
+}
+
+/// Starts the helpers the next read will use, while nothing is read: a helper's start
+/// (fetching and compiling this script's wasm, 0.3–0.4 s on a busy machine) is then not
+/// part of the read. Call it once the worker is idle. How many are waiting.
+pub fn start_spares() -> usize {
+    if READ.with(|r| r.borrow().is_some()) {
+        return 0;
+    }
+    SPARES.with(|s| {
+        let mut s = s.borrow_mut();
+        s.retain(|sp| {
+            if sp.failed.get() {
+                sp.worker.terminate();
+            }
+            !sp.failed.get()
+        });
+        while s.len() < helper_count() {
+            let Ok(worker) = new_helper() else { break };
+            let (ready, failed) = (Rc::new(Cell::new(false)), Rc::new(Cell::new(false)));
+            let r = ready.clone();
+            let on_message = Closure::<dyn FnMut(MessageEvent)>::new(move |ev: MessageEvent| {
+                let msg = wire::open::<FromHelper>(&ev.data(), "a helper worker");
+                if matches!(msg, Ok((FromHelper::Ready, _, _))) {
+                    r.set(true);
+                }
+            });
+            let f = failed.clone();
+            let on_error = Closure::<dyn FnMut(ErrorEvent)>::new(move |ev: ErrorEvent| {
+                ev.prevent_default();
+                f.set(true);
+            });
+            worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+            worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
+            s.push(Spare {
+                worker,
+                ready,
+                failed,
+                _on_message: on_message,
+                _on_error: on_error,
+            });
+        }
+        s.len()
+    })
+}
+
+/// A spare helper that has not failed, if any.
+fn take_spare() -> Option<Spare> {
+    SPARES.with(|s| {
+        let mut s = s.borrow_mut();
+        while let Some(sp) = s.pop() {
+            if !sp.failed.get() {
+                return Some(sp);
+            }
+            sp.worker.terminate();
+        }
+        None
+    })
+}
+
+/// Starts reading `blob` (already opened as `reader`'s source) on helpers (spares first,
+/// then new ones), once the caller has [`abandon`]ed any read before. `Err` when a helper
+/// could not be made (none is left running): the caller reads alone.
 pub fn start(
     file: &str,
     blob: Blob,
@@ -172,18 +254,20 @@ pub fn start(
 ) -> Result<(), String> {
     // Each helper counts only what it inflates: the whole archive's limit is kept here.
     reader.limit_total(Limits::default().total_bytes);
-    let href = scope().location().href();
     let n = helper_count().min(reader.snapshots().len());
     let mut helpers = Vec::with_capacity(n);
+    let (mut warm, mut ready_now) = (0, Vec::new());
     for i in 0..n {
-        let opts = web_sys::WorkerOptions::new();
-        opts.set_name(HELPER_NAME);
-        let worker = match Worker::new_with_options(&href, &opts) {
-            Ok(w) => w,
-            Err(e) => {
-                helpers.iter().for_each(|h: &Helper| h.worker.terminate());
-                return Err(format!("{e:?}"));
-            }
+        let spare = take_spare();
+        let worker = match &spare {
+            Some(sp) => sp.worker.clone(),
+            None => match new_helper() {
+                Ok(w) => w,
+                Err(e) => {
+                    helpers.iter().for_each(|h: &Helper| h.worker.terminate());
+                    return Err(e);
+                }
+            },
         };
         let on_message = Closure::<dyn FnMut(MessageEvent)>::new(move |ev: MessageEvent| {
             step(|p| p.on_message(i, ev.data()))
@@ -192,8 +276,15 @@ pub fn start(
             ev.prevent_default();
             step(|p| p.on_error(i, ev.message()))
         });
+        // The spare's own handlers are replaced before it is dropped with them.
         worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
         worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
+        if let Some(sp) = spare {
+            warm += 1;
+            if sp.ready.get() {
+                ready_now.push(i);
+            }
+        }
         helpers.push(Helper {
             worker,
             ready: false,
@@ -211,8 +302,19 @@ pub fn start(
         pending: BTreeMap::new(),
         steps,
         on_end: Some(on_end),
+        warm,
     };
     READ.with(|r| *r.borrow_mut() = Some(p));
+    // Spares that said they were ready before the read are given the file now.
+    step(|p| {
+        for &i in &ready_now {
+            if let Some(end) = p.on_ready(i) {
+                return Some(end);
+            }
+        }
+        p.ask();
+        None
+    });
     Ok(())
 }
 
@@ -241,7 +343,7 @@ fn step(f: impl FnOnce(&mut Parallel) -> Option<Ended>) {
 impl Parallel {
     /// The read ended with `read`.
     fn end(&self, read: ReadResult) -> Option<Ended> {
-        Some(Ended::Read(Box::new(read), self.helpers.len()))
+        Some(Ended::Read(Box::new(read), self.helpers.len(), self.warm))
     }
 
     fn stop(&self) {
@@ -261,6 +363,20 @@ impl Parallel {
         )))
     }
 
+    /// Helper `i` is ready: it is given the file.
+    fn on_ready(&mut self, i: usize) -> Option<Ended> {
+        let h = &mut self.helpers[i];
+        h.ready = true;
+        let open = ToHelper::Open {
+            name: self.file.clone(),
+        };
+        let (v, transfer) = wire::envelope_with_blobs(&open, &[], std::slice::from_ref(&self.blob));
+        if let Err(e) = h.worker.post_message_with_transfer(&v, &transfer) {
+            return self.end(Err(format!("{}: {e:?}", self.file)));
+        }
+        None
+    }
+
     fn on_message(&mut self, i: usize, data: JsValue) -> Option<Ended> {
         let (msg, buffers, _) = match wire::open::<FromHelper>(&data, "a helper worker") {
             Ok(m) => m,
@@ -268,15 +384,8 @@ impl Parallel {
         };
         match msg {
             FromHelper::Ready => {
-                let h = &mut self.helpers[i];
-                h.ready = true;
-                let open = ToHelper::Open {
-                    name: self.file.clone(),
-                };
-                let (v, transfer) =
-                    wire::envelope_with_blobs(&open, &[], std::slice::from_ref(&self.blob));
-                if let Err(e) = h.worker.post_message_with_transfer(&v, &transfer) {
-                    return self.end(Err(format!("{}: {e:?}", self.file)));
+                if let Some(end) = self.on_ready(i) {
+                    return Some(end);
                 }
             }
             FromHelper::Failed { index, message } => {

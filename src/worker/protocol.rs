@@ -149,6 +149,9 @@ pub struct SessionInfo {
     /// helpers (0 for a bundle).
     #[serde(default)]
     pub readers: usize,
+    /// Of `readers`, the helpers started before the read, while the worker was idle.
+    #[serde(default)]
+    pub warm_readers: usize,
     /// Opened from a `.3dflow` bundle: the view it was saved at (a deep link's fragment,
     /// maybe empty); its summary follows as it was saved.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -192,6 +195,11 @@ pub enum ToPage {
     Bundle {
         /// Its file name.
         name: String,
+    },
+    /// Helpers started for the next read, while the worker is idle.
+    Spares {
+        /// How many are waiting.
+        helpers: usize,
     },
     /// Frames of the GIF encoded so far.
     GifProgress {
@@ -403,6 +411,7 @@ mod tests {
                     skipped: vec!["notes.txt".into()],
                     seconds: 0.25,
                     readers: 2,
+                    warm_readers: 2,
                     bundle_view: None,
                 },
             },
@@ -412,12 +421,14 @@ mod tests {
                     skipped: vec![],
                     seconds: 0.0,
                     readers: 0,
+                    warm_readers: 0,
                     bundle_view: Some("level=5".into()),
                 },
             },
             ToPage::Bundle {
                 name: "demo.3dflow".into(),
             },
+            ToPage::Spares { helpers: 2 },
             ToPage::GifProgress { frames: 3 },
             ToPage::Gif {
                 name: "demo-level4.gif".into(),

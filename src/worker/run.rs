@@ -132,8 +132,8 @@ fn read_and_summarize(mut source: Source, blob: Option<Blob>, weights: Weights, 
         });
         let (name, again) = (file.clone(), blob.clone());
         let on_end: helpers::OnEnd = Box::new(move |ended| match ended {
-            helpers::Ended::Read(read, readers) => {
-                after_read(&name, t0, *read, readers, weights, cost)
+            helpers::Ended::Read(read, readers, warm) => {
+                after_read(&name, t0, *read, (readers, warm), weights, cost)
             }
             // A helper that did not start: the blob is opened again, here.
             helpers::Ended::Alone => match zip_source(&name, again) {
@@ -163,7 +163,7 @@ fn read_alone(mut source: Source, t0: f64, weights: Weights, cost: CostKind) {
     drop(ctl);
     drop(source);
     let read = read.map_err(|e| steps.message(e.to_string()));
-    after_read(&file, t0, read, 1, weights, cost);
+    after_read(&file, t0, read, (1, 0), weights, cost);
 }
 
 /// The read's control and messages: progress at most every 50 ms, stopped past the
@@ -187,7 +187,7 @@ fn after_read(
     file: &str,
     t0: f64,
     read: Result<(Session, ImportSummary), String>,
-    readers: usize,
+    (readers, warm_readers): (usize, usize),
     weights: Weights,
     cost: CostKind,
 ) {
@@ -200,11 +200,33 @@ fn after_read(
         skipped: import.skipped,
         seconds: (js_sys::Date::now() - t0) / 1000.0,
         readers,
+        warm_readers,
         bundle_view: None,
     };
     post(&ToPage::Session { info }, &[&session_bin::encode(&session)]);
     summarize_and_post(&session, weights, cost, file);
     SESSION.with(|s| *s.borrow_mut() = Some((file.to_string(), session)));
+    start_spares_soon();
+}
+
+/// How long after a summary the helpers for the next read are started: not at once,
+/// where they would take cores from the page's first step and this worker's highlights.
+const SPARES_AFTER_MS: i32 = 3000;
+
+/// Starts the next read's helpers once this worker has been idle a while.
+fn start_spares_soon() {
+    let start = || {
+        let helpers = helpers::start_spares();
+        post(&ToPage::Spares { helpers }, &[]);
+    };
+    let later = Closure::once_into_js(start);
+    let set = scope().set_timeout_with_callback_and_timeout_and_arguments_0(
+        later.unchecked_ref(),
+        SPARES_AFTER_MS,
+    );
+    if set.is_err() {
+        start();
+    }
 }
 
 /// The most a bundle's data may inflate to in the worker: with the session built from
@@ -223,6 +245,7 @@ fn open_bundle(name: &str, bytes: &[u8]) {
         skipped: Vec::new(),
         seconds: (js_sys::Date::now() - t0) / 1000.0,
         readers: 0,
+        warm_readers: 0,
         bundle_view: Some(b.header.view.clone()),
     };
     post(
@@ -238,6 +261,7 @@ fn open_bundle(name: &str, bytes: &[u8]) {
         &[],
     );
     SESSION.with(|s| *s.borrow_mut() = Some((name.to_string(), b.session)));
+    start_spares_soon();
 }
 
 /// The one file of a message: its blob (read where it lies) or its buffer.
@@ -314,7 +338,8 @@ fn handle(data: JsValue) {
         // A fresh worker (after a cancel) takes over the page's session.
         ToWorker::Adopt => match session_bin::decode(&buffers.pop().unwrap_or_default()) {
             Ok(session) => {
-                SESSION.with(|s| *s.borrow_mut() = Some(("the session".into(), session)))
+                SESSION.with(|s| *s.borrow_mut() = Some(("the session".into(), session)));
+                start_spares_soon();
             }
             Err(e) => post_error(e.to_string()),
         },

@@ -408,11 +408,15 @@ await test("dropping a zip, then several snapshot files, opens them; a drag show
     let s = await afterJob(page, () => dropFiles(page, [{ name: "b/10.obj", text: quad(0.5) }, { name: "b/9.obj", text: quad(0) }]), ["ready"], 30000);
     assert(s.snapshots === 2 && s.levels === 2, `two dropped files make a 2-snapshot session: ${JSON.stringify(s)}`);
     assert(s.workerReaders === 1, `loose files are read by the worker alone: ${s.workerReaders}`);
+    // Once idle after that summary, the worker starts the helpers of the next read.
+    s = await waitFor(page, (st) => st.workerSpares >= 2, "the next read's helpers started ahead", 30000);
     // A zip.
     s = await afterJob(page, () => dropFiles(page, [{ name: "dropped.zip", url: "static/demo.zip" }]), ["ready"], 60000);
     assert(s.snapshots === 25, `the dropped zip opened: ${JSON.stringify(s)}`);
-    // A zip is inflated and parsed by the worker's helpers, at least two.
+    // A zip is inflated and parsed by the worker's helpers, at least two: those started
+    // ahead.
     assert(s.workerReaders >= 2, `the zip was read by helper workers: ${s.workerReaders}`);
+    assert(s.workerWarmReaders === s.workerReaders, `the helpers started ahead read it: ${s.workerWarmReaders} of ${s.workerReaders}`);
   } finally { await browser.close(); }
 });
 
@@ -1748,6 +1752,9 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
       try {
         await waitFirstJob(page);
         await drawn(page);
+        // As a visitor who picks a file a few seconds after the demo shows: the worker
+        // has started the next read's helpers (PERF_COLD=1: not waited for).
+        if (!process.env.PERF_COLD) await waitFor(page, (st) => st.workerSpares >= 2, "the next read's helpers", 60000);
         const idle = chromiumMemory();
         const cpu0 = chromiumCpu();
         const frames0 = (await status(page)).frames;
@@ -1814,7 +1821,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const during = long.filter(([t]) => t < summaryAt).map(([, d]) => d);
         const after = long.filter(([t]) => t >= summaryAt).map(([, d]) => d);
         if (s.state === "error") console.log(`     ${how}: error after ${t.toFixed(1)} s: ${s.error}`);
-        else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(1)} s with ${s.workerReaders} reading, summarize ${s.workerSummarizeSeconds.toFixed(1)} s; the page decoded the session in ${s.decodeSlices} slices, ${s.decodeSeconds.toFixed(2)} s); ${s.snapshots} snapshots`);
+        else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(1)} s with ${s.workerReaders} reading, ${s.workerWarmReaders} started ahead, summarize ${s.workerSummarizeSeconds.toFixed(1)} s; the page decoded the session in ${s.decodeSlices} slices, ${s.decodeSeconds.toFixed(2)} s); ${s.snapshots} snapshots`);
         const wasm = s.memory ? `page ${mib(s.memory.page)}, worker ${mib(s.memory.worker)}` : "not reported";
         console.log(`       wasm memory: ${wasm}; Chromium at peak: ${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)} (before opening: RSS ${mib(idle.rss)}, PSS ${mib(idle.pss)})`);
         const used = Object.keys(cpu1).map((k) => `${k} ${(cpu1[k] - (cpu0[k] || 0)).toFixed(1)} s`).join(", ");

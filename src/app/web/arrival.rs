@@ -29,7 +29,8 @@ impl ThreeFlowApp {
         ctx: &egui::Context,
     ) {
         self.read_seconds = Some(info.seconds);
-        self.readers = Some(info.readers);
+        self.readers = Some((info.readers, info.warm_readers));
+        self.spares = self.spares.saturating_sub(info.warm_readers);
         self.decode_token += 1;
         let token = self.decode_token;
         self.decoding.set(token);

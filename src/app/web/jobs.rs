@@ -122,8 +122,9 @@ impl ThreeFlowApp {
             if let Err(e) = link.restart() {
                 return self.set_error(e);
             }
-            // The new worker has no session: hand it the one the page shows, so that
-            // re-summarizing still works after a cancel.
+            self.spares = 0; // they went with the old worker
+                             // The new worker has no session: hand it the one the page shows, so that
+                             // re-summarizing still works after a cancel.
             if let Some(l) = self.loaded.as_ref().filter(|l| l.summary.is_some()) {
                 link.send(&ToWorker::Adopt, &[&session_bin::encode(&l.session)]);
             }
@@ -210,6 +211,7 @@ impl ThreeFlowApp {
                 self.report(saved);
             }
             Msg::Worker(ToPage::GifProgress { frames }, _) => self.on_gif_progress(frames),
+            Msg::Worker(ToPage::Spares { helpers }, _) => self.spares = helpers,
             Msg::Worker(
                 ToPage::Gif {
                     name,

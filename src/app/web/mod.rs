@@ -256,7 +256,10 @@ pub struct ThreeFlowApp {
     dimmed_steps: usize,
     worker_seconds: Option<f64>,
     read_seconds: Option<f64>,
-    readers: Option<usize>,
+    /// The workers that read the session, and how many of them were started before.
+    readers: Option<(usize, usize)>,
+    /// Helpers the worker holds started for the next read.
+    spares: usize,
     /// Where the timeline and its rows were drawn.
     timeline: panels::timeline::Drawn,
     /// Named controls reported by `layout()` (e.g. "settingsButton", "nextStep").
@@ -431,6 +434,7 @@ impl ThreeFlowApp {
             worker_seconds: None,
             read_seconds: None,
             readers: None,
+            spares: 0,
             timeline: Default::default(),
             controls: Vec::new(),
             timeline_memory: Default::default(),

@@ -44,9 +44,13 @@ impl WorkerLink {
                     Ok((m, buffers, _)) => Msg::Worker(m, buffers),
                     Err(e) => Msg::Error(e),
                 };
-                // Progress repaints at most every `progress_every`: where the page
-                // renders on the CPU, every repaint competes with the worker.
-                let progress = matches!(msg, Msg::Worker(ToPage::Progress { .. }, _));
+                // Progress (and the news of spare helpers) repaints at most every
+                // `progress_every`: where the page renders on the CPU, every repaint
+                // competes with the worker.
+                let progress = matches!(
+                    msg,
+                    Msg::Worker(ToPage::Progress { .. } | ToPage::Spares { .. }, _)
+                );
                 ib.borrow_mut().push_back(msg);
                 if progress {
                     c.request_repaint_after(every.get());
