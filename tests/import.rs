@@ -830,10 +830,13 @@ fn the_readers_total_limit_refuses_the_snapshot_past_it() {
     );
 }
 
-/// A zip's bytes that logs where each read starts and how many bytes it returned.
+/// Where each read started and how many bytes it returned.
+type ReadLog = std::sync::Arc<std::sync::Mutex<Vec<(u64, usize)>>>;
+
+/// A zip's bytes that logs its reads.
 struct Watched {
     inner: std::io::Cursor<Vec<u8>>,
-    reads: std::sync::Arc<std::sync::Mutex<Vec<(u64, usize)>>>,
+    reads: ReadLog,
 }
 
 impl std::io::Read for Watched {
@@ -851,15 +854,9 @@ impl std::io::Seek for Watched {
     }
 }
 
-/// A zip of three entries read through [`Watched`], and its read log (emptied once open).
-fn watched_zip(
-    names: &[&str],
-    body: &[u8],
-) -> (
-    Source,
-    u64,
-    std::sync::Arc<std::sync::Mutex<Vec<(u64, usize)>>>,
-) {
+/// A zip of `names`, each holding `body`, read through [`Watched`]: the source, where
+/// its central directory starts, and its read log (emptied once open).
+fn watched_zip(names: &[&str], body: &[u8]) -> (Source, u64, ReadLog) {
     let entries: Vec<(&str, &[u8])> = names.iter().map(|&n| (n, body)).collect();
     let bytes = zip_of(&entries);
     let dir_start = zip::ZipArchive::new(std::io::Cursor::new(bytes.clone()))
