@@ -44,7 +44,7 @@ impl ThreeFlowApp {
             let decoded = decode_between_frames(bytes, file, info.bundle_view, still).await;
             if let Some(loaded) = decoded.transpose() {
                 inbox.borrow_mut().push_back(Msg::Decoded(token, loaded));
-                ctx.request_repaint();
+                ctx.repaint_once();
             }
         });
     }
@@ -226,7 +226,7 @@ impl ThreeFlowApp {
                 inbox
                     .borrow_mut()
                     .push_back(Msg::Indexed(token, Box::new(index)));
-                ctx.request_repaint();
+                ctx.repaint_once();
             }
         });
     }

@@ -78,7 +78,7 @@ impl ThreeFlowApp {
             }
             AppCommand::CentreOnEdit => {
                 self.centre_on_edit();
-                ctx.request_repaint();
+                ctx.repaint_once();
             }
             AppCommand::Pick { x, y, add } => self.pick(x, y, add),
             AppCommand::ClearFilter => {

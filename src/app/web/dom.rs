@@ -29,6 +29,21 @@ pub(super) fn now_ms() -> f64 {
     window().performance().map(|p| p.now()).unwrap_or(0.0)
 }
 
+/// One repaint, soon. `Context::request_repaint` makes two (egui repaints once more, "to
+/// let things settle"), and where the page is drawn on the CPU each frame costs the
+/// renderer a third of a second of a core: the page asks for the one it needs, and egui
+/// asks for more where its widgets need them.
+pub(super) trait RepaintOnce {
+    /// The next frame, and only that one.
+    fn repaint_once(&self);
+}
+
+impl RepaintOnce for egui::Context {
+    fn repaint_once(&self) {
+        self.request_repaint_after(std::time::Duration::from_millis(1));
+    }
+}
+
 pub(super) fn param(name: &str) -> Option<String> {
     let search = window().location().search().ok()?;
     web_sys::UrlSearchParams::new_with_str(&search)
@@ -207,7 +222,7 @@ pub(super) fn pick_files(inbox: Inbox, ctx: egui::Context) {
                 format!("{} files", out.len())
             };
             inbox.borrow_mut().push_back(Msg::Open(name, out));
-            ctx.request_repaint();
+            ctx.repaint_once();
         }
     });
     input.set_onchange(Some(on_change.as_ref().unchecked_ref()));

@@ -46,12 +46,6 @@ impl eframe::App for ThreeFlowApp {
         for cmd in asked {
             self.run(cmd, &ctx);
         }
-        // A summary that came before its session is decoded waits for it.
-        if self.summary_can_start() {
-            if let Some((json, seconds)) = self.arrived.take() {
-                self.prepare_summary(json, seconds, &ctx);
-            }
-        }
         let msgs: Vec<Msg> = self.inbox.borrow_mut().drain(..).collect();
         for m in msgs {
             match m {
@@ -59,8 +53,12 @@ impl eframe::App for ThreeFlowApp {
                 m => self.handle(m, &ctx),
             }
         }
-        if self.arrived.is_some() && self.summary_can_start() {
-            ctx.request_repaint();
+        // A summary that came before its session is decoded waits for it; one that can
+        // start starts in the frame its message (or the session's) is handled in.
+        if self.summary_can_start() {
+            if let Some((json, seconds)) = self.arrived.take() {
+                self.prepare_summary(json, seconds, &ctx);
+            }
         }
         // A clip being made holds the summary on screen still.
         let clip = self.recording.is_some() || self.clip_export.is_some();
@@ -103,7 +101,7 @@ impl eframe::App for ThreeFlowApp {
                     count(out.len(), "file")
                 };
                 inbox.borrow_mut().push_back(Msg::Open(name, out));
-                c.request_repaint();
+                c.repaint_once();
             });
         }
         let mut sent = Sent::default();
@@ -191,13 +189,13 @@ impl eframe::App for ThreeFlowApp {
             if self.camera.fly_towards(goal, dt) {
                 self.camera_goal = None;
             }
-            ctx.request_repaint();
+            ctx.repaint_once();
         }
         // (Not while the step waits for its highlight: what is drawn is the step before.)
         if self.frame_pending && self.has_summary() && !rebuilt && !self.marks.waiting {
             self.frame_pending = false;
             self.frame_drawn();
-            ctx.request_repaint();
+            ctx.repaint_once();
         }
         // A deep link's camera, once the model is framed (framing sets the zoom's bounds).
         if !self.frame_pending && self.has_summary() {
@@ -208,11 +206,11 @@ impl eframe::App for ThreeFlowApp {
                 let (lo, hi) = self.camera.distance_limits();
                 self.camera.distance = c.distance.clamp(lo, hi);
                 self.camera_goal = None;
-                ctx.request_repaint();
+                ctx.repaint_once();
             }
         }
         if rebuilt {
-            ctx.request_repaint();
+            ctx.repaint_once();
         } else if let Some(t0) = self.select_started.take() {
             // The frame after the upload was requested has been drawn.
             self.select_to_frame_ms = Some(now_ms() - t0);

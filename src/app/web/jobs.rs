@@ -40,7 +40,7 @@ impl ThreeFlowApp {
                 Err(e) => Msg::Downloaded(token, Err(e)),
             };
             inbox.borrow_mut().push_back(msg);
-            ctx.request_repaint();
+            ctx.repaint_once();
         });
     }
 

@@ -346,7 +346,7 @@ pub struct ThreeFlowHandle {
 impl ThreeFlowHandle {
     fn send(&self, commands: impl IntoIterator<Item = AppCommand>) {
         self.bridge.borrow_mut().commands.extend(commands);
-        self.ctx.request_repaint();
+        self.ctx.repaint_once();
     }
 }
 

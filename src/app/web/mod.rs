@@ -329,7 +329,7 @@ impl ThreeFlowApp {
                 inbox
                     .borrow_mut()
                     .push_back(Msg::Address(share::location_fragment()));
-                ctx.request_repaint();
+                ctx.repaint_once();
             });
             let _ =
                 window().add_event_listener_with_callback("popstate", pop.as_ref().unchecked_ref());

@@ -55,7 +55,7 @@ impl WorkerLink {
                 if progress {
                     c.request_repaint_after(every.get());
                 } else {
-                    c.request_repaint();
+                    c.repaint_once();
                 }
             });
         let (ib, c, current) = (inbox.clone(), ctx.clone(), epoch.clone());
@@ -68,7 +68,7 @@ impl WorkerLink {
                     "the summarizing worker crashed: {}",
                     ev.message()
                 )));
-                c.request_repaint();
+                c.repaint_once();
             });
         worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
         worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
