@@ -189,13 +189,13 @@ impl eframe::App for ThreeFlowApp {
             if self.camera.fly_towards(goal, dt) {
                 self.camera_goal = None;
             }
-            ctx.repaint_once();
+            ctx.request_repaint();
         }
         // (Not while the step waits for its highlight: what is drawn is the step before.)
         if self.frame_pending && self.has_summary() && !rebuilt && !self.marks.waiting {
             self.frame_pending = false;
             self.frame_drawn();
-            ctx.repaint_once();
+            ctx.request_repaint();
         }
         // A deep link's camera, once the model is framed (framing sets the zoom's bounds).
         if !self.frame_pending && self.has_summary() {
@@ -206,11 +206,14 @@ impl eframe::App for ThreeFlowApp {
                 let (lo, hi) = self.camera.distance_limits();
                 self.camera.distance = c.distance.clamp(lo, hi);
                 self.camera_goal = None;
-                ctx.repaint_once();
+                ctx.request_repaint();
             }
         }
+        // Two frames after a new step (egui's own "settle" frame): its caption is laid
+        // out with the counts set while the mesh was built, after the panels, and is
+        // placed by the size it had the frame before.
         if rebuilt {
-            ctx.repaint_once();
+            ctx.request_repaint();
         } else if let Some(t0) = self.select_started.take() {
             // The frame after the upload was requested has been drawn.
             self.select_to_frame_ms = Some(now_ms() - t0);
