@@ -193,12 +193,7 @@ pub fn start_spares() -> usize {
     }
     SPARES.with(|s| {
         let mut s = s.borrow_mut();
-        s.retain(|sp| {
-            if sp.failed.get() {
-                sp.worker.terminate();
-            }
-            !sp.failed.get()
-        });
+        drop_failed(&mut s);
         while s.len() < helper_count() {
             let Ok(worker) = new_helper() else { break };
             let (ready, failed) = (Rc::new(Cell::new(false)), Rc::new(Cell::new(false)));
@@ -228,17 +223,22 @@ pub fn start_spares() -> usize {
     })
 }
 
+/// Terminates and forgets the spares that failed to start.
+fn drop_failed(spares: &mut Vec<Spare>) {
+    spares.retain(|sp| {
+        if sp.failed.get() {
+            sp.worker.terminate();
+        }
+        !sp.failed.get()
+    });
+}
+
 /// A spare helper that has not failed, if any.
 fn take_spare() -> Option<Spare> {
     SPARES.with(|s| {
         let mut s = s.borrow_mut();
-        while let Some(sp) = s.pop() {
-            if !sp.failed.get() {
-                return Some(sp);
-            }
-            sp.worker.terminate();
-        }
-        None
+        drop_failed(&mut s);
+        s.pop()
     })
 }
 

@@ -47,12 +47,12 @@ impl WorkerLink {
                 // Progress (and the news of spare helpers) repaints at most every
                 // `progress_every`: where the page renders on the CPU, every repaint
                 // competes with the worker.
-                let progress = matches!(
+                let deferred = matches!(
                     msg,
                     Msg::Worker(ToPage::Progress { .. } | ToPage::Spares { .. }, _)
                 );
                 ib.borrow_mut().push_back(msg);
-                if progress {
+                if deferred {
                     c.request_repaint_after(every.get());
                 } else {
                     c.repaint_once();
