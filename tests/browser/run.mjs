@@ -1742,6 +1742,26 @@ function chromiumCpu() {
   }
   return out;
 }
+// CPU seconds of the renderer processes' threads by name (the page's main thread
+// "CrRendererMain", its workers "DedicatedWorker thread", V8's and the compositor's own).
+function rendererThreads() {
+  const out = {};
+  for (const pid of fs.readdirSync("/proc").filter((d) => /^\d+$/.test(d))) {
+    try {
+      if (!fs.readlinkSync(`/proc/${pid}/exe`).includes("chromium")) continue;
+      if (!/--type=renderer/.test(fs.readFileSync(`/proc/${pid}/cmdline`, "utf8"))) continue;
+      for (const tid of fs.readdirSync(`/proc/${pid}/task`)) {
+        try {
+          const stat = fs.readFileSync(`/proc/${pid}/task/${tid}/stat`, "utf8");
+          const name = stat.slice(stat.indexOf("(") + 1, stat.lastIndexOf(")"));
+          const f = stat.slice(stat.lastIndexOf(")") + 2).split(" ");
+          out[`${name}#${tid}`] = (Number(f[11]) + Number(f[12])) / 100;
+        } catch (e) { /* gone meanwhile */ }
+      }
+    } catch (e) { /* gone meanwhile */ }
+  }
+  return out;
+}
 if (process.env.PERF_BIG && process.env.PERF_FILE) {
   await test("perf: a big session picked from disk and by ?url=", async () => {
     const file = path.join(path.resolve(process.env.PERF_DIR), process.env.PERF_FILE);
@@ -1757,6 +1777,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         if (!process.env.PERF_COLD) await waitFor(page, (st) => st.workerSpares >= 2, "the next read's helpers", 60000);
         const idle = chromiumMemory();
         const cpu0 = chromiumCpu();
+        const threads0 = rendererThreads();
         const frames0 = (await status(page)).frames;
         // Long tasks, and when the page's state changed (to tell reading from the rest).
         await page.evaluate(() => {
@@ -1773,11 +1794,18 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         });
         let peak = { rss: 0, pss: 0, n: 0 };
         let sampling = true;
+        const threadsSeen = {};
+        // PERF_SAMPLE=0: no sampling of memory and threads while the page works (reading
+        // every process's smaps_rollup every 100 ms costs the driver a fifth of a core,
+        // which a 2-core machine takes from the page): for timing alone.
+        const sampleMemory = process.env.PERF_SAMPLE !== "0";
         const sampler = (async () => {
-          while (sampling) {
+          while (sampling && sampleMemory) {
             const m = chromiumMemory();
             if (m.rss > peak.rss) peak = { ...m, pss: Math.max(m.pss, peak.pss) };
             else peak.pss = Math.max(peak.pss, m.pss);
+            // A helper's thread ends with its read: keep what it had used when last seen.
+            Object.assign(threadsSeen, rendererThreads());
             await new Promise((r) => setTimeout(r, 100));
           }
         })();
@@ -1813,6 +1841,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const s = await waitFor(page, (s) => s.state === "error" || (s.drawnVersion === s.meshVersion && s.meshVersion > 0), "drawn", 300000);
         const t = (Date.now() - t0) / 1000;
         const cpu1 = chromiumCpu();
+        const threads1 = Object.assign(threadsSeen, rendererThreads());
         sampling = false;
         await sampler;
         const [long, states] = await page.evaluate(() => [window.__long, window.__states]);
@@ -1826,6 +1855,19 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         console.log(`       wasm memory: ${wasm}; Chromium at peak: ${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)} (before opening: RSS ${mib(idle.rss)}, PSS ${mib(idle.pss)})`);
         const used = Object.keys(cpu1).map((k) => `${k} ${(cpu1[k] - (cpu0[k] || 0)).toFixed(1)} s`).join(", ");
         console.log(`       the page drew ${s.frames - frames0} frames (software renderer: ${s.software}); CPU time from opening to drawn: ${used}`);
+        // The renderer's threads by name, summed (a thread that ended meanwhile counted
+        // as last sampled, at most 100 ms before it ended).
+        const byName = {};
+        for (const k of Object.keys(threads1)) {
+          const d = threads1[k] - (threads0[k] || 0);
+          if (d < 0.05) continue;
+          const name = k.replace(/#\d+$/, "");
+          byName[name] = byName[name] || [0, 0, []];
+          byName[name][0] += d;
+          byName[name][1] += 1;
+          byName[name][2].push(d);
+        }
+        console.log(`       the renderer's threads from opening to drawn: ${Object.entries(byName).sort((a, b) => b[1][0] - a[1][0]).map(([k, [d, n, each]]) => `${k} ${d.toFixed(1)} s${n > 1 ? ` (${n} threads: ${each.map((x) => x.toFixed(1)).join(", ")})` : ""}`).join(", ")}`);
         const say = (l) => `${l.length}${l.length ? `, longest ${Math.max(...l).toFixed(0)} ms` : ""}`;
         console.log(`       main-thread long tasks (> 50 ms) while the worker read and summarized: ${say(during)}; after, building the levels and the first step: ${say(after)} (${states.map(([t, st]) => `${st}@${(t / 1000).toFixed(1)}s`).join(" ")})`);
         if (process.env.PERF_LONG) console.log(`       each long task (start s: ms): ${long.map(([t, d]) => `${(t / 1000).toFixed(2)}: ${d.toFixed(0)}`).join(", ")}`);
