@@ -1768,7 +1768,10 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
     const mib = (b) => `${(b / (1 << 20)).toFixed(0)} MiB`;
     for (const how of (process.env.PERF_HOW || "picked,url").split(",")) {
       // PERF_QUERY=marks=page: every highlight made on the page's thread (for comparison).
-      const { browser, page } = await open(WEBGL, `?renderer=webgl${process.env.PERF_QUERY ? `&${process.env.PERF_QUERY}` : ""}`);
+      // PERF_SIZE=600x400: another viewport (where the renderer draws on the CPU, a
+      // frame's cost grows with its pixels).
+      const [vw, vh] = (process.env.PERF_SIZE || "1200x800").split("x").map(Number);
+      const { browser, page } = await open(WEBGL, `?renderer=webgl${process.env.PERF_QUERY ? `&${process.env.PERF_QUERY}` : ""}`, { width: vw, height: vh });
       try {
         await waitFirstJob(page);
         await drawn(page);
