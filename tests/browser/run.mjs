@@ -1855,7 +1855,8 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         if (s.state === "error") console.log(`     ${how}: error after ${t.toFixed(1)} s: ${s.error}`);
         else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(1)} s with ${s.workerReaders} reading, ${s.workerWarmReaders} started ahead, summarize ${s.workerSummarizeSeconds.toFixed(1)} s; the page decoded the session in ${s.decodeSlices} slices, ${s.decodeSeconds.toFixed(2)} s); ${s.snapshots} snapshots`);
         const wasm = s.memory ? `page ${mib(s.memory.page)}, worker ${mib(s.memory.worker)}` : "not reported";
-        console.log(`       wasm memory: ${wasm}; Chromium at peak: ${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)} (before opening: RSS ${mib(idle.rss)}, PSS ${mib(idle.pss)})`);
+        const chromium = sampleMemory ? `${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)}` : "not sampled (PERF_SAMPLE=0)";
+        console.log(`       wasm memory: ${wasm}; Chromium at peak: ${chromium} (before opening: RSS ${mib(idle.rss)}, PSS ${mib(idle.pss)})`);
         const used = Object.keys(cpu1).map((k) => `${k} ${(cpu1[k] - (cpu0[k] || 0)).toFixed(1)} s`).join(", ");
         console.log(`       the page drew ${s.frames - frames0} frames (software renderer: ${s.software}); CPU time from opening to drawn: ${used}`);
         // The renderer's threads by name, summed (a thread that ended meanwhile counted
@@ -1870,7 +1871,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
           byName[name][1] += 1;
           byName[name][2].push(d);
         }
-        console.log(`       the renderer's threads from opening to drawn: ${Object.entries(byName).sort((a, b) => b[1][0] - a[1][0]).map(([k, [d, n, each]]) => `${k} ${d.toFixed(1)} s${n > 1 ? ` (${n} threads: ${each.map((x) => x.toFixed(1)).join(", ")})` : ""}`).join(", ")}`);
+        console.log(`       the renderer's threads from opening to drawn${sampleMemory ? "" : " (those that ended meanwhile, such as the helpers, are counted only when sampled)"}: ${Object.entries(byName).sort((a, b) => b[1][0] - a[1][0]).map(([k, [d, n, each]]) => `${k} ${d.toFixed(1)} s${n > 1 ? ` (${n} threads: ${each.map((x) => x.toFixed(1)).join(", ")})` : ""}`).join(", ")}`);
         const say = (l) => `${l.length}${l.length ? `, longest ${Math.max(...l).toFixed(0)} ms` : ""}`;
         console.log(`       main-thread long tasks (> 50 ms) while the worker read and summarized: ${say(during)}; after, building the levels and the first step: ${say(after)} (${states.map(([t, st]) => `${st}@${(t / 1000).toFixed(1)}s`).join(" ")})`);
         if (process.env.PERF_LONG) console.log(`       each long task (start s: ms): ${long.map(([t, d]) => `${(t / 1000).toFixed(2)}: ${d.toFixed(0)}`).join(", ")}`);
