@@ -148,3 +148,117 @@ both_targets! {
         eprintln!("{line}");
     }
 }
+
+/// Splits a reproducible stream of test values (SplitMix64).
+fn splitmix(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// A coordinate for the box tests: mostly in [0, 1], often an equal value, a signed zero
+/// or an infinity (a compare's every outcome, ties included).
+fn coordinate(state: &mut u64) -> f64 {
+    let r = splitmix(state);
+    match r % 16 {
+        0 => 0.0,
+        1 => -0.0,
+        2 => f64::INFINITY,
+        3 => f64::NEG_INFINITY,
+        4 => 0.5,
+        5 => -1e-300,
+        _ => (r >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 0.5,
+    }
+}
+
+both_targets! {
+    /// A box's corners, unions and distances are the scalar rule's to the bit on every
+    /// target (on wasm32 they are computed with SIMD `pmin`/`pmax`): `b < a ? b : a` and
+    /// `a < b ? b : a`, component by component, on 20,000 seeded cases with ties, signed
+    /// zeros and infinities.
+    fn boxes_follow_the_scalar_rule() {
+        use glam::DVec3;
+        use threedflow::flow::geometry::Aabb;
+        let lo = |a: f64, b: f64| if b < a { b } else { a };
+        let hi = |a: f64, b: f64| if b > a { b } else { a };
+        let bits = |v: DVec3| v.to_array().map(f64::to_bits);
+        let mut state = 7u64;
+        for case in 0..20_000 {
+            let mut point = || DVec3::new(coordinate(&mut state), coordinate(&mut state), coordinate(&mut state));
+            let pts: Vec<DVec3> = (0..1 + case % 4).map(|_| point()).collect();
+            let (q, r) = (point(), point());
+            let b = Aabb::from_points(pts.iter().copied());
+            let (mut min, mut max) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+            for p in &pts {
+                min = DVec3::new(lo(min.x, p.x), lo(min.y, p.y), lo(min.z, p.z));
+                max = DVec3::new(hi(max.x, p.x), hi(max.y, p.y), hi(max.z, p.z));
+            }
+            assert_eq!((bits(b.min), bits(b.max)), (bits(min), bits(max)), "case {case}: box of {pts:?}");
+            let o = Aabb::from_points([q, r]);
+            let u = b.union(&o);
+            let want_min = DVec3::new(lo(b.min.x, o.min.x), lo(b.min.y, o.min.y), lo(b.min.z, o.min.z));
+            let want_max = DVec3::new(hi(b.max.x, o.max.x), hi(b.max.y, o.max.y), hi(b.max.z, o.max.z));
+            assert_eq!((bits(u.min), bits(u.max)), (bits(want_min), bits(want_max)), "case {case}: union");
+            let gap = |a: DVec3, c: DVec3| {
+                let g = DVec3::new(hi(a.x, c.x), hi(a.y, c.y), hi(a.z, c.z));
+                DVec3::new(hi(g.x, 0.0), hi(g.y, 0.0), hi(g.z, 0.0)).length_squared()
+            };
+            let want = if b.is_empty() || o.is_empty() { f64::INFINITY } else { gap(o.min - b.max, b.min - o.max) };
+            assert_eq!(b.dist2(&o).to_bits(), want.to_bits(), "case {case}: box distance");
+            let want = if b.is_empty() { f64::INFINITY } else { gap(b.min - q, q - b.max) };
+            assert_eq!(b.dist2_point(q).to_bits(), want.to_bits(), "case {case}: point distance");
+        }
+    }
+}
+
+/// A sculpting session (the kind whose distance searches dominate), its summary, and
+/// every step's highlight and warp at three levels, hashed: the same on every target.
+fn sculpt_digest() -> (u64, u64, usize) {
+    use threedflow::flow::view::{
+        highlight, shown_span, span_delta, warp_starts, Mark, ReplayIndex,
+    };
+    let snaps: Vec<_> = Generator::new(SynthConfig::sculpt(11, 40, 60, 120))
+        .map(|(_, m, _)| m)
+        .collect();
+    let s = session_of(&snaps);
+    let sum = Summary::compute(&s, Weights::default(), &mut Control::quiet()).expect("summary");
+    let summary = fnv(&threedflow::io::summary_json::to_json(&s, &sum));
+    let index = ReplayIndex::new(&s, &sum.levels);
+    let (mut h, mut moved): (u64, usize) = (0xcbf2_9ce4_8422_2325, 0);
+    let mut mix = |x: u64| h = (h ^ x).wrapping_mul(0x100_0000_01b3);
+    for k in [2, 7, sum.levels.num_levels()] {
+        for t in sum.levels.level(k) {
+            let sp = shown_span(&sum.levels, t);
+            let d = span_delta(&s, &sum.levels, &index, sp.lo, sp.hi);
+            for face in highlight(&s, &d) {
+                for m in face {
+                    mix(match m {
+                        Mark::Added => 1,
+                        Mark::Moved(x) => {
+                            moved += 1;
+                            x.to_bits()
+                        }
+                    });
+                }
+            }
+            for face in warp_starts(&s, &d) {
+                for p in face {
+                    p.to_array().into_iter().for_each(|c| mix(c.to_bits()));
+                }
+            }
+        }
+    }
+    (summary, h, moved)
+}
+
+both_targets! {
+    /// The sculpting session's summary, highlights and warps hash the same on every
+    /// target (the golden values are the native build's).
+    fn sculpt_summary_and_highlights_match_golden_digests() {
+        let (summary, marks, moved) = sculpt_digest();
+        assert!(moved > 10_000, "only {moved} corners measured");
+        assert_eq!((summary, marks), (0x1121_46a1_ded5_0171, 0xcdf3_a5e7_2fc2_42c8), "digests {summary:#x}, {marks:#x}");
+    }
+}

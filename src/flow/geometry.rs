@@ -29,14 +29,46 @@ pub fn max(a: f64, b: f64) -> f64 {
     }
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 #[inline(always)]
 fn vmin(a: DVec3, b: DVec3) -> DVec3 {
     DVec3::new(min(a.x, b.x), min(a.y, b.y), min(a.z, b.z))
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 #[inline(always)]
 fn vmax(a: DVec3, b: DVec3) -> DVec3 {
     DVec3::new(max(a.x, b.x), max(a.y, b.y), max(a.z, b.z))
+}
+
+// On wasm32 the three compares of a box's corner are two SIMD instructions. V8 makes a
+// scalar f64 `select` a branch on x64, and a box's compares go either way at random;
+// `f64x2.pmin`/`pmax` are exactly [`min`]/[`max`] (`b < a ? b : a`, `a < b ? b : a`)
+// lane by lane, without one.
+#[cfg(target_arch = "wasm32")]
+#[inline(always)]
+fn vmin(a: DVec3, b: DVec3) -> DVec3 {
+    use core::arch::wasm32::{f64x2, f64x2_extract_lane, f64x2_pmin};
+    let xy = f64x2_pmin(f64x2(a.x, a.y), f64x2(b.x, b.y));
+    let z = f64x2_pmin(f64x2(a.z, a.z), f64x2(b.z, b.z));
+    DVec3::new(
+        f64x2_extract_lane::<0>(xy),
+        f64x2_extract_lane::<1>(xy),
+        f64x2_extract_lane::<0>(z),
+    )
+}
+
+#[cfg(target_arch = "wasm32")]
+#[inline(always)]
+fn vmax(a: DVec3, b: DVec3) -> DVec3 {
+    use core::arch::wasm32::{f64x2, f64x2_extract_lane, f64x2_pmax};
+    let xy = f64x2_pmax(f64x2(a.x, a.y), f64x2(b.x, b.y));
+    let z = f64x2_pmax(f64x2(a.z, a.z), f64x2(b.z, b.z));
+    DVec3::new(
+        f64x2_extract_lane::<0>(xy),
+        f64x2_extract_lane::<1>(xy),
+        f64x2_extract_lane::<0>(z),
+    )
 }
 
 /// An axis-aligned box in f64.

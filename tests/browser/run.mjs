@@ -1931,12 +1931,20 @@ if (process.env.PERF) {
         await page.waitForTimeout(2000);
         const gpu = () => chromiumCpu()["gpu-process"] || 0;
         const renderer = () => chromiumCpu().renderer || 0;
+        // PERF_PROFILE=1: a CPU profile of the page's thread over the frames.
+        const cdp = process.env.PERF_PROFILE ? await page.context().newCDPSession(page) : null;
+        if (cdp) {
+          await cdp.send("Profiler.enable");
+          await cdp.send("Profiler.setSamplingInterval", { interval: 200 });
+          await cdp.send("Profiler.start");
+        }
         const [f0, c0, r0] = [(await status(page)).frames, gpu(), renderer()];
         for (let i = 0; i < 10; i++) {
           await page.mouse.move(w * (0.3 + 0.02 * i), h * 0.35);
           await page.waitForTimeout(1000);
         }
         const [f1, c1, r1] = [(await status(page)).frames, gpu(), renderer()];
+        if (cdp) console.log(`     the page's thread over those frames, self time: ${topSelf((await cdp.send("Profiler.stop")).profile, 25)}`);
         const s = await status(page);
         const n = Math.max(1, f1 - f0);
         console.log(`     ${w} × ${h} (${s.renderer}${s.software ? ", drawn on the CPU" : ""}): ${f1 - f0} frames in 10 s, the GPU process ${(c1 - c0).toFixed(2)} s of CPU: ${((c1 - c0) / n).toFixed(3)} s a frame; the page's process ${((r1 - r0) / n).toFixed(3)} s a frame`);
