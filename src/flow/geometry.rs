@@ -47,10 +47,14 @@ fn vmax(a: DVec3, b: DVec3) -> DVec3 {
 // lane by lane, without one.
 #[cfg(target_arch = "wasm32")]
 #[inline(always)]
-fn vmin(a: DVec3, b: DVec3) -> DVec3 {
-    use core::arch::wasm32::{f64x2, f64x2_extract_lane, f64x2_pmin};
-    let xy = f64x2_pmin(f64x2(a.x, a.y), f64x2(b.x, b.y));
-    let z = f64x2_pmin(f64x2(a.z, a.z), f64x2(b.z, b.z));
+fn lanewise(
+    a: DVec3,
+    b: DVec3,
+    op: impl Fn(core::arch::wasm32::v128, core::arch::wasm32::v128) -> core::arch::wasm32::v128,
+) -> DVec3 {
+    use core::arch::wasm32::{f64x2, f64x2_extract_lane};
+    let xy = op(f64x2(a.x, a.y), f64x2(b.x, b.y));
+    let z = op(f64x2(a.z, a.z), f64x2(b.z, b.z));
     DVec3::new(
         f64x2_extract_lane::<0>(xy),
         f64x2_extract_lane::<1>(xy),
@@ -60,15 +64,14 @@ fn vmin(a: DVec3, b: DVec3) -> DVec3 {
 
 #[cfg(target_arch = "wasm32")]
 #[inline(always)]
+fn vmin(a: DVec3, b: DVec3) -> DVec3 {
+    lanewise(a, b, |x, y| core::arch::wasm32::f64x2_pmin(x, y))
+}
+
+#[cfg(target_arch = "wasm32")]
+#[inline(always)]
 fn vmax(a: DVec3, b: DVec3) -> DVec3 {
-    use core::arch::wasm32::{f64x2, f64x2_extract_lane, f64x2_pmax};
-    let xy = f64x2_pmax(f64x2(a.x, a.y), f64x2(b.x, b.y));
-    let z = f64x2_pmax(f64x2(a.z, a.z), f64x2(b.z, b.z));
-    DVec3::new(
-        f64x2_extract_lane::<0>(xy),
-        f64x2_extract_lane::<1>(xy),
-        f64x2_extract_lane::<0>(z),
-    )
+    lanewise(a, b, |x, y| core::arch::wasm32::f64x2_pmax(x, y))
 }
 
 /// An axis-aligned box in f64.
