@@ -1742,8 +1742,9 @@ function chromiumCpu() {
   }
   return out;
 }
-// CPU seconds of the renderer processes' threads by name (the page's main thread
-// "CrRendererMain", its workers "DedicatedWorker thread", V8's and the compositor's own).
+// CPU seconds of the renderer processes' threads by name (Linux keeps 15 characters:
+// the page's main thread shows as "chromium", each worker as "DedicatedWorker", beside
+// the compositor's and the thread pool's).
 function rendererThreads() {
   const out = {};
   for (const pid of fs.readdirSync("/proc").filter((d) => /^\d+$/.test(d))) {
