@@ -2053,8 +2053,12 @@ if (process.env.PERF_VIEW && process.env.PERF_URL) {
       }
       await afterDraw(page, () => page.evaluate(() => window.threedflow.set({ show: "after" })), 120000);
       console.log("     " + rows.join("\n     "));
-      // A click on the model to the filtered view on screen, twice (the first builds the index).
+      // A click on the model to the filtered view on screen, twice (the first builds the
+      // index), each once the pointer is seen there (its hover ring drawn), as a visitor
+      // clicks.
       for (const k of [1, 2]) {
+        await page.mouse.move(cx + 20 * k, cy + 30);
+        await waitFor(page, (s) => s.filter.hover !== null, "the hover ring", 60000);
         const tc = Date.now();
         const st = await afterDraw(page, () => page.mouse.click(cx + 20 * k, cy + 30), 120000);
         console.log(`     click ${k} → filtered view drawn: ${Date.now() - tc} ms (pick ${st.filter.pickMs?.toFixed(1)} ms, ${st.filter.faces} faces selected, ${st.filter.dimmedSteps} steps dimmed)`);
