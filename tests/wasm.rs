@@ -16,11 +16,17 @@ macro_rules! both_targets {
     };
 }
 
+/// FNV-1a, 64-bit: one step, `x` mixed into the digest `h`.
+fn fnv_mix(h: u64, x: u64) -> u64 {
+    (h ^ x).wrapping_mul(0x100_0000_01b3)
+}
+
+/// FNV-1a's starting value.
+const FNV_START: u64 = 0xcbf2_9ce4_8422_2325;
+
 /// FNV-1a, 64-bit: a digest of the summary file.
 fn fnv(s: &str) -> u64 {
-    s.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
-    })
+    s.bytes().fold(FNV_START, |h, b| fnv_mix(h, b as u64))
 }
 
 fn digest(seed: u64, grid: usize, edits: usize) -> u64 {
@@ -175,14 +181,12 @@ fn coordinate(state: &mut u64) -> f64 {
 
 both_targets! {
     /// A box's corners, unions and distances are the scalar rule's to the bit on every
-    /// target (on wasm32 they are computed with SIMD `pmin`/`pmax`): `b < a ? b : a` and
-    /// `a < b ? b : a`, component by component, on 20,000 seeded cases with ties, signed
-    /// zeros and infinities.
+    /// target (on wasm32 they are computed with SIMD `pmin`/`pmax`): `geometry::min` and
+    /// `max` (`b < a ? b : a`, `a < b ? b : a`), component by component, on 20,000 seeded
+    /// cases with ties, signed zeros and infinities.
     fn boxes_follow_the_scalar_rule() {
         use glam::DVec3;
-        use threedflow::flow::geometry::Aabb;
-        let lo = |a: f64, b: f64| if b < a { b } else { a };
-        let hi = |a: f64, b: f64| if b > a { b } else { a };
+        use threedflow::flow::geometry::{max as hi, min as lo, Aabb};
         let bits = |v: DVec3| v.to_array().map(f64::to_bits);
         let mut state = 7u64;
         for case in 0..20_000 {
@@ -226,8 +230,8 @@ fn sculpt_digest() -> (u64, u64, usize) {
     let sum = Summary::compute(&s, Weights::default(), &mut Control::quiet()).expect("summary");
     let summary = fnv(&threedflow::io::summary_json::to_json(&s, &sum));
     let index = ReplayIndex::new(&s, &sum.levels);
-    let (mut h, mut moved): (u64, usize) = (0xcbf2_9ce4_8422_2325, 0);
-    let mut mix = |x: u64| h = (h ^ x).wrapping_mul(0x100_0000_01b3);
+    let (mut h, mut moved) = (FNV_START, 0usize);
+    let mut mix = |x: u64| h = fnv_mix(h, x);
     for k in [2, 7, sum.levels.num_levels()] {
         for t in sum.levels.level(k) {
             let sp = shown_span(&sum.levels, t);

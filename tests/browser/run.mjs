@@ -1714,11 +1714,30 @@ if (process.env.PERF_BUNDLE) {
 // each from a fresh browser: time to ready, the wasm memory of page and worker
 // (status().memory), every Chromium process's resident and proportional memory at peak
 // (sampled from /proc every 100 ms), and the page's long tasks.
-function chromiumMemory() {
-  let rss = 0, pss = 0, n = 0;
+// Every Chromium process: its pid and its kind (`--type=`: "gpu-process", "renderer",
+// "utility", …; "browser" for the one without).
+function chromiumProcesses() {
+  const out = [];
   for (const pid of fs.readdirSync("/proc").filter((d) => /^\d+$/.test(d))) {
     try {
       if (!fs.readlinkSync(`/proc/${pid}/exe`).includes("chromium")) continue;
+      const type = (/--type=([a-z-]+)/.exec(fs.readFileSync(`/proc/${pid}/cmdline`, "utf8")) || [, "browser"])[1];
+      out.push({ pid, type });
+    } catch (e) { /* gone meanwhile */ }
+  }
+  return out;
+}
+// The CPU seconds (user and system, clock ticks of 10 ms) a /proc stat file gives, and
+// the name in it.
+function statOf(path) {
+  const stat = fs.readFileSync(path, "utf8");
+  const f = stat.slice(stat.lastIndexOf(")") + 2).split(" ");
+  return { name: stat.slice(stat.indexOf("(") + 1, stat.lastIndexOf(")")), cpu: (Number(f[11]) + Number(f[12])) / 100 };
+}
+function chromiumMemory() {
+  let rss = 0, pss = 0, n = 0;
+  for (const { pid } of chromiumProcesses()) {
+    try {
       const roll = fs.readFileSync(`/proc/${pid}/smaps_rollup`, "utf8");
       rss += Number(/^Rss:\s+(\d+)/m.exec(roll)[1]) * 1024;
       pss += Number(/^Pss:\s+(\d+)/m.exec(roll)[1]) * 1024;
@@ -1728,35 +1747,27 @@ function chromiumMemory() {
   return { rss, pss, n };
 }
 // CPU seconds each kind of Chromium process has used (the browser, the GPU process, the
-// renderers with their workers, utilities), from /proc/*/stat (clock ticks of 10 ms).
+// renderers with their workers, utilities).
 function chromiumCpu() {
   const out = {};
-  for (const pid of fs.readdirSync("/proc").filter((d) => /^\d+$/.test(d))) {
+  for (const { pid, type } of chromiumProcesses()) {
     try {
-      if (!fs.readlinkSync(`/proc/${pid}/exe`).includes("chromium")) continue;
-      const type = (/--type=([a-z-]+)/.exec(fs.readFileSync(`/proc/${pid}/cmdline`, "utf8")) || [, "browser"])[1];
-      const stat = fs.readFileSync(`/proc/${pid}/stat`, "utf8");
-      const f = stat.slice(stat.lastIndexOf(")") + 2).split(" ");
-      out[type] = (out[type] || 0) + (Number(f[11]) + Number(f[12])) / 100;
+      out[type] = (out[type] || 0) + statOf(`/proc/${pid}/stat`).cpu;
     } catch (e) { /* gone meanwhile */ }
   }
   return out;
 }
-// CPU seconds of the renderer processes' threads by name (Linux keeps 15 characters:
-// the page's main thread shows as "chromium", each worker as "DedicatedWorker", beside
-// the compositor's and the thread pool's).
+// CPU seconds of the renderer processes' threads, by name and thread id (Linux keeps 15
+// characters of a name: the page's main thread shows as "chromium", each worker as
+// "DedicatedWorker", beside the compositor's and the thread pool's).
 function rendererThreads() {
   const out = {};
-  for (const pid of fs.readdirSync("/proc").filter((d) => /^\d+$/.test(d))) {
+  for (const { pid } of chromiumProcesses().filter((p) => p.type === "renderer")) {
     try {
-      if (!fs.readlinkSync(`/proc/${pid}/exe`).includes("chromium")) continue;
-      if (!/--type=renderer/.test(fs.readFileSync(`/proc/${pid}/cmdline`, "utf8"))) continue;
       for (const tid of fs.readdirSync(`/proc/${pid}/task`)) {
         try {
-          const stat = fs.readFileSync(`/proc/${pid}/task/${tid}/stat`, "utf8");
-          const name = stat.slice(stat.indexOf("(") + 1, stat.lastIndexOf(")"));
-          const f = stat.slice(stat.lastIndexOf(")") + 2).split(" ");
-          out[`${name}#${tid}`] = (Number(f[11]) + Number(f[12])) / 100;
+          const { name, cpu } = statOf(`/proc/${pid}/task/${tid}/stat`);
+          out[`${name}#${tid}`] = cpu;
         } catch (e) { /* gone meanwhile */ }
       }
     } catch (e) { /* gone meanwhile */ }
@@ -1865,14 +1876,12 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const byName = {};
         for (const k of Object.keys(threads1)) {
           const d = threads1[k] - (threads0[k] || 0);
-          if (d < 0.05) continue;
-          const name = k.replace(/#\d+$/, "");
-          byName[name] = byName[name] || [0, 0, []];
-          byName[name][0] += d;
-          byName[name][1] += 1;
-          byName[name][2].push(d);
+          if (d >= 0.05) (byName[k.replace(/#\d+$/, "")] ||= []).push(d);
         }
-        console.log(`       the renderer's threads from opening to drawn${sampleMemory ? "" : " (those that ended meanwhile, such as the helpers, are counted only when sampled)"}: ${Object.entries(byName).sort((a, b) => b[1][0] - a[1][0]).map(([k, [d, n, each]]) => `${k} ${d.toFixed(1)} s${n > 1 ? ` (${n} threads: ${each.map((x) => x.toFixed(1)).join(", ")})` : ""}`).join(", ")}`);
+        const sum = (l) => l.reduce((a, b) => a + b, 0);
+        const named = Object.entries(byName).sort((a, b) => sum(b[1]) - sum(a[1]))
+          .map(([k, each]) => `${k} ${sum(each).toFixed(1)} s${each.length > 1 ? ` (${each.length} threads: ${each.map((x) => x.toFixed(1)).join(", ")})` : ""}`);
+        console.log(`       the renderer's threads from opening to drawn${sampleMemory ? "" : " (those that ended meanwhile, such as the helpers, are counted only when sampled)"}: ${named.join(", ")}`);
         const say = (l) => `${l.length}${l.length ? `, longest ${Math.max(...l).toFixed(0)} ms` : ""}`;
         console.log(`       main-thread long tasks (> 50 ms) while the worker read and summarized: ${say(during)}; after, building the levels and the first step: ${say(after)} (${states.map(([t, st]) => `${st}@${(t / 1000).toFixed(1)}s`).join(" ")})`);
         if (process.env.PERF_LONG) console.log(`       each long task (start s: ms): ${long.map(([t, d]) => `${(t / 1000).toFixed(2)}: ${d.toFixed(0)}`).join(", ")}`);
