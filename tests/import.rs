@@ -931,3 +931,59 @@ fn reading_an_entry_stays_within_its_extent() {
         None
     );
 }
+
+/// Parsing a snapshot reads only within its parts (`snapshot_extents`: its entry and, when
+/// it has one, its sidecar; what the page's reading worker reads for a helper), each
+/// snapshot of a zip in any order, with and without a sidecar.
+#[test]
+fn parsing_a_snapshot_stays_within_its_parts() {
+    use threedflow::io::{parse_snapshot, SessionReader};
+    let mesh = |k: usize| {
+        let mut s: String = (0..3000)
+            .map(|i| format!("v {} {} {k}\n", i % 97, i / 97))
+            .collect();
+        s += "f 1 2 3\nf 2 3 4\n";
+        s
+    };
+    let sidecar = br#"{"strokes": [{"tool": "draw", "points": [[0, 0, 0], [1, 1, 1]]}]}"#;
+    let (m0, m1, m2) = (mesh(0), mesh(1), mesh(2));
+    let bytes = zip_of(&[
+        ("s/0.obj", m0.as_bytes()),
+        ("s/0.json", sidecar),
+        ("s/1.obj", m1.as_bytes()),
+        ("s/2.obj", m2.as_bytes()),
+        ("s/2.json", sidecar),
+    ]);
+    let reads = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let watched = Watched {
+        inner: std::io::Cursor::new(bytes),
+        reads: reads.clone(),
+    };
+    let mut src = Source::zip("test.zip", Box::new(watched)).expect("zip");
+    let snaps = SessionReader::new(&src).expect("plan").snapshots().to_vec();
+    for k in [2, 0, 1] {
+        let (entry, format) = &snaps[k];
+        let parts = src.snapshot_extents(entry);
+        assert_eq!(
+            parts.len(),
+            if k == 1 { 1 } else { 2 },
+            "{entry}: {parts:?}"
+        );
+        reads.lock().expect("log").clear();
+        let parsed = parse_snapshot(&mut src, entry, *format).expect("parsed");
+        assert_eq!(parsed.sidecar.is_some(), k != 1);
+        let log = reads.lock().expect("log").clone();
+        assert!(!log.is_empty());
+        for (r, n) in log {
+            assert!(
+                parts
+                    .iter()
+                    .any(|&(at, len)| r >= at && r + n as u64 <= at + len),
+                "{entry}: read {n} bytes at {r}, outside {parts:?}"
+            );
+        }
+    }
+    assert!(Source::files("loose", vec![("a.obj".into(), vec![])])
+        .snapshot_extents("a.obj")
+        .is_empty());
+}

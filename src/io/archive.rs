@@ -324,6 +324,18 @@ impl Source {
         }
     }
 
+    /// Where a snapshot lies in the archive: its entry's extent and, when it has one, its
+    /// sidecar's ([`Source::entry_extent`]), as [`crate::io::parse_snapshot`] reads them.
+    /// Empty outside a zip.
+    pub fn snapshot_extents(&self, entry: &str) -> Vec<(u64, u64)> {
+        let side = sidecar_path(entry);
+        let sidecar = self.contains(&side).then_some(side);
+        std::iter::once(entry)
+            .chain(sidecar.as_deref())
+            .map_while(|e| self.entry_extent(e))
+            .collect()
+    }
+
     /// Reads one entry whole, within the limits.
     pub fn read(&mut self, entry: &str) -> Result<Vec<u8>, ImportError> {
         use std::sync::atomic::Ordering;

@@ -20,6 +20,28 @@ const EXPECTED_MAX: u64 = 64 << 20;
 /// would read the whole file.
 pub type Expected = Rc<Cell<Option<(u64, u64)>>>;
 
+/// Parts of the blob handed over already read, `(offset, bytes)`: a helper's snapshot
+/// and sidecar as the reading worker read them (`prefetch`). A read inside one is served
+/// from it.
+pub type Preloaded = Rc<std::cell::RefCell<Vec<(u64, Vec<u8>)>>>;
+
+/// Bytes `[at, end)` of `blob`, read with `reader`, as JavaScript holds them.
+pub fn read_js(
+    blob: &Blob,
+    reader: &FileReaderSync,
+    at: u64,
+    end: u64,
+) -> std::io::Result<js_sys::ArrayBuffer> {
+    let part = blob
+        .slice_with_f64_and_f64(at as f64, end as f64)
+        .map_err(|e| Error::other(format!("the file could not be read ({e:?})")))?;
+    reader.read_as_array_buffer(&part).map_err(|e| {
+        Error::other(format!(
+            "the file could not be read at byte {at} ({e:?}); was it moved or changed?"
+        ))
+    })
+}
+
 /// `Read + Seek` over a blob, one chunk cached.
 pub struct BlobReader {
     blob: Blob,
@@ -30,6 +52,7 @@ pub struct BlobReader {
     chunk: Vec<u8>,
     chunk_at: u64,
     expected: Expected,
+    preloaded: Preloaded,
 }
 
 impl BlobReader {
@@ -45,12 +68,18 @@ impl BlobReader {
             chunk: Vec::new(),
             chunk_at: 0,
             expected: Expected::default(),
+            preloaded: Preloaded::default(),
         })
     }
 
     /// Where the part about to be read is told (see [`Expected`]).
     pub fn expected(&self) -> Expected {
         self.expected.clone()
+    }
+
+    /// Where parts already read are handed over (see [`Preloaded`]).
+    pub fn preloaded(&self) -> Preloaded {
+        self.preloaded.clone()
     }
 
     /// The blob's size, bytes.
@@ -61,15 +90,7 @@ impl BlobReader {
     /// Bytes `[at, at + len)` of the blob (fewer at its end).
     fn slice(&self, at: u64, len: u64) -> std::io::Result<Vec<u8>> {
         let end = (at + len).min(self.size);
-        let part = self
-            .blob
-            .slice_with_f64_and_f64(at as f64, end as f64)
-            .map_err(|e| Error::other(format!("the file could not be read ({e:?})")))?;
-        let buf = self.reader.read_as_array_buffer(&part).map_err(|e| {
-            Error::other(format!(
-                "the file could not be read at byte {at} ({e:?}); was it moved or changed?"
-            ))
-        })?;
+        let buf = read_js(&self.blob, &self.reader, at, end)?;
         Ok(Uint8Array::new(&buf).to_vec())
     }
 
@@ -89,6 +110,18 @@ impl Read for BlobReader {
         let in_chunk =
             self.pos >= self.chunk_at && self.pos < self.chunk_at + self.chunk.len() as u64;
         if !in_chunk {
+            // A part handed over becomes the chunk (the chunk before takes its place).
+            let pos = self.pos;
+            let mut parts = self.preloaded.borrow_mut();
+            if let Some(p) =
+                (parts.iter_mut()).find(|(at, b)| pos >= *at && pos - at < b.len() as u64)
+            {
+                std::mem::swap(&mut self.chunk_at, &mut p.0);
+                std::mem::swap(&mut self.chunk, &mut p.1);
+                drop(parts);
+                return self.read(buf);
+            }
+            drop(parts);
             // A read larger than a chunk goes straight to the caller.
             if buf.len() as u64 >= CHUNK {
                 let bytes = self.slice(self.pos, buf.len() as u64)?;
@@ -138,16 +171,17 @@ impl Seek for BlobReader {
 
 /// A zip read from `blob` where it lies, named `name` in messages.
 pub fn zip_source(name: &str, blob: Blob) -> Result<crate::io::Source, String> {
-    zip_source_expecting(name, blob).map(|(source, _)| source)
+    zip_source_expecting(name, blob).map(|(source, _, _)| source)
 }
 
-/// [`zip_source`], and where to tell its reader which entry comes next.
-pub fn zip_source_expecting(
-    name: &str,
-    blob: Blob,
-) -> Result<(crate::io::Source, Expected), String> {
+/// A zip read from a blob, with where to tell its reader which entry comes next and to
+/// hand it parts already read.
+pub type Hinted = (crate::io::Source, Expected, Preloaded);
+
+/// [`zip_source`], with its reader's hints.
+pub fn zip_source_expecting(name: &str, blob: Blob) -> Result<Hinted, String> {
     let r = BlobReader::new(blob)?;
-    let expected = r.expected();
+    let (expected, preloaded) = (r.expected(), r.preloaded());
     let source = crate::io::Source::zip(name, Box::new(r)).map_err(|e| e.to_string())?;
-    Ok((source, expected))
+    Ok((source, expected, preloaded))
 }

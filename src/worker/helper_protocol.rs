@@ -17,12 +17,17 @@ pub enum ToHelper {
         /// The file's name, for messages.
         name: String,
     },
-    /// Inflate and parse snapshot `index` of the session, the entry `entry`.
+    /// Inflate and parse snapshot `index` of the session, the entry `entry`. Its
+    /// buffers: the bytes of the file at each offset in `parts` (its entry and sidecar,
+    /// read by the reading worker, `prefetch`); what lies outside them the helper reads.
     Parse {
         /// Its place in the session's natural order.
         index: usize,
         /// The entry's name in the zip.
         entry: String,
+        /// Where each buffer starts in the file.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        parts: Vec<u64>,
     },
 }
 
@@ -58,7 +63,7 @@ impl Buffers for ToHelper {
     fn buffers(&self) -> usize {
         match self {
             ToHelper::Open { .. } => 1,
-            ToHelper::Parse { .. } => 0,
+            ToHelper::Parse { parts, .. } => parts.len(),
         }
     }
 }
@@ -182,6 +187,12 @@ mod tests {
             ToHelper::Parse {
                 index: 3,
                 entry: "a.obj".into(),
+                parts: Vec::new(),
+            },
+            ToHelper::Parse {
+                index: 4,
+                entry: "b.obj".into(),
+                parts: vec![0, 1 << 40],
             },
             ToHelper::Open {
                 name: "a.zip".into(),
@@ -191,6 +202,13 @@ mod tests {
                 decode(&encode(&m), m.buffers(), "the worker").expect("well-formed");
             assert_eq!(back, m);
         }
+        // A request whose parts and buffers disagree in number is refused.
+        let two = ToHelper::Parse {
+            index: 4,
+            entry: "b.obj".into(),
+            parts: vec![0, 9],
+        };
+        assert!(decode::<ToHelper>(&encode(&two), 1, "the worker").is_err());
     }
 
     /// Buffers that no mesh has are an error naming the entry, never a mesh.

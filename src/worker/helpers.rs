@@ -5,25 +5,33 @@
 //! reading worker read alone, as before; one that fails later stops the read with its
 //! reason. A cancel terminates the reading worker, and its helpers with it.
 
-use super::blob::{zip_source_expecting, Expected};
+use super::blob::{read_js, zip_source_expecting, Hinted};
 use super::helper_protocol::{parsed_message, parsed_snapshot, FromHelper, ToHelper};
+use super::prefetch::{self, Parts};
 use super::wire;
 use crate::flow::{Control, Session};
 use crate::io::{classify, parse_snapshot, EntryKind, ImportSummary, ParsedSnapshot};
-use crate::io::{Limits, SessionReader, Source};
+use crate::io::{Limits, SessionReader};
 use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 use std::rc::Rc;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
-use web_sys::{Blob, DedicatedWorkerGlobalScope, ErrorEvent, MessageEvent, Worker};
+use web_sys::{Blob, DedicatedWorkerGlobalScope, ErrorEvent, FileReaderSync, MessageEvent, Worker};
 
 /// The name a helper worker is started under: how it knows it is one.
 pub const HELPER_NAME: &str = "threedflow-helper";
 
-/// How many snapshots each helper is asked for ahead of the one being diffed: enough to
-/// keep it busy, few enough that parsed snapshots do not pile up.
+/// How many snapshots each helper is asked for and has not answered yet: enough to keep
+/// it busy, few enough that parsed snapshots do not pile up.
 const AHEAD: usize = 2;
+
+/// How many snapshots each helper may be asked for ahead of the one being diffed.
+const LEAD: usize = 2 * AHEAD;
+
+/// How many windows of the file the reading worker keeps for its helpers (`prefetch`):
+/// the slower helper is a window or two behind the faster one.
+const KEPT_WINDOWS: usize = 4;
 
 fn scope() -> DedicatedWorkerGlobalScope {
     js_sys::global().unchecked_into()
@@ -38,7 +46,7 @@ pub fn is_helper() -> bool {
 
 thread_local! {
     /// The zip a helper reads from, or why it could not be opened.
-    static OPENED: RefCell<Option<Result<(Source, Expected), String>>> =
+    static OPENED: RefCell<Option<Result<Hinted, String>>> =
         const { RefCell::new(None) };
     /// The read in progress in the reading worker.
     static READ: RefCell<Option<Parallel>> = const { RefCell::new(None) };
@@ -53,16 +61,25 @@ fn post_to_reader(msg: &FromHelper, buffers: &[&[u8]]) {
     }
 }
 
-fn parse_one(index: usize, entry: &str) -> Result<ParsedSnapshot, String> {
+/// Parses snapshot `index`, the entry `entry`, from the parts of the file handed over
+/// with the request (`parts`) and, for what lies outside them, the file.
+fn parse_one(
+    index: usize,
+    entry: &str,
+    parts: Vec<(u64, Vec<u8>)>,
+) -> Result<ParsedSnapshot, String> {
     let EntryKind::Mesh(format) = classify(entry) else {
         return Err(format!("{entry}: not a snapshot; reload the page"));
     };
     OPENED.with(|o| match &mut *o.borrow_mut() {
-        Some(Ok((source, expected))) => {
+        Some(Ok((source, expected, preloaded))) => {
             // Only this entry is read from the file: the entries between are the other
             // helpers'.
             expected.set(source.entry_extent(entry));
-            parse_snapshot(source, entry, format).map_err(|e| e.to_string())
+            *preloaded.borrow_mut() = parts;
+            let parsed = parse_snapshot(source, entry, format).map_err(|e| e.to_string());
+            preloaded.borrow_mut().clear();
+            parsed
         }
         Some(Err(e)) => Err(e.clone()),
         None => Err(format!(
@@ -82,7 +99,15 @@ fn serve_message(data: JsValue) {
             };
             OPENED.with(|o| *o.borrow_mut() = Some(opened));
         }
-        Ok((ToHelper::Parse { index, entry }, _, _)) => match parse_one(index, &entry) {
+        Ok((
+            ToHelper::Parse {
+                index,
+                entry,
+                parts,
+            },
+            buffers,
+            _,
+        )) => match parse_one(index, &entry, parts.into_iter().zip(buffers).collect()) {
             Ok(p) => {
                 let (msg, buffers) = parsed_message(index, &p);
                 post_to_reader(&msg, &buffers);
@@ -149,6 +174,13 @@ struct Parallel {
     reader: SessionReader,
     file: String,
     blob: Blob,
+    /// Where each snapshot lies in the file, and the windows of it read last (each one's
+    /// offset and bytes), from which the helpers are handed their snapshots' parts.
+    parts: Vec<Parts>,
+    windows: Vec<(u64, js_sys::ArrayBuffer)>,
+    /// The first snapshot that no window read in turn has held.
+    tiled: usize,
+    file_reader: Option<FileReaderSync>,
     helpers: Vec<Helper>,
     /// Snapshots back from the helpers, not yet diffed (what comes next in order waits
     /// for the one before it).
@@ -248,6 +280,7 @@ fn take_spare() -> Option<Spare> {
 pub fn start(
     file: &str,
     blob: Blob,
+    parts: Vec<Parts>,
     mut reader: SessionReader,
     steps: Box<dyn Steps>,
     on_end: OnEnd,
@@ -298,6 +331,10 @@ pub fn start(
         reader,
         file: file.to_string(),
         blob,
+        parts,
+        windows: Vec::new(),
+        tiled: 0,
+        file_reader: FileReaderSync::new().ok(),
         helpers,
         pending: BTreeMap::new(),
         steps,
@@ -440,14 +477,28 @@ impl Parallel {
     /// Keeps every ready helper [`AHEAD`] snapshots ahead.
     fn ask(&mut self) {
         let n = self.helpers.len();
-        let total = self.reader.snapshots().len();
-        for h in self.helpers.iter_mut().filter(|h| h.ready) {
-            while h.asked < AHEAD && h.next < total {
+        // Nor more than [`LEAD`] a helper ahead of the one being diffed: a faster helper
+        // would run ever further ahead, its snapshots piling up parsed, and its windows
+        // of the file dropped before the slower one came to them.
+        let total = self
+            .reader
+            .snapshots()
+            .len()
+            .min(self.reader.next() + LEAD * n);
+        for i in 0..n {
+            while self.helpers[i].ready && self.helpers[i].asked < AHEAD {
+                let k = self.helpers[i].next;
+                if k >= total {
+                    break;
+                }
+                let (parts, buffers) = self.parts_of(k);
                 let msg = ToHelper::Parse {
-                    index: h.next,
-                    entry: self.reader.snapshots()[h.next].0.clone(),
+                    index: k,
+                    entry: self.reader.snapshots()[k].0.clone(),
+                    parts,
                 };
-                let (v, transfer) = wire::envelope(&msg, &[]);
+                let (v, transfer) = wire::envelope_js(&msg, &buffers, &[]);
+                let h = &mut self.helpers[i];
                 if h.worker.post_message_with_transfer(&v, &transfer).is_err() {
                     break;
                 }
@@ -455,5 +506,54 @@ impl Parallel {
                 h.asked += 1;
             }
         }
+    }
+
+    /// Snapshot `k`'s parts of the file, sliced from a window read before, or from a new
+    /// window read from `k` on. Nothing where the file cannot be read here: the helper
+    /// reads it, and says why not. The windows read last are kept ([`KEPT_WINDOWS`]):
+    /// each helper keeps to its own pace, the slower a window or so behind the faster,
+    /// and finds its snapshots in the window the faster one's asked for.
+    fn parts_of(&mut self, k: usize) -> (Vec<u64>, Vec<js_sys::ArrayBuffer>) {
+        let size = self.blob.size() as u64;
+        let parts = &self.parts[k];
+        let inside = |(at, buf): &(u64, js_sys::ArrayBuffer)| {
+            prefetch::slices(parts, *at, buf.byte_length() as u64, size)
+        };
+        let hit = self.windows.iter().position(|w| inside(w).is_some());
+        let w = match hit {
+            Some(i) => self.windows.remove(i),
+            None => {
+                // Windows follow one another: the next starts at the first snapshot the
+                // one before did not hold, where it holds this one too.
+                let planned = [self.tiled.min(k), k]
+                    .into_iter()
+                    .filter_map(|from| Some((from, prefetch::window(&self.parts, from, size)?)))
+                    .find(|&(_, (at, end))| prefetch::slices(parts, at, end - at, size).is_some());
+                if let Some((from, (at, end))) = planned {
+                    let held = (self.parts[from..].iter())
+                        .take_while(|p| prefetch::slices(p, at, end - at, size).is_some())
+                        .count();
+                    self.tiled = self.tiled.max(from + held);
+                }
+                let planned = planned.map(|(_, w)| w);
+                let read = planned.and_then(|(at, end)| {
+                    let reader = self.file_reader.as_ref()?;
+                    read_js(&self.blob, reader, at, end).ok().map(|b| (at, b))
+                });
+                let Some(w) = read else {
+                    return (Vec::new(), Vec::new());
+                };
+                if self.windows.len() >= KEPT_WINDOWS {
+                    self.windows.remove(0);
+                }
+                w
+            }
+        };
+        let got = inside(&w).unwrap_or_default();
+        let out = (got.into_iter())
+            .map(|(at, r)| (at, w.1.slice_with_end(r.start as u32, r.end as u32)))
+            .unzip();
+        self.windows.push(w); // the most recently used last
+        out
     }
 }

@@ -12,6 +12,7 @@ pub mod helper_protocol;
 #[cfg(all(feature = "web", target_arch = "wasm32"))]
 pub mod helpers;
 pub mod marks;
+pub mod prefetch;
 pub mod protocol;
 pub mod quality;
 #[cfg(all(feature = "web", target_arch = "wasm32"))]

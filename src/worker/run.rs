@@ -126,6 +126,9 @@ fn read_and_summarize(mut source: Source, blob: Option<Blob>, weights: Weights, 
             Ok(r) => r,
             Err(e) => return post_error(e.to_string()),
         };
+        let parts = (reader.snapshots().iter())
+            .map(|(entry, _)| source.snapshot_extents(entry))
+            .collect();
         let steps = Box::new(ReadSteps {
             budget: Budget::default(),
             file: file.clone(),
@@ -141,7 +144,7 @@ fn read_and_summarize(mut source: Source, blob: Option<Blob>, weights: Weights, 
                 Err(e) => post_error(e),
             },
         });
-        match helpers::start(&file, blob, reader, steps, on_end) {
+        match helpers::start(&file, blob, parts, reader, steps, on_end) {
             Ok(()) => return,
             Err(e) => web_sys::console::warn_1(&JsValue::from_str(&format!(
                 "no helper workers ({e}): reading in one worker"

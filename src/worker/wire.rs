@@ -19,6 +19,19 @@ pub fn envelope_with_blobs<T: Serialize>(
     buffers: &[&[u8]],
     blobs: &[web_sys::Blob],
 ) -> (JsValue, Array) {
+    let js: Vec<ArrayBuffer> = buffers
+        .iter()
+        .map(|b| Uint8Array::from(*b).buffer())
+        .collect();
+    envelope_js(msg, &js, blobs)
+}
+
+/// [`envelope_with_blobs`] for buffers already in JavaScript's memory (moved, not copied).
+pub fn envelope_js<T: Serialize>(
+    msg: &T,
+    buffers: &[ArrayBuffer],
+    blobs: &[web_sys::Blob],
+) -> (JsValue, Array) {
     let o = Object::new();
     let b = Array::new();
     for x in blobs {
@@ -27,7 +40,7 @@ pub fn envelope_with_blobs<T: Serialize>(
     let _ = Reflect::set(&o, &"blobs".into(), &b);
     let list = Array::new();
     for b in buffers {
-        list.push(&Uint8Array::from(*b).buffer());
+        list.push(b);
     }
     let _ = Reflect::set(&o, &"msg".into(), &JsValue::from_str(&encode(msg)));
     let _ = Reflect::set(&o, &"buffers".into(), &list);

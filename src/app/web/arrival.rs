@@ -19,6 +19,44 @@ const COPY: usize = 4 << 20;
 /// Deltas whose added area is summed between two looks at the clock.
 const DELTAS: usize = 64;
 
+/// The two halves of a new session's arrival, the session decoded and its summary,
+/// shared by the decoding and the worker's message handler. Each comes to a frame, and
+/// only the second asks for one now: a frame with one half alone shows nothing new, and
+/// where the renderer draws on the CPU a frame costs the GPU process a third of a second
+/// of a core, taken from the worker (BENCHMARKS.md).
+#[derive(Clone, Default)]
+pub(super) struct Halves {
+    /// A decoding is running.
+    decoding: Rc<std::cell::Cell<bool>>,
+    /// A summary came that the page has not read yet.
+    summary: Rc<std::cell::Cell<bool>>,
+}
+
+impl Halves {
+    /// The summary came: true when it wants a frame now (no decoding to wait for).
+    pub(super) fn summary_came(&self) -> bool {
+        self.summary.set(true);
+        !self.decoding.get()
+    }
+
+    /// The summary that came is read (or dropped).
+    pub(super) fn summary_taken(&self) {
+        self.summary.set(false);
+    }
+
+    /// A decoding starts.
+    fn decoding_starts(&self) {
+        self.decoding.set(true);
+    }
+
+    /// The decoding ended (done, failed or stopped): true when the summary is here, so
+    /// that the session decoded wants a frame now.
+    fn decoding_ended(&self) -> bool {
+        self.decoding.set(false);
+        self.summary.get()
+    }
+}
+
 impl ThreeFlowApp {
     /// The worker's read session arrived: it is decoded between frames, and becomes the
     /// incoming session once whole.
@@ -38,13 +76,23 @@ impl ThreeFlowApp {
         self.state = State::Summarizing;
         let file = self.opening.0.clone();
         let (inbox, ctx, wanted) = (self.inbox.clone(), ctx.clone(), self.decoding.clone());
+        let halves = self.halves.clone();
+        halves.decoding_starts();
         wasm_bindgen_futures::spawn_local(async move {
             let still = || wanted.get() == token;
             // A decoding no longer wanted (a cancel, another file) stops at its next slice.
-            let decoded = decode_between_frames(bytes, file, info.bundle_view, still).await;
+            let decoded = decode_between_frames(bytes, file, info.bundle_view, &still).await;
+            if !still() {
+                return; // the one that replaced it owns `halves` now
+            }
+            let now = halves.decoding_ended() || decoded.is_err();
             if let Some(loaded) = decoded.transpose() {
                 inbox.borrow_mut().push_back(Msg::Decoded(token, loaded));
-                ctx.repaint_once();
+                // Without its summary the decoded session waits in the inbox for the
+                // frame the summary's message asks for (or the next progress frame).
+                if now {
+                    ctx.repaint_once();
+                }
             }
         });
     }
@@ -76,6 +124,7 @@ impl ThreeFlowApp {
     /// let go of.
     pub(super) fn forget_decoding(&mut self) {
         self.decoding.set(0);
+        self.halves.decoding_ended();
         self.indexing.set(0);
         self.prepared = None;
     }
@@ -88,7 +137,7 @@ async fn decode_between_frames(
     bytes: Option<js_sys::Uint8Array>,
     file: String,
     bundle_view: Option<String>,
-    still: impl Fn() -> bool,
+    still: &impl Fn() -> bool,
 ) -> Result<Option<(Box<Loaded>, u64)>, String> {
     let mut slices = 0;
     // Into the page's memory first (300 MB at the paper's scale), grown a slice at a
@@ -97,7 +146,7 @@ async fn decode_between_frames(
     let js = bytes.ok_or("the worker sent no session; reload the page")?;
     let n = js.length() as usize;
     let mut bytes = Vec::with_capacity(n);
-    let copied = in_slices(&still, &mut slices, || {
+    let copied = in_slices(still, &mut slices, || {
         let (from, to) = (bytes.len(), n.min(bytes.len() + COPY));
         bytes.resize(to, 0);
         js.subarray(from as u32, to as u32)
@@ -110,7 +159,7 @@ async fn decode_between_frames(
     drop(js);
     let mut d = Decoding::new(bytes).map_err(|e| e.to_string())?;
     let mut session = None;
-    let decoded = in_slices(&still, &mut slices, || {
+    let decoded = in_slices(still, &mut slices, || {
         session = d.step(WORK).map_err(|e| e.to_string())?;
         Ok(session.is_some())
     });
@@ -122,7 +171,7 @@ async fn decode_between_frames(
         return Err("the session from the worker did not decode; reload the page".into());
     };
     let mut areas = Vec::with_capacity(session.num_deltas());
-    let summed = in_slices(&still, &mut slices, || {
+    let summed = in_slices(still, &mut slices, || {
         let (from, n) = (areas.len(), session.num_deltas());
         let to = n.min(from + DELTAS);
         areas.extend(crate::app::describe::delta_areas(&session, from..to));

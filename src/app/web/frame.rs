@@ -57,6 +57,7 @@ impl eframe::App for ThreeFlowApp {
         // start starts in the frame its message (or the session's) is handled in.
         if self.summary_can_start() {
             if let Some((json, seconds)) = self.arrived.take() {
+                self.halves.summary_taken();
                 self.prepare_summary(json, seconds, &ctx);
             }
         }

@@ -115,6 +115,7 @@ impl ThreeFlowApp {
         self.incoming = None;
         self.forget_decoding();
         self.arrived = None;
+        self.halves.summary_taken();
         if let Some(link) = &mut self.link {
             // A highlight or a measure asked of the old worker never comes.
             self.marks.forget_asked();

@@ -155,6 +155,9 @@ pub struct ThreeFlowApp {
     /// The number of the worker's session being decoded between frames (0: none; the
     /// summary waits for it), shared with the decoding, which stops when it changes.
     decoding: Rc<std::cell::Cell<u64>>,
+    /// Which half of an arrival (the session decoded, its summary) is here: the second
+    /// asks for the frame that reads both.
+    halves: arrival::Halves,
     /// The same for the replay index of the summary that arrived, and the summary read.
     indexing: Rc<std::cell::Cell<u64>>,
     prepared: Option<arrival::Prepared>,
@@ -308,11 +311,13 @@ impl ThreeFlowApp {
         let progress_every = Rc::new(std::cell::Cell::new(crate::app::status::progress_every(
             software, 0.0,
         )));
+        let halves = arrival::Halves::default();
         let link = match WorkerLink::spawn(
             inbox.clone(),
             cc.egui_ctx.clone(),
             epoch,
             progress_every.clone(),
+            halves.clone(),
         ) {
             Ok(l) => Some(l),
             Err(e) => {
@@ -367,6 +372,7 @@ impl ThreeFlowApp {
             loaded: None,
             incoming: None,
             decoding: Default::default(),
+            halves,
             indexing: Default::default(),
             prepared: None,
             decode_token: 0,

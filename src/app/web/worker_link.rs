@@ -19,6 +19,7 @@ pub(super) struct WorkerLink {
     pub(super) ctx: egui::Context,
     /// How often progress is redrawn.
     pub(super) progress_every: Rc<std::cell::Cell<std::time::Duration>>,
+    pub(super) halves: super::arrival::Halves,
     pub(super) _on_message: Closure<dyn FnMut(web_sys::MessageEvent)>,
     pub(super) _on_error: Closure<dyn FnMut(web_sys::ErrorEvent)>,
 }
@@ -29,12 +30,13 @@ impl WorkerLink {
         ctx: egui::Context,
         epoch: Rc<std::cell::Cell<u64>>,
         progress_every: Rc<std::cell::Cell<std::time::Duration>>,
+        halves: super::arrival::Halves,
     ) -> Result<WorkerLink, String> {
         let worker = web_sys::Worker::new(&base_url("worker_loader.js"))
             .map_err(|e| format!("could not start the worker: {e:?}"))?;
         let mine = epoch.get();
         let (ib, c, current) = (inbox.clone(), ctx.clone(), epoch.clone());
-        let every = progress_every.clone();
+        let (every, arrival) = (progress_every.clone(), halves.clone());
         let on_message =
             Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |ev: web_sys::MessageEvent| {
                 if current.get() != mine {
@@ -46,11 +48,13 @@ impl WorkerLink {
                 };
                 // Progress (and the news of spare helpers) repaints at most every
                 // `progress_every`: where the page renders on the CPU, every repaint
-                // competes with the worker.
-                let deferred = matches!(
-                    msg,
-                    Msg::Worker(ToPage::Progress { .. } | ToPage::Spares { .. }, _)
-                );
+                // competes with the worker. So does a summary whose session is still
+                // being decoded: the decoding's end asks for the frame.
+                let deferred = match &msg {
+                    Msg::Worker(ToPage::Progress { .. } | ToPage::Spares { .. }, _) => true,
+                    Msg::Worker(ToPage::Summary { .. }, _) => !arrival.summary_came(),
+                    _ => false,
+                };
                 ib.borrow_mut().push_back(msg);
                 if deferred {
                     c.request_repaint_after(every.get());
@@ -80,6 +84,7 @@ impl WorkerLink {
             inbox,
             ctx,
             progress_every,
+            halves,
             _on_message: on_message,
             _on_error: on_error,
         })
@@ -129,6 +134,7 @@ impl WorkerLink {
             self.ctx.clone(),
             self.epoch.clone(),
             self.progress_every.clone(),
+            self.halves.clone(),
         )?;
         Ok(())
     }
