@@ -309,6 +309,34 @@ fn session_bin_round_trips() {
         bytes.len(),
         "the buffer was grown while filled"
     );
+    // In pieces (as the worker posts it): the same bytes, each piece but the last at
+    // least the size asked for and not much more (a run of values past it), none empty.
+    for piece in [
+        1,
+        7,
+        1000,
+        1 << 16,
+        1 << 20,
+        bytes.len() - 1,
+        bytes.len(),
+        usize::MAX,
+    ] {
+        let mut pieces = Vec::new();
+        threedflow::io::session_bin::encode_in_pieces(&s, piece, |p| pieces.push(p));
+        assert_eq!(pieces.concat(), bytes, "pieces of {piece}");
+        let (last, rest) = pieces.split_last().expect("a piece");
+        assert!(!last.is_empty());
+        for p in rest {
+            assert!(
+                p.len() >= piece && p.len() <= piece + (1 << 18),
+                "{} of {piece}",
+                p.len()
+            );
+        }
+        if piece >= bytes.len() {
+            assert_eq!(pieces.len(), 1);
+        }
+    }
     let t = threedflow::io::session_bin::decode(&bytes).expect("decode");
     assert_eq!(s.to_parts(), t.to_parts());
     assert_eq!(summarize(&s).merges, summarize(&t).merges);

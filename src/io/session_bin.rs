@@ -10,12 +10,47 @@ use crate::flow::{FlowError, Session};
 const MAGIC: &[u8; 4] = b"3DFS";
 const VERSION: u32 = 2;
 
-fn put_u32s(out: &mut Vec<u8>, n: usize, v: impl Iterator<Item = u32>) {
-    out.extend((n as u32).to_le_bytes());
-    for x in v {
-        out.extend(x.to_le_bytes());
+/// Where the encoding is written: a buffer handed on (`emit`) each time it holds a
+/// piece's worth, and a fresh one begun.
+struct Pieces<F: FnMut(Vec<u8>)> {
+    out: Vec<u8>,
+    piece: usize,
+    left: usize,
+    emit: F,
+}
+
+impl<F: FnMut(Vec<u8>)> Pieces<F> {
+    fn put(&mut self, bytes: &[u8]) {
+        self.out.extend_from_slice(bytes);
+        self.flush_if_full();
+    }
+
+    fn flush_if_full(&mut self) {
+        if self.out.len() >= self.piece {
+            self.left -= self.out.len();
+            let next = match self.left {
+                0 => Vec::new(),
+                left => Vec::with_capacity(self.piece.min(left) + VALUES * 4),
+            };
+            (self.emit)(std::mem::replace(&mut self.out, next));
+        }
+    }
+
+    /// A column: its length, then its values, a run of them between looks at the piece.
+    fn u32s(&mut self, n: usize, v: impl Iterator<Item = u32>) {
+        self.put(&(n as u32).to_le_bytes());
+        let mut v = v.peekable();
+        while v.peek().is_some() {
+            for x in v.by_ref().take(VALUES) {
+                self.out.extend(x.to_le_bytes());
+            }
+            self.flush_if_full();
+        }
     }
 }
+
+/// Values written between two looks at whether a piece is full.
+const VALUES: usize = 1 << 16;
 
 /// The annotations' bytes: the JSON of each snapshot's sidecar (empty when none).
 fn annotation_bytes(session: &Session) -> Vec<Vec<u8>> {
@@ -46,13 +81,28 @@ pub fn encoded_size(session: &Session) -> usize {
 
 /// Encodes a session, its columns written straight from the session (no copy of it).
 pub fn encode(session: &Session) -> Vec<u8> {
+    let mut whole = Vec::new();
+    encode_in_pieces(session, usize::MAX, |p| whole = p);
+    whole
+}
+
+/// [`encode`], handed on a piece of about `piece` bytes at a time (the last shorter), so
+/// that no more than a piece of it is held beside the session: at the paper's scale the
+/// whole is 300 MB, which the worker's memory would keep once grown to hold it.
+pub fn encode_in_pieces(session: &Session, piece: usize, emit: impl FnMut(Vec<u8>)) {
     let c = session.columns();
     let annotations = annotation_bytes(session);
-    let mut out = Vec::with_capacity(size_with(session, &annotations));
-    out.extend(MAGIC);
-    out.extend(VERSION.to_le_bytes());
-    put_u32s(
-        &mut out,
+    let size = size_with(session, &annotations);
+    let piece = piece.clamp(1, size);
+    let mut out = Pieces {
+        out: Vec::with_capacity(piece.saturating_add(VALUES * 4).min(size)),
+        piece,
+        left: size,
+        emit,
+    };
+    out.put(MAGIC);
+    out.put(&VERSION.to_le_bytes());
+    out.u32s(
         3 * c.raw_positions.len(),
         c.raw_positions.iter().flatten().map(|x| x.to_bits()),
     );
@@ -63,23 +113,24 @@ pub fn encode(session: &Session) -> Vec<u8> {
         c.inst_add,
         c.inst_del,
     ] {
-        put_u32s(&mut out, col.len(), col.iter().copied());
+        out.u32s(col.len(), col.iter().copied());
     }
-    put_u32s(
-        &mut out,
+    out.u32s(
         2 * c.snapshots.len(),
         c.snapshots.iter().flat_map(|s| s.counts()),
     );
-    out.extend((c.snapshots.len() as u32).to_le_bytes());
+    out.put(&(c.snapshots.len() as u32).to_le_bytes());
     for s in c.snapshots {
-        out.extend((s.name.len() as u32).to_le_bytes());
-        out.extend(s.name.as_bytes());
+        out.put(&(s.name.len() as u32).to_le_bytes());
+        out.put(s.name.as_bytes());
     }
     for j in &annotations {
-        out.extend((j.len() as u32).to_le_bytes());
-        out.extend(j);
+        out.put(&(j.len() as u32).to_le_bytes());
+        out.put(j);
     }
-    out
+    if !out.out.is_empty() {
+        (out.emit)(out.out);
+    }
 }
 
 struct Reader<'a> {

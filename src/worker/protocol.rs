@@ -156,6 +156,8 @@ pub struct SessionInfo {
     /// maybe empty); its summary follows as it was saved.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bundle_view: Option<String>,
+    /// The buffers the session comes in (`session_bin`, a piece each, in order).
+    pub pieces: usize,
 }
 
 /// Worker → page.
@@ -176,7 +178,7 @@ pub enum ToPage {
         #[serde(default)]
         memory: u64,
     },
-    /// The session was read (the one buffer, `session_bin`); its summary follows.
+    /// The session was read (`session_bin`, in `info.pieces` buffers); its summary follows.
     Session {
         /// What was read.
         info: SessionInfo,
@@ -277,10 +279,8 @@ impl Buffers for ToWorker {
 impl Buffers for ToPage {
     fn buffers(&self) -> usize {
         match self {
-            ToPage::Session { .. }
-            | ToPage::Bundle { .. }
-            | ToPage::Gif { .. }
-            | ToPage::Marks { .. } => 1,
+            ToPage::Session { info } => info.pieces,
+            ToPage::Bundle { .. } | ToPage::Gif { .. } | ToPage::Marks { .. } => 1,
             _ => 0,
         }
     }
@@ -413,6 +413,7 @@ mod tests {
                     readers: 2,
                     warm_readers: 2,
                     bundle_view: None,
+                    pieces: 1,
                 },
             },
             ToPage::Session {
@@ -423,6 +424,7 @@ mod tests {
                     readers: 0,
                     warm_readers: 0,
                     bundle_view: Some("level=5".into()),
+                    pieces: 19,
                 },
             },
             ToPage::Bundle {
@@ -536,8 +538,15 @@ mod tests {
             0,
             "the worker",
         )
-        .expect_err("no buffer");
-        assert!(e.contains("0 buffers instead of 1"), "{e}");
+        .expect_err("no count of pieces");
+        assert!(e.contains("pieces"), "{e}");
+        let e = decode::<ToPage>(
+            r#"{"kind":"session","info":{"snapshots":1,"skipped":[],"seconds":0,"pieces":2}}"#,
+            1,
+            "the worker",
+        )
+        .expect_err("a piece missing");
+        assert!(e.contains("1 buffers instead of 2"), "{e}");
         let e = decode::<ToWorker>(
             r#"{"kind":"files","name":"x","names":["a.obj"],"weights":[1,1,1,1]}"#,
             2,

@@ -34,9 +34,31 @@ fn scope() -> DedicatedWorkerGlobalScope {
 
 fn post(msg: &ToPage, buffers: &[&[u8]]) {
     let (v, transfer) = wire::envelope(msg, buffers);
-    if let Err(e) = scope().post_message_with_transfer(&v, &transfer) {
+    send(&v, &transfer);
+}
+
+/// Posts an envelope, its buffers transferred.
+fn send(v: &JsValue, transfer: &js_sys::Array) {
+    if let Err(e) = scope().post_message_with_transfer(v, transfer) {
         web_sys::console::error_2(&JsValue::from_str("worker: postMessage failed"), &e);
     }
+}
+
+/// How much of a session's encoding is held in this worker's memory at once: the rest
+/// is in JavaScript's, on its way to the page (its wasm memory never shrinks, and at the
+/// paper's scale the whole is 300 MB beside the session).
+const PIECE: usize = 16 << 20;
+
+/// Posts a read session to the page, encoded a piece at a time, each copied out of this
+/// worker's memory as soon as it is written.
+fn post_session(mut info: SessionInfo, session: &Session) {
+    let mut pieces = Vec::new();
+    session_bin::encode_in_pieces(session, PIECE, |p| {
+        pieces.push(js_sys::Uint8Array::from(&p[..]).buffer())
+    });
+    info.pieces = pieces.len();
+    let (v, transfer) = wire::envelope_js(&ToPage::Session { info }, &pieces, &[]);
+    send(&v, &transfer);
 }
 
 fn post_error(message: String) {
@@ -205,8 +227,9 @@ fn after_read(
         readers,
         warm_readers,
         bundle_view: None,
+        pieces: 0,
     };
-    post(&ToPage::Session { info }, &[&session_bin::encode(&session)]);
+    post_session(info, &session);
     summarize_and_post(&session, weights, cost, file);
     SESSION.with(|s| *s.borrow_mut() = Some((file.to_string(), session)));
     start_spares_soon();
@@ -250,11 +273,9 @@ fn open_bundle(name: &str, bytes: &[u8]) {
         readers: 0,
         warm_readers: 0,
         bundle_view: Some(b.header.view.clone()),
+        pieces: 0,
     };
-    post(
-        &ToPage::Session { info },
-        &[&session_bin::encode(&b.session)],
-    );
+    post_session(info, &b.session);
     post(
         &ToPage::Summary {
             json: b.summary_json,

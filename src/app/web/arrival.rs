@@ -63,7 +63,7 @@ impl ThreeFlowApp {
     pub(super) fn on_session(
         &mut self,
         info: SessionInfo,
-        bytes: Option<js_sys::Uint8Array>,
+        pieces: Vec<js_sys::Uint8Array>,
         ctx: &egui::Context,
     ) {
         self.read_seconds = Some(info.seconds);
@@ -81,7 +81,7 @@ impl ThreeFlowApp {
         wasm_bindgen_futures::spawn_local(async move {
             let still = || wanted.get() == token;
             // A decoding no longer wanted (a cancel, another file) stops at its next slice.
-            let decoded = decode_between_frames(bytes, file, info.bundle_view, &still).await;
+            let decoded = decode_between_frames(pieces, file, info.bundle_view, &still).await;
             if !still() {
                 return; // the one that replaced it owns `halves` now
             }
@@ -134,7 +134,7 @@ impl ThreeFlowApp {
 /// keeps beside it, and how many slices it took; `None` once `still` says it is not
 /// wanted any more (checked after each slice).
 async fn decode_between_frames(
-    bytes: Option<js_sys::Uint8Array>,
+    pieces: Vec<js_sys::Uint8Array>,
     file: String,
     bundle_view: Option<String>,
     still: &impl Fn() -> bool,
@@ -143,20 +143,29 @@ async fn decode_between_frames(
     // Into the page's memory first (300 MB at the paper's scale), grown a slice at a
     // time: the first write to fresh memory is what costs (a second of page faults at
     // 300 MB; zeroed at once, it was one long task).
-    let js = bytes.ok_or("the worker sent no session; reload the page")?;
-    let n = js.length() as usize;
+    if pieces.is_empty() {
+        return Err("the worker sent no session; reload the page".into());
+    }
+    let n: usize = pieces.iter().map(|p| p.length() as usize).sum();
     let mut bytes = Vec::with_capacity(n);
+    let (mut piece, mut at) = (0, 0);
     let copied = in_slices(still, &mut slices, || {
-        let (from, to) = (bytes.len(), n.min(bytes.len() + COPY));
-        bytes.resize(to, 0);
-        js.subarray(from as u32, to as u32)
-            .copy_to(&mut bytes[from..to]);
-        Ok(to == n)
+        let js = &pieces[piece];
+        let to = (js.length() as usize).min(at + COPY);
+        let from = bytes.len();
+        bytes.resize(from + to - at, 0);
+        js.subarray(at as u32, to as u32)
+            .copy_to(&mut bytes[from..]);
+        at = to;
+        if at == js.length() as usize {
+            (piece, at) = (piece + 1, 0);
+        }
+        Ok(piece == pieces.len())
     });
     if !copied.await? {
         return Ok(None);
     }
-    drop(js);
+    drop(pieces);
     let mut d = Decoding::new(bytes).map_err(|e| e.to_string())?;
     let mut session = None;
     let decoded = in_slices(still, &mut slices, || {

@@ -182,10 +182,7 @@ impl ThreeFlowApp {
                 // Each phase is announced as it starts, even one shorter than a frame.
                 self.publish_status();
             }
-            Msg::Worker(ToPage::Session { info }, buffers) => {
-                let bytes = buffers.into_iter().next();
-                self.on_session(info, bytes, ctx);
-            }
+            Msg::Worker(ToPage::Session { info }, pieces) => self.on_session(info, pieces, ctx),
             Msg::Decoded(token, loaded) => self.on_decoded(token, loaded),
             Msg::Indexed(token, index) => self.on_indexed(token, *index, ctx),
             Msg::Worker(
