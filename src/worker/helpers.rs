@@ -1,7 +1,8 @@
 //! A zip read on several workers (wasm32): the reading worker starts helper workers (the
 //! same script, started under [`HELPER_NAME`]), each inflating and parsing every n-th
-//! snapshot from the same file, at most [`AHEAD`] at a time; the reading worker diffs what
-//! comes back in natural order, between messages. A helper that cannot start makes the
+//! snapshot, at most [`AHEAD`] at a time, from the parts of the file the reading worker
+//! read for it in windows (`prefetch`); the reading worker diffs what comes back in
+//! natural order, between messages. A helper that cannot start makes the
 //! reading worker read alone, as before; one that fails later stops the read with its
 //! reason. A cancel terminates the reading worker, and its helpers with it.
 
@@ -474,10 +475,11 @@ impl Parallel {
         self.end(read.map_err(|e| self.steps.message(e)))
     }
 
-    /// Keeps every ready helper [`AHEAD`] snapshots ahead.
+    /// Keeps every ready helper [`AHEAD`] snapshots ahead, within [`LEAD`] of the one
+    /// being diffed, each request with its snapshot's parts of the file.
     fn ask(&mut self) {
         let n = self.helpers.len();
-        // Nor more than [`LEAD`] a helper ahead of the one being diffed: a faster helper
+        // No more than [`LEAD`] a helper ahead of the one being diffed: a faster helper
         // would run ever further ahead, its snapshots piling up parsed, and its windows
         // of the file dropped before the slower one came to them.
         let total = self
