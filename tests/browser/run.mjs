@@ -1314,8 +1314,23 @@ await test("deep link: the address keeps the view; back and forward walk the ste
     await page.keyboard.press("Space");
     await waitFor(page, (s) => s.step >= 3, "playback", 60000);
     await page.keyboard.press("Space");
+    // Once stopped, the address settles at the step shown (the current entry is updated
+    // at most every 300 ms): the entries are counted then.
+    for (let i = 0; ; i++) {
+      const a = await status(page);
+      await page.waitForTimeout(400);
+      const b = await status(page);
+      const h = (await page.evaluate(() => location.hash)).replace(/^#/, "");
+      if (a.step === b.step && new RegExp(`(^|&)step=${b.step}(&|$)`).test(h)) break;
+      assert(i < 50, `the address never settled after the playback: ${h}`);
+    }
     const after = await page.evaluate(() => history.length);
     assert(after <= entries + 1, `playback added ${after - entries} history entries`);
+    // A step picked after it is a new entry again.
+    await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 1)));
+    await waitForHash(page, null, (h) => /(^|&)step=1(&|$)/.test(h));
+    const picked = await page.evaluate(() => history.length);
+    assert(picked === after + 1, `a step picked after the playback added ${picked - after} entries`);
     // The copied address in another browser opens the same view.
     const second = await open(WEBGL, `?renderer=webgl#${hash}`);
     try {

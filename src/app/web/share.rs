@@ -15,6 +15,9 @@ pub(super) struct Address {
     pub(super) link: Option<Link>,
     /// When it was written (ms), to update the current entry at most every 300 ms.
     pub(super) written_at: f64,
+    /// A playback (or a recording) has moved through the steps since the entry was
+    /// begun: the step it stops at updates the entry too.
+    pub(super) played: bool,
 }
 
 /// The fragment of the page's address (without `#`).
@@ -84,11 +87,6 @@ impl ThreeFlowApp {
         let Some(link) = self.current_link() else {
             return;
         };
-        let fragment = link.to_fragment();
-        if fragment == self.address.fragment {
-            return;
-        }
-        let now = now_ms();
         // Playback and a recording move through the steps by themselves: they update the
         // current entry, so that Back is not a walk through every step played.
         let playing = self.recording.is_some()
@@ -98,7 +96,17 @@ impl ThreeFlowApp {
                 .as_ref()
                 .and_then(|l| l.summary.as_ref())
                 .is_some_and(|s| s.view.playing);
-        let moved = !playing
+        // Where a playback stopped is the entry it played in too: Back after it goes to
+        // the step before it, however the last step played fell against the 300 ms.
+        self.address.played = playing || self.address.played;
+        let fragment = link.to_fragment();
+        if fragment == self.address.fragment {
+            // Stopped where the entry says: the next move is a new entry again.
+            self.address.played = playing;
+            return;
+        }
+        let now = now_ms();
+        let moved = !self.address.played
             && self
                 .address
                 .link
@@ -124,6 +132,7 @@ impl ThreeFlowApp {
             fragment,
             link: Some(link),
             written_at: now,
+            played: playing,
         };
     }
 
