@@ -334,6 +334,34 @@ function zipOf(entries) {
   return Buffer.concat([...locals, cd, end]);
 }
 
+// `zip`'s entries, as they are, written in the reverse order (each local header and its
+// data moved; the central directory's offsets follow them).
+function reversedZip(zip) {
+  const end = zip.lastIndexOf(Buffer.from([0x50, 0x4b, 0x05, 0x06]));
+  const count = zip.readUInt16LE(end + 10), cdAt = zip.readUInt32LE(end + 16);
+  const entries = [];
+  for (let i = 0, at = cdAt; i < count; i++) {
+    const nameLen = zip.readUInt16LE(at + 28), extraLen = zip.readUInt16LE(at + 30), commentLen = zip.readUInt16LE(at + 32);
+    const central = Buffer.from(zip.subarray(at, at + 46 + nameLen + extraLen + commentLen));
+    const local = zip.readUInt32LE(at + 42), compressed = zip.readUInt32LE(at + 20);
+    assert((zip.readUInt16LE(at + 8) & 8) === 0, "no data descriptors in the demo zip");
+    const localLen = 30 + zip.readUInt16LE(local + 26) + zip.readUInt16LE(local + 28) + compressed;
+    entries.push({ central, record: zip.subarray(local, local + localLen) });
+    at += central.length;
+  }
+  const records = [], centrals = [];
+  let offset = 0;
+  for (const e of [...entries].reverse()) {
+    e.central.writeUInt32LE(offset, 42);
+    records.push(e.record);
+    offset += e.record.length;
+  }
+  for (const e of entries) centrals.push(e.central);
+  const cd = Buffer.concat(centrals), tail = Buffer.from(zip.subarray(end, end + 22));
+  tail.writeUInt32LE(cd.length, 12); tail.writeUInt32LE(offset, 16);
+  return Buffer.concat([...records, cd, tail]);
+}
+
 await test("bad input through the page: each case shows its message naming the file, then a good session opens", async () => {
   const { browser, page } = await open(WEBGL, "?renderer=webgl");
   try {
@@ -417,6 +445,12 @@ await test("dropping a zip, then several snapshot files, opens them; a drag show
     // ahead.
     assert(s.workerReaders >= 2, `the zip was read by helper workers: ${s.workerReaders}`);
     assert(s.workerWarmReaders === s.workerReaders, `the helpers started ahead read it: ${s.workerWarmReaders} of ${s.workerReaders}`);
+    // The same entries written in the reverse order: the worker's windows of the file
+    // then hold one snapshot each; the session is the same.
+    fixtures.set("/fixtures/reversed.zip", reversedZip(fs.readFileSync(path.join(dist, "static/demo.zip"))));
+    const r = await afterJob(page, () => dropFiles(page, [{ name: "reversed.zip", url: "/fixtures/reversed.zip" }]), ["ready"], 60000);
+    assert(r.snapshots === 25 && r.levels === s.levels && r.faces === s.faces && r.workerReaders >= 2,
+      `the reversed zip reads as the zip: ${JSON.stringify(r)} against ${JSON.stringify(s)}`);
   } finally { await browser.close(); }
 });
 
