@@ -185,7 +185,7 @@ mod tests {
                 .collect();
             let from = next(n as u64) as usize;
             let w = window(&parts, from, size);
-            assert_eq!(w, window_twin_or_none(&parts, from, size), "case {case}");
+            assert_eq!(w, window_twin(&parts, from, size), "case {case}");
             if let Some((s, e)) = w {
                 assert!(
                     slices(&parts[from], s, e - s, size).is_some(),
@@ -193,12 +193,5 @@ mod tests {
                 );
             }
         }
-    }
-
-    fn window_twin_or_none(parts: &[Parts], from: usize, size: u64) -> Option<(u64, u64)> {
-        if parts[from].is_empty() {
-            return None;
-        }
-        window_twin(parts, from, size)
     }
 }

@@ -439,12 +439,7 @@ await test("dropping a zip, then several snapshot files, opens them; a drag show
     // Once idle after that summary, the worker starts the helpers of the next read.
     s = await waitFor(page, (st) => st.workerSpares >= 2, "the next read's helpers started ahead", 30000);
     // A zip, and its first step drawn (the figures of the step on screen follow it).
-    const firstDrawn = async (job) => {
-      const v0 = (await status(page)).meshVersion;
-      await job();
-      return waitFor(page, (t) => t.meshVersion > v0 && t.drawnVersion === t.meshVersion, "its first step drawn", 30000);
-    };
-    s = await firstDrawn(() => afterJob(page, () => dropFiles(page, [{ name: "dropped.zip", url: "static/demo.zip" }]), ["ready"], 60000));
+    s = await afterDraw(page, () => afterJob(page, () => dropFiles(page, [{ name: "dropped.zip", url: "static/demo.zip" }]), ["ready"], 60000));
     assert(s.snapshots === 25, `the dropped zip opened: ${JSON.stringify(s)}`);
     // A zip is inflated and parsed by the worker's helpers, at least two: those started
     // ahead.
@@ -453,7 +448,7 @@ await test("dropping a zip, then several snapshot files, opens them; a drag show
     // The same entries written in the reverse order: the worker's windows of the file
     // then hold one snapshot each; the session is the same.
     fixtures.set("/fixtures/reversed.zip", reversedZip(fs.readFileSync(path.join(dist, "static/demo.zip"))));
-    const r = await firstDrawn(() => afterJob(page, () => dropFiles(page, [{ name: "reversed.zip", url: "/fixtures/reversed.zip" }]), ["ready"], 60000));
+    const r = await afterDraw(page, () => afterJob(page, () => dropFiles(page, [{ name: "reversed.zip", url: "/fixtures/reversed.zip" }]), ["ready"], 60000));
     assert(r.snapshots === 25 && r.levels === s.levels && r.faces === s.faces && r.workerReaders >= 2,
       `the reversed zip reads as the zip: ${JSON.stringify(r)} against ${JSON.stringify(s)}`);
   } finally { await browser.close(); }

@@ -1,5 +1,6 @@
 //! The page (wasm32, `web` feature): eframe/egui on wgpu (WebGPU, else WebGL2). This file
-//! holds the app's state and its start; the rest is one file per responsibility:
+//! holds the app's state; the rest is one file per responsibility: [`start`] (the
+//! renderer chosen and the page started on its canvas),
 //! [`frame`] (the frame loop, laying out the panels of `app::panels`), [`commands`] (the
 //! one place that runs the `AppCommand`s they, the keys and the JS API send), [`jobs`]
 //! (opening, re-summarizing, cancelling, the worker's answers), [`view3d`] (the 3D view)
@@ -46,11 +47,15 @@ mod js_api;
 mod paint;
 mod record;
 mod share;
+mod start;
 mod view3d;
 mod webcodecs;
 mod worker_link;
 mod worker_marks;
 mod worker_quality;
+
+use start::renderer_label;
+pub use start::start;
 
 use super::command::{
     AppCommand, Display, Highlight, Rescale, Setting, Show, MAX_WARP_MS, MIN_WARP_MS,
@@ -505,15 +510,6 @@ impl ThreeFlowApp {
     }
 }
 
-/// "webgl", or "webgl, drawn on the CPU (no GPU in use)" for a software adapter.
-fn renderer_label(name: &str, software: bool) -> String {
-    if software {
-        format!("{name}, drawn on the CPU (no GPU in use)")
-    } else {
-        name.to_string()
-    }
-}
-
 impl ThreeFlowApp {
     fn busy(&self) -> bool {
         self.state.busy()
@@ -532,70 +528,4 @@ impl ThreeFlowApp {
         };
         self.notice = Some((text, now_ms()));
     }
-}
-
-/// Starts the page on the canvas `threedflow_canvas`.
-pub fn start() {
-    console_error_panic_hook::set_once();
-    let forced = param("renderer");
-    let backends = match forced.as_deref() {
-        Some("webgl") => wgpu::Backends::GL,
-        Some("webgpu") => wgpu::Backends::BROWSER_WEBGPU,
-        _ => wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL,
-    };
-    let mut options = eframe::WebOptions {
-        depth_buffer: 24,
-        ..Default::default()
-    };
-    if let egui_wgpu::WgpuSetup::CreateNew(c) = &mut options.wgpu_options.wgpu_setup {
-        c.instance_descriptor.backends = backends;
-    }
-    options.should_prevent_default = Box::new(|ev| match ev {
-        egui::Event::MouseWheel { .. } | egui::Event::Zoom(_) => ENGAGED.load(Ordering::Relaxed),
-        _ => true,
-    });
-    wasm_bindgen_futures::spawn_local(async move {
-        let doc = window().document().expect("a document");
-        let canvas: web_sys::HtmlCanvasElement = match doc.get_element_by_id("threedflow_canvas") {
-            Some(c) => c.unchecked_into(),
-            None => return,
-        };
-        let renderer = Rc::new(RefCell::new(String::new()));
-        let r2 = renderer.clone();
-        let result = eframe::WebRunner::new()
-            .start(
-                canvas,
-                options,
-                Box::new(move |cc| {
-                    let info = cc
-                        .wgpu_render_state
-                        .as_ref()
-                        .map(|rs| rs.adapter.get_info());
-                    let name = match info.as_ref().map(|i| i.backend) {
-                        Some(wgpu::Backend::BrowserWebGpu) => "webgpu",
-                        Some(wgpu::Backend::Gl) => "webgl",
-                        Some(_) => "other",
-                        None => "none",
-                    }
-                    .to_string();
-                    let software = info.is_some_and(|i| i.device_type == wgpu::DeviceType::Cpu);
-                    *r2.borrow_mut() = renderer_label(&name, software);
-                    Ok(Box::new(ThreeFlowApp::new(cc, name, software)))
-                }),
-            )
-            .await;
-        if let Some(el) = doc.get_element_by_id("loading") {
-            match result {
-                Ok(()) => el.remove(),
-                Err(e) => el.set_text_content(Some(&format!(
-                    "3DFlow could not start: {} — this browser may lack WebGPU and WebGL2.",
-                    e.as_string().unwrap_or_else(|| format!("{e:?}"))
-                ))),
-            }
-        }
-        web_sys::console::log_1(&JsValue::from_str(&format!(
-            "3DFlow started with renderer {}",
-            renderer.borrow()
-        )));
-    });
 }
