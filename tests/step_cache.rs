@@ -4,7 +4,8 @@
 //! rows" leaves levels out, what the cache hands the 3D view equals the step drawn from
 //! scratch, and it hands nothing when nothing changed. A second cache, whose marks come
 //! from the worker's side (`worker::marks`, through the bytes they travel as) whenever it
-//! asks for them, hands the same.
+//! asks for them, hands the same; so does the worker's drawer (`worker::steps`), through
+//! the JSON and bytes its steps travel as, for a page that does not hold the session.
 #![cfg(not(target_arch = "wasm32"))]
 
 mod common;
@@ -17,8 +18,10 @@ use threedflow::app::state::{Command, ViewState};
 use threedflow::app::step_cache::{draw_step, drawn_faces, StepCache};
 use threedflow::flow::view::{shown_span, span_delta, ReplayIndex};
 use threedflow::flow::PolyMesh;
+use threedflow::io::summary_json;
 use threedflow::synth::{Generator, Rng, SynthConfig};
 use threedflow::worker::marks;
+use threedflow::worker::steps::{self, DrawAsk, Drawer, DrawnInfo};
 
 #[test]
 fn the_cache_draws_what_a_rebuild_draws() {
@@ -30,6 +33,9 @@ fn the_cache_draws_what_a_rebuild_draws() {
         let session = session_of(&snaps);
         let levels = summarize(&session).levels;
         let index = ReplayIndex::new(&session, &levels);
+        let json = summary_json::to_json(&session, &summarize(&session));
+        let mut drawer = Drawer::new(seed, json);
+        let mut drawn_by_worker = 0;
         let mut view = ViewState::new(&levels, seed % 2 == 0);
         let mut display = Display::default();
         let mut cache = StepCache::new();
@@ -85,7 +91,8 @@ fn the_cache_draws_what_a_rebuild_draws() {
                     }
                 },
                 6 => display.rescale = Rescale::ALL[rng.below(3)],
-                7 => display.wireframe = !display.wireframe,
+                7 if rng.below(2) == 0 => display.wireframe = !display.wireframe,
+                7 => display.interpolate = !display.interpolate,
                 _ => match rng.below(3) {
                     0 => display.highlight = Highlight::ALL[rng.below(6)],
                     1 => {
@@ -107,8 +114,28 @@ fn the_cache_draws_what_a_rebuild_draws() {
                 &display,
                 filter.selection(),
             );
-            // The selected step's marks, and now and then the next step's (made ahead).
+            // The worker draws it alike, where the page holds no filter (it needs the
+            // session).
             let node = view.selected(&levels);
+            if filter.selection().is_none() {
+                let ask = DrawAsk {
+                    summary: seed,
+                    node,
+                    level: view.rows.get(view.row).copied().unwrap_or(1),
+                    display,
+                };
+                let (info, buffers) = drawer.draw(&session, &ask).expect("the worker draws");
+                let info: DrawnInfo =
+                    serde_json::from_str(&serde_json::to_string(&info).expect("writes"))
+                        .expect("reads");
+                let got = steps::from_buffers(&info, &buffers).expect("the step reads back");
+                assert_eq!(
+                    got, want,
+                    "seed {seed}, action {step}: the worker drew another step"
+                );
+                drawn_by_worker += 1;
+            }
+            // The selected step's marks, and now and then the next step's (made ahead).
             let (row, at) = (view.row, view.step);
             let next = view.row_nodes(&levels, row).get(at + 1).copied();
             let ahead = next.filter(|_| rng.below(3) == 0);
@@ -173,7 +200,68 @@ fn the_cache_draws_what_a_rebuild_draws() {
             asked > 0,
             "seed {seed}: the worker was asked for no step's marks"
         );
+        assert!(
+            drawn_by_worker > 50,
+            "seed {seed}: the worker drew {drawn_by_worker} steps"
+        );
         cache.redraw();
         assert!(update(&mut cache, &mut view, &display, &filter).is_some());
     }
+}
+
+#[test]
+fn the_worker_refuses_a_step_it_cannot_draw_and_damaged_steps_are_refused() {
+    let snaps: Vec<PolyMesh> = Generator::new(SynthConfig::mixed(3, 5, 40))
+        .map(|(_, m, _)| m)
+        .collect();
+    let session = session_of(&snaps);
+    let sum = summarize(&session);
+    let levels = sum.levels.clone();
+    let mut drawer = Drawer::new(2, summary_json::to_json(&session, &sum));
+    let ask = |summary, node, level| DrawAsk {
+        summary,
+        node,
+        level,
+        display: Display::default(),
+    };
+    let top = levels.num_levels();
+    let e = drawer
+        .draw(&session, &ask(1, 0, top))
+        .expect_err("another summary");
+    assert!(e.contains("summary 1") && e.contains("summary 2"), "{e}");
+    let nodes = levels.num_nodes() as u32;
+    let e = drawer
+        .draw(&session, &ask(2, nodes, top))
+        .expect_err("no such node");
+    assert!(e.contains(&format!("step {nodes}")), "{e}");
+    let e = drawer
+        .draw(&session, &ask(2, 0, top + 1))
+        .expect_err("no such level");
+    assert!(e.contains(&format!("{top} levels")), "{e}");
+    let root = levels.level(1)[0];
+    let (info, buffers) = drawer.draw(&session, &ask(2, root, 1)).expect("draws");
+    assert!(info.faces > 0);
+    assert!(steps::from_buffers(&info, &buffers).is_ok());
+    // A buffer cut short, a count that does not fit, a buffer missing.
+    let mut cut = buffers.clone();
+    cut[0].pop();
+    let e = steps::from_buffers(&info, &cut).expect_err("cut");
+    assert!(e.contains("triangles") && e.contains("not whole"), "{e}");
+    let mut short = buffers.clone();
+    short[0]
+        .truncate(short[0].len() - std::mem::size_of::<threedflow::render::step_mesh::Vertex>());
+    let e = steps::from_buffers(&info, &short).expect_err("a corner missing");
+    assert!(e.contains("cut short"), "{e}");
+    let more = DrawnInfo {
+        faces: 4 * info.faces,
+        ..info.clone()
+    };
+    let e = steps::from_buffers(&more, &buffers).expect_err("count");
+    assert!(e.contains("corners for"), "{e}");
+    let e = steps::from_buffers(&info, &buffers[..4]).expect_err("missing");
+    assert!(e.contains("4 buffers"), "{e}");
+    let mut warp = buffers.clone();
+    warp[2] = vec![0; 12];
+    let e = steps::from_buffers(&info, &warp).expect_err("warp");
+    assert!(e.contains("warp starts"), "{e}");
 }

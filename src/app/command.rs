@@ -6,7 +6,9 @@ use super::state::Command;
 pub use crate::render::step_mesh::{Highlight, Show};
 
 /// What a step's colours are relative to.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub enum Rescale {
     /// The step's own largest change.
     #[default]
@@ -45,8 +47,9 @@ impl Rescale {
     }
 }
 
-/// The display options: what the 3D view shows and how.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The display options: what the 3D view shows and how (they travel to the worker,
+/// which draws a step where the page does not hold the session).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Display {
     /// How what the selected step changed is coloured.
     pub highlight: Highlight,

@@ -298,6 +298,10 @@ pub struct Status {
     pub decode_seconds: Option<f64>,
     /// Levels whose quality measure the worker made.
     pub quality_from_worker: u64,
+    /// The page holds the session on screen (else the worker draws its steps).
+    pub session_on_page: bool,
+    /// Steps the worker drew, for a session the page does not hold.
+    pub steps_from_worker: u64,
 }
 
 impl Status {
@@ -398,6 +402,8 @@ mod tests {
             decode_slices: Some(3),
             decode_seconds: Some(0.05),
             quality_from_worker: 1,
+            session_on_page: true,
+            steps_from_worker: 0,
         }
     }
 
@@ -478,6 +484,8 @@ mod tests {
             "decodeSlices",
             "decodeSeconds",
             "qualityFromWorker",
+            "sessionOnPage",
+            "stepsFromWorker",
         ];
         let mut got = keys.clone();
         got.sort_unstable();

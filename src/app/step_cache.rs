@@ -62,7 +62,7 @@ impl DrawnStep {
 
 /// What a drawn step depends on besides the summary.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Key {
+pub struct Key {
     node: u32,
     /// The level, when the colours are relative to the level's largest change (the same
     /// node can be a step of several levels).
@@ -88,7 +88,8 @@ pub struct Selection<'a> {
 }
 
 impl Key {
-    fn of(node: u32, level: usize, d: &Display, sel: Option<Selection>) -> Key {
+    /// The key of step `node` on the row of level `level`.
+    pub fn of(node: u32, level: usize, d: &Display, sel: Option<Selection>) -> Key {
         Key {
             selection: sel.map(|s| s.version),
             node,
@@ -221,6 +222,24 @@ impl StepCache {
         if self.last == Some(key) {
             return None;
         }
+        self.last = Some(key);
+        Some(self.draw(session, levels, index, node, level, display, sel))
+    }
+
+    /// Step `node` as drawn on the row of level `level` (the number of its steps), from
+    /// the kept changes, whether or not it was the one last returned (the worker draws
+    /// what the page asks for).
+    #[allow(clippy::too_many_arguments)]
+    pub fn draw(
+        &mut self,
+        session: &Session,
+        levels: &Levels,
+        index: &ReplayIndex,
+        node: u32,
+        level: usize,
+        display: &Display,
+        sel: Option<Selection>,
+    ) -> DrawnStep {
         let changes = &mut self.changes;
         let mut largest = |nodes: &[u32]| {
             nodes
@@ -236,15 +255,12 @@ impl StepCache {
         let level_max = match display.rescale {
             _ if !display.highlight.is_on() => None,
             Rescale::Step => None,
-            Rescale::Level => {
-                let nodes = view.row_nodes(levels, view.row);
-                Some(
-                    *self
-                        .level_max
-                        .entry(level)
-                        .or_insert_with(|| largest(nodes)),
-                )
-            }
+            Rescale::Level => Some(
+                *self
+                    .level_max
+                    .entry(level)
+                    .or_insert_with(|| largest(&levels.level(level))),
+            ),
             Rescale::Session => Some(
                 *self
                     .session_max
@@ -255,10 +271,9 @@ impl StepCache {
             .changes
             .entry(node)
             .or_insert_with(|| change_of(session, levels, index, node));
-        self.last = Some(key);
-        Some(assemble(
+        assemble(
             session, levels, index, node, change, level_max, display, sel,
-        ))
+        )
     }
 
     /// The change of step `node` when its marks are to be made elsewhere (the page's

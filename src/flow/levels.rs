@@ -86,6 +86,11 @@ impl Levels {
         &self.order
     }
 
+    /// Number of tree nodes (leaves and merges).
+    pub fn num_nodes(&self) -> usize {
+        self.nodes.len()
+    }
+
     /// A tree node.
     pub fn node(&self, id: u32) -> TreeNode {
         self.nodes[id as usize]

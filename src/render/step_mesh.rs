@@ -24,7 +24,9 @@ pub struct Vertex {
 }
 
 /// How a step's change is coloured (paper Fig. 5).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub enum Highlight {
     /// No colouring.
     Off,
@@ -104,7 +106,9 @@ impl Highlight {
 
 /// Which mesh of a step the view shows: the paper's previous-mesh, delta-only and
 /// current-mesh views.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub enum Show {
     /// The mesh before the step, what it deletes in red.
     Before,

@@ -17,5 +17,6 @@ pub mod protocol;
 pub mod quality;
 #[cfg(all(feature = "web", target_arch = "wasm32"))]
 pub mod run;
+pub mod steps;
 #[cfg(all(feature = "web", target_arch = "wasm32"))]
 pub mod wire;

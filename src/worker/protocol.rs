@@ -43,9 +43,15 @@ pub enum ToWorker {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         cost: Option<String>,
     },
-    /// A fresh worker (after a cancel) takes over the page's session (the one buffer,
-    /// `session_bin`).
-    Adopt,
+    /// A fresh worker (after a cancel) takes over the page's session (`session_bin`, in
+    /// `pieces` buffers) and the summary on screen.
+    Adopt {
+        /// The buffers the session comes in.
+        pieces: usize,
+        /// summary.json's text, and its number (the worker numbers the summaries after it).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        summary: Option<(String, u64)>,
+    },
     /// Write a `.3dflow` bundle of the session the worker holds and this summary.
     Bundle {
         /// The session's name, recorded in the bundle.
@@ -100,6 +106,12 @@ pub enum ToWorker {
         steps: Vec<Vec<u32>>,
         /// The session the page holds (`marks::shape`).
         shape: [u64; 3],
+    },
+    /// Draw a step of the summary the worker posted (`worker::steps`), for a page that
+    /// does not hold the session.
+    Draw {
+        /// Which, and how.
+        ask: super::steps::DrawAsk,
     },
 }
 
@@ -158,6 +170,8 @@ pub struct SessionInfo {
     pub bundle_view: Option<String>,
     /// The buffers the session comes in (`session_bin`, a piece each, in order).
     pub pieces: usize,
+    /// What the page shows of it besides its steps.
+    pub facts: super::steps::SessionFacts,
 }
 
 /// Worker → page.
@@ -187,6 +201,8 @@ pub enum ToPage {
     Summary {
         /// summary.json's text.
         json: String,
+        /// The worker's count of the summaries it posted (a step is asked for by it).
+        number: u64,
         /// Seconds spent summarizing.
         seconds: f64,
         /// The worker's wasm memory, bytes.
@@ -247,6 +263,12 @@ pub enum ToPage {
         /// Seconds the worker spent on it.
         seconds: f64,
     },
+    /// The step asked for by `ToWorker::Draw` (`worker::steps::BUFFERS` buffers, empty
+    /// where it could not be drawn).
+    Drawn {
+        /// Its figures, or why there are none.
+        info: super::steps::DrawnInfo,
+    },
     /// Something went wrong; the message says what and what to do.
     Error {
         /// For the visitor.
@@ -263,11 +285,13 @@ pub trait Buffers {
 impl Buffers for ToWorker {
     fn buffers(&self) -> usize {
         match self {
-            ToWorker::Open { .. } | ToWorker::Adopt | ToWorker::GifFrame { .. } => 1,
+            ToWorker::Open { .. } | ToWorker::GifFrame { .. } => 1,
+            ToWorker::Adopt { pieces, .. } => *pieces,
             ToWorker::Files { names, .. } => names.len(),
             ToWorker::Marks { .. } => 2,
             ToWorker::Summarize { .. }
             | ToWorker::Quality { .. }
+            | ToWorker::Draw { .. }
             | ToWorker::Bundle { .. }
             | ToWorker::GifStart { .. }
             | ToWorker::GifEnd { .. }
@@ -281,6 +305,7 @@ impl Buffers for ToPage {
         match self {
             ToPage::Session { info } => info.pieces,
             ToPage::Bundle { .. } | ToPage::Gif { .. } | ToPage::Marks { .. } => 1,
+            ToPage::Drawn { .. } => super::steps::BUFFERS,
             _ => 0,
         }
     }
@@ -343,249 +368,5 @@ where
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn every_to_worker() -> Vec<ToWorker> {
-        vec![
-            ToWorker::Open {
-                name: "a.zip".into(),
-                weights: [2.0, 1.0, 4.0, 14.0],
-                cost: None,
-            },
-            ToWorker::Files {
-                name: "2 files".into(),
-                names: vec!["1.obj".into(), "2.obj".into()],
-                weights: [1.0, 0.0, 0.0, 0.0],
-                cost: Some("localized".into()),
-            },
-            ToWorker::Summarize {
-                weights: [2.0, 1.0, 4.0, 14.0],
-                cost: Some("paper".into()),
-            },
-            ToWorker::Adopt,
-            ToWorker::Bundle {
-                name: "demo.zip".into(),
-                summary: "{}".into(),
-                view: "level=3&step=1".into(),
-            },
-            ToWorker::GifStart {
-                width: 480,
-                height: 264,
-            },
-            ToWorker::GifFrame {
-                width: 934,
-                height: 513,
-                delay_cs: 60,
-            },
-            ToWorker::GifEnd {
-                name: "demo-level4.gif".into(),
-            },
-            ToWorker::GifCancel,
-            ToWorker::Marks {
-                token: 7,
-                node: 12,
-                shape: [25, 9000, 4100],
-            },
-            ToWorker::Quality {
-                token: 7,
-                k: 2,
-                steps: vec![vec![1, 2], vec![3]],
-                shape: [4, 9000, 4100],
-            },
-        ]
-    }
-
-    fn every_to_page() -> Vec<ToPage> {
-        vec![
-            ToPage::Ready,
-            ToPage::Progress {
-                phase: WorkPhase::Graph,
-                done: 3,
-                total: 9,
-                memory: 1 << 30,
-            },
-            ToPage::Session {
-                info: SessionInfo {
-                    snapshots: 25,
-                    skipped: vec!["notes.txt".into()],
-                    seconds: 0.25,
-                    readers: 2,
-                    warm_readers: 2,
-                    bundle_view: None,
-                    pieces: 1,
-                },
-            },
-            ToPage::Session {
-                info: SessionInfo {
-                    snapshots: 25,
-                    skipped: vec![],
-                    seconds: 0.0,
-                    readers: 0,
-                    warm_readers: 0,
-                    bundle_view: Some("level=5".into()),
-                    pieces: 19,
-                },
-            },
-            ToPage::Bundle {
-                name: "demo.3dflow".into(),
-            },
-            ToPage::Spares { helpers: 2 },
-            ToPage::GifProgress { frames: 3 },
-            ToPage::Gif {
-                name: "demo-level4.gif".into(),
-                frames: 4,
-                width: 480,
-                height: 264,
-            },
-            ToPage::Summary {
-                json: "{\"merges\":[]}".into(),
-                seconds: 0.5,
-                memory: 0,
-            },
-            ToPage::Marks {
-                token: 7,
-                node: 12,
-                error: None,
-                seconds: 0.25,
-            },
-            ToPage::Marks {
-                token: 7,
-                node: 12,
-                error: Some("the worker holds another session".into()),
-                seconds: 0.0,
-            },
-            ToPage::Quality {
-                token: 7,
-                k: 2,
-                quality: Some(super::super::quality::QualityMsg {
-                    k: 2,
-                    summary: super::super::quality::MeasureMsg {
-                        dispersion: 0.1,
-                        spread: 0.25,
-                        area: 1.0 / 3.0,
-                        steps: 2,
-                    },
-                    uniform: super::super::quality::MeasureMsg {
-                        dispersion: 0.2,
-                        spread: 0.5,
-                        area: 0.0,
-                        steps: 2,
-                    },
-                }),
-                error: None,
-                seconds: 0.1,
-            },
-            ToPage::Quality {
-                token: 7,
-                k: 2,
-                quality: None,
-                error: Some("the worker holds another session".into()),
-                seconds: 0.0,
-            },
-            ToPage::Error {
-                message: "a.zip › 1.obj, line 7: bad index".into(),
-            },
-        ]
-    }
-
-    #[test]
-    fn every_message_reads_back_as_sent() {
-        for m in every_to_worker() {
-            let back: ToWorker = decode(&encode(&m), m.buffers(), "the page").expect("reads");
-            assert_eq!(back, m);
-        }
-        for m in every_to_page() {
-            let back: ToPage = decode(&encode(&m), m.buffers(), "the worker").expect("reads");
-            assert_eq!(back, m);
-        }
-        assert_eq!(
-            encode(&ToPage::Progress {
-                phase: WorkPhase::Reading,
-                done: 1,
-                total: 2,
-                memory: 65536,
-            }),
-            r#"{"kind":"progress","phase":"reading","done":1,"total":2,"memory":65536}"#
-        );
-    }
-
-    #[test]
-    fn a_malformed_message_is_an_error_never_a_default() {
-        for (json, want) in [
-            (r#"{"kind":"progress","phase":"reading","done":1}"#, "total"),
-            (
-                r#"{"kind":"progress","phase":"dreaming","done":1,"total":2}"#,
-                "dreaming",
-            ),
-            (
-                r#"{"kind":"progress","phase":"graph","done":"1","total":2}"#,
-                "invalid type",
-            ),
-            (r#"{"kind":"summary","json":"{}"}"#, "seconds"),
-            (r#"{"kind":"hello"}"#, "hello"),
-            (
-                r#"{"kind":"summary","json":"{}","seconds":1,"extra":1}"#,
-                "extra",
-            ),
-            ("not json", "malformed"),
-        ] {
-            let e = decode::<ToPage>(json, 0, "the worker").expect_err(json);
-            assert!(e.contains(want) && e.contains("the worker"), "{json}: {e}");
-        }
-        let e = decode::<ToPage>(
-            r#"{"kind":"session","info":{"snapshots":1,"skipped":[],"seconds":0}}"#,
-            0,
-            "the worker",
-        )
-        .expect_err("no count of pieces");
-        assert!(e.contains("pieces"), "{e}");
-        let e = decode::<ToPage>(
-            r#"{"kind":"session","info":{"snapshots":1,"skipped":[],"seconds":0,"pieces":2}}"#,
-            1,
-            "the worker",
-        )
-        .expect_err("a piece missing");
-        assert!(e.contains("1 buffers instead of 2"), "{e}");
-        let e = decode::<ToWorker>(
-            r#"{"kind":"files","name":"x","names":["a.obj"],"weights":[1,1,1,1]}"#,
-            2,
-            "the page",
-        )
-        .expect_err("two buffers for one name");
-        assert!(e.contains("2 buffers instead of 1"), "{e}");
-    }
-
-    #[test]
-    fn weights_are_checked_where_they_arrive() {
-        let ok = ToWorker::Summarize {
-            weights: [2.0, 1.0, 4.0, 14.0],
-            cost: None,
-        };
-        assert_eq!(ok.weights(), Some(Ok(Weights([2.0, 1.0, 4.0, 14.0]))));
-        assert_eq!(
-            ok.cost(),
-            Ok(crate::flow::CostKind::Paper),
-            "paper when none is named"
-        );
-        let bad = ToWorker::Summarize {
-            weights: [-1.0, 1.0, 4.0, 14.0],
-            cost: Some("cheap".into()),
-        };
-        assert!(matches!(bad.weights(), Some(Err(e)) if e.contains("refused")));
-        assert!(matches!(bad.cost(), Err(e) if e.contains("'cheap'")));
-        let loc = ToWorker::Summarize {
-            weights: [2.0, 1.0, 4.0, 14.0],
-            cost: Some("localized".into()),
-        };
-        assert_eq!(loc.cost(), Ok(crate::flow::CostKind::Localized));
-        assert_eq!(ToWorker::Adopt.weights(), None);
-    }
-
-    #[test]
-    fn phases_map_both_ways() {
-        for p in [Phase::Reading, Phase::Graph, Phase::Summarizing] {
-            assert_eq!(Phase::from(WorkPhase::from(p)), p);
-        }
-    }
-}
+#[path = "protocol_tests.rs"]
+mod tests;

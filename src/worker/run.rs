@@ -9,6 +9,7 @@ use super::helpers::{self, Steps as _};
 use super::marks;
 use super::protocol::{SessionInfo, ToPage, ToWorker};
 use super::quality;
+use super::steps::{Drawer, DrawnInfo, SessionFacts, BUFFERS};
 use super::wire::{self, memory_bytes};
 use crate::flow::{Control, CostKind, Session, Summary, Weights};
 use crate::io::gif::GifWriter;
@@ -26,6 +27,57 @@ thread_local! {
     static SESSION: RefCell<Option<(String, Session)>> = const { RefCell::new(None) };
     /// The GIF being written ("Export GIF"), frame by frame as the page captures them.
     static GIF: RefCell<Option<GifWriter>> = const { RefCell::new(None) };
+    /// The summary posted last, numbered, whose steps the page may ask for.
+    static DRAWER: RefCell<Option<Drawer>> = const { RefCell::new(None) };
+    /// The number of the last summary posted.
+    static SUMMARIES: Cell<u64> = const { Cell::new(0) };
+}
+
+/// Posts a summary, numbered, and keeps it for the steps the page asks for.
+fn post_summary(json: String, seconds: f64) {
+    let number = SUMMARIES.with(|n| {
+        n.set(n.get() + 1);
+        n.get()
+    });
+    let msg = ToPage::Summary {
+        json,
+        number,
+        seconds,
+        memory: memory_bytes(),
+    };
+    post(&msg, &[]);
+    if let ToPage::Summary { json, .. } = msg {
+        DRAWER.with(|d| *d.borrow_mut() = Some(Drawer::new(number, json)));
+    }
+}
+
+/// Draws the step asked for (`worker::steps`) and posts it, or why it could not.
+fn draw_and_post(ask: &super::steps::DrawAsk) {
+    let t0 = js_sys::Date::now();
+    let drawn = SESSION.with(|s| {
+        DRAWER.with(|d| match (&*s.borrow(), d.borrow_mut().as_mut()) {
+            (Some((_, session)), Some(drawer)) => drawer.draw(session, ask),
+            _ => Err("the worker holds no summary".into()),
+        })
+    });
+    let seconds = (js_sys::Date::now() - t0) / 1000.0;
+    match drawn {
+        Ok((mut info, buffers)) => {
+            info.seconds = seconds;
+            let refs: Vec<&[u8]> = buffers.iter().map(|b| &b[..]).collect();
+            post(&ToPage::Drawn { info }, &refs);
+        }
+        Err(e) => {
+            let info = DrawnInfo {
+                summary: ask.summary,
+                node: ask.node,
+                error: Some(e),
+                seconds,
+                ..Default::default()
+            };
+            post(&ToPage::Drawn { info }, &[&[][..]; BUFFERS]);
+        }
+    }
 }
 
 fn scope() -> DedicatedWorkerGlobalScope {
@@ -52,6 +104,7 @@ const PIECE: usize = 16 << 20;
 /// Posts a read session to the page, encoded a piece at a time, each copied out of this
 /// worker's memory as soon as it is written.
 fn post_session(mut info: SessionInfo, session: &Session) {
+    info.facts = SessionFacts::of(session);
     let mut pieces = Vec::new();
     session_bin::encode_in_pieces(session, PIECE, |p| {
         pieces.push(js_sys::Uint8Array::from(&p[..]).buffer())
@@ -118,16 +171,7 @@ fn summarize_and_post(session: &Session, weights: Weights, cost: CostKind, file:
     match result {
         Ok(sum) => {
             let json = summary_json::to_json(session, &sum);
-            let seconds = (js_sys::Date::now() - t0) / 1000.0;
-            let memory = memory_bytes();
-            post(
-                &ToPage::Summary {
-                    json,
-                    seconds,
-                    memory,
-                },
-                &[],
-            );
+            post_summary(json, (js_sys::Date::now() - t0) / 1000.0);
         }
         Err(e) => post_error(job_error(file, e, &budget)),
     }
@@ -228,6 +272,7 @@ fn after_read(
         warm_readers,
         bundle_view: None,
         pieces: 0,
+        facts: SessionFacts::default(),
     };
     post_session(info, &session);
     summarize_and_post(&session, weights, cost, file);
@@ -274,16 +319,10 @@ fn open_bundle(name: &str, bytes: &[u8]) {
         warm_readers: 0,
         bundle_view: Some(b.header.view.clone()),
         pieces: 0,
+        facts: SessionFacts::default(),
     };
     post_session(info, &b.session);
-    post(
-        &ToPage::Summary {
-            json: b.summary_json,
-            seconds: 0.0,
-            memory: memory_bytes(),
-        },
-        &[],
-    );
+    post_summary(b.summary_json, 0.0);
     SESSION.with(|s| *s.borrow_mut() = Some((name.to_string(), b.session)));
     start_spares_soon();
 }
@@ -359,14 +398,19 @@ fn handle(data: JsValue) {
             let files = names.into_iter().zip(contents).collect();
             read_and_summarize(Source::files(&name, files), None, weights, cost);
         }
-        // A fresh worker (after a cancel) takes over the page's session.
-        ToWorker::Adopt => match session_bin::decode(&buffers.pop().unwrap_or_default()) {
+        // A fresh worker (after a cancel) takes over the page's session and summary.
+        ToWorker::Adopt { summary, .. } => match session_bin::decode(&buffers.concat()) {
             Ok(session) => {
                 SESSION.with(|s| *s.borrow_mut() = Some(("the session".into(), session)));
+                if let Some((json, number)) = summary {
+                    SUMMARIES.with(|n| n.set(number));
+                    DRAWER.with(|d| *d.borrow_mut() = Some(Drawer::new(number, json)));
+                }
                 start_spares_soon();
             }
             Err(e) => post_error(e.to_string()),
         },
+        ToWorker::Draw { ask } => draw_and_post(&ask),
         ToWorker::Bundle {
             name,
             summary,

@@ -575,6 +575,80 @@ if (fixtures.has("/fixtures/big.zip")) {
   });
 }
 
+await test("a session the page does not hold: the worker draws its steps alike the page's, and a tool brings the session", async () => {
+  // The demo in two pages: its steps drawn by the worker (?steps=worker: the page keeps
+  // the session's encoding and does not decode it, as for a big session) and by the page.
+  const steps = [[4, 1, {}], [8, 2, { wireframe: true }], [8, 2, { show: "change" }],
+    [12, 7, { show: "before", wireframe: false }], [25, 3, { show: "after", highlight: "multi", rescale: "level" }], [1, 0, { rescale: "step" }]];
+  const shots = {};
+  for (const mode of ["worker", "page"]) {
+    // One camera for both (the page frames its own first step in the first frame, for
+    // the view's size before the layout settles; the worker's comes a few frames later).
+    const { browser, page, logs } = await open(WEBGL, `?renderer=webgl&steps=${mode}#cam=0.6,0.45,1.7,0.46,0.42,0.51`);
+    try {
+      let s = await waitFirstJob(page);
+      s = await waitFor(page, (t) => t.drawnVersion > 0 && t.drawnVersion === t.meshVersion && t.camera.distance === 1.7,
+        "the first step drawn, from the link's camera", 60000);
+      assert(s.sessionOnPage === (mode === "page"), `${mode}: the session on the page: ${s.sessionOnPage}`);
+      assert(mode === "page" || s.decodeSlices === null, `${mode}: nothing decoded: ${s.decodeSlices}`);
+      shots[mode] = [];
+      for (const [lv, st, set] of steps) {
+        s = await afterDraw(page, () => page.evaluate(([l, k, o]) => {
+          window.threedflow.set(o);
+          window.threedflow.select(l, k);
+        }, [lv, st, set]));
+        assert(s.level === lv && s.step === st, `${mode}: level ${lv} step ${st + 1} drawn: ${JSON.stringify(s)}`);
+        const view = rectOf((await layoutOf(page)).view);
+        shots[mode].push(PNG.sync.read(await page.screenshot({ clip: view, path: path.join(out, `steps-${mode}-${lv}-${st}.png`) })));
+      }
+      if (mode === "worker") {
+        assert(s.stepsFromWorker >= steps.length && !s.sessionOnPage, `the worker drew the steps: ${s.stepsFromWorker}`);
+        // A summary again, cancelled: the fresh worker takes the page's copy of the session
+        // and the summary on screen, and draws the next step.
+        const job = s.job;
+        await page.evaluate(() => {
+          const on = (e) => {
+            if (e.detail.state === "summarizing") {
+              window.removeEventListener("threedflow-status", on);
+              window.threedflow.cancel();
+            }
+          };
+          window.addEventListener("threedflow-status", on);
+          window.threedflow.set({ cost: "localized" });
+        });
+        s = await waitFor(page, (t) => t.job > job && t.phase === "cancelled", "the summary again, cancelled", 30000);
+        const drawnBefore = s.stepsFromWorker;
+        s = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 5)));
+        assert(s.stepsFromWorker > drawnBefore && s.level === 8 && s.step === 5 && s.state === "ready",
+          `after a cancel the new worker draws: ${JSON.stringify(s)}`);
+        // The spatial filter needs the session: a pick brings it, then selects.
+        const [cx, cy] = center((await layoutOf(page)).view).map(Math.round);
+        s = await afterDraw(page, () => page.evaluate(([x, y]) => window.threedflow.pick(x, y), [cx, cy + 40]));
+        s = await waitFor(page, (t) => t.sessionOnPage && t.filter.regions === 1, "the pick, once the session is here", 30000);
+        assert(s.filter.faces > 0 && s.decodeSlices === null, `a region picked: ${JSON.stringify(s.filter)}`);
+        const more = s.stepsFromWorker;
+        s = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 4)));
+        assert(s.stepsFromWorker === more, `the page draws from now on: ${s.stepsFromWorker} from the worker`);
+      } else {
+        assert(s.stepsFromWorker === 0, `?steps=page: the page drew them all (${s.stepsFromWorker})`);
+      }
+      const warned = logs.filter((l) => l.includes("could not draw a step") || l.includes("panicked"));
+      assert(warned.length === 0, `no fallback or panic: ${warned.join(" | ")}`);
+      console.log(`     ${mode}: ${s.stepsFromWorker} steps drawn by the worker`);
+    } finally { await browser.close(); }
+  }
+  steps.forEach(([lv, st], i) => {
+    const [a, b] = [shots.worker[i], shots.page[i]];
+    assert(a.width === b.width && a.height === b.height, `level ${lv} step ${st + 1}: views of one size`);
+    let differ = 0;
+    for (let k = 0; k < a.data.length; k += 4) {
+      if (a.data[k] !== b.data[k] || a.data[k + 1] !== b.data[k + 1] || a.data[k + 2] !== b.data[k + 2]) differ++;
+    }
+    assert(differ === 0, `level ${lv} step ${st + 1}: ${differ} pixels differ between the worker's step and the page's`);
+  });
+  console.log(`     ${steps.length} steps drawn alike, pixel for pixel, by the worker and by the page`);
+});
+
 if (fixtures.has("/fixtures/blender.zip")) {
   await test("a session recorded in Blender opens in the page", async () => {
     const { browser, page } = await open(WEBGL, "?renderer=webgl&url=fixtures/blender.zip");

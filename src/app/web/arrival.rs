@@ -16,9 +16,6 @@ const WORK: usize = 1 << 14;
 /// Bytes copied into the page's memory between two looks at the clock.
 const COPY: usize = 4 << 20;
 
-/// Deltas whose added area is summed between two looks at the clock.
-const DELTAS: usize = 64;
-
 /// The two halves of a new session's arrival, the session decoded and its summary,
 /// shared by the decoding and the worker's message handler. Each comes to a frame, and
 /// only the second asks for one now: a frame with one half alone shows nothing new, and
@@ -59,7 +56,8 @@ impl Halves {
 
 impl ThreeFlowApp {
     /// The worker's read session arrived: it is decoded between frames, and becomes the
-    /// incoming session once whole.
+    /// incoming session once whole; a big one stays in the worker, which draws its steps
+    /// (`worker_steps`), and is incoming at once.
     pub(super) fn on_session(
         &mut self,
         info: SessionInfo,
@@ -71,22 +69,38 @@ impl ThreeFlowApp {
         self.spares = self.spares.saturating_sub(info.warm_readers);
         self.decode_token += 1;
         let token = self.decode_token;
-        self.decoding.set(token);
-        self.decode_started = now_ms();
         self.state = State::Summarizing;
         let file = self.opening.0.clone();
+        if let Err(e) = info.facts.check() {
+            return self.set_error(format!("{e}; reload the page"));
+        }
+        if !self.worker_steps.page_holds(&info.facts) {
+            self.decoded = None;
+            self.incoming = Some(Loaded::new(file, info.bundle_view, info.facts, pieces));
+            return;
+        }
+        self.decoding.set(token);
+        self.decode_started = now_ms();
         let (inbox, ctx, wanted) = (self.inbox.clone(), ctx.clone(), self.decoding.clone());
         let halves = self.halves.clone();
         halves.decoding_starts();
         wasm_bindgen_futures::spawn_local(async move {
             let still = || wanted.get() == token;
+            let mut slices = 0;
             // A decoding no longer wanted (a cancel, another file) stops at its next slice.
-            let decoded = decode_between_frames(pieces, file, info.bundle_view, &still).await;
+            let decoded = decode_session(pieces, &still, &mut slices).await;
             if !still() {
                 return; // the one that replaced it owns `halves` now
             }
             let now = halves.decoding_ended() || decoded.is_err();
-            if let Some(loaded) = decoded.transpose() {
+            let loaded = decoded.map(|d| {
+                d.map(|session| {
+                    let mut l = Loaded::new(file, info.bundle_view, info.facts, Vec::new());
+                    l.session = Some(Rc::new(session));
+                    (Box::new(l), slices)
+                })
+            });
+            if let Some(loaded) = loaded.transpose() {
                 inbox.borrow_mut().push_back(Msg::Decoded(token, loaded));
                 // Without its summary the decoded session waits in the inbox for the
                 // frame the summary's message asks for (or the next progress frame).
@@ -130,16 +144,37 @@ impl ThreeFlowApp {
     }
 }
 
-/// The session, decoded a slice of at most [`SLICE_MS`] at a time, and what the page
-/// keeps beside it, and how many slices it took; `None` once `still` says it is not
-/// wanted any more (checked after each slice).
-async fn decode_between_frames(
+impl Loaded {
+    /// A session from the worker: its facts, and its encoding where the page does not
+    /// decode it (the session itself is set once decoded).
+    fn new(
+        file: String,
+        bundle_view: Option<String>,
+        facts: crate::worker::steps::SessionFacts,
+        pieces: Vec<js_sys::Uint8Array>,
+    ) -> Loaded {
+        Loaded {
+            name: facts.name.clone(),
+            file,
+            bundle_view,
+            session: None,
+            pieces,
+            facts,
+            summary: None,
+            filter: SpatialFilter::new(),
+            compare: None,
+        }
+    }
+}
+
+/// The session, decoded a slice of at most [`SLICE_MS`] at a time (counted in
+/// `slices`); `None` once `still` says it is not wanted any more (checked after each
+/// slice).
+pub(super) async fn decode_session(
     pieces: Vec<js_sys::Uint8Array>,
-    file: String,
-    bundle_view: Option<String>,
     still: &impl Fn() -> bool,
-) -> Result<Option<(Box<Loaded>, u64)>, String> {
-    let mut slices = 0;
+    slices: &mut u64,
+) -> Result<Option<Session>, String> {
     // Into the page's memory first (300 MB at the paper's scale), grown a slice at a
     // time: the first write to fresh memory is what costs (a second of page faults at
     // 300 MB; zeroed at once, it was one long task).
@@ -149,7 +184,7 @@ async fn decode_between_frames(
     let n: usize = pieces.iter().map(|p| p.length() as usize).sum();
     let mut bytes = Vec::with_capacity(n);
     let (mut piece, mut at) = (0, 0);
-    let copied = in_slices(still, &mut slices, || {
+    let copied = in_slices(still, slices, || {
         let js = &pieces[piece];
         let to = (js.length() as usize).min(at + COPY);
         let from = bytes.len();
@@ -168,7 +203,7 @@ async fn decode_between_frames(
     drop(pieces);
     let mut d = Decoding::new(bytes).map_err(|e| e.to_string())?;
     let mut session = None;
-    let decoded = in_slices(still, &mut slices, || {
+    let decoded = in_slices(still, slices, || {
         session = d.step(WORK).map_err(|e| e.to_string())?;
         Ok(session.is_some())
     });
@@ -176,37 +211,30 @@ async fn decode_between_frames(
         return Ok(None);
     }
     drop(d);
-    let Some(session) = session else {
-        return Err("the session from the worker did not decode; reload the page".into());
-    };
-    let mut areas = Vec::with_capacity(session.num_deltas());
-    let summed = in_slices(still, &mut slices, || {
-        let (from, n) = (areas.len(), session.num_deltas());
-        let to = n.min(from + DELTAS);
-        areas.extend(crate::app::describe::delta_areas(&session, from..to));
-        Ok(to == n)
-    });
-    if !summed.await? {
-        return Ok(None);
+    match session {
+        Some(s) => Ok(Some(s)),
+        None => Err("the session from the worker did not decode; reload the page".into()),
     }
-    let name = (session.snapshots.first())
-        .map(|s| s.name.clone())
-        .unwrap_or_default();
-    let loaded = Box::new(Loaded {
-        name,
-        file,
-        bundle_view,
-        labels: crate::app::describe::delta_labels(&session),
-        areas,
-        artist_views: (0..session.num_deltas())
-            .filter(|&d| session.annotation(d).is_some_and(|a| a.view.is_some()))
-            .count(),
-        session: Rc::new(session),
-        summary: None,
-        filter: SpatialFilter::new(),
-        compare: None,
+}
+
+/// The replay index of `levels`, built a slice at a time; `None` once `still` says it
+/// is not wanted any more.
+pub(super) async fn index_between_frames(
+    session: &Session,
+    levels: &Levels,
+    still: &impl Fn() -> bool,
+    slices: &mut u64,
+) -> Option<ReplayIndex> {
+    let mut builder = crate::flow::view::IndexBuilder::new(session, levels);
+    let mut index = None;
+    let built = in_slices(still, slices, || {
+        index = builder.step(session, INSTANCES);
+        Ok(index.is_some())
     });
-    Ok(Some((loaded, slices)))
+    match built.await {
+        Ok(true) => index,
+        _ => None,
+    }
 }
 
 /// Runs `step` (true once the work is done) over and over for slices of at most
@@ -239,6 +267,7 @@ async fn in_slices(
 pub(super) struct Prepared {
     pub(super) json: String,
     pub(super) seconds: f64,
+    pub(super) number: u64,
     pub(super) levels: Levels,
     pub(super) weights: crate::flow::Weights,
     pub(super) cost: crate::flow::CostKind,
@@ -248,39 +277,44 @@ pub(super) struct Prepared {
 const INSTANCES: usize = 1 << 16;
 
 impl ThreeFlowApp {
-    /// The summary that arrived, read; its replay index is built a slice at a time, and
-    /// the summary shown once it is whole ([`Msg::Indexed`]).
-    pub(super) fn prepare_summary(&mut self, json: String, seconds: f64, ctx: &egui::Context) {
-        let Some(session) =
-            (self.incoming.as_ref().or(self.loaded.as_ref())).map(|l| l.session.clone())
-        else {
+    /// The summary that arrived, read; where the page holds the session, its replay
+    /// index is built a slice at a time, and the summary shown once it is whole
+    /// ([`Msg::Indexed`]); else it is shown now (the worker draws its steps).
+    pub(super) fn prepare_summary(
+        &mut self,
+        (json, seconds, number): (String, f64, u64),
+        ctx: &egui::Context,
+    ) {
+        let Some(l) = self.incoming.as_ref().or(self.loaded.as_ref()) else {
             return;
         };
-        let (levels, weights, cost) = match super::jobs::parse_summary(&json, session.num_deltas())
-        {
+        let session = l.session.clone();
+        let (levels, weights, cost) = match super::jobs::parse_summary(&json, l.facts.deltas) {
             Ok(l) => l,
             Err(e) => return self.set_error(e),
+        };
+        let prepared = Prepared {
+            json,
+            seconds,
+            number,
+            levels,
+            weights,
+            cost,
+        };
+        let Some(session) = session else {
+            return self.finish_summary(prepared, None, ctx);
         };
         self.decode_token += 1;
         let token = self.decode_token;
         self.indexing.set(token);
-        let mut builder = crate::flow::view::IndexBuilder::new(&session, &levels);
-        self.prepared = Some(Prepared {
-            json,
-            seconds,
-            levels,
-            weights,
-            cost,
-        });
+        let levels = prepared.levels.clone();
+        self.prepared = Some(prepared);
         let (inbox, ctx, wanted) = (self.inbox.clone(), ctx.clone(), self.indexing.clone());
         wasm_bindgen_futures::spawn_local(async move {
-            let (mut index, mut slices) = (None, 0);
             let still = || wanted.get() == token;
-            let built = in_slices(&still, &mut slices, || {
-                index = builder.step(&session, INSTANCES);
-                Ok(index.is_some())
-            });
-            if let (Ok(true), Some(index)) = (built.await, index) {
+            let mut slices = 0;
+            if let Some(index) = index_between_frames(&session, &levels, &still, &mut slices).await
+            {
                 inbox
                     .borrow_mut()
                     .push_back(Msg::Indexed(token, Box::new(index)));
@@ -297,7 +331,7 @@ impl ThreeFlowApp {
         }
         self.indexing.set(0);
         if let Some(p) = self.prepared.take() {
-            self.finish_summary(p, index, ctx);
+            self.finish_summary(p, Some(index), ctx);
         }
     }
 }

@@ -6,6 +6,10 @@ use super::*;
 impl ThreeFlowApp {
     /// Runs `cmd`.
     pub(super) fn run(&mut self, cmd: AppCommand, ctx: &egui::Context) {
+        // A tool that needs the session waits for it where the worker holds it alone.
+        let Some(cmd) = self.when_session_here(cmd) else {
+            return;
+        };
         match cmd {
             AppCommand::Open => pick_files(self.inbox.clone(), ctx.clone()),
             AppCommand::LoadUrl(url) => self.load_url(url, ctx),
@@ -146,13 +150,17 @@ impl ThreeFlowApp {
         let Some(s) = l.summary.as_mut() else {
             return false;
         };
+        // The hover ring and the filter need the session on the page (a pick brings it).
+        let (Some(session), Some(index)) = (&l.session, &s.index) else {
+            return false;
+        };
         let node = s.view.selected(&s.levels);
         let key = (self.job, node, self.display.show);
         if !matches!(&self.drawn_faces, Some((k, _)) if *k == key) {
             let faces = crate::app::step_cache::drawn_faces(
-                &l.session,
+                session,
                 &s.levels,
-                &s.index,
+                index,
                 node,
                 self.display.show,
             );
@@ -174,9 +182,10 @@ impl ThreeFlowApp {
         let (Some(l), Some((_, drawn))) = (self.loaded.as_mut(), &self.drawn_faces) else {
             return;
         };
-        let Some(s) = l.summary.as_mut() else { return };
-        l.filter
-            .pick(&l.session, drawn, o, d, self.filter_radius, add);
+        let (Some(s), Some(session)) = (l.summary.as_mut(), &l.session) else {
+            return;
+        };
+        l.filter.pick(session, drawn, o, d, self.filter_radius, add);
         s.view.set_filter(l.filter.touched());
         self.pick_ms = Some(now_ms() - t0);
     }
@@ -189,8 +198,9 @@ impl ThreeFlowApp {
             return None;
         }
         let (l, (_, drawn)) = (self.loaded.as_mut()?, self.drawn_faces.as_ref()?);
-        let hit = l.filter.hit(&l.session, drawn, o, d)?;
-        let n = crate::flow::view::newell_normal(&l.session, hit.face);
+        let session = l.session.as_ref()?;
+        let hit = l.filter.hit(session, drawn, o, d)?;
+        let n = crate::flow::view::newell_normal(session, hit.face);
         Some((hit.point.as_vec3(), n.as_vec3()))
     }
 }

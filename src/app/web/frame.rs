@@ -56,9 +56,9 @@ impl eframe::App for ThreeFlowApp {
         // A summary that came before its session is decoded waits for it; one that can
         // start starts in the frame its message (or the session's) is handled in.
         if self.summary_can_start() {
-            if let Some((json, seconds)) = self.arrived.take() {
+            if let Some(arrived) = self.arrived.take() {
                 self.halves.summary_taken();
-                self.prepare_summary(json, seconds, &ctx);
+                self.prepare_summary(arrived, &ctx);
             }
         }
         // A clip being made holds the summary on screen still.
@@ -248,7 +248,7 @@ impl ThreeFlowApp {
             session: self
                 .loaded
                 .as_ref()
-                .map(|l| (l.name.as_str(), l.session.num_deltas())),
+                .map(|l| (l.name.as_str(), l.facts.deltas)),
             job: if self.busy() {
                 Some(panels::top_bar::Job {
                     phase: &self.phase,
@@ -294,15 +294,12 @@ impl ThreeFlowApp {
                 .and_then(|l| l.summary.as_ref())
                 .is_none_or(|s| s.view.simplify),
             display: self.display,
-            artist_views: self.loaded.as_ref().map_or(0, |l| l.artist_views),
+            artist_views: self.loaded.as_ref().map_or(0, |l| l.facts.artist_views),
             cost: self.cost,
             renderer: &self.renderer_label,
             filter: panels::settings::FilterSettings {
                 radius: self.filter_radius,
-                extent: self
-                    .loaded
-                    .as_ref()
-                    .map_or(1.0, |l| l.session.normalization().1),
+                extent: self.loaded.as_ref().map_or(1.0, |l| l.facts.extent),
                 regions: self.loaded.as_ref().map_or(0, |l| l.filter.regions().len()),
             },
         };
@@ -319,12 +316,11 @@ impl ThreeFlowApp {
             Some(Loaded { summary: None, .. }) => Timeline::Summarizing,
             Some(Loaded {
                 summary: Some(s),
-                labels,
-                areas,
+                facts,
                 compare,
                 ..
             }) => Timeline::Summary(Rows {
-                areas,
+                areas: &facts.areas,
                 uniform: compare
                     .as_ref()
                     .filter(|c| self.display.compare && !c.edges().is_empty())
@@ -339,7 +335,7 @@ impl ThreeFlowApp {
                 embed: self.embed,
                 from_initial: self.shown.from_initial,
                 quality,
-                labels,
+                labels: &facts.labels,
             }),
         };
         self.timeline = timeline(ui, what, &mut self.timeline_memory, sent);

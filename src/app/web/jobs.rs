@@ -124,10 +124,26 @@ impl ThreeFlowApp {
                 return self.set_error(e);
             }
             self.spares = 0; // they went with the old worker
-                             // The new worker has no session: hand it the one the page shows, so that
-                             // re-summarizing still works after a cancel.
-            if let Some(l) = self.loaded.as_ref().filter(|l| l.summary.is_some()) {
-                link.send(&ToWorker::Adopt, &[&session_bin::encode(&l.session)]);
+            self.worker_steps.forget_asked();
+            // The new worker has no session: hand it the one the page shows and its
+            // summary, so that re-summarizing, and drawing its steps, still work.
+            if let Some(l) = self.loaded.as_ref() {
+                if let Some(s) = &l.summary {
+                    let summary = Some((s.json.clone(), s.number));
+                    match &l.session {
+                        Some(session) => link.send(
+                            &ToWorker::Adopt { pieces: 1, summary },
+                            &[&session_bin::encode(session)],
+                        ),
+                        None => link.send_kept(
+                            &ToWorker::Adopt {
+                                pieces: l.pieces.len(),
+                                summary,
+                            },
+                            &l.pieces,
+                        ),
+                    }
+                }
             }
         }
         // A cancel goes back to the summary on screen, if any; else the page is idle.
@@ -185,16 +201,19 @@ impl ThreeFlowApp {
             Msg::Worker(ToPage::Session { info }, pieces) => self.on_session(info, pieces, ctx),
             Msg::Decoded(token, loaded) => self.on_decoded(token, loaded),
             Msg::Indexed(token, index) => self.on_indexed(token, *index, ctx),
+            Msg::Fetched(token, fetched) => self.on_fetched(token, fetched),
+            Msg::Worker(ToPage::Drawn { info }, buffers) => self.on_drawn(info, &buffers),
             Msg::Worker(
                 ToPage::Summary {
                     json,
+                    number,
                     seconds,
                     memory,
                 },
                 _,
             ) => {
                 self.worker_memory = memory;
-                self.arrived = Some((json, seconds));
+                self.arrived = Some((json, seconds, number));
                 self.state = State::Summarizing;
                 self.phase = "building the levels of detail".into();
                 self.phase_started = now_ms();
@@ -273,12 +292,13 @@ impl ThreeFlowApp {
     pub(super) fn finish_summary(
         &mut self,
         prepared: Prepared,
-        index: ReplayIndex,
+        index: Option<ReplayIndex>,
         ctx: &egui::Context,
     ) {
         let Prepared {
             json,
             seconds,
+            number,
             levels,
             weights,
             cost,
@@ -304,6 +324,7 @@ impl ThreeFlowApp {
         loaded.summary = Some(ViewSummary {
             levels,
             json,
+            number,
             index,
             view,
             steps: StepCache::new(),
@@ -311,6 +332,7 @@ impl ThreeFlowApp {
         });
         if fresh {
             self.loaded = self.incoming.take();
+            self.worker_steps.new_session();
             self.frame_pending = true;
             self.camera = OrbitCamera::default();
             self.session_url = self.opening.1.take();

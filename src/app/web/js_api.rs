@@ -131,10 +131,7 @@ fn names<const N: usize>(all: [&str; N]) -> String {
 
 impl ThreeFlowApp {
     fn filter_status(&self) -> FilterStatus {
-        let extent = self
-            .loaded
-            .as_ref()
-            .map_or(1.0, |l| l.session.normalization().1);
+        let extent = self.loaded.as_ref().map_or(1.0, |l| l.facts.extent);
         let mut f = FilterStatus {
             radius: self.filter_radius * extent,
             pick_ms: self.pick_ms,
@@ -181,7 +178,7 @@ impl ThreeFlowApp {
             quality: self.quality.map(Into::into),
             cost: self.cost.name(),
             artist_view: self.display.artist_view,
-            artist_views: self.loaded.as_ref().map_or(0, |l| l.artist_views),
+            artist_views: self.loaded.as_ref().map_or(0, |l| l.facts.artist_views),
             uniform: self
                 .compare_shown
                 .map(|(c, step)| crate::app::status::UniformStatus {
@@ -223,7 +220,7 @@ impl ThreeFlowApp {
                 page: wire::memory_bytes(),
                 worker: self.worker_memory,
             },
-            snapshots: self.loaded.as_ref().map_or(0, |l| l.session.num_deltas()),
+            snapshots: self.loaded.as_ref().map_or(0, |l| l.facts.deltas),
             levels: summary.map_or(0, |s| s.levels.num_levels()),
             faces: self.shown.faces,
             level: summary.map(|s| s.view.rows[s.view.row]),
@@ -252,6 +249,8 @@ impl ThreeFlowApp {
             decode_slices: self.decoded.map(|d| d.0),
             decode_seconds: self.decoded.map(|d| d.1),
             quality_from_worker: self.worker_quality.from_worker,
+            session_on_page: self.loaded.as_ref().is_some_and(|l| l.session.is_some()),
+            steps_from_worker: self.worker_steps.from_worker,
         }
     }
 

@@ -53,6 +53,7 @@ mod webcodecs;
 mod worker_link;
 mod worker_marks;
 mod worker_quality;
+mod worker_steps;
 
 use start::renderer_label;
 pub use start::start;
@@ -102,6 +103,9 @@ enum Msg {
     Decoded(u64, Result<(Box<Loaded>, u64), String>),
     /// The replay index of the summary that arrived (for number `token`).
     Indexed(u64, Box<ReplayIndex>),
+    /// The session the worker holds, brought to the page for a tool that needs it (for
+    /// fetch number `token`), with the replay index of summary number `.1`, or why not.
+    Fetched(u64, Result<(Rc<Session>, u64, Box<ReplayIndex>), String>),
 }
 
 type Inbox = Rc<RefCell<VecDeque<Msg>>>;
@@ -113,16 +117,19 @@ struct Loaded {
     file: String,
     /// Opened from a `.3dflow` bundle: the view it was saved at.
     bundle_view: Option<String>,
-    session: Rc<Session>,
+    /// The session, where the page holds it (else the worker draws its steps:
+    /// `worker_steps`).
+    session: Option<Rc<Session>>,
+    /// The session's encoding as the worker sent it, in JavaScript's memory, while the
+    /// page does not hold the session: for a tool that needs it, and for a fresh worker
+    /// after a cancel.
+    pieces: Vec<js_sys::Uint8Array>,
+    /// What the page shows of the session besides its steps (counts, each edit's tool
+    /// and area, its normalization).
+    facts: crate::worker::steps::SessionFacts,
     summary: Option<ViewSummary>,
     /// The spatial filter (kept across a re-summarize).
     filter: SpatialFilter,
-    /// Each original delta's tool, for captions.
-    labels: Vec<String>,
-    /// Snapshots whose sidecar holds the artist's view.
-    artist_views: usize,
-    /// The area each original delta adds, for the steps' tooltips.
-    areas: Vec<f64>,
     /// The uniform cut beside the summary, while "Compare" is on (it depends on the
     /// session and the level, not on the summary).
     compare: Option<crate::app::compare::Compare>,
@@ -131,7 +138,10 @@ struct Loaded {
 struct ViewSummary {
     levels: Levels,
     json: String,
-    index: ReplayIndex,
+    /// The worker's number for it (it draws the steps of that one).
+    number: u64,
+    /// Where the page holds the session.
+    index: Option<ReplayIndex>,
     view: ViewState,
     /// The selected step as drawn, cached.
     steps: StepCache,
@@ -176,9 +186,10 @@ pub struct ThreeFlowApp {
     job: u64,
     /// Stops the download in progress.
     abort: Option<web_sys::AbortController>,
-    /// A summary from the worker, turned into levels on the next frame (the page's own
-    /// phase, "building the levels of detail", which a cancel can still stop).
-    arrived: Option<(String, f64)>,
+    /// A summary from the worker (with its seconds and number), turned into levels on
+    /// the next frame (the page's own phase, "building the levels of detail", which a
+    /// cancel can still stop).
+    arrived: Option<(String, f64, u64)>,
     weights: WeightFields,
     /// The cost's spatial term the next summary is made with.
     cost: crate::flow::CostKind,
@@ -299,6 +310,8 @@ pub struct ThreeFlowApp {
     marks: worker_marks::WorkerMarks,
     /// Levels' quality measures asked of the worker.
     worker_quality: worker_quality::WorkerQuality,
+    /// Steps drawn by the worker, for a session the page does not hold.
+    worker_steps: worker_steps::WorkerSteps,
     _listeners: Vec<Closure<dyn FnMut(JsValue)>>,
 }
 
@@ -467,9 +480,11 @@ impl ThreeFlowApp {
                 on_page: param("quality").as_deref() == Some("page"),
                 ..Default::default()
             },
+            worker_steps: worker_steps::WorkerSteps::new(param("steps").as_deref()),
             worker_memory: 0,
             _listeners: listeners,
         };
+        app.worker_steps.set_context(&cc.egui_ctx);
         let url = param("url").unwrap_or_else(|| DEMO.into());
         app.load_url(url, &cc.egui_ctx);
         app

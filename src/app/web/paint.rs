@@ -70,7 +70,8 @@ impl ThreeFlowApp {
         let Some(l) = &mut self.loaded else { return };
         let Some(s) = &mut l.summary else { return };
         let node = s.view.selected(&s.levels);
-        if let Some(points) = s.steps.edit_corners(&l.session, node) {
+        let Some(session) = &l.session else { return };
+        if let Some(points) = s.steps.edit_corners(session, node) {
             self.camera_goal = self.camera.centre_on(&points, self.view_aspect);
         }
     }
@@ -82,6 +83,11 @@ impl ThreeFlowApp {
             self.compare_shown = None;
             return false;
         }
+        // The compared run needs the session on the page (a Compare set by a link, or
+        // kept from the session before, brings it too).
+        if !self.need_session() {
+            return false;
+        }
         let Some(l) = &mut self.loaded else {
             return false;
         };
@@ -89,9 +95,12 @@ impl ThreeFlowApp {
             return false;
         };
         let k = s.view.rows.get(s.view.row).copied().unwrap_or(1);
+        let Some(session) = &l.session else {
+            return false;
+        };
         let c = match &mut l.compare {
             Some(c) if c.k() == k => c,
-            slot => slot.insert(crate::app::compare::Compare::new(&l.session, k)),
+            slot => slot.insert(crate::app::compare::Compare::new(session, k)),
         };
         c.select(s.view.step);
         // The compared side does not warp.
@@ -99,7 +108,7 @@ impl ThreeFlowApp {
             interpolate: false,
             ..self.display
         };
-        let Some(step) = c.update(&l.session, &display, l.filter.selection()) else {
+        let Some(step) = c.update(session, &display, l.filter.selection()) else {
             return false;
         };
         self.compare_shown = Some((step.counts(), c.step_of(s.view.step)));
@@ -120,14 +129,22 @@ impl ThreeFlowApp {
         true
     }
 
-    /// Hands the renderer the selected step when it changed (the step cache decides);
-    /// true when it did.
+    /// Hands the renderer the selected step when it changed (the step cache decides,
+    /// or the worker draws it where the page does not hold the session); true when it
+    /// did.
     pub(super) fn ensure_mesh(&mut self) -> bool {
         // A clip plays a step a hold, on its own clock: its warp ends within the hold,
         // as in playback.
         let clip = (self.recording.is_some() || self.clip_export.is_some())
             .then(|| 1000.0 / self.clip.hold_ms.max(1) as f64);
-        let clock = self.clip_now();
+        if !self.page_draws() {
+            let Some((step, artist, seconds)) = self.step_from_worker() else {
+                return false;
+            };
+            self.show_step(step, artist, clip);
+            self.mesh_build_ms = Some(seconds * 1000.0);
+            return true;
+        }
         // A big step's highlight is made by the worker; the step is drawn once it is
         // back (a clip being made draws each step at once).
         self.marks.waiting = clip.is_none() && self.ask_marks();
@@ -137,21 +154,52 @@ impl ThreeFlowApp {
         let Some(loaded) = &mut self.loaded else {
             return false;
         };
-        let Some(s) = &mut loaded.summary else {
+        let (Some(s), Some(session)) = (&mut loaded.summary, &loaded.session) else {
+            return false;
+        };
+        let Some(index) = &s.index else {
             return false;
         };
         let t0 = now_ms();
         let Some(step) = s.steps.update(
-            &loaded.session,
+            session,
             &s.levels,
-            &s.index,
+            index,
             &mut s.view,
             &self.display,
             loaded.filter.selection(),
         ) else {
             return false;
         };
+        let artist = self
+            .display
+            .artist_view
+            .then(|| crate::render::camera::artist_view(session, s.levels.deltas(step.node)))
+            .flatten();
+        if self.select_started.is_none() {
+            self.select_started = Some(t0);
+        }
+        self.show_step(step, artist, clip);
+        self.mesh_build_ms = Some(now_ms() - t0);
+        true
+    }
+
+    /// Shows a drawn step: its warp, the artist's view where asked (`artist`: the
+    /// step's), the caption, the flight to its edit, the upload.
+    fn show_step(
+        &mut self,
+        step: crate::app::step_cache::DrawnStep,
+        artist: Option<(glam::Vec3, glam::Vec3)>,
+        clip: Option<f64>,
+    ) {
+        let clock = self.clip_now();
         self.shown = step.counts();
+        let Some(loaded) = &mut self.loaded else {
+            return;
+        };
+        let Some(s) = &mut loaded.summary else {
+            return;
+        };
         // A new step (not a new look of the same one) plays as a warp.
         if self.display.warps() && self.drawn_node.is_some_and(|n| n != step.node) {
             let (playing, speed) = clip.map_or((s.view.playing, s.view.speed), |v| (true, v));
@@ -167,14 +215,19 @@ impl ThreeFlowApp {
             None
         } else if self.artist_node != Some(step.node) {
             self.artist_node = Some(step.node);
-            crate::render::camera::artist_view(&loaded.session, s.levels.deltas(step.node))
+            artist
         } else {
             None
         };
-        self.caption = crate::app::describe::step_caption(&s.levels, step.node, &loaded.labels);
+        self.caption =
+            crate::app::describe::step_caption(&s.levels, step.node, &loaded.facts.labels);
         if self.display.follow && !self.frame_pending {
-            // The frame loop flies there (it asks for the frames while the goal is set).
-            self.centre_on_edit();
+            // The frame loop flies there (it asks for the frames while the goal is set);
+            // the edit's corners need the session on the page (a Follow kept from the
+            // session before brings it).
+            if self.need_session() {
+                self.centre_on_edit();
+            }
         }
         self.mesh_version += 1;
         self.drawn = Arc::new(step.mesh.vertices);
@@ -188,10 +241,6 @@ impl ThreeFlowApp {
                 edges: Arc::new(step.mesh.edges),
             });
         }
-        self.mesh_build_ms = Some(now_ms() - t0);
-        if self.select_started.is_none() {
-            self.select_started = Some(t0);
-        }
         if std::mem::take(&mut self.frame_pending) {
             self.frame_drawn();
         }
@@ -199,6 +248,5 @@ impl ThreeFlowApp {
             self.camera = self.camera.look_along(eye, forward, self.camera.target);
             self.camera_goal = None;
         }
-        true
     }
 }

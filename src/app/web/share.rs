@@ -230,7 +230,11 @@ impl ThreeFlowApp {
         let Some(l) = self.loaded.as_mut() else {
             return;
         };
-        let Some(s) = l.summary.as_mut() else {
+        // Where the worker holds the session alone, the command waited for it.
+        let (Some(s), Some(session)) = (l.summary.as_mut(), &l.session) else {
+            return;
+        };
+        let Some(index) = &s.index else {
             return;
         };
         let display = Display {
@@ -239,9 +243,9 @@ impl ThreeFlowApp {
         };
         let sel = l.filter.selection();
         let drawn = crate::app::step_cache::draw_step(
-            &l.session,
+            session,
             &s.levels,
-            &s.index,
+            index,
             &mut s.view,
             &display,
             sel,
@@ -250,7 +254,7 @@ impl ThreeFlowApp {
         let stem = l.file.rsplit_once('.').map_or(l.file.as_str(), |(a, _)| a);
         let stem = stem.rsplit('/').next().unwrap_or(stem);
         let name = format!("{stem}-level{level}-step{}.glb", s.view.step + 1);
-        let glb = crate::app::export::step_glb(&l.session, &drawn.mesh.vertices, &name);
+        let glb = crate::app::export::step_glb(session, &drawn.mesh.vertices, &name);
         let saved = save_bytes(&name, &glb, "model/gltf-binary");
         self.report(saved);
     }

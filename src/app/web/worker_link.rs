@@ -96,6 +96,13 @@ impl WorkerLink {
         self.post(v, transfer);
     }
 
+    /// Posts `msg` with buffers the page keeps (copied to the worker, not transferred).
+    pub(super) fn send_kept(&mut self, msg: &ToWorker, buffers: &[js_sys::Uint8Array]) {
+        let buffers: Vec<js_sys::ArrayBuffer> = buffers.iter().map(|b| b.buffer()).collect();
+        let (v, _) = wire::envelope_js(msg, &buffers, &[]);
+        self.post(v, Array::new());
+    }
+
     /// Posts `msg` with files as the browser holds them (the worker reads them where
     /// they lie; nothing is copied into the page's memory).
     pub(super) fn send_blobs(&mut self, msg: &ToWorker, blobs: &[web_sys::Blob]) {

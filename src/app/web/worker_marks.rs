@@ -75,7 +75,10 @@ impl ThreeFlowApp {
         let (Some(l), Some(link)) = (&mut self.loaded, &mut self.link) else {
             return false;
         };
-        let Some(s) = &mut l.summary else {
+        let (Some(s), Some(session)) = (&mut l.summary, &l.session) else {
+            return false;
+        };
+        let Some(index) = &s.index else {
             return false;
         };
         // A reply that never comes (the worker crashed): the page makes them from now on.
@@ -102,8 +105,8 @@ impl ThreeFlowApp {
             }
             let d = s
                 .steps
-                .wanted(&l.session, &s.levels, &s.index, node, &self.display)?;
-            let big = !d.deleted.is_empty() && marks::corners(&l.session, &d) >= MIN_CORNERS;
+                .wanted(session, &s.levels, index, node, &self.display)?;
+            let big = !d.deleted.is_empty() && marks::corners(session, &d) >= MIN_CORNERS;
             if !big {
                 small.insert(node);
             }
@@ -125,7 +128,7 @@ impl ThreeFlowApp {
         let msg = ToWorker::Marks {
             token,
             node,
-            shape: marks::shape(&l.session),
+            shape: marks::shape(session),
         };
         let (added, deleted) = (
             marks::ids_to_bytes(&delta.added),
@@ -159,10 +162,12 @@ impl ThreeFlowApp {
             return; // for a summary no longer on screen
         };
         let Some(l) = &mut self.loaded else { return };
-        let Some(s) = &mut l.summary else { return };
+        let (Some(s), Some(session)) = (&mut l.summary, &l.session) else {
+            return;
+        };
         let made = match error {
             Some(e) => Err(e),
-            None => marks::marks_from_bytes(&l.session, &asked.delta, bytes.unwrap_or(&[])),
+            None => marks::marks_from_bytes(session, &asked.delta, bytes.unwrap_or(&[])),
         };
         match made {
             Ok(m) => {

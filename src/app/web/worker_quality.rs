@@ -7,7 +7,6 @@
 
 use super::*;
 use crate::flow::quality::{summary_steps, Quality};
-use crate::worker::marks::shape;
 use crate::worker::quality::QualityMsg;
 
 /// Below this many face instances a level is measured on the page: a few milliseconds,
@@ -42,7 +41,7 @@ impl ThreeFlowApp {
         let l = self.loaded.as_mut()?;
         let s = l.summary.as_mut()?;
         let k = s.view.rows.get(s.view.row).copied()?.checked_sub(1)?;
-        if k == 0 || k >= l.session.num_deltas() {
+        if k == 0 || k >= l.facts.deltas {
             return None;
         }
         if let Some(q) = s.quality.get(&k) {
@@ -57,7 +56,8 @@ impl ThreeFlowApp {
             wq.asked = None;
             wq.on_page = true;
         }
-        let by_worker = !wq.on_page && l.session.num_instances() >= MIN_INSTANCES;
+        // Where the page does not hold the session, the worker measures every level.
+        let by_worker = l.session.is_none() || (!wq.on_page && l.facts.instances >= MIN_INSTANCES);
         match (by_worker, &mut self.link) {
             (true, Some(link)) => {
                 // One request at a time: another level's answer comes first; a worker
@@ -67,18 +67,21 @@ impl ThreeFlowApp {
                         token,
                         k,
                         steps: summary_steps(&s.levels, k),
-                        shape: shape(&l.session),
+                        shape: l.facts.shape(),
                     };
                     link.send(&msg, &[]);
                     wq.asked = Some((token, k, now_ms()));
                 }
                 None
             }
-            _ => Some(
-                *s.quality
-                    .entry(k)
-                    .or_insert_with(|| crate::flow::quality::quality(&l.session, &s.levels, k)),
-            ),
+            _ => {
+                let session = l.session.as_ref()?;
+                Some(
+                    *s.quality
+                        .entry(k)
+                        .or_insert_with(|| crate::flow::quality::quality(session, &s.levels, k)),
+                )
+            }
         }
     }
 

@@ -1,0 +1,311 @@
+//! A big session stays in the worker: the page keeps its encoding as it came (in
+//! JavaScript's memory, not decoded) and what it shows of it besides its steps
+//! (`SessionFacts`), and asks the worker for each step it draws (`worker::steps`), one
+//! request at a time; the view keeps the step drawn before until the selected step's is
+//! back. A tool that needs the session itself (the spatial filter, Compare, Follow and
+//! Centre on edit, Export step, the clips) brings it to the page once: it is decoded
+//! between frames as an arrival is, its replay index built, and from then on the page
+//! draws the session's steps itself; the command that asked runs then. `?steps=page`
+//! and `?steps=worker` choose for any session.
+
+use super::*;
+use crate::app::step_cache::{DrawnStep, Key};
+use crate::worker::steps::{DrawAsk, DrawnInfo, SessionFacts};
+
+/// From this many face instances the session stays in the worker (the demo has 18,430;
+/// the page's copy of a session is about 100 bytes an instance, BENCHMARKS.md).
+const MIN_INSTANCES: usize = 200_000;
+
+/// Where the sessions' steps are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Place {
+    /// A big session's by the worker, a small one's by the page.
+    BySize,
+    Page,
+    Worker,
+}
+
+/// What a drawn step is of: a summary's step as a row shows it, and whether the
+/// artist's view came with it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Wanted {
+    summary: u64,
+    node: u32,
+    key: Key,
+    artist: bool,
+}
+
+/// The artist's eye and forward direction for a step.
+type ArtistView = Option<(glam::Vec3, glam::Vec3)>;
+
+/// Where the worker's steps stand.
+pub(super) struct WorkerSteps {
+    place: Place,
+    /// The request on its way, and when it was sent.
+    asked: Option<(Wanted, f64)>,
+    /// A step back from the worker, to be shown (it is the one asked for), with the
+    /// worker's seconds on it and when it was asked for.
+    arrived: Option<(Wanted, DrawnStep, ArtistView, f64, f64)>,
+    /// The step on screen.
+    shown: Option<Wanted>,
+    /// Steps the worker drew (`status().stepsFromWorker`).
+    pub(super) from_worker: u64,
+    /// Commands waiting for the session to be on the page.
+    after: Vec<AppCommand>,
+    /// The fetch of the session under way (0: none), shared with it.
+    fetching: Rc<std::cell::Cell<u64>>,
+    fetches: u64,
+    /// For the frames a fetch asks for, and the commands it runs.
+    ctx: Option<egui::Context>,
+}
+
+impl WorkerSteps {
+    /// `?steps=` as given.
+    pub(super) fn new(param: Option<&str>) -> WorkerSteps {
+        WorkerSteps {
+            place: match param {
+                Some("page") => Place::Page,
+                Some("worker") => Place::Worker,
+                _ => Place::BySize,
+            },
+            asked: None,
+            arrived: None,
+            shown: None,
+            from_worker: 0,
+            after: Vec::new(),
+            fetching: Default::default(),
+            fetches: 0,
+            ctx: None,
+        }
+    }
+
+    /// The context the page runs in.
+    pub(super) fn set_context(&mut self, ctx: &egui::Context) {
+        self.ctx = Some(ctx.clone());
+    }
+
+    /// Whether the page decodes and holds a session of these facts.
+    pub(super) fn page_holds(&self, facts: &SessionFacts) -> bool {
+        match self.place {
+            Place::Page => true,
+            Place::Worker => false,
+            Place::BySize => facts.instances < MIN_INSTANCES,
+        }
+    }
+
+    /// The request on its way will not be answered (its worker was stopped).
+    pub(super) fn forget_asked(&mut self) {
+        self.asked = None;
+    }
+
+    /// Another session: nothing asked, fetched or waiting is for it.
+    pub(super) fn new_session(&mut self) {
+        self.asked = None;
+        self.arrived = None;
+        self.shown = None;
+        self.after.clear();
+        self.fetching.set(0);
+    }
+}
+
+impl ThreeFlowApp {
+    /// The page holds the session on screen, and the replay index of its summary: it
+    /// draws the steps itself.
+    pub(super) fn page_draws(&self) -> bool {
+        self.loaded.as_ref().is_some_and(|l| {
+            l.session.is_some() && l.summary.as_ref().is_some_and(|s| s.index.is_some())
+        })
+    }
+
+    /// The selected step, when the worker's drawing of it is back and not yet shown (with
+    /// the artist's view, and the worker's seconds on it); else asks for it, once.
+    pub(super) fn step_from_worker(&mut self) -> Option<(DrawnStep, ArtistView, f64)> {
+        let busy = self.busy();
+        let l = self.loaded.as_mut()?;
+        let s = l.summary.as_mut()?;
+        let node = s.view.selected(&s.levels);
+        let level = s.view.rows.get(s.view.row).copied().unwrap_or(1);
+        let wanted = Wanted {
+            summary: s.number,
+            node,
+            key: Key::of(node, level, &self.display, None),
+            artist: self.display.artist_view,
+        };
+        let ws = &mut self.worker_steps;
+        if ws.shown == Some(wanted) {
+            return None;
+        }
+        if let Some((_, step, artist, seconds, at)) = ws.arrived.take_if(|a| a.0 == wanted) {
+            ws.shown = Some(wanted);
+            // From the request to the frame that draws it.
+            self.select_started.get_or_insert(at);
+            return Some((step, artist, seconds));
+        }
+        // One request at a time; a worker summarizing again is asked once it is done.
+        let waiting = ws
+            .asked
+            .is_some_and(|(_, at)| now_ms() - at < WORKER_GIVE_UP_MS);
+        if waiting || busy {
+            return None;
+        }
+        let link = self.link.as_mut()?;
+        let ask = DrawAsk {
+            summary: s.number,
+            node,
+            level,
+            display: self.display,
+        };
+        link.send(&ToWorker::Draw { ask }, &[]);
+        ws.asked = Some((wanted, now_ms()));
+        None
+    }
+
+    /// The worker's drawing of the step asked for: kept to be shown on the next frame;
+    /// a step it could not draw brings the session to the page, which draws it then.
+    pub(super) fn on_drawn(&mut self, info: DrawnInfo, buffers: &[js_sys::Uint8Array]) {
+        let ws = &mut self.worker_steps;
+        let Some((wanted, at)) = ws
+            .asked
+            .take_if(|(w, _)| w.summary == info.summary && w.node == info.node)
+        else {
+            return; // for a summary no longer on screen, or a stopped worker
+        };
+        let bytes: Vec<Vec<u8>> = buffers.iter().map(|b| b.to_vec()).collect();
+        let step = match &info.error {
+            Some(e) => Err(e.clone()),
+            None => crate::worker::steps::from_buffers(&info, &bytes),
+        };
+        match step {
+            Ok(step) => {
+                let artist = info
+                    .artist
+                    .map(|(e, f)| (glam::Vec3::from(e), glam::Vec3::from(f)));
+                ws.from_worker += 1;
+                ws.arrived = Some((wanted, step, artist, info.seconds, at));
+            }
+            Err(e) => {
+                warn(&format!(
+                    "the worker could not draw a step ({e}); the page draws them"
+                ));
+                self.need_session();
+            }
+        }
+    }
+
+    /// Runs `cmd` now where it does not need the session, or where the page holds it;
+    /// else keeps it until the session is on the page (and brings it): `None` then.
+    pub(super) fn when_session_here(&mut self, cmd: AppCommand) -> Option<AppCommand> {
+        let needs = match &cmd {
+            AppCommand::ExportStep
+            | AppCommand::RecordVideo
+            | AppCommand::ExportGif
+            | AppCommand::CentreOnEdit
+            | AppCommand::Pick { .. } => true,
+            AppCommand::Set(Setting::Follow(on) | Setting::Compare(on)) => *on,
+            _ => false,
+        };
+        if !needs || self.loaded.is_none() || self.need_session() {
+            return Some(cmd);
+        }
+        self.worker_steps.after.push(cmd);
+        None
+    }
+
+    /// True where the page holds the session on screen and its summary's replay index;
+    /// else brings them to the page (once: the session decoded between frames, then
+    /// the index built) and says false.
+    pub(super) fn need_session(&mut self) -> bool {
+        if self.page_draws() {
+            return true;
+        }
+        let Some(l) = self.loaded.as_ref() else {
+            return false;
+        };
+        let Some(s) = l.summary.as_ref() else {
+            return false;
+        };
+        if self.worker_steps.fetching.get() != 0 {
+            return false;
+        }
+        let ws = &mut self.worker_steps;
+        ws.fetches += 1;
+        let token = ws.fetches;
+        ws.fetching.set(token);
+        self.notice = Some(("getting the session ready on the page…".into(), now_ms()));
+        let (session, pieces) = (l.session.clone(), l.pieces.clone());
+        let (levels, number) = (s.levels.clone(), s.number);
+        let (inbox, wanted) = (self.inbox.clone(), self.worker_steps.fetching.clone());
+        let ctx = self.worker_steps.ctx.clone();
+        wasm_bindgen_futures::spawn_local(async move {
+            let still = || wanted.get() == token;
+            let mut slices = 0;
+            let session = match session {
+                Some(s) => Ok(Some(s)),
+                None => super::arrival::decode_session(pieces, &still, &mut slices)
+                    .await
+                    .map(|s| s.map(Rc::new)),
+            };
+            let fetched = match session {
+                Ok(Some(session)) => {
+                    match super::arrival::index_between_frames(
+                        &session,
+                        &levels,
+                        &still,
+                        &mut slices,
+                    )
+                    .await
+                    {
+                        Some(index) => Ok((session, number, Box::new(index))),
+                        None => return,
+                    }
+                }
+                Ok(None) => return,
+                Err(e) => Err(e),
+            };
+            if still() {
+                inbox.borrow_mut().push_back(Msg::Fetched(token, fetched));
+                if let Some(ctx) = ctx {
+                    ctx.repaint_once();
+                }
+            }
+        });
+        false
+    }
+
+    /// The session on the page, with its summary's replay index: the page draws its
+    /// steps from now on, and the commands that waited for it run.
+    pub(super) fn on_fetched(
+        &mut self,
+        token: u64,
+        fetched: Result<(Rc<Session>, u64, Box<ReplayIndex>), String>,
+    ) {
+        if self.worker_steps.fetching.get() != token {
+            return;
+        }
+        self.worker_steps.fetching.set(0);
+        let (session, number, index) = match fetched {
+            Ok(f) => f,
+            Err(e) => return self.set_error(e),
+        };
+        let Some(l) = self.loaded.as_mut() else {
+            return;
+        };
+        if l.session.is_none() {
+            l.session = Some(session);
+        }
+        l.pieces = Vec::new();
+        let Some(s) = l.summary.as_mut() else { return };
+        if s.number != number {
+            // Another summary came meanwhile: its own index, the same way.
+            self.need_session();
+            return;
+        }
+        s.index = Some(*index);
+        self.notice = None;
+        if let Some(ctx) = self.worker_steps.ctx.clone() {
+            for cmd in std::mem::take(&mut self.worker_steps.after) {
+                self.run(cmd, &ctx);
+            }
+        }
+    }
+}
