@@ -302,6 +302,8 @@ pub struct Status {
     pub session_on_page: bool,
     /// Steps the worker drew, for a session the page does not hold.
     pub steps_from_worker: u64,
+    /// Of them, shown having been drawn ahead (the step after the one on screen).
+    pub steps_ahead: u64,
 }
 
 impl Status {
@@ -404,6 +406,7 @@ mod tests {
             quality_from_worker: 1,
             session_on_page: true,
             steps_from_worker: 0,
+            steps_ahead: 0,
         }
     }
 
@@ -486,6 +489,7 @@ mod tests {
             "qualityFromWorker",
             "sessionOnPage",
             "stepsFromWorker",
+            "stepsAhead",
         ];
         let mut got = keys.clone();
         got.sort_unstable();

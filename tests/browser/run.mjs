@@ -544,9 +544,9 @@ if (fixtures.has("/fixtures/big.zip")) {
           }
         }
         // The session went through the page's sliced decoding (a slice at least each to
-        // copy, decode and sum its areas; that any slice size decodes the same session is
+        // copy and decode; that any slice size decodes the same session is
         // tests/engine.rs's).
-        assert(s.decodeSlices >= 3 && s.decodeSeconds >= 0, `decoded in slices: ${s.decodeSlices} in ${s.decodeSeconds} s`);
+        assert(s.sessionOnPage && s.decodeSlices >= 2 && s.decodeSeconds >= 0, `decoded in slices: ${s.decodeSlices} in ${s.decodeSeconds} s`);
         const made = (await status(page)).qualityFromWorker;
         assert(mode === "worker" ? made >= 3 : made === 0, `levels measured by the worker: ${made} (${mode})`);
         if (mode === "worker") {
@@ -621,6 +621,10 @@ await test("a session the page does not hold: the worker draws its steps alike t
         s = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 5)));
         assert(s.stepsFromWorker > drawnBefore && s.level === 8 && s.step === 5 && s.state === "ready",
           `after a cancel the new worker draws: ${JSON.stringify(s)}`);
+        // With a step on screen the worker draws the next one ahead (for → and Play).
+        const seen = (await waitFor(page, (t) => t.stepsFromWorker > s.stepsFromWorker, "the next step drawn ahead", 30000)).stepsFromWorker;
+        s = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 6)));
+        assert(s.step === 6 && s.stepsAhead >= 1 && s.stepsFromWorker === seen, `→ showed the step drawn ahead: ${s.stepsAhead} ahead, ${s.stepsFromWorker} drawn`);
         // The spatial filter needs the session: a pick brings it, then selects.
         const [cx, cy] = center((await layoutOf(page)).view).map(Math.round);
         s = await afterDraw(page, () => page.evaluate(([x, y]) => window.threedflow.pick(x, y), [cx, cy + 40]));
@@ -1988,7 +1992,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const during = long.filter(([t]) => t < summaryAt).map(([, d]) => d);
         const after = long.filter(([t]) => t >= summaryAt).map(([, d]) => d);
         if (s.state === "error") console.log(`     ${how}: error after ${t.toFixed(1)} s: ${s.error}`);
-        else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(1)} s with ${s.workerReaders} reading, ${s.workerWarmReaders} started ahead, summarize ${s.workerSummarizeSeconds.toFixed(1)} s; the page decoded the session in ${s.decodeSlices} slices, ${s.decodeSeconds.toFixed(2)} s); ${s.snapshots} snapshots`);
+        else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(1)} s with ${s.workerReaders} reading, ${s.workerWarmReaders} started ahead, summarize ${s.workerSummarizeSeconds.toFixed(1)} s; ${s.sessionOnPage ? `the page decoded the session in ${s.decodeSlices} slices, ${s.decodeSeconds.toFixed(2)} s` : "the session stays in the worker, which draws the steps"}); ${s.snapshots} snapshots`);
         const wasm = s.memory ? `page ${mib(s.memory.page)}, worker ${mib(s.memory.worker)}` : "not reported";
         const chromium = sampleMemory ? `${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)}` : "not sampled (PERF_SAMPLE=0)";
         console.log(`       wasm memory: ${wasm}; Chromium at peak: ${chromium} (before opening: RSS ${mib(idle.rss)}, PSS ${mib(idle.pss)})`);
@@ -2013,7 +2017,8 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
           console.log(`       the page's thread from the session's arrival to the first step drawn, self time: ${topSelf((await arrival.send("Profiler.stop")).profile)}`);
         }
         if (s.state === "error") continue;
-        const by = (s) => s.marksFromWorker > 0 ? `the worker (${s.marksFromWorker} steps, ${s.marksAhead} of them ahead, the last in ${s.marksSeconds.toFixed(2)} s)` : "the page";
+        const by = (s) => !s.sessionOnPage ? `the worker, which drew ${s.stepsFromWorker} steps (the last in ${(s.meshBuildMs / 1000).toFixed(2)} s)`
+          : s.marksFromWorker > 0 ? `the worker (${s.marksFromWorker} steps, ${s.marksAhead} of them ahead, the last in ${s.marksSeconds.toFixed(2)} s)` : "the page";
         console.log(`       the first step's highlight made by ${by(s)}`);
         // Then the visitor picks the level's other steps, one after the other.
         const picks = [], longBefore = (await page.evaluate(() => window.__long.length));

@@ -251,6 +251,7 @@ impl ThreeFlowApp {
             quality_from_worker: self.worker_quality.from_worker,
             session_on_page: self.loaded.as_ref().is_some_and(|l| l.session.is_some()),
             steps_from_worker: self.worker_steps.from_worker,
+            steps_ahead: self.worker_steps.ahead,
         }
     }
 

@@ -2,7 +2,7 @@
 //! JavaScript's memory, not decoded) and what it shows of it besides its steps
 //! (`SessionFacts`), and asks the worker for each step it draws (`worker::steps`), one
 //! request at a time; the view keeps the step drawn before until the selected step's is
-//! back. A tool that needs the session itself (the spatial filter, Compare, Follow and
+//! back. While a step is on screen, the worker draws the next one ahead (→ and Play). A tool that needs the session itself (the spatial filter, Compare, Follow and
 //! Centre on edit, Export step, the clips) brings it to the page once: it is decoded
 //! between frames as an arrival is, its replay index built, and from then on the page
 //! draws the session's steps itself; the command that asked runs then. `?steps=page`
@@ -38,18 +38,35 @@ struct Wanted {
 /// The artist's eye and forward direction for a step.
 type ArtistView = Option<(glam::Vec3, glam::Vec3)>;
 
+/// A step back from the worker.
+struct Arrived {
+    wanted: Wanted,
+    step: DrawnStep,
+    artist: ArtistView,
+    /// The worker's seconds on it.
+    seconds: f64,
+    /// When it was asked for; `None` where it was asked for ahead.
+    at: Option<f64>,
+}
+
+/// Steps kept drawn and not shown: the selected one's and the next one's.
+const KEPT: usize = 2;
+
 /// Where the worker's steps stand.
 pub(super) struct WorkerSteps {
     place: Place,
-    /// The request on its way, and when it was sent.
-    asked: Option<(Wanted, f64)>,
-    /// A step back from the worker, to be shown (it is the one asked for), with the
-    /// worker's seconds on it and when it was asked for.
-    arrived: Option<(Wanted, DrawnStep, ArtistView, f64, f64)>,
+    /// The request on its way, when it was sent, and whether it is for the step after
+    /// the one on screen.
+    asked: Option<(Wanted, f64, bool)>,
+    /// Steps back from the worker, not yet shown (the one asked for, and the one drawn
+    /// ahead before it), the newest last.
+    arrived: Vec<Arrived>,
     /// The step on screen.
     shown: Option<Wanted>,
     /// Steps the worker drew (`status().stepsFromWorker`).
     pub(super) from_worker: u64,
+    /// Of them, shown having been drawn ahead (`status().stepsAhead`).
+    pub(super) ahead: u64,
     /// Commands waiting for the session to be on the page.
     after: Vec<AppCommand>,
     /// The fetch of the session under way (0: none), shared with it.
@@ -69,9 +86,10 @@ impl WorkerSteps {
                 _ => Place::BySize,
             },
             asked: None,
-            arrived: None,
+            arrived: Vec::new(),
             shown: None,
             from_worker: 0,
+            ahead: 0,
             after: Vec::new(),
             fetching: Default::default(),
             fetches: 0,
@@ -101,7 +119,7 @@ impl WorkerSteps {
     /// Another session: nothing asked, fetched or waiting is for it.
     pub(super) fn new_session(&mut self) {
         self.asked = None;
-        self.arrived = None;
+        self.arrived.clear();
         self.shown = None;
         self.after.clear();
         self.fetching.set(0);
@@ -118,45 +136,58 @@ impl ThreeFlowApp {
     }
 
     /// The selected step, when the worker's drawing of it is back and not yet shown (with
-    /// the artist's view, and the worker's seconds on it); else asks for it, once.
+    /// the artist's view, and the worker's seconds on it); else asks for it, once; with
+    /// it on screen, asks for the next step's, ahead.
     pub(super) fn step_from_worker(&mut self) -> Option<(DrawnStep, ArtistView, f64)> {
         let busy = self.busy();
         let l = self.loaded.as_mut()?;
         let s = l.summary.as_mut()?;
         let node = s.view.selected(&s.levels);
         let level = s.view.rows.get(s.view.row).copied().unwrap_or(1);
-        let wanted = Wanted {
-            summary: s.number,
+        let (row, at) = (s.view.row, s.view.step);
+        let next = s.view.row_nodes(&s.levels, row).get(at + 1).copied();
+        let (number, display) = (s.number, self.display);
+        let wanted_of = |node: u32| Wanted {
+            summary: number,
             node,
-            key: Key::of(node, level, &self.display, None),
-            artist: self.display.artist_view,
+            key: Key::of(node, level, &display, None),
+            artist: display.artist_view,
         };
+        let wanted = wanted_of(node);
         let ws = &mut self.worker_steps;
-        if ws.shown == Some(wanted) {
-            return None;
-        }
-        if let Some((_, step, artist, seconds, at)) = ws.arrived.take_if(|a| a.0 == wanted) {
-            ws.shown = Some(wanted);
-            // From the request to the frame that draws it.
-            self.select_started.get_or_insert(at);
-            return Some((step, artist, seconds));
+        let shown = ws.shown == Some(wanted);
+        if !shown {
+            if let Some(i) = ws.arrived.iter().position(|a| a.wanted == wanted) {
+                let a = ws.arrived.remove(i);
+                ws.shown = Some(wanted);
+                ws.ahead += a.at.is_none() as u64;
+                // From the request (or, drawn ahead, from now) to the frame that draws it.
+                self.select_started
+                    .get_or_insert(a.at.unwrap_or_else(now_ms));
+                return Some((a.step, a.artist, a.seconds));
+            }
         }
         // One request at a time; a worker summarizing again is asked once it is done.
         let waiting = ws
             .asked
-            .is_some_and(|(_, at)| now_ms() - at < WORKER_GIVE_UP_MS);
+            .is_some_and(|(_, at, _)| now_ms() - at < WORKER_GIVE_UP_MS);
         if waiting || busy {
             return None;
         }
+        let (node, ahead) = match (shown, next) {
+            (false, _) => (node, false),
+            (true, Some(n)) if !ws.arrived.iter().any(|a| a.wanted == wanted_of(n)) => (n, true),
+            _ => return None,
+        };
         let link = self.link.as_mut()?;
         let ask = DrawAsk {
-            summary: s.number,
+            summary: number,
             node,
             level,
-            display: self.display,
+            display,
         };
         link.send(&ToWorker::Draw { ask }, &[]);
-        ws.asked = Some((wanted, now_ms()));
+        ws.asked = Some((wanted_of(node), now_ms(), ahead));
         None
     }
 
@@ -164,9 +195,9 @@ impl ThreeFlowApp {
     /// a step it could not draw brings the session to the page, which draws it then.
     pub(super) fn on_drawn(&mut self, info: DrawnInfo, buffers: &[js_sys::Uint8Array]) {
         let ws = &mut self.worker_steps;
-        let Some((wanted, at)) = ws
+        let Some((wanted, at, ahead)) = ws
             .asked
-            .take_if(|(w, _)| w.summary == info.summary && w.node == info.node)
+            .take_if(|(w, _, _)| w.summary == info.summary && w.node == info.node)
         else {
             return; // for a summary no longer on screen, or a stopped worker
         };
@@ -181,7 +212,16 @@ impl ThreeFlowApp {
                     .artist
                     .map(|(e, f)| (glam::Vec3::from(e), glam::Vec3::from(f)));
                 ws.from_worker += 1;
-                ws.arrived = Some((wanted, step, artist, info.seconds, at));
+                if ws.arrived.len() == KEPT {
+                    ws.arrived.remove(0);
+                }
+                ws.arrived.push(Arrived {
+                    wanted,
+                    step,
+                    artist,
+                    seconds: info.seconds,
+                    at: (!ahead).then_some(at),
+                });
             }
             Err(e) => {
                 warn(&format!(
