@@ -13,7 +13,7 @@ mod common;
 use common::{session_of, summarize};
 use glam::DVec3;
 use threedflow::app::command::{Display, Highlight, Rescale, Show};
-use threedflow::app::filter::SpatialFilter;
+use threedflow::app::filter::{hit_triangles, SpatialFilter};
 use threedflow::app::state::{Command, ViewState};
 use threedflow::app::step_cache::{draw_step, drawn_faces, StepCache};
 use threedflow::flow::view::{shown_span, span_delta, ReplayIndex};
@@ -264,4 +264,56 @@ fn the_worker_refuses_a_step_it_cannot_draw_and_damaged_steps_are_refused() {
     warp[2] = vec![0; 12];
     let e = steps::from_buffers(&info, &warp).expect_err("warp");
     assert!(e.contains("warp starts"), "{e}");
+}
+
+#[test]
+fn the_hover_point_on_the_triangles_drawn_is_the_filters_on_the_faces_drawn() {
+    let mut hits = 0;
+    for seed in 1..=4u64 {
+        let snaps: Vec<PolyMesh> = Generator::new(SynthConfig::mixed(seed, 5, 40))
+            .map(|(_, m, _)| m)
+            .collect();
+        let session = session_of(&snaps);
+        let levels = summarize(&session).levels;
+        let index = ReplayIndex::new(&session, &levels);
+        let mut view = ViewState::new(&levels, true);
+        let mut filter = SpatialFilter::new();
+        let mut rng = Rng::new(seed);
+        for _ in 0..60 {
+            let row = rng.below(view.rows.len());
+            let steps = view.row_nodes(&levels, row).len();
+            view.apply(
+                &levels,
+                Command::Select {
+                    row,
+                    step: rng.below(steps),
+                },
+            );
+            let display = Display {
+                show: Show::ALL[rng.below(3)],
+                ..Display::default()
+            };
+            let node = view.selected(&levels);
+            let drawn = drawn_faces(&session, &levels, &index, node, display.show);
+            let step = draw_step(&session, &levels, &index, &mut view, &display, None);
+            for _ in 0..20 {
+                let o = DVec3::new(0.5, 0.5, 3.0) + 0.3 * DVec3::new(rng.f32() as f64, 0.0, 0.0);
+                let at = DVec3::new(rng.f32() as f64, rng.f32() as f64, rng.f32() as f64 * 0.5);
+                let want = filter.hit(&session, &drawn, o, at - o).map(|h| h.point);
+                let got = hit_triangles(&step.mesh.vertices, o, at - o).map(|(p, _)| p);
+                match (want, got) {
+                    (Some(w), Some(g)) => {
+                        assert!(
+                            (w - g).length() < 1e-4,
+                            "seed {seed}: the hover point {g} against the filter's {w}"
+                        );
+                        hits += 1;
+                    }
+                    (None, None) => {}
+                    _ => panic!("seed {seed}: one hit and not the other: {want:?} {got:?}"),
+                }
+            }
+        }
+    }
+    assert!(hits > 500, "the rays hit the mesh {hits} times");
 }

@@ -65,6 +65,8 @@ impl SpatialFilter {
     }
 
     /// The face the ray `o + t·d` hits first among the `drawn` faces.
+    /// ([`hit_triangles`] finds the same point among the triangles on screen, where the
+    /// page does not hold the session.)
     pub fn hit(&mut self, session: &Session, drawn: &[bool], o: DVec3, d: DVec3) -> Option<Hit> {
         self.index
             .get_or_insert_with(|| FaceIndex::new(session))
@@ -145,6 +147,27 @@ pub fn ring(
             center + (u * a.cos() + v * a.sin()) * radius
         })
         .collect()
+}
+
+/// Where the ray `o + t·d` first crosses `triangles` (a step mesh's, three vertices a
+/// triangle, as the view draws them), and that triangle's normal: the hover ring's place
+/// where the page does not hold the session (the worker drew the step). Every triangle
+/// is tried; the same point as [`SpatialFilter::hit`] on the faces drawn, in f32.
+pub fn hit_triangles(
+    triangles: &[crate::render::step_mesh::Vertex],
+    o: DVec3,
+    d: DVec3,
+) -> Option<(DVec3, glam::Vec3)> {
+    let mut best: Option<(f64, glam::Vec3)> = None;
+    for t in triangles.chunks_exact(3) {
+        let tri = [0, 1, 2].map(|k| glam::Vec3::from(t[k].pos).as_dvec3());
+        if let Some(at) = crate::flow::geometry::ray_triangle(o, d, &tri) {
+            if best.is_none_or(|(b, _)| at < b) {
+                best = Some((at, glam::Vec3::from(t[0].normal)));
+            }
+        }
+    }
+    best.map(|(t, n)| (o + t * d, n))
 }
 
 #[cfg(test)]

@@ -625,8 +625,12 @@ await test("a session the page does not hold: the worker draws its steps alike t
         const seen = (await waitFor(page, (t) => t.stepsFromWorker > s.stepsFromWorker, "the next step drawn ahead", 30000)).stepsFromWorker;
         s = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 6)));
         assert(s.step === 6 && s.stepsAhead >= 1 && s.stepsFromWorker === seen, `→ showed the step drawn ahead: ${s.stepsAhead} ahead, ${s.stepsFromWorker} drawn`);
-        // The spatial filter needs the session: a pick brings it, then selects.
+        // The hover ring is found on the triangles the worker drew.
         const [cx, cy] = center((await layoutOf(page)).view).map(Math.round);
+        await page.mouse.move(cx, cy + 40);
+        const hv = await waitFor(page, (t) => t.filter.hover !== null, "the hover ring on the worker's step", 20000);
+        assert(!hv.sessionOnPage, `the hover ring without the session on the page: ${JSON.stringify(hv.filter)}`);
+        // The spatial filter needs the session: a pick brings it, then selects.
         s = await afterDraw(page, () => page.evaluate(([x, y]) => window.threedflow.pick(x, y), [cx, cy + 40]));
         s = await waitFor(page, (t) => t.sessionOnPage && t.filter.regions === 1, "the pick, once the session is here", 30000);
         assert(s.filter.faces > 0 && s.decodeSlices === null, `a region picked: ${JSON.stringify(s.filter)}`);

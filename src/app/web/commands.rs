@@ -194,6 +194,11 @@ impl ThreeFlowApp {
     /// hover ring goes.
     pub(super) fn surface_at(&mut self, x: f32, y: f32) -> Option<(glam::Vec3, glam::Vec3)> {
         let (o, d) = self.ray_at(x, y)?;
+        if !self.page_draws() {
+            // The worker drew the step: the triangles on screen, each tried.
+            let (p, n) = crate::app::filter::hit_triangles(&self.drawn, o, d)?;
+            return Some((p.as_vec3(), n));
+        }
         if !self.faces_on_screen() {
             return None;
         }
