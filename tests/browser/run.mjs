@@ -580,7 +580,7 @@ await test("a session the page does not hold: the worker draws its steps alike t
   // the session's encoding and does not decode it, as for a big session) and by the page.
   const steps = [[4, 1, {}], [8, 2, { wireframe: true }], [8, 2, { show: "change" }],
     [12, 7, { show: "before", wireframe: false }], [25, 3, { show: "after", highlight: "multi", rescale: "level" }], [1, 0, { rescale: "step" }]];
-  const shots = {};
+  const shots = {}, radius = {};
   for (const mode of ["worker", "page"]) {
     // One camera for both (the page frames its own first step in the first frame, for
     // the view's size before the layout settles; the worker's comes a few frames later).
@@ -589,6 +589,9 @@ await test("a session the page does not hold: the worker draws its steps alike t
       let s = await waitFirstJob(page);
       s = await waitFor(page, (t) => t.drawnVersion > 0 && t.drawnVersion === t.meshVersion && t.camera.distance === 1.7,
         "the first step drawn, from the link's camera", 60000);
+      // Framed on the new session's first step (its size sets the zoom's bounds), not on
+      // what was drawn before it came.
+      radius[mode] = s.camera.modelRadius;
       assert(s.sessionOnPage === (mode === "page"), `${mode}: the session on the page: ${s.sessionOnPage}`);
       assert(mode === "page" || s.decodeSlices === null, `${mode}: nothing decoded: ${s.decodeSlices}`);
       shots[mode] = [];
@@ -622,9 +625,9 @@ await test("a session the page does not hold: the worker draws its steps alike t
         assert(s.stepsFromWorker > drawnBefore && s.level === 8 && s.step === 5 && s.state === "ready",
           `after a cancel the new worker draws: ${JSON.stringify(s)}`);
         // With a step on screen the worker draws the next one ahead (for → and Play).
-        const seen = (await waitFor(page, (t) => t.stepsFromWorker > s.stepsFromWorker, "the next step drawn ahead", 30000)).stepsFromWorker;
+        const ahead = (await waitFor(page, (t) => t.stepsFromWorker > s.stepsFromWorker, "the next step drawn ahead", 30000)).stepsAhead;
         s = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 6)));
-        assert(s.step === 6 && s.stepsAhead >= 1 && s.stepsFromWorker === seen, `→ showed the step drawn ahead: ${s.stepsAhead} ahead, ${s.stepsFromWorker} drawn`);
+        assert(s.step === 6 && s.stepsAhead === ahead + 1, `the next step shown as drawn ahead: ${s.stepsAhead} ahead (${ahead} before)`);
         // The hover ring is found on the triangles the worker drew.
         const [cx, cy] = center((await layoutOf(page)).view).map(Math.round);
         await page.mouse.move(cx, cy + 40);
@@ -654,6 +657,7 @@ await test("a session the page does not hold: the worker draws its steps alike t
     }
     assert(differ === 0, `level ${lv} step ${st + 1}: ${differ} pixels differ between the worker's step and the page's`);
   });
+  assert(radius.worker === radius.page && radius.page > 0.5, `framed alike: model radius ${radius.worker} and ${radius.page}`);
   console.log(`     ${steps.length} steps drawn alike, pixel for pixel, by the worker and by the page`);
 });
 

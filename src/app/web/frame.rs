@@ -192,8 +192,10 @@ impl eframe::App for ThreeFlowApp {
             }
             ctx.request_repaint();
         }
-        // (Not while the step waits for its highlight: what is drawn is the step before.)
-        if self.frame_pending && self.has_summary() && !rebuilt && !self.marks.waiting {
+        // (Not while the step waits for its highlight, or for the worker to draw it: what
+        // is drawn is the step before.)
+        let waiting = self.marks.waiting || (self.worker_steps.waiting && !self.page_draws());
+        if self.frame_pending && self.has_summary() && !rebuilt && !waiting {
             self.frame_pending = false;
             self.frame_drawn();
             ctx.request_repaint();

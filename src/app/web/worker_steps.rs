@@ -67,6 +67,8 @@ pub(super) struct WorkerSteps {
     pub(super) from_worker: u64,
     /// Of them, shown having been drawn ahead (`status().stepsAhead`).
     pub(super) ahead: u64,
+    /// The selected step waits for the worker (what is drawn is the step before).
+    pub(super) waiting: bool,
     /// Commands waiting for the session to be on the page.
     after: Vec<AppCommand>,
     /// The fetch of the session under way (0: none), shared with it.
@@ -90,6 +92,7 @@ impl WorkerSteps {
             shown: None,
             from_worker: 0,
             ahead: 0,
+            waiting: false,
             after: Vec::new(),
             fetching: Default::default(),
             fetches: 0,
@@ -121,6 +124,7 @@ impl WorkerSteps {
         self.asked = None;
         self.arrived.clear();
         self.shown = None;
+        self.waiting = false;
         self.after.clear();
         self.fetching.set(0);
     }
@@ -156,10 +160,12 @@ impl ThreeFlowApp {
         let wanted = wanted_of(node);
         let ws = &mut self.worker_steps;
         let shown = ws.shown == Some(wanted);
+        ws.waiting = !shown;
         if !shown {
             if let Some(i) = ws.arrived.iter().position(|a| a.wanted == wanted) {
                 let a = ws.arrived.remove(i);
                 ws.shown = Some(wanted);
+                ws.waiting = false;
                 ws.ahead += a.at.is_none() as u64;
                 // From the request (or, drawn ahead, from now) to the frame that draws it.
                 self.select_started
