@@ -153,6 +153,15 @@ function stats(png, rect) {
   return { mean, std: Math.sqrt(Math.max(0, sum2 / n - mean * mean)), colors: colors.size, img };
 }
 
+// Pixels whose colour differs between two screenshots of one size.
+function pixelsDiffering(a, b) {
+  let differ = 0;
+  for (let k = 0; k < a.data.length; k += 4) {
+    if (a.data[k] !== b.data[k] || a.data[k + 1] !== b.data[k + 1] || a.data[k + 2] !== b.data[k + 2]) differ++;
+  }
+  return differ;
+}
+
 function diffFraction(a, b, rect) {
   let d = 0, n = 0;
   for (let y = Math.floor(rect.y); y < rect.y + rect.height; y += 2)
@@ -565,10 +574,7 @@ if (fixtures.has("/fixtures/big.zip")) {
     steps.forEach(([lv, st], i) => {
       const [a, b] = [shots.worker[i], shots.page[i]];
       assert(a.width === b.width && a.height === b.height, `level ${lv} step ${st + 1}: views of one size`);
-      let differ = 0;
-      for (let k = 0; k < a.data.length; k += 4) {
-        if (a.data[k] !== b.data[k] || a.data[k + 1] !== b.data[k + 1] || a.data[k + 2] !== b.data[k + 2]) differ++;
-      }
+      const differ = pixelsDiffering(a, b);
       assert(differ === 0, `level ${lv} step ${st + 1}: ${differ} pixels differ between the worker's highlight and the page's`);
     });
     console.log(`     ${steps.length} steps drawn alike, pixel for pixel, with either highlight`);
@@ -651,10 +657,7 @@ await test("a session the page does not hold: the worker draws its steps alike t
   steps.forEach(([lv, st], i) => {
     const [a, b] = [shots.worker[i], shots.page[i]];
     assert(a.width === b.width && a.height === b.height, `level ${lv} step ${st + 1}: views of one size`);
-    let differ = 0;
-    for (let k = 0; k < a.data.length; k += 4) {
-      if (a.data[k] !== b.data[k] || a.data[k + 1] !== b.data[k + 1] || a.data[k + 2] !== b.data[k + 2]) differ++;
-    }
+    const differ = pixelsDiffering(a, b);
     assert(differ === 0, `level ${lv} step ${st + 1}: ${differ} pixels differ between the worker's step and the page's`);
   });
   assert(radius.worker === radius.page && radius.page > 0.5, `framed alike: model radius ${radius.worker} and ${radius.page}`);

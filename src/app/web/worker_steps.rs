@@ -2,11 +2,13 @@
 //! JavaScript's memory, not decoded) and what it shows of it besides its steps
 //! (`SessionFacts`), and asks the worker for each step it draws (`worker::steps`), one
 //! request at a time; the view keeps the step drawn before until the selected step's is
-//! back. While a step is on screen, the worker draws the next one ahead (→ and Play). A tool that needs the session itself (the spatial filter, Compare, Follow and
+//! back. While a step is on screen, the worker draws the next one ahead (→ and Play).
+//! A tool that needs the session itself (the spatial filter's pick, Compare, Follow and
 //! Centre on edit, Export step, the clips) brings it to the page once: it is decoded
 //! between frames as an arrival is, its replay index built, and from then on the page
-//! draws the session's steps itself; the command that asked runs then. `?steps=page`
-//! and `?steps=worker` choose for any session.
+//! draws the session's steps itself; the command that asked runs then. The hover ring
+//! meanwhile is found on the triangles on screen. `?steps=page` and `?steps=worker`
+//! choose for any session.
 
 use super::*;
 use crate::app::step_cache::{DrawnStep, Key};
