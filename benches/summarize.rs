@@ -122,6 +122,10 @@ fn first_step_scale(sc: &Scale) {
     let t = Instant::now();
     let index = ReplayIndex::new(&session, levels);
     let indexed = t.elapsed().as_secs_f64();
+    // What the worker sends with the session (each edit's tool and added area).
+    let t = Instant::now();
+    std::hint::black_box(threedflow::worker::steps::SessionFacts::of(&session));
+    let facts = t.elapsed().as_secs_f64();
     let mut view = ViewState::new(levels, true);
     let t = Instant::now();
     StepCache::new()
@@ -186,11 +190,12 @@ fn first_step_scale(sc: &Scale) {
         sum += s;
     }
     println!(
-        "first-step/{:<7} session {:>4} MiB  | decode {:>5.2} s  replay index {:>5.2} s  first step {:>5.2} s (change {:.2} s, highlight {:.2} s, mesh of {} faces {:.2} s), the level's quality {:.2} s  | highlights of the {} steps of level {}: slowest {:.2} s, all {:.2} s",
+        "first-step/{:<7} session {:>4} MiB  | decode {:>5.2} s  replay index {:>5.2} s  facts {:>5.2} s  first step {:>5.2} s (change {:.2} s, highlight {:.2} s, mesh of {} faces {:.2} s), the level's quality {:.2} s  | highlights of the {} steps of level {}: slowest {:.2} s, all {:.2} s",
         sc.name,
         bytes.len() >> 20,
         decode,
         indexed,
+        facts,
         first,
         change,
         marked,
