@@ -304,6 +304,8 @@ pub struct Status {
     pub steps_from_worker: u64,
     /// Of them, shown having been drawn ahead (the step after the one on screen).
     pub steps_ahead: u64,
+    /// Steps the worker drew that are not on screen (the next one, drawn ahead).
+    pub steps_kept: usize,
 }
 
 impl Status {
@@ -407,6 +409,7 @@ mod tests {
             session_on_page: true,
             steps_from_worker: 0,
             steps_ahead: 0,
+            steps_kept: 1,
         }
     }
 
@@ -490,6 +493,7 @@ mod tests {
             "sessionOnPage",
             "stepsFromWorker",
             "stepsAhead",
+            "stepsKept",
         ];
         let mut got = keys.clone();
         got.sort_unstable();

@@ -631,7 +631,7 @@ await test("a session the page does not hold: the worker draws its steps alike t
         assert(s.stepsFromWorker > drawnBefore && s.level === 8 && s.step === 5 && s.state === "ready",
           `after a cancel the new worker draws: ${JSON.stringify(s)}`);
         // With a step on screen the worker draws the next one ahead (for → and Play).
-        const ahead = (await waitFor(page, (t) => t.stepsFromWorker > s.stepsFromWorker, "the next step drawn ahead", 30000)).stepsAhead;
+        const ahead = (await waitFor(page, (t) => t.stepsKept >= 1, "the next step drawn ahead", 30000)).stepsAhead;
         s = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 6)));
         assert(s.step === 6 && s.stepsAhead === ahead + 1, `the next step shown as drawn ahead: ${s.stepsAhead} ahead (${ahead} before)`);
         // The hover ring is found on the triangles the worker drew.

@@ -102,6 +102,11 @@ impl WorkerSteps {
         }
     }
 
+    /// Steps drawn and not shown.
+    pub(super) fn kept(&self) -> usize {
+        self.arrived.len()
+    }
+
     /// The context the page runs in.
     pub(super) fn set_context(&mut self, ctx: &egui::Context) {
         self.ctx = Some(ctx.clone());
@@ -161,6 +166,9 @@ impl ThreeFlowApp {
         };
         let wanted = wanted_of(node);
         let ws = &mut self.worker_steps;
+        // Only the selected step and the next are kept (the visitor went elsewhere).
+        ws.arrived
+            .retain(|a| a.wanted == wanted || next.is_some_and(|n| a.wanted == wanted_of(n)));
         let shown = ws.shown == Some(wanted);
         ws.waiting = !shown;
         if !shown {
