@@ -642,7 +642,8 @@ await test("a session the page does not hold: the worker draws its steps alike t
         // The spatial filter needs the session: a pick brings it, then selects.
         s = await afterDraw(page, () => page.evaluate(([x, y]) => window.threedflow.pick(x, y), [cx, cy + 40]));
         s = await waitFor(page, (t) => t.sessionOnPage && t.filter.regions === 1, "the pick, once the session is here", 30000);
-        assert(s.filter.faces > 0 && s.decodeSlices === null, `a region picked: ${JSON.stringify(s.filter)}`);
+        assert(s.filter.faces > 0 && s.decodeSlices === null && s.notice === null,
+          `a region picked, the notice of the session's coming gone: ${JSON.stringify(s.filter)}, ${s.notice}`);
         const more = s.stepsFromWorker;
         s = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 4)));
         assert(s.stepsFromWorker === more, `the page draws from now on: ${s.stepsFromWorker} from the worker`);

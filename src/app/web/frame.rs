@@ -29,12 +29,11 @@ impl eframe::App for ThreeFlowApp {
             self.screenshot_pending = false;
             self.handle(Msg::Notice(n), &ctx);
         }
-        // A notice shows for 5 s.
-        if self
-            .notice
-            .as_ref()
-            .is_some_and(|(_, at)| now_ms() - at >= 5000.0)
-        {
+        // A notice shows for 5 s (the session being brought to the page, until it is).
+        let fetching = self.worker_steps.fetching();
+        if self.notice.as_ref().is_some_and(|(text, at)| {
+            now_ms() - at >= 5000.0 && !(fetching && text == worker_steps::FETCH_NOTICE)
+        }) {
             self.notice = None;
         }
         if self.screenshot_pending {

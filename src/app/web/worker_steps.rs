@@ -54,6 +54,9 @@ struct Arrived {
 /// Steps kept drawn and not shown: the selected one's and the next one's.
 const KEPT: usize = 2;
 
+/// What the page says while it brings the session over (shown until it is here).
+pub(super) const FETCH_NOTICE: &str = "getting the session ready on the page…";
+
 /// Where the worker's steps stand.
 pub(super) struct WorkerSteps {
     place: Place,
@@ -100,6 +103,11 @@ impl WorkerSteps {
             fetches: 0,
             ctx: None,
         }
+    }
+
+    /// The session is being brought to the page.
+    pub(super) fn fetching(&self) -> bool {
+        self.fetching.get() != 0
     }
 
     /// Steps drawn and not shown.
@@ -287,7 +295,7 @@ impl ThreeFlowApp {
         ws.fetches += 1;
         let token = ws.fetches;
         ws.fetching.set(token);
-        self.notice = Some(("getting the session ready on the page…".into(), now_ms()));
+        self.notice = Some((FETCH_NOTICE.into(), now_ms()));
         let (session, pieces) = (l.session.clone(), l.pieces.clone());
         let (levels, number) = (s.levels.clone(), s.number);
         let (inbox, wanted) = (self.inbox.clone(), self.worker_steps.fetching.clone());
@@ -357,7 +365,9 @@ impl ThreeFlowApp {
             return;
         }
         s.index = Some(*index);
-        self.notice = None;
+        if self.notice.as_ref().is_some_and(|(t, _)| t == FETCH_NOTICE) {
+            self.notice = None;
+        }
         if let Some(ctx) = self.worker_steps.ctx.clone() {
             for cmd in std::mem::take(&mut self.worker_steps.after) {
                 self.run(cmd, &ctx);
