@@ -639,9 +639,23 @@ await test("a session the page does not hold: the worker draws its steps alike t
         await page.mouse.move(cx, cy + 40);
         const hv = await waitFor(page, (t) => t.filter.hover !== null, "the hover ring on the worker's step", 20000);
         assert(!hv.sessionOnPage, `the hover ring without the session on the page: ${JSON.stringify(hv.filter)}`);
-        // The spatial filter needs the session: a pick brings it, then selects.
+        // A summary again, whole (the cancelled one had set the localized cost): the
+        // worker draws the new summary's steps.
+        const again = await afterJob(page, () => page.evaluate(() => window.threedflow.set({ cost: "paper" })));
+        assert(again.cost === "paper" && !again.sessionOnPage, `summarized again in the worker: ${again.cost}`);
+        const before = again.stepsFromWorker;
+        s = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 3)));
+        assert(s.stepsFromWorker > before && s.step === 3, `the new summary's step drawn by the worker: ${s.stepsFromWorker}`);
+        // Compare needs the session: it waits for the session to come to the page, then
+        // the uniform run shows.
+        await page.evaluate(() => window.threedflow.set({ compare: true }));
+        s = await waitFor(page, (t) => t.sessionOnPage && t.compare && t.uniform && t.uniform.faces > 0,
+          "Compare, once the session is here", 30000);
+        await page.evaluate(() => window.threedflow.set({ compare: false }));
+        await waitFor(page, (t) => !t.compare, "Compare off", 20000);
+        // The spatial filter on the session now on the page.
         s = await afterDraw(page, () => page.evaluate(([x, y]) => window.threedflow.pick(x, y), [cx, cy + 40]));
-        s = await waitFor(page, (t) => t.sessionOnPage && t.filter.regions === 1, "the pick, once the session is here", 30000);
+        s = await waitFor(page, (t) => t.sessionOnPage && t.filter.regions === 1, "the pick", 30000);
         assert(s.filter.faces > 0 && s.decodeSlices === null && s.notice === null,
           `a region picked, the notice of the session's coming gone: ${JSON.stringify(s.filter)}, ${s.notice}`);
         const more = s.stepsFromWorker;
