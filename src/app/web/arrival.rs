@@ -88,7 +88,10 @@ impl ThreeFlowApp {
             let still = || wanted.get() == token;
             let mut slices = 0;
             // A decoding no longer wanted (a cancel, another file) stops at its next slice.
-            let decoded = decode_session(pieces, &still, &mut slices).await;
+            let deltas = info.facts.deltas;
+            let decoded = decode_session(pieces, &still, &mut slices)
+                .await
+                .and_then(|s| s.map(|s| agrees(s, deltas)).transpose());
             if !still() {
                 return; // the one that replaced it owns `halves` now
             }
@@ -214,6 +217,18 @@ pub(super) async fn decode_session(
     match session {
         Some(s) => Ok(Some(s)),
         None => Err("the session from the worker did not decode; reload the page".into()),
+    }
+}
+
+/// The decoded session, where it has the snapshots its facts said.
+pub(super) fn agrees(session: Session, deltas: usize) -> Result<Session, String> {
+    if session.num_deltas() == deltas {
+        Ok(session)
+    } else {
+        Err(format!(
+            "the session from the worker has {} snapshots where it said {deltas}; reload the page",
+            session.num_deltas()
+        ))
     }
 }
 

@@ -296,7 +296,7 @@ impl ThreeFlowApp {
         let token = ws.fetches;
         ws.fetching.set(token);
         self.notice = Some((FETCH_NOTICE.into(), now_ms()));
-        let (session, pieces) = (l.session.clone(), l.pieces.clone());
+        let (session, pieces, deltas) = (l.session.clone(), l.pieces.clone(), l.facts.deltas);
         let (levels, number) = (s.levels.clone(), s.number);
         let (inbox, wanted) = (self.inbox.clone(), self.worker_steps.fetching.clone());
         let ctx = self.worker_steps.ctx.clone();
@@ -307,6 +307,7 @@ impl ThreeFlowApp {
                 Some(s) => Ok(Some(s)),
                 None => super::arrival::decode_session(pieces, &still, &mut slices)
                     .await
+                    .and_then(|s| s.map(|s| super::arrival::agrees(s, deltas)).transpose())
                     .map(|s| s.map(Rc::new)),
             };
             let fetched = match session {
