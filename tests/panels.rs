@@ -944,3 +944,46 @@ fn dragging_along_a_row_scrubs_through_its_steps() {
     assert_eq!(seen.last(), Some(&5), "to the row's last step: {seen:?}");
     assert!(seen.len() >= 4, "the steps on the way: {seen:?}");
 }
+
+#[test]
+fn a_job_starting_asks_for_no_frame_beyond_its_own() {
+    // egui repaints (twice) for a button it did not draw the frame before; where the
+    // renderer draws on the CPU a frame costs the workers a third of a second of a core.
+    // With the figures of a step on screen and without.
+    for faces in [Some(1200), None] {
+        let ctx = egui::Context::default();
+        let idle = || TopBar {
+            session: Some(("session.zip", 3)),
+            faces,
+            share: Some(false),
+            has_summary: true,
+            ..Default::default()
+        };
+        let busy = || TopBar {
+            job: Some(Job {
+                phase: "reading",
+                progress: 0.1,
+                elapsed: 0.5,
+            }),
+            faces: None,
+            ..idle()
+        };
+        let frame = |job: bool| {
+            let out = ctx.run_ui(egui::RawInput::default(), |ui| {
+                let t = if job { busy() } else { idle() };
+                top_bar(ui, t, &mut Sent::default());
+            });
+            out.viewport_output[&egui::ViewportId::ROOT].repaint_delay
+        };
+        for _ in 0..3 {
+            frame(false);
+        }
+        let quiet = std::time::Duration::from_secs(3600);
+        assert!(frame(false) > quiet, "an idle frame asked for another");
+        let delay = frame(true);
+        assert!(
+            delay > quiet,
+            "faces {faces:?}: the job's first frame asked for another in {delay:?}"
+        );
+    }
+}

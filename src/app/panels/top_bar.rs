@@ -107,8 +107,21 @@ pub fn top_bar(ui: &mut egui::Ui, t: TopBar<'_>, out: &mut Sent) {
                 .button("Cancel")
                 .on_hover_text("Stop; the session on screen stays");
             out.button("cancelButton", &c, AppCommand::Cancel);
-        } else if let Some(faces) = t.faces {
-            ui.label(format!("{} on screen", count(faces, "face")));
+        } else {
+            match t.faces {
+                Some(faces) => {
+                    ui.label(format!("{} on screen", count(faces, "face")));
+                }
+                None => ui.skip_ahead_auto_ids(1),
+            }
+            // The Cancel button's id, seen while no job runs (where the progress bar's
+            // place, the label, was taken): egui restyles a button it did not draw the
+            // frame before, and asks for two more frames to do it, at every job's start;
+            // where the renderer draws on the CPU each costs a third of a second of a
+            // core (tests/panels.rs holds it).
+            let id = ui.next_auto_id();
+            let at = egui::Rect::from_min_size(ui.cursor().min, egui::Vec2::ZERO);
+            ui.interact(at, id, egui::Sense::hover());
         }
         if let Some(text) = t.notice {
             ui.colored_label(ACCENT, text);
