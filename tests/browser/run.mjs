@@ -626,6 +626,8 @@ await test("a session the page does not hold: the worker draws its steps alike t
           window.threedflow.set({ cost: "localized" });
         });
         s = await waitFor(page, (t) => t.job > job && t.phase === "cancelled", "the summary again, cancelled", 30000);
+        // The settings go back to what the summary on screen was made with.
+        assert(s.cost === "paper", `the cost after the cancel is the summary's: ${s.cost}`);
         const drawnBefore = s.stepsFromWorker;
         s = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 5)));
         assert(s.stepsFromWorker > drawnBefore && s.level === 8 && s.step === 5 && s.state === "ready",
@@ -639,10 +641,9 @@ await test("a session the page does not hold: the worker draws its steps alike t
         await page.mouse.move(cx, cy + 40);
         const hv = await waitFor(page, (t) => t.filter.hover !== null, "the hover ring on the worker's step", 20000);
         assert(!hv.sessionOnPage, `the hover ring without the session on the page: ${JSON.stringify(hv.filter)}`);
-        // A summary again, whole (the cancelled one had set the localized cost): the
-        // worker draws the new summary's steps.
-        const again = await afterJob(page, () => page.evaluate(() => window.threedflow.set({ cost: "paper" })));
-        assert(again.cost === "paper" && !again.sessionOnPage, `summarized again in the worker: ${again.cost}`);
+        // A summary again, whole: the worker draws the new summary's steps.
+        const again = await afterJob(page, () => page.evaluate(() => window.threedflow.set({ cost: "localized" })));
+        assert(again.cost === "localized" && !again.sessionOnPage, `summarized again in the worker: ${again.cost}`);
         const before = again.stepsFromWorker;
         s = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 3)));
         assert(s.stepsFromWorker > before && s.step === 3, `the new summary's step drawn by the worker: ${s.stepsFromWorker}`);

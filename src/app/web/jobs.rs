@@ -146,7 +146,21 @@ impl ThreeFlowApp {
                 }
             }
         }
-        // A cancel goes back to the summary on screen, if any; else the page is idle.
+        // A cancel goes back to the summary on screen, if any, and to the weights and
+        // cost it was made with (the settings, the status and a link then say what the
+        // view shows); else the page is idle.
+        self.resummarize_pending = false;
+        let made_with = self
+            .loaded
+            .as_ref()
+            .and_then(|l| Some((l.summary.as_ref()?, l.facts.deltas)))
+            .and_then(|(s, n)| parse_summary(&s.json, n).ok());
+        if let Some((_, weights, cost)) = made_with {
+            if weights != self.weights.values {
+                self.weights = crate::app::weights::WeightFields::new(weights);
+            }
+            self.cost = cost;
+        }
         self.state = if self.has_summary() {
             State::Ready
         } else {
