@@ -31,9 +31,10 @@ fn the_cache_draws_what_a_rebuild_draws() {
                 .map(|(_, m, _)| m)
                 .collect();
         let session = session_of(&snaps);
-        let levels = summarize(&session).levels;
+        let sum = summarize(&session);
+        let levels = sum.levels.clone();
         let index = ReplayIndex::new(&session, &levels);
-        let json = summary_json::to_json(&session, &summarize(&session));
+        let json = summary_json::to_json(&session, &sum);
         let mut drawer = Drawer::new(seed, json);
         let mut drawn_by_worker = 0;
         let mut view = ViewState::new(&levels, seed % 2 == 0);

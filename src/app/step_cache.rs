@@ -88,6 +88,11 @@ pub struct Selection<'a> {
 }
 
 impl Key {
+    /// Its step.
+    pub fn node(&self) -> u32 {
+        self.node
+    }
+
     /// The key of step `node` on the row of level `level`.
     pub fn of(node: u32, level: usize, d: &Display, sel: Option<Selection>) -> Key {
         Key {

@@ -35,10 +35,8 @@ thread_local! {
 
 /// Posts a summary, numbered, and keeps it for the steps the page asks for.
 fn post_summary(json: String, seconds: f64) {
-    let number = SUMMARIES.with(|n| {
-        n.set(n.get() + 1);
-        n.get()
-    });
+    let number = SUMMARIES.with(|n| n.get()) + 1;
+    keep_summary(number, json.clone());
     let msg = ToPage::Summary {
         json,
         number,
@@ -46,9 +44,13 @@ fn post_summary(json: String, seconds: f64) {
         memory: memory_bytes(),
     };
     post(&msg, &[]);
-    if let ToPage::Summary { json, .. } = msg {
-        DRAWER.with(|d| *d.borrow_mut() = Some(Drawer::new(number, json)));
-    }
+}
+
+/// Summary `number` is the page's to draw the steps of (the next posted is numbered
+/// after it).
+fn keep_summary(number: u64, json: String) {
+    SUMMARIES.with(|n| n.set(number));
+    DRAWER.with(|d| *d.borrow_mut() = Some(Drawer::new(number, json)));
 }
 
 /// Draws the step asked for (`worker::steps`) and posts it, or why it could not.
@@ -403,8 +405,7 @@ fn handle(data: JsValue) {
             Ok(session) => {
                 SESSION.with(|s| *s.borrow_mut() = Some(("the session".into(), session)));
                 if let Some((json, number)) = summary {
-                    SUMMARIES.with(|n| n.set(number));
-                    DRAWER.with(|d| *d.borrow_mut() = Some(Drawer::new(number, json)));
+                    keep_summary(number, json);
                 }
                 start_spares_soon();
             }

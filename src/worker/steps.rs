@@ -137,15 +137,34 @@ fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> Vec<u8> {
     bytemuck::cast_slice(v).to_vec()
 }
 
-fn read<T: bytemuck::Pod>(bytes: &[u8], what: &str) -> Result<Vec<T>, String> {
-    let size = std::mem::size_of::<T>();
-    if !bytes.len().is_multiple_of(size) {
+/// A buffer a drawn step arrives in: bytes in this memory, or where they lie (on the
+/// page, in JavaScript's), copied once into the step's own vectors.
+pub trait StepBuffer {
+    /// Its length in bytes.
+    fn byte_len(&self) -> usize;
+    /// Copies it into `out`, of its length.
+    fn copy_into(&self, out: &mut [u8]);
+}
+
+impl StepBuffer for Vec<u8> {
+    fn byte_len(&self) -> usize {
+        self.len()
+    }
+    fn copy_into(&self, out: &mut [u8]) {
+        out.copy_from_slice(self);
+    }
+}
+
+fn read<T: bytemuck::Pod>(b: &impl StepBuffer, what: &str) -> Result<Vec<T>, String> {
+    let (size, n) = (std::mem::size_of::<T>(), b.byte_len());
+    if !n.is_multiple_of(size) {
         return Err(format!(
-            "the step's {what} are {} bytes, not whole items of {size}",
-            bytes.len()
+            "the step's {what} are {n} bytes, not whole items of {size}"
         ));
     }
-    Ok(bytemuck::pod_collect_to_vec(bytes))
+    let mut v = vec![T::zeroed(); n / size];
+    b.copy_into(bytemuck::cast_slice_mut(&mut v));
+    Ok(v)
 }
 
 /// A drawn step's geometry as bytes: triangles, edges, warp starts, fading triangles,
@@ -161,7 +180,7 @@ pub fn to_buffers(d: &DrawnStep) -> [Vec<u8>; BUFFERS] {
 }
 
 /// The step the worker drew, from its figures and buffers, every length checked.
-pub fn from_buffers(info: &DrawnInfo, buffers: &[Vec<u8>]) -> Result<DrawnStep, String> {
+pub fn from_buffers(info: &DrawnInfo, buffers: &[impl StepBuffer]) -> Result<DrawnStep, String> {
     let [tri, edges, from, fading, strokes] = buffers else {
         return Err(format!(
             "the step came in {} buffers, not {BUFFERS}",

@@ -1992,6 +1992,9 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
             }
           })();
         }
+        // "ready" is the new session's first step drawn: a mesh after the one on screen
+        // (the job ends before a step the worker draws is back).
+        const mesh0 = (await status(page)).meshVersion;
         let t0 = Date.now();
         if (how === "picked") {
           const button = (await layoutOf(page)).openButton;
@@ -2007,7 +2010,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         } else {
           await afterJob(page, () => page.evaluate((u) => window.threedflow.load(u), `/perf/${process.env.PERF_FILE}`), ["ready", "error"], 900000);
         }
-        const s = await waitFor(page, (s) => s.state === "error" || (s.drawnVersion === s.meshVersion && s.meshVersion > 0), "drawn", 300000);
+        const s = await waitFor(page, (s) => s.state === "error" || (s.drawnVersion === s.meshVersion && s.meshVersion > mesh0), "drawn", 300000);
         const t = (Date.now() - t0) / 1000;
         const cpu1 = chromiumCpu();
         const threads1 = Object.assign(threadsSeen, rendererThreads());

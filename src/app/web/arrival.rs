@@ -88,10 +88,7 @@ impl ThreeFlowApp {
             let still = || wanted.get() == token;
             let mut slices = 0;
             // A decoding no longer wanted (a cancel, another file) stops at its next slice.
-            let deltas = info.facts.deltas;
-            let decoded = decode_session(pieces, &still, &mut slices)
-                .await
-                .and_then(|s| s.map(|s| agrees(s, deltas)).transpose());
+            let decoded = decode_session(pieces, info.facts.deltas, &still, &mut slices).await;
             if !still() {
                 return; // the one that replaced it owns `halves` now
             }
@@ -157,7 +154,6 @@ impl Loaded {
         pieces: Vec<js_sys::Uint8Array>,
     ) -> Loaded {
         Loaded {
-            name: facts.name.clone(),
             file,
             bundle_view,
             session: None,
@@ -171,10 +167,11 @@ impl Loaded {
 }
 
 /// The session, decoded a slice of at most [`SLICE_MS`] at a time (counted in
-/// `slices`); `None` once `still` says it is not wanted any more (checked after each
-/// slice).
+/// `slices`), and checked to have the `deltas` snapshots its facts said; `None` once
+/// `still` says it is not wanted any more (checked after each slice).
 pub(super) async fn decode_session(
     pieces: Vec<js_sys::Uint8Array>,
+    deltas: usize,
     still: &impl Fn() -> bool,
     slices: &mut u64,
 ) -> Result<Option<Session>, String> {
@@ -215,20 +212,12 @@ pub(super) async fn decode_session(
     }
     drop(d);
     match session {
-        Some(s) => Ok(Some(s)),
-        None => Err("the session from the worker did not decode; reload the page".into()),
-    }
-}
-
-/// The decoded session, where it has the snapshots its facts said.
-pub(super) fn agrees(session: Session, deltas: usize) -> Result<Session, String> {
-    if session.num_deltas() == deltas {
-        Ok(session)
-    } else {
-        Err(format!(
+        Some(s) if s.num_deltas() == deltas => Ok(Some(s)),
+        Some(s) => Err(format!(
             "the session from the worker has {} snapshots where it said {deltas}; reload the page",
-            session.num_deltas()
-        ))
+            s.num_deltas()
+        )),
+        None => Err("the session from the worker did not decode; reload the page".into()),
     }
 }
 

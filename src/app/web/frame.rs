@@ -193,7 +193,7 @@ impl eframe::App for ThreeFlowApp {
         }
         // (Not while the step waits for its highlight, or for the worker to draw it: what
         // is drawn is the step before.)
-        let waiting = self.marks.waiting || (self.worker_steps.waiting && !self.page_draws());
+        let waiting = self.marks.waiting || self.worker_steps.waiting;
         if self.frame_pending && self.has_summary() && !rebuilt && !waiting {
             self.frame_pending = false;
             self.frame_drawn();
@@ -249,7 +249,7 @@ impl ThreeFlowApp {
             session: self
                 .loaded
                 .as_ref()
-                .map(|l| (l.name.as_str(), l.facts.deltas)),
+                .map(|l| (l.facts.name.as_str(), l.facts.deltas)),
             job: if self.busy() {
                 Some(panels::top_bar::Job {
                     phase: &self.phase,

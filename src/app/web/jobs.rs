@@ -107,6 +107,14 @@ impl ThreeFlowApp {
         self.start_job(State::Summarizing, "summarizing".into());
     }
 
+    /// The settings show these weights and cost (those a summary was made with).
+    fn settings_of(&mut self, (weights, cost): (crate::flow::Weights, crate::flow::CostKind)) {
+        if weights != self.weights.values {
+            self.weights = crate::app::weights::WeightFields::new(weights);
+        }
+        self.cost = cost;
+    }
+
     pub(super) fn cancel(&mut self) {
         self.load_token += 1; // a download still running is dropped when it ends
         if let Some(a) = self.abort.take() {
@@ -150,16 +158,9 @@ impl ThreeFlowApp {
         // cost it was made with (the settings, the status and a link then say what the
         // view shows); else the page is idle.
         self.resummarize_pending = false;
-        let made_with = self
-            .loaded
-            .as_ref()
-            .and_then(|l| Some((l.summary.as_ref()?, l.facts.deltas)))
-            .and_then(|(s, n)| parse_summary(&s.json, n).ok());
-        if let Some((_, weights, cost)) = made_with {
-            if weights != self.weights.values {
-                self.weights = crate::app::weights::WeightFields::new(weights);
-            }
-            self.cost = cost;
+        let made_with = self.loaded.as_ref().and_then(|l| l.summary.as_ref());
+        if let Some(made_with) = made_with.map(|s| s.made_with) {
+            self.settings_of(made_with);
         }
         self.state = if self.has_summary() {
             State::Ready
@@ -339,6 +340,7 @@ impl ThreeFlowApp {
             levels,
             json,
             number,
+            made_with: (weights, cost),
             index,
             view,
             steps: StepCache::new(),
@@ -351,10 +353,7 @@ impl ThreeFlowApp {
             self.camera = OrbitCamera::default();
             self.session_url = self.opening.1.take();
             // The settings show what the summary was made with (a bundle's own).
-            if weights != self.weights.values {
-                self.weights = crate::app::weights::WeightFields::new(weights);
-            }
-            self.cost = cost;
+            self.settings_of((weights, cost));
         }
         self.state = State::Ready;
         self.phase = "ready".into();

@@ -112,7 +112,6 @@ type Inbox = Rc<RefCell<VecDeque<Msg>>>;
 
 /// A summary as the page holds it.
 struct Loaded {
-    name: String,
     /// The file it was opened from (the zip, the bundle, or "3 files").
     file: String,
     /// Opened from a `.3dflow` bundle: the view it was saved at.
@@ -140,6 +139,8 @@ struct ViewSummary {
     json: String,
     /// The worker's number for it (it draws the steps of that one).
     number: u64,
+    /// The weights and cost it was made with.
+    made_with: (crate::flow::Weights, crate::flow::CostKind),
     /// Where the page holds the session.
     index: Option<ReplayIndex>,
     view: ViewState,

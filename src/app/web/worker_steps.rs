@@ -12,7 +12,17 @@
 
 use super::*;
 use crate::app::step_cache::{DrawnStep, Key};
-use crate::worker::steps::{DrawAsk, DrawnInfo, SessionFacts};
+use crate::worker::steps::{DrawAsk, DrawnInfo, SessionFacts, StepBuffer};
+
+/// A step's buffer as the worker's message holds it, copied straight into the step.
+impl StepBuffer for js_sys::Uint8Array {
+    fn byte_len(&self) -> usize {
+        self.length() as usize
+    }
+    fn copy_into(&self, out: &mut [u8]) {
+        js_sys::Uint8Array::copy_to(self, out);
+    }
+}
 
 /// From this many face instances the session stays in the worker (the demo has 18,430;
 /// the page's copy of a session is about 100 bytes an instance, BENCHMARKS.md).
@@ -32,7 +42,6 @@ enum Place {
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Wanted {
     summary: u64,
-    node: u32,
     key: Key,
     artist: bool,
 }
@@ -168,7 +177,6 @@ impl ThreeFlowApp {
         let (number, display) = (s.number, self.display);
         let wanted_of = |node: u32| Wanted {
             summary: number,
-            node,
             key: Key::of(node, level, &display, None),
             artist: display.artist_view,
         };
@@ -221,14 +229,13 @@ impl ThreeFlowApp {
         let ws = &mut self.worker_steps;
         let Some((wanted, at, ahead)) = ws
             .asked
-            .take_if(|(w, _, _)| w.summary == info.summary && w.node == info.node)
+            .take_if(|(w, _, _)| w.summary == info.summary && w.key.node() == info.node)
         else {
             return; // for a summary no longer on screen, or a stopped worker
         };
-        let bytes: Vec<Vec<u8>> = buffers.iter().map(|b| b.to_vec()).collect();
         let step = match &info.error {
             Some(e) => Err(e.clone()),
-            None => crate::worker::steps::from_buffers(&info, &bytes),
+            None => crate::worker::steps::from_buffers(&info, buffers),
         };
         match step {
             Ok(step) => {
@@ -305,9 +312,8 @@ impl ThreeFlowApp {
             let mut slices = 0;
             let session = match session {
                 Some(s) => Ok(Some(s)),
-                None => super::arrival::decode_session(pieces, &still, &mut slices)
+                None => super::arrival::decode_session(pieces, deltas, &still, &mut slices)
                     .await
-                    .and_then(|s| s.map(|s| super::arrival::agrees(s, deltas)).transpose())
                     .map(|s| s.map(Rc::new)),
             };
             let fetched = match session {
@@ -366,6 +372,8 @@ impl ThreeFlowApp {
             return;
         }
         s.index = Some(*index);
+        // The page draws from now on: nothing waits for the worker.
+        self.worker_steps.waiting = false;
         if self.notice.as_ref().is_some_and(|(t, _)| t == FETCH_NOTICE) {
             self.notice = None;
         }
