@@ -298,6 +298,9 @@ pub struct Status {
     pub decode_seconds: Option<f64>,
     /// Levels whose quality measure the worker made.
     pub quality_from_worker: u64,
+    /// Of them, measures that came back before their summary's first step, which the
+    /// worker draws (it answers in order: a new summary's first step is asked first).
+    pub quality_before_first_step: u64,
     /// The page holds the session on screen (else the worker draws its steps).
     pub session_on_page: bool,
     /// Steps the worker drew, for a session the page does not hold.
@@ -406,6 +409,7 @@ mod tests {
             decode_slices: Some(3),
             decode_seconds: Some(0.05),
             quality_from_worker: 1,
+            quality_before_first_step: 0,
             session_on_page: true,
             steps_from_worker: 0,
             steps_ahead: 0,
@@ -490,6 +494,7 @@ mod tests {
             "decodeSlices",
             "decodeSeconds",
             "qualityFromWorker",
+            "qualityBeforeFirstStep",
             "sessionOnPage",
             "stepsFromWorker",
             "stepsAhead",

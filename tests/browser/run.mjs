@@ -76,7 +76,7 @@ async function open(args, query = "", viewport = { width: 1200, height: 800 }, e
   const context = await browser.newContext({ viewport, ...extra });
   const page = await context.newPage();
   const logs = [], requests = [];
-  page.on("console", (m) => logs.push(`${m.type()}: ${m.text()}`));
+  page.on("console", (m) => { logs.push(`${m.type()}: ${m.text()}`); if (process.env.PERF_CONSOLE && m.text().includes(process.env.PERF_CONSOLE)) console.log(`[${(Date.now() % 100000) / 1000}] ${m.text()}`); });
   page.on("pageerror", (e) => logs.push(`pageerror: ${e.message}`));
   page.on("request", (r) => requests.push(r.url()));
   await page.goto(`${origin}/${query}`);
@@ -662,6 +662,10 @@ await test("a session the page does not hold: the worker draws its steps alike t
         const more = s.stepsFromWorker;
         s = await afterDraw(page, () => page.evaluate(() => window.threedflow.select(8, 4)));
         assert(s.stepsFromWorker === more, `the page draws from now on: ${s.stepsFromWorker} from the worker`);
+        // The levels were measured by the worker, and no summary's first step waited
+        // behind a measure (the worker answers in order).
+        assert(s.qualityFromWorker >= 3 && s.qualityBeforeFirstStep === 0,
+          `the levels' measures came after their summary's first step: ${s.qualityBeforeFirstStep} of ${s.qualityFromWorker} before it`);
       } else {
         assert(s.stepsFromWorker === 0, `?steps=page: the page drew them all (${s.stepsFromWorker})`);
       }
@@ -1952,12 +1956,15 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         await page.evaluate(() => {
           window.__long = [];
           window.__states = [];
+          window.__frames = [];
+          window.__stop = false;
           new PerformanceObserver((l) => { for (const e of l.getEntries()) window.__long.push([e.startTime, e.duration]); }).observe({ type: "longtask" });
-          let last = null;
+          let last = null, frames = null;
           const tick = () => {
-            const st = window.threedflow.status().state;
-            if (st !== last) { window.__states.push([performance.now(), st]); last = st; }
-            if (st !== "ready" || window.__states.length < 2) requestAnimationFrame(tick);
+            const s = window.threedflow.status();
+            if (s.state !== last) { window.__states.push([performance.now(), s.state]); last = s.state; }
+            if (s.frames !== frames) { window.__frames.push(performance.now()); frames = s.frames; }
+            if (!window.__stop) requestAnimationFrame(tick);
           };
           requestAnimationFrame(tick);
         });
@@ -1985,8 +1992,10 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         if (arrival) {
           await arrival.send("Profiler.enable");
           await arrival.send("Profiler.setSamplingInterval", { interval: 500 });
+          // PERF_PROFILE=reading: from the pick instead (the worker's reading included).
+          if (process.env.PERF_PROFILE === "reading") await arrival.send("Profiler.start");
           profiling = (async () => {
-            while (sampling) {
+            while (sampling && process.env.PERF_PROFILE !== "reading") {
               if ((await status(page)).state === "summarizing") return arrival.send("Profiler.start");
               await new Promise((r) => setTimeout(r, 100));
             }
@@ -2016,7 +2025,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const threads1 = Object.assign(threadsSeen, rendererThreads());
         sampling = false;
         await sampler;
-        const [long, states] = await page.evaluate(() => [window.__long, window.__states]);
+        const [long, states, frameTimes] = await page.evaluate(() => { window.__stop = true; return [window.__long, window.__states, window.__frames]; });
         // Until the summary arrived (the page's state leaves "loading"), and after.
         const summaryAt = (states.find(([, st]) => st === "summarizing") || [Infinity])[0];
         const during = long.filter(([t]) => t < summaryAt).map(([, d]) => d);
@@ -2041,10 +2050,16 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         console.log(`       the renderer's threads from opening to drawn${sampleMemory ? "" : " (those that ended meanwhile, such as the helpers, are counted only when sampled)"}: ${named.join(", ")}`);
         const say = (l) => `${l.length}${l.length ? `, longest ${Math.max(...l).toFixed(0)} ms` : ""}`;
         console.log(`       main-thread long tasks (> 50 ms) while the worker read and summarized: ${say(during)}; after, building the levels and the first step: ${say(after)} (${states.map(([t, st]) => `${st}@${(t / 1000).toFixed(1)}s`).join(" ")})`);
-        if (process.env.PERF_LONG) console.log(`       each long task (start s: ms): ${long.map(([t, d]) => `${(t / 1000).toFixed(2)}: ${d.toFixed(0)}`).join(", ")}`);
+        if (process.env.PERF_LONG) {
+          console.log(`       each long task (start s: ms): ${long.map(([t, d]) => `${(t / 1000).toFixed(2)}: ${d.toFixed(0)}`).join(", ")}`);
+          console.log(`       each frame seen drawn (s): ${frameTimes.slice(1).map((t) => (t / 1000).toFixed(2)).join(", ")}`);
+        }
         if (arrival) {
           await profiling;
-          console.log(`       the page's thread from the session's arrival to the first step drawn, self time: ${topSelf((await arrival.send("Profiler.stop")).profile)}`);
+          const { profile } = await arrival.send("Profiler.stop");
+          // PERF_PROFILE_OUT=FILE: the profile itself, for DevTools or a script.
+          if (process.env.PERF_PROFILE_OUT) fs.writeFileSync(process.env.PERF_PROFILE_OUT, JSON.stringify(profile));
+          console.log(`       the page's thread from ${process.env.PERF_PROFILE === "reading" ? "the pick" : "the session's arrival"} to the first step drawn, self time: ${topSelf(profile, 30)}`);
         }
         if (s.state === "error") continue;
         const by = (s) => s.sessionOnPage === false ? `the worker, which drew ${s.stepsFromWorker} steps (the last in ${(s.meshBuildMs / 1000).toFixed(2)} s)`

@@ -184,6 +184,7 @@ impl eframe::App for ThreeFlowApp {
         self.drive_clip(&ctx);
         // Both run: the compared run follows the selection.
         let rebuilt = self.ensure_mesh() | self.ensure_compare();
+        self.ask_quality();
         if let Some(goal) = self.camera_goal {
             let dt = ctx.input(|i| i.stable_dt).min(0.1);
             if self.camera.fly_towards(goal, dt) {

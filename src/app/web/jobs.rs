@@ -196,22 +196,27 @@ impl ThreeFlowApp {
                 self.worker_memory = memory;
                 let phase = crate::flow::Phase::from(phase);
                 let label = phase.label();
-                if label != self.phase {
-                    self.phase = label.to_string();
-                    self.phase_started = now_ms();
-                }
-                self.state = if phase == crate::flow::Phase::Reading {
+                let state = if phase == crate::flow::Phase::Reading {
                     State::Loading
                 } else {
                     State::Summarizing
                 };
+                let starts = label != self.phase || state != self.state;
+                if label != self.phase {
+                    self.phase = label.to_string();
+                    self.phase_started = now_ms();
+                }
+                self.state = state;
                 self.progress = if total > 0 {
                     done as f64 / total as f64
                 } else {
                     0.0
                 };
-                // Each phase is announced as it starts, even one shorter than a frame.
-                self.publish_status();
+                // Each phase is announced as it starts, even one shorter than a frame;
+                // the frame publishes the figures of the last progress it handled.
+                if starts {
+                    self.publish_status();
+                }
             }
             Msg::Worker(ToPage::Session { info }, pieces) => self.on_session(info, pieces, ctx),
             Msg::Decoded(token, loaded) => self.on_decoded(token, loaded),

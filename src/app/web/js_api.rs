@@ -11,9 +11,41 @@ pub(super) struct Bridge {
     pub(super) commands: Vec<AppCommand>,
     /// The last status and the JS object made of it.
     pub(super) status: Option<(Status, JsValue)>,
-    pub(super) layout: Option<JsValue>,
+    /// Where the last frame drew what `layout()` reports, and the JS object made of it
+    /// when it was last read (made again only once the places change).
+    pub(super) layout: Option<(Layout, Option<JsValue>)>,
     /// The embed code of the view on screen, as last written.
     pub(super) embed: Option<String>,
+}
+
+/// What `layout()` reports: named rectangles and the timeline's rows (by level).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(super) struct Layout {
+    named: Vec<(&'static str, Rect)>,
+    rows: Vec<(usize, Rect)>,
+}
+
+impl Layout {
+    /// As `layout()` hands it to JavaScript. The view is also given as `{x, y, w, h}`.
+    fn to_js(&self) -> JsValue {
+        let layout = Object::new();
+        for (name, r) in &self.named {
+            let o: Object = rect_js(*r).unchecked_into();
+            if *name == "view" {
+                set(&o, "w", &JsValue::from_f64(r.width() as f64));
+                set(&o, "h", &JsValue::from_f64(r.height() as f64));
+            }
+            set(&layout, name, &o);
+        }
+        let rows = Array::new();
+        for (k, r) in &self.rows {
+            let o: Object = rect_js(*r).unchecked_into();
+            set(&o, "level", &JsValue::from_f64(*k as f64));
+            rows.push(&o);
+        }
+        set(&layout, "rows", &rows);
+        layout.into()
+    }
 }
 
 /// Reads `threedflow.set`'s argument; an unknown key or a wrong type is an error that
@@ -249,6 +281,7 @@ impl ThreeFlowApp {
             decode_slices: self.decoded.map(|d| d.0),
             decode_seconds: self.decoded.map(|d| d.1),
             quality_from_worker: self.worker_quality.from_worker,
+            quality_before_first_step: self.worker_quality.before_first_step,
             session_on_page: self.loaded.as_ref().is_some_and(|l| l.session.is_some()),
             steps_from_worker: self.worker_steps.from_worker,
             steps_ahead: self.worker_steps.ahead,
@@ -266,52 +299,28 @@ impl ThreeFlowApp {
             b.status = Some((status, obj));
         }
         let obj = b.status.as_ref().map_or(JsValue::NULL, |(_, o)| o.clone());
-        let layout = Object::new();
-        if let Some(r) = self.timeline.rect {
-            set(&layout, "timeline", &rect_js(r));
+        // The places are kept as they are; JavaScript's object of them is made when
+        // `layout()` reads them (a frame made one for each of dozens of rows, and a
+        // worker's message that announced a phase made it again).
+        let places = [
+            ("timeline", self.timeline.rect),
+            ("view", self.view_rect),
+            ("mirrorView", self.mirror_rect),
+            ("compareView", self.compare_rect),
+            ("uniformRow", self.timeline.uniform),
+            ("coverage", self.timeline.coverage),
+        ];
+        let layout = Layout {
+            named: places
+                .into_iter()
+                .filter_map(|(name, r)| Some((name, r?)))
+                .chain(self.controls.iter().copied())
+                .collect(),
+            rows: self.timeline.rows.clone(),
+        };
+        if b.layout.as_ref().is_none_or(|(last, _)| *last != layout) {
+            b.layout = Some((layout, None));
         }
-        if let Some(r) = self.view_rect {
-            let v = rect_js(r);
-            // Also as {x, y, w, h}.
-            set(
-                &v.clone().unchecked_into(),
-                "w",
-                &JsValue::from_f64(r.width() as f64),
-            );
-            set(
-                &v.clone().unchecked_into(),
-                "h",
-                &JsValue::from_f64(r.height() as f64),
-            );
-            set(&layout, "view", &v);
-        }
-        if let Some(r) = self.mirror_rect {
-            set(&layout, "mirrorView", &rect_js(r));
-        }
-        if let Some(r) = self.compare_rect {
-            set(&layout, "compareView", &rect_js(r));
-        }
-        if let Some(r) = self.timeline.uniform {
-            set(&layout, "uniformRow", &rect_js(r));
-        }
-        if let Some(r) = self.timeline.coverage {
-            set(&layout, "coverage", &rect_js(r));
-        }
-        for (name, r) in &self.controls {
-            set(&layout, name, &rect_js(*r));
-        }
-        let rows = Array::new();
-        for (k, r) in &self.timeline.rows {
-            let o = rect_js(*r);
-            set(
-                &o.clone().unchecked_into(),
-                "level",
-                &JsValue::from_f64(*k as f64),
-            );
-            rows.push(&o);
-        }
-        set(&layout, "rows", &rows);
-        b.layout = Some(layout.into());
         drop(b);
         if Some(&key) != self.last_status.as_ref() {
             self.last_status = Some(key);
@@ -427,7 +436,11 @@ impl ThreeFlowHandle {
     /// Where the 3D view, the timeline, its rows and the named controls were drawn, in
     /// CSS pixels.
     pub fn layout(&self) -> JsValue {
-        self.bridge.borrow().layout.clone().unwrap_or(JsValue::NULL)
+        let mut b = self.bridge.borrow_mut();
+        let Some((layout, js)) = &mut b.layout else {
+            return JsValue::NULL;
+        };
+        js.get_or_insert_with(|| layout.to_js()).clone()
     }
 }
 

@@ -22,6 +22,12 @@ pub(super) struct WorkerQuality {
     pub(super) on_page: bool,
     /// Levels the worker measured (`status().qualityFromWorker`).
     pub(super) from_worker: u64,
+    /// Of them, measures that came before their summary's first step drawn by the
+    /// worker (`status().qualityBeforeFirstStep`).
+    pub(super) before_first_step: u64,
+    /// The level (its `k`) the timeline wants measured by the worker this frame: asked
+    /// for after the step on screen (`ask_quality`).
+    pub(super) wanted: Option<usize>,
 }
 
 impl WorkerQuality {
@@ -36,8 +42,7 @@ impl ThreeFlowApp {
     /// uniform runs), made once per level; none at level 1, and none yet while the
     /// worker makes it.
     pub(super) fn level_quality(&mut self) -> Option<Quality> {
-        let token = self.marks.token;
-        let busy = self.busy();
+        self.worker_quality.wanted = None;
         let l = self.loaded.as_mut()?;
         let s = l.summary.as_mut()?;
         let k = s.view.rows.get(s.view.row).copied()?.checked_sub(1)?;
@@ -58,20 +63,9 @@ impl ThreeFlowApp {
         }
         // Where the page does not hold the session, the worker measures every level.
         let by_worker = l.session.is_none() || (!wq.on_page && l.facts.instances >= MIN_INSTANCES);
-        match (by_worker, &mut self.link) {
-            (true, Some(link)) => {
-                // One request at a time: another level's answer comes first; a worker
-                // summarizing again is asked once it is done.
-                if wq.asked.is_none() && !busy {
-                    let msg = ToWorker::Quality {
-                        token,
-                        k,
-                        steps: summary_steps(&s.levels, k),
-                        shape: l.facts.shape(),
-                    };
-                    link.send(&msg, &[]);
-                    wq.asked = Some((token, k, now_ms()));
-                }
+        match (by_worker, &self.link) {
+            (true, Some(_)) => {
+                wq.wanted = Some(k);
                 None
             }
             _ => {
@@ -85,6 +79,37 @@ impl ThreeFlowApp {
         }
     }
 
+    /// Asks the worker for the measure the timeline wants, once the step on screen is
+    /// drawn: the worker answers in order, and the step comes first (a level's first
+    /// step waited a measure's time, 0.3–0.4 s at 165 MB, behind it). One request at a
+    /// time: another level's answer comes first; a worker summarizing again is asked
+    /// once it is done.
+    pub(super) fn ask_quality(&mut self) {
+        let step_waits = self.marks.waiting || self.worker_steps.waiting;
+        let (token, busy) = (self.marks.token, self.busy());
+        let wq = &mut self.worker_quality;
+        let Some(k) = wq.wanted.take() else {
+            return;
+        };
+        if wq.asked.is_some() || busy || step_waits {
+            return;
+        }
+        let (Some(link), Some(l)) = (&mut self.link, &self.loaded) else {
+            return;
+        };
+        let Some(s) = &l.summary else {
+            return;
+        };
+        let msg = ToWorker::Quality {
+            token,
+            k,
+            steps: summary_steps(&s.levels, k),
+            shape: l.facts.shape(),
+        };
+        link.send(&msg, &[]);
+        wq.asked = Some((token, k, now_ms()));
+    }
+
     /// The worker's measure of level `k + 1` (or why not: the page measures from then on).
     pub(super) fn on_quality(
         &mut self,
@@ -92,6 +117,13 @@ impl ThreeFlowApp {
         quality: Option<QualityMsg>,
         error: Option<String>,
     ) {
+        let first_waits = !self.page_draws()
+            && self
+                .loaded
+                .as_ref()
+                .and_then(|l| l.summary.as_ref())
+                .map(|s| s.number)
+                != self.worker_steps.shown_summary();
         let wq = &mut self.worker_quality;
         if wq.asked.is_none_or(|(t, kk, _)| (t, kk) != (token, k)) {
             return; // for a summary no longer on screen, or a stopped worker
@@ -107,6 +139,7 @@ impl ThreeFlowApp {
                 };
                 s.quality.insert(k, q.into());
                 wq.from_worker += 1;
+                wq.before_first_step += first_waits as u64;
             }
             (_, e) => {
                 warn(&format!(

@@ -119,6 +119,11 @@ impl WorkerSteps {
         self.fetching.get() != 0
     }
 
+    /// The number of the summary whose step is on screen.
+    pub(super) fn shown_summary(&self) -> Option<u64> {
+        self.shown.map(|w| w.summary)
+    }
+
     /// Steps drawn and not shown.
     pub(super) fn kept(&self) -> usize {
         self.arrived.len()
