@@ -3,8 +3,9 @@
 # session with `synth` (default: 301 snapshots, 12 M faces, 165 MB), times the CLI's
 # `summarize` on it (wall time and peak resident memory, /usr/bin/time) and opens it in
 # headless Chromium (SwiftShader WebGL2) picked from disk and by ?url= (PERF_HOW picks
-# one), in turn, three times: time to ready. Then once more: wasm memory of page and
-# worker, Chromium's memory at peak, the page's long tasks.
+# one), in turn, three times (RUNS): time to ready, and the median of ready over the
+# CLI's. Then once more: wasm memory of page and worker, Chromium's memory at peak, the
+# page's long tasks.
 #   scripts/bench-big.sh [OUT_DIR] [SYNTH ARGS…]
 #   (default /tmp/bench-big, --grid 200 --edits 300 --sculpt --seed 3)
 set -euo pipefail
@@ -21,12 +22,24 @@ NAME="synth-$(echo "${ARGS[*]}" | tr -c 'a-z0-9\n' '-' | tr -s '-' | sed 's/^-//
 [ -f "$OUT/$NAME" ] || "$CLI" synth "${ARGS[@]}" -o "$OUT/$NAME"
 echo "session: $OUT/$NAME ($(stat -c %s "$OUT/$NAME") bytes)"
 [ -f dist/index.html ] || trunk build --release
-# Timing: the CLI and the page in turn, three times. The page's runs sample no memory
-# (PERF_SAMPLE=0): reading every Chromium process's smaps_rollup every 100 ms costs the
-# driver a fifth of a core, which a 2-core machine takes from the page.
-for i in 1 2 3; do
-  /usr/bin/time -f "cli summarize: %e s wall, %M KiB peak resident" "$CLI" summarize "$OUT/$NAME" -o "$OUT/summary.json" 2>&1 >/dev/null | grep "cli summarize"
-  PERF_SAMPLE=0 PERF_BIG=1 PERF_DIR="$OUT" PERF_FILE="$NAME" ONLY="perf: a big session" node tests/browser/run.mjs dist | grep -E "ready in|error after|drew"
+# Timing: the CLI and the page in turn, RUNS times (3 unless given). The page's runs
+# sample no memory (PERF_SAMPLE=0): reading every Chromium process's smaps_rollup every
+# 100 ms costs the driver a fifth of a core, which a 2-core machine takes from the page.
+# Each page's ready is divided by the CLI's wall time just before it; this machine's
+# speed changes from one minute to the next, so the median of those ratios is printed.
+RATIOS=()
+for i in $(seq "${RUNS:-3}"); do
+  cli=$(/usr/bin/time -f "cli summarize: %e s wall, %M KiB peak resident" "$CLI" summarize "$OUT/$NAME" -o "$OUT/summary.json" 2>&1 >/dev/null | grep "cli summarize")
+  echo "$cli"
+  page=$(PERF_SAMPLE=0 PERF_BIG=1 PERF_DIR="$OUT" PERF_FILE="$NAME" ONLY="perf: a big session" node tests/browser/run.mjs dist | grep -E "ready in|error after|drew")
+  echo "$page"
+  c=$(echo "$cli" | sed -E 's/.*: ([0-9.]+) s wall.*/\1/')
+  for r in $(echo "$page" | sed -nE 's/.*ready in ([0-9.]+) s.*/\1/p'); do
+    RATIOS+=("$(awk -v r="$r" -v c="$c" 'BEGIN { printf "%.2f", r / c }')")
+  done
 done
+if [ ${#RATIOS[@]} -gt 0 ]; then
+  echo "ready / the CLI's just before: ${RATIOS[*]}; median $(printf '%s\n' "${RATIOS[@]}" | sort -n | awk '{ v[NR] = $1 } END { print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }')"
+fi
 # Memory: once more, sampled every 100 ms.
 PERF_BIG=1 PERF_DIR="$OUT" PERF_FILE="$NAME" ONLY="perf: a big session" node tests/browser/run.mjs dist
