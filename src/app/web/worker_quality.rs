@@ -40,7 +40,8 @@ impl WorkerQuality {
 impl ThreeFlowApp {
     /// The quality measure of the level on screen (its steps of edits against as many
     /// uniform runs), made once per level; none at level 1, and none yet while the
-    /// worker makes it.
+    /// worker makes it (the level is noted here and asked for at the frame's end,
+    /// `ask_quality`).
     pub(super) fn level_quality(&mut self) -> Option<Quality> {
         self.worker_quality.wanted = None;
         let l = self.loaded.as_mut()?;
