@@ -26,7 +26,7 @@ pub(super) struct WorkerQuality {
     /// worker (`status().qualityBeforeFirstStep`).
     pub(super) before_first_step: u64,
     /// The level (its `k`) the timeline wants measured by the worker this frame: asked
-    /// for after the step on screen (`ask_quality`).
+    /// for after the step on screen, and cleared, at the frame's end (`ask_quality`).
     pub(super) wanted: Option<usize>,
 }
 
@@ -43,7 +43,6 @@ impl ThreeFlowApp {
     /// worker makes it (the level is noted here and asked for at the frame's end,
     /// `ask_quality`).
     pub(super) fn level_quality(&mut self) -> Option<Quality> {
-        self.worker_quality.wanted = None;
         let l = self.loaded.as_mut()?;
         let s = l.summary.as_mut()?;
         let k = s.view.rows.get(s.view.row).copied()?.checked_sub(1)?;
@@ -81,10 +80,10 @@ impl ThreeFlowApp {
     }
 
     /// Asks the worker for the measure the timeline wants, once the step on screen is
-    /// drawn: the worker answers in order, and the step comes first (a level's first
-    /// step waited a measure's time, 0.3–0.4 s at 165 MB, behind it). One request at a
-    /// time: another level's answer comes first; a worker summarizing again is asked
-    /// once it is done.
+    /// drawn: the worker answers in order, and the step comes first (asked before it, in
+    /// a 165 MB load the measure came 0.41 s after the summary and the first step 0.29 s
+    /// after that). One request at a time: another level's answer comes first; a worker
+    /// summarizing again is asked once it is done.
     pub(super) fn ask_quality(&mut self) {
         let step_waits = self.marks.waiting || self.worker_steps.waiting;
         let (token, busy) = (self.marks.token, self.busy());
