@@ -7,10 +7,10 @@
 //! reason. A cancel terminates the reading worker, and its helpers with it.
 
 use super::blob::{read_js, zip_source_expecting, Hinted};
-use super::helper_protocol::{parsed_message, parsed_snapshot, FromHelper, ToHelper};
+use super::helper_protocol::{kept, parsed_message, parsed_snapshot, FromHelper, ToHelper};
 use super::prefetch::{self, Parts};
 use super::wire;
-use crate::flow::{Control, Session};
+use crate::flow::{Control, PolyMesh, Session};
 use crate::io::{classify, parse_snapshot, EntryKind, ImportSummary, ParsedSnapshot};
 use crate::io::{Limits, SessionReader};
 use std::cell::{Cell, RefCell};
@@ -49,6 +49,9 @@ thread_local! {
     /// The zip a helper reads from, or why it could not be opened.
     static OPENED: RefCell<Option<Result<Hinted, String>>> =
         const { RefCell::new(None) };
+    /// The mesh a helper sent last, where kept (`helper_protocol::kept`): its next one is
+    /// sent as the changes from it.
+    static SENT: RefCell<Option<PolyMesh>> = const { RefCell::new(None) };
     /// The read in progress in the reading worker.
     static READ: RefCell<Option<Parallel>> = const { RefCell::new(None) };
     /// Helpers started ahead, for the next read.
@@ -99,6 +102,7 @@ fn serve_message(data: JsValue) {
                 )),
             };
             OPENED.with(|o| *o.borrow_mut() = Some(opened));
+            SENT.with(|s| s.borrow_mut().take());
         }
         Ok((
             ToHelper::Parse {
@@ -110,8 +114,12 @@ fn serve_message(data: JsValue) {
             _,
         )) => match parse_one(index, &entry, parts.into_iter().zip(buffers).collect()) {
             Ok(p) => {
-                let (msg, buffers) = parsed_message(index, &p);
-                post_to_reader(&msg, &buffers);
+                let before = SENT.with(|s| s.borrow_mut().take());
+                let (msg, buffers) = parsed_message(index, &p, before.as_ref());
+                let refs: Vec<&[u8]> = buffers.iter().map(|b| &b[..]).collect();
+                post_to_reader(&msg, &refs);
+                drop(buffers);
+                SENT.with(|s| *s.borrow_mut() = kept(&p.mesh).then_some(p.mesh));
             }
             Err(message) => post_to_reader(&FromHelper::Failed { index, message }, &[]),
         },
@@ -167,6 +175,8 @@ struct Helper {
     next: usize,
     /// How many it has been asked for and not yet answered.
     asked: usize,
+    /// The mesh it sent last, where kept: its next one comes as the changes from it.
+    sent: Option<PolyMesh>,
     _on_message: Closure<dyn FnMut(MessageEvent)>,
     _on_error: Closure<dyn FnMut(ErrorEvent)>,
 }
@@ -324,6 +334,7 @@ pub fn start(
             ready: false,
             next: i,
             asked: 0,
+            sent: None,
             _on_message: on_message,
             _on_error: on_error,
         });
@@ -416,7 +427,8 @@ impl Parallel {
     }
 
     fn on_message(&mut self, i: usize, data: JsValue) -> Option<Ended> {
-        let (msg, buffers, _) = match wire::open::<FromHelper>(&data, "a helper worker") {
+        // The buffers are copied from where they lie straight into the mesh's vectors.
+        let (msg, buffers, _) = match wire::open_js::<FromHelper>(&data, "a helper worker") {
             Ok(m) => m,
             Err(e) => return self.end(Err(e)),
         };
@@ -435,8 +447,10 @@ impl Parallel {
             }
             msg @ FromHelper::Parsed { .. } => {
                 self.helpers[i].asked = self.helpers[i].asked.saturating_sub(1);
-                match parsed_snapshot(msg, buffers) {
+                let h = &mut self.helpers[i];
+                match parsed_snapshot(msg, buffers, h.sent.as_ref()) {
                     Some(Ok((index, p))) => {
+                        h.sent = kept(&p.mesh).then(|| p.mesh.clone());
                         self.pending.insert(index, Ok(p));
                     }
                     Some(Err(e)) => return self.end(Err(e)),

@@ -276,6 +276,36 @@ pub enum ToPage {
     },
 }
 
+/// A buffer a message arrives with: bytes in this memory, or where they lie (in
+/// JavaScript's, [`wire`](super::wire)), copied once into the typed vectors they hold.
+pub trait InBuffer {
+    /// Its length in bytes.
+    fn byte_len(&self) -> usize;
+    /// Copies it into `out`, of its length.
+    fn copy_into(&self, out: &mut [u8]);
+}
+
+impl InBuffer for Vec<u8> {
+    fn byte_len(&self) -> usize {
+        self.len()
+    }
+    fn copy_into(&self, out: &mut [u8]) {
+        out.copy_from_slice(self);
+    }
+}
+
+/// The items `b` holds, copied once; `what` ("the step's triangles") names them when its
+/// length is not a whole number of items.
+pub fn read_items<T: bytemuck::Pod>(b: &impl InBuffer, what: &str) -> Result<Vec<T>, String> {
+    let (size, n) = (std::mem::size_of::<T>(), b.byte_len());
+    if !n.is_multiple_of(size) {
+        return Err(format!("{what} are {n} bytes, not whole items of {size}"));
+    }
+    let mut v = vec![T::zeroed(); n / size];
+    b.copy_into(bytemuck::cast_slice_mut(&mut v));
+    Ok(v)
+}
+
 /// A message's buffers: how many each kind carries.
 pub trait Buffers {
     /// The number of buffers this message travels with.

@@ -7,6 +7,7 @@
 //! page checks every length it reads. What the page shows of the session besides
 //! ([`SessionFacts`]) travels with the session's arrival.
 
+use super::protocol::{read_items, InBuffer};
 use crate::app::command::Display;
 use crate::app::step_cache::{DrawnStep, StepCache};
 use crate::flow::levels::Levels;
@@ -137,36 +138,6 @@ fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> Vec<u8> {
     bytemuck::cast_slice(v).to_vec()
 }
 
-/// A buffer a drawn step arrives in: bytes in this memory, or where they lie (on the
-/// page, in JavaScript's), copied once into the step's own vectors.
-pub trait StepBuffer {
-    /// Its length in bytes.
-    fn byte_len(&self) -> usize;
-    /// Copies it into `out`, of its length.
-    fn copy_into(&self, out: &mut [u8]);
-}
-
-impl StepBuffer for Vec<u8> {
-    fn byte_len(&self) -> usize {
-        self.len()
-    }
-    fn copy_into(&self, out: &mut [u8]) {
-        out.copy_from_slice(self);
-    }
-}
-
-fn read<T: bytemuck::Pod>(b: &impl StepBuffer, what: &str) -> Result<Vec<T>, String> {
-    let (size, n) = (std::mem::size_of::<T>(), b.byte_len());
-    if !n.is_multiple_of(size) {
-        return Err(format!(
-            "the step's {what} are {n} bytes, not whole items of {size}"
-        ));
-    }
-    let mut v = vec![T::zeroed(); n / size];
-    b.copy_into(bytemuck::cast_slice_mut(&mut v));
-    Ok(v)
-}
-
 /// A drawn step's geometry as bytes: triangles, edges, warp starts, fading triangles,
 /// strokes.
 pub fn to_buffers(d: &DrawnStep) -> [Vec<u8>; BUFFERS] {
@@ -180,18 +151,18 @@ pub fn to_buffers(d: &DrawnStep) -> [Vec<u8>; BUFFERS] {
 }
 
 /// The step the worker drew, from its figures and buffers, every length checked.
-pub fn from_buffers(info: &DrawnInfo, buffers: &[impl StepBuffer]) -> Result<DrawnStep, String> {
+pub fn from_buffers(info: &DrawnInfo, buffers: &[impl InBuffer]) -> Result<DrawnStep, String> {
     let [tri, edges, from, fading, strokes] = buffers else {
         return Err(format!(
             "the step came in {} buffers, not {BUFFERS}",
             buffers.len()
         ));
     };
-    let vertices: Vec<Vertex> = read(tri, "triangles")?;
-    let edges: Vec<Vertex> = read(edges, "edges")?;
-    let from: Vec<[f32; 3]> = read(from, "warp starts")?;
-    let fading: Vec<Vertex> = read(fading, "fading triangles")?;
-    let strokes: Vec<Vertex> = read(strokes, "strokes")?;
+    let vertices: Vec<Vertex> = read_items(tri, "the step's triangles")?;
+    let edges: Vec<Vertex> = read_items(edges, "the step's edges")?;
+    let from: Vec<[f32; 3]> = read_items(from, "the step's warp starts")?;
+    let fading: Vec<Vertex> = read_items(fading, "the step's fading triangles")?;
+    let strokes: Vec<Vertex> = read_items(strokes, "the step's strokes")?;
     if vertices.len() < 3 * info.faces {
         return Err(format!(
             "the step has {} corners for {} faces",

@@ -2,7 +2,7 @@
 //! buffers transferred rather than copied, the blobs (files as the browser holds them)
 //! passed by reference. Both ends use these functions.
 
-use super::protocol::{decode, encode, Buffers};
+use super::protocol::{decode, encode, Buffers, InBuffer};
 use js_sys::{Array, ArrayBuffer, Object, Reflect, Uint8Array};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::{JsCast, JsValue};
@@ -45,6 +45,16 @@ pub fn envelope_js<T: Serialize>(
     let _ = Reflect::set(&o, &"msg".into(), &JsValue::from_str(&encode(msg)));
     let _ = Reflect::set(&o, &"buffers".into(), &list);
     (o.into(), list)
+}
+
+/// A buffer as a message holds it, copied straight into the vector it is read into.
+impl InBuffer for Uint8Array {
+    fn byte_len(&self) -> usize {
+        self.length() as usize
+    }
+    fn copy_into(&self, out: &mut [u8]) {
+        Uint8Array::copy_to(self, out);
+    }
 }
 
 /// A posted message, its buffers and its blobs.

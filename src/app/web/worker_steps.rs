@@ -12,17 +12,7 @@
 
 use super::*;
 use crate::app::step_cache::{DrawnStep, Key};
-use crate::worker::steps::{DrawAsk, DrawnInfo, SessionFacts, StepBuffer};
-
-/// A step's buffer as the worker's message holds it, copied straight into the step.
-impl StepBuffer for js_sys::Uint8Array {
-    fn byte_len(&self) -> usize {
-        self.length() as usize
-    }
-    fn copy_into(&self, out: &mut [u8]) {
-        js_sys::Uint8Array::copy_to(self, out);
-    }
-}
+use crate::worker::steps::{DrawAsk, DrawnInfo, SessionFacts};
 
 /// From this many face instances the session stays in the worker (the demo has 18,430;
 /// the page's copy of a session is about 100 bytes an instance, BENCHMARKS.md).
