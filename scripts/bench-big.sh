@@ -4,8 +4,8 @@
 # `summarize` on it (wall time and peak resident memory, /usr/bin/time) and opens it in
 # headless Chromium (SwiftShader WebGL2) picked from disk and by ?url= (PERF_HOW picks
 # one), in turn, three times (RUNS): time to ready, and the median of ready over the
-# CLI's. Then once more: wasm memory of page and worker, Chromium's memory at peak, the
-# page's long tasks.
+# CLI's (the mean of its runs just before and just after). Then once more: wasm memory
+# of page and worker, Chromium's memory at peak, the page's long tasks.
 #   scripts/bench-big.sh [OUT_DIR] [SYNTH ARGS…]
 #   (default /tmp/bench-big, --grid 200 --edits 300 --sculpt --seed 3)
 set -euo pipefail
@@ -25,21 +25,31 @@ echo "session: $OUT/$NAME ($(stat -c %s "$OUT/$NAME") bytes)"
 # Timing: the CLI and the page in turn, RUNS times (3 unless given). The page's runs
 # sample no memory (PERF_SAMPLE=0): reading every Chromium process's smaps_rollup every
 # 100 ms costs the driver a fifth of a core, which a 2-core machine takes from the page.
-# Each page's ready is divided by the CLI's wall time just before it; this machine's
-# speed changes from one minute to the next, so the median of those ratios is printed.
+# The CLI runs before the first page run and after each one; each page's ready is
+# divided by the mean of the CLI's wall times just before and just after it: this
+# machine's speed changes from one minute to the next (the same build measured 1.8x in a
+# quiet half hour and 3.0x in a busy one), so the median of those ratios is printed.
+cli_run() {
+  /usr/bin/time -f "cli summarize: %e s wall, %M KiB peak resident" "$CLI" summarize "$OUT/$NAME" \
+    -o "$OUT/summary.json" 2>&1 >/dev/null | grep "cli summarize"
+}
+wall() { echo "$1" | sed -E 's/.*: ([0-9.]+) s wall.*/\1/'; }
 RATIOS=()
+cli=$(cli_run)
+echo "$cli"
 for i in $(seq "${RUNS:-3}"); do
-  cli=$(/usr/bin/time -f "cli summarize: %e s wall, %M KiB peak resident" "$CLI" summarize "$OUT/$NAME" -o "$OUT/summary.json" 2>&1 >/dev/null | grep "cli summarize")
-  echo "$cli"
   page=$(PERF_SAMPLE=0 PERF_BIG=1 PERF_DIR="$OUT" PERF_FILE="$NAME" ONLY="perf: a big session" node tests/browser/run.mjs dist | grep -E "ready in|error after|drew")
   echo "$page"
-  c=$(echo "$cli" | sed -E 's/.*: ([0-9.]+) s wall.*/\1/')
+  after=$(cli_run)
+  echo "$after"
+  c=$(awk -v a="$(wall "$cli")" -v b="$(wall "$after")" 'BEGIN { print (a + b) / 2 }')
   for r in $(echo "$page" | sed -nE 's/.*ready in ([0-9.]+) s.*/\1/p'); do
     RATIOS+=("$(awk -v r="$r" -v c="$c" 'BEGIN { printf "%.2f", r / c }')")
   done
+  cli=$after
 done
 if [ ${#RATIOS[@]} -gt 0 ]; then
-  echo "ready / the CLI's just before: ${RATIOS[*]}; median $(printf '%s\n' "${RATIOS[@]}" | sort -n | awk '{ v[NR] = $1 } END { print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }')"
+  echo "ready / the mean of the CLI's just before and after: ${RATIOS[*]}; median $(printf '%s\n' "${RATIOS[@]}" | sort -n | awk '{ v[NR] = $1 } END { print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }')"
 fi
 # Memory: once more, sampled every 100 ms.
 PERF_BIG=1 PERF_DIR="$OUT" PERF_FILE="$NAME" ONLY="perf: a big session" node tests/browser/run.mjs dist
