@@ -603,6 +603,28 @@ fn the_clip_choices_send_the_clip_and_keep_the_row_open() {
     assert_eq!(h.state().commands, vec![AppCommand::SetClip(clip)]);
 }
 
+/// A step's caption sits in the view's corner in the very frame it first shows, whatever
+/// its size: the page shows a new step and its caption in one frame.
+#[test]
+fn the_caption_sits_in_the_corner_in_its_first_frame() {
+    let mut h = view_harness(true, true, false);
+    for caption in [
+        "snapshots 2–4 · draw ×3",
+        "snapshot 7 · sculpt.clay_strips, then a much longer caption that wraps onto a second line",
+        "snapshot 1",
+    ] {
+        h.state_mut().caption = caption;
+        h.step();
+        let (view, c) = (h.state().rect, control(&h.state().sent, "stepCaption"));
+        let corner = view.right_bottom() - Vec2::new(8.0, 8.0);
+        assert!(
+            (c.right_bottom() - corner).length() < 0.5,
+            "'{caption}': {c:?} in the corner {corner:?}"
+        );
+        h.state_mut().sent.controls.clear();
+    }
+}
+
 #[test]
 fn while_a_gif_is_captured_the_view_shows_the_picture_and_its_caption_only() {
     let mut h = view_harness(true, true, true);
@@ -644,6 +666,7 @@ fn the_progress_line_tells_the_time_left_once_it_can() {
 
 /// The 3D view's panel on its own: what it was given, and what it sent so far.
 struct ViewPage {
+    caption: &'static str,
     has_summary: bool,
     engaged: bool,
     display: Display,
@@ -655,6 +678,7 @@ struct ViewPage {
 
 fn view_harness(has_summary: bool, engaged: bool, embed: bool) -> Harness<'static, ViewPage> {
     let page = ViewPage {
+        caption: "snapshots 2–4 · draw ×3",
         has_summary,
         engaged,
         display: Display::default(),
@@ -676,7 +700,7 @@ fn view_harness(has_summary: bool, engaged: bool, embed: bool) -> Harness<'stati
                     fullscreen: false,
                     embed: p.embed.then_some("https://example.org/?url=a.zip"),
                     engaged: p.engaged,
-                    caption: Some("snapshots 2–4 · draw ×3"),
+                    caption: Some(p.caption),
                     capturing: p.capturing,
                 };
                 let drawn = view_input(ui, &v, &mut p.sent);

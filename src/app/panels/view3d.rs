@@ -135,13 +135,23 @@ pub fn view_overlay(ui: &mut egui::Ui, rect: Rect, v: &View3d, sent: &mut Sent) 
         }
     }
     if let Some(c) = v.caption {
+        // Placed by its own size, laid out here: an area placed by a corner (a pivot)
+        // goes by the size it had the frame before, and a new step's caption shows in the
+        // frame its step does.
+        let frame = egui::Frame::popup(ui.style());
+        let wrap = (rect.width() * 0.45).max(160.0);
+        let font = egui::TextStyle::Body.resolve(ui.style());
+        let galley = (ui.painter()).layout(c.to_owned(), font, ui.visuals().text_color(), wrap);
+        let size = galley.size() + frame.total_margin().sum();
         let area = egui::Area::new(egui::Id::unique("step-caption"))
-            .fixed_pos(rect.right_bottom() + Vec2::new(-8.0, -8.0))
-            .pivot(egui::Align2::RIGHT_BOTTOM)
+            .fixed_pos(rect.right_bottom() + Vec2::new(-8.0, -8.0) - size)
+            // Kept on screen by its own place: egui would keep it there by the size it
+            // had the frame before.
+            .constrain(false)
             .interactable(false)
             .show(ui.ctx(), |ui| {
-                egui::Frame::popup(ui.style()).show(ui, |ui| {
-                    ui.set_max_width((rect.width() * 0.45).max(160.0));
+                frame.show(ui, |ui| {
+                    ui.set_max_width(wrap);
                     ui.label(c);
                 });
             });

@@ -60,6 +60,12 @@ impl eframe::App for ThreeFlowApp {
                 self.prepare_summary(arrived, &ctx);
             }
         }
+        // A step that came (drawn by the worker, or its highlight made) or was selected
+        // through the JS API is built before the panels: they lay out its caption, and
+        // the view draws it framed for it, all in this one frame.
+        if self.ensure_mesh() {
+            self.settle_camera(&ctx, false);
+        }
         // A clip being made holds the summary on screen still.
         let clip = self.recording.is_some() || self.clip_export.is_some();
         if self.resummarize_pending && !self.busy() && self.has_summary() && !clip {
@@ -192,29 +198,9 @@ impl eframe::App for ThreeFlowApp {
             }
             ctx.request_repaint();
         }
-        // (Not while the step waits for its highlight, or for the worker to draw it: what
-        // is drawn is the step before.)
-        let waiting = self.marks.waiting || self.worker_steps.waiting;
-        if self.frame_pending && self.has_summary() && !rebuilt && !waiting {
-            self.frame_pending = false;
-            self.frame_drawn();
-            ctx.request_repaint();
-        }
-        // A deep link's camera, once the model is framed (framing sets the zoom's bounds).
-        if !self.frame_pending && self.has_summary() {
-            if let Some(c) = self.camera_wanted.take() {
-                self.camera.yaw = c.yaw;
-                self.camera.pitch = c.pitch;
-                self.camera.target = glam::Vec3::from_array(c.target);
-                let (lo, hi) = self.camera.distance_limits();
-                self.camera.distance = c.distance.clamp(lo, hi);
-                self.camera_goal = None;
-                ctx.request_repaint();
-            }
-        }
-        // Two frames after a new step (egui's own "settle" frame): its caption is laid
-        // out with the counts set while the mesh was built, after the panels, and is
-        // placed by the size it had the frame before.
+        self.settle_camera(&ctx, rebuilt);
+        // A step built after the panels (one they selected) is whole in the next frame:
+        // this one laid out the caption of the step before, and framed the view for it.
         if rebuilt {
             ctx.request_repaint();
         } else if let Some(t0) = self.select_started.take() {
@@ -239,6 +225,32 @@ impl eframe::App for ThreeFlowApp {
         }
         if self.notice.is_some() {
             ctx.request_repaint_after(std::time::Duration::from_millis(1000));
+        }
+    }
+}
+
+impl ThreeFlowApp {
+    /// Frames the view for a new session's first step, once it is built (`rebuilt`:
+    /// built after the panels, it is framed in the next frame), then sets a deep link's
+    /// camera (framing sets the zoom's bounds). Not while the step waits for its
+    /// highlight, or for the worker to draw it: what is drawn is the step before.
+    fn settle_camera(&mut self, ctx: &egui::Context, rebuilt: bool) {
+        let waiting = self.marks.waiting || self.worker_steps.waiting;
+        if self.frame_pending && self.has_summary() && !rebuilt && !waiting {
+            self.frame_pending = false;
+            self.frame_drawn();
+            ctx.request_repaint();
+        }
+        if !self.frame_pending && self.has_summary() {
+            if let Some(c) = self.camera_wanted.take() {
+                self.camera.yaw = c.yaw;
+                self.camera.pitch = c.pitch;
+                self.camera.target = glam::Vec3::from_array(c.target);
+                let (lo, hi) = self.camera.distance_limits();
+                self.camera.distance = c.distance.clamp(lo, hi);
+                self.camera_goal = None;
+                ctx.request_repaint();
+            }
         }
     }
 }
