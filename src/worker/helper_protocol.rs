@@ -263,14 +263,9 @@ pub fn parsed_snapshot(
     if buffers.len() != wanted {
         return Some(bad("the wrong number of buffers"));
     }
-    let side = match (sidecar, buffers.pop()) {
-        (Some(n), Some(b)) => read_items::<u8>(&b, "a sidecar").ok().map(|b| (n, b)),
-        (None, b) => {
-            buffers.extend(b);
-            None
-        }
-        (Some(_), None) => None,
-    };
+    // The sidecar's bytes come last (their count was checked above).
+    let side =
+        sidecar.and_then(|n| Some((n, read_items::<u8>(&buffers.pop()?, "a sidecar").ok()?)));
     let faces_at = buffers.len() - 2;
     let read = |k: usize| read_items::<u32>(&buffers[k], "corners or face sizes");
     let (Ok(mut indices), Ok(mut face_sizes)) = (read(faces_at), read(faces_at + 1)) else {
