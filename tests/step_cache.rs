@@ -210,6 +210,67 @@ fn the_cache_draws_what_a_rebuild_draws() {
     }
 }
 
+/// The step the worker draws with a summary is the one a new session's page selects
+/// first, drawn as the page draws it, for each display and "fewer rows" either way; and
+/// none for a session the page draws itself.
+#[test]
+fn the_first_step_drawn_with_the_summary_is_the_one_the_page_shows_first() {
+    for seed in 1..=4u64 {
+        let snaps: Vec<PolyMesh> =
+            Generator::new(SynthConfig::mixed(seed, 5, 30 + 11 * seed as usize))
+                .map(|(_, m, _)| m)
+                .collect();
+        let session = session_of(&snaps);
+        let sum = summarize(&session);
+        let levels = sum.levels.clone();
+        let index = ReplayIndex::new(&session, &levels);
+        let json = summary_json::to_json(&session, &sum);
+        for (k, simplify) in [(0, true), (1, false), (2, true)] {
+            let mut display = Display::default();
+            if k == 1 {
+                display.show = Show::ALL[2];
+                display.wireframe = true;
+            }
+            if k == 2 {
+                display.highlight = Highlight::ALL[3];
+                display.rescale = Rescale::ALL[1];
+            }
+            let first = steps::FirstStep {
+                display,
+                simplify,
+                from_instances: session.num_instances(),
+            };
+            let mut drawer = Drawer::new(seed + 10, json.clone());
+            let (drawn, buffers) = drawer
+                .draw_first(&session, &first)
+                .expect("a session the worker draws")
+                .expect("drawn");
+            // The page's view of the new summary, as `finish_summary` makes it.
+            let mut view = ViewState::new(&levels, simplify);
+            let want = draw_step(&session, &levels, &index, &mut view, &display, None);
+            assert_eq!(drawn.ask.summary, seed + 10);
+            assert_eq!(drawn.ask.node, view.selected(&levels), "seed {seed}, {k}");
+            assert_eq!(drawn.ask.level, view.rows[view.row], "seed {seed}, {k}");
+            assert_eq!(drawn.ask.display, display);
+            assert!(
+                levels.num_levels() == 1 || drawn.ask.level > 1,
+                "seed {seed}: the page starts at a level of several steps"
+            );
+            let info: DrawnInfo =
+                serde_json::from_str(&serde_json::to_string(&drawn.info).expect("writes"))
+                    .expect("reads");
+            let got = steps::from_buffers(&info, &buffers).expect("the step reads back");
+            assert_eq!(got, want, "seed {seed}, {k}: the worker drew another step");
+            // A session the page holds (fewer instances than the worker's share).
+            let page_draws = steps::FirstStep {
+                from_instances: session.num_instances() + 1,
+                ..first
+            };
+            assert!(drawer.draw_first(&session, &page_draws).is_none());
+        }
+    }
+}
+
 #[test]
 fn the_worker_refuses_a_step_it_cannot_draw_and_damaged_steps_are_refused() {
     let snaps: Vec<PolyMesh> = Generator::new(SynthConfig::mixed(3, 5, 40))

@@ -307,6 +307,9 @@ pub struct Status {
     pub steps_from_worker: u64,
     /// Of them, shown having been drawn ahead (the step after the one on screen).
     pub steps_ahead: u64,
+    /// Of them, shown having come with their summary (the first step, drawn by the
+    /// worker as soon as it had summarized: no request in between).
+    pub steps_with_summary: u64,
     /// Steps the worker drew that are not on screen (the next one, drawn ahead).
     pub steps_kept: usize,
 }
@@ -413,6 +416,7 @@ mod tests {
             session_on_page: true,
             steps_from_worker: 0,
             steps_ahead: 0,
+            steps_with_summary: 0,
             steps_kept: 1,
         }
     }
@@ -498,6 +502,7 @@ mod tests {
             "sessionOnPage",
             "stepsFromWorker",
             "stepsAhead",
+            "stepsWithSummary",
             "stepsKept",
         ];
         let mut got = keys.clone();

@@ -22,6 +22,9 @@ pub enum ToWorker {
         /// The cost's spatial term ("paper" when absent, or "localized").
         #[serde(default, skip_serializing_if = "Option::is_none")]
         cost: Option<String>,
+        /// The step the page will show first, drawn with the summary.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        first: Option<super::steps::FirstStep>,
     },
     /// Read loose snapshot files (one buffer each, in `names`' order), then summarize.
     Files {
@@ -34,6 +37,9 @@ pub enum ToWorker {
         /// The cost's spatial term ("paper" when absent, or "localized").
         #[serde(default, skip_serializing_if = "Option::is_none")]
         cost: Option<String>,
+        /// The step the page will show first, drawn with the summary.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        first: Option<super::steps::FirstStep>,
     },
     /// Summarize the session the worker holds again.
     Summarize {
@@ -208,6 +214,10 @@ pub enum ToPage {
         /// The worker's wasm memory, bytes.
         #[serde(default)]
         memory: u64,
+        /// The step the page said it would show first, drawn (its geometry in the
+        /// message's buffers, as a drawn step's).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        first: Option<Box<super::steps::FirstDrawn>>,
     },
     /// The `.3dflow` bundle asked for (the one buffer).
     Bundle {
@@ -336,6 +346,7 @@ impl Buffers for ToPage {
             ToPage::Session { info } => info.pieces,
             ToPage::Bundle { .. } | ToPage::Gif { .. } | ToPage::Marks { .. } => 1,
             ToPage::Drawn { .. } => super::steps::BUFFERS,
+            ToPage::Summary { first, .. } => first.as_ref().map_or(0, |_| super::steps::BUFFERS),
             _ => 0,
         }
     }
@@ -355,6 +366,14 @@ impl ToWorker {
             Some(n) => crate::flow::CostKind::from_name(n).ok_or_else(|| {
                 format!("the cost '{n}' sent to the worker is not paper or localized")
             }),
+        }
+    }
+
+    /// The step the page will show first, where the message says.
+    pub fn first(&self) -> Option<super::steps::FirstStep> {
+        match self {
+            ToWorker::Open { first, .. } | ToWorker::Files { first, .. } => *first,
+            _ => None,
         }
     }
 

@@ -8,12 +8,18 @@ fn every_to_worker() -> Vec<ToWorker> {
             name: "a.zip".into(),
             weights: [2.0, 1.0, 4.0, 14.0],
             cost: None,
+            first: None,
         },
         ToWorker::Files {
             name: "2 files".into(),
             names: vec!["1.obj".into(), "2.obj".into()],
             weights: [1.0, 0.0, 0.0, 0.0],
             cost: Some("localized".into()),
+            first: Some(crate::worker::steps::FirstStep {
+                display: crate::app::command::Display::default(),
+                simplify: true,
+                from_instances: 200_000,
+            }),
         },
         ToWorker::Summarize {
             weights: [2.0, 1.0, 4.0, 14.0],
@@ -129,6 +135,7 @@ fn every_to_page() -> Vec<ToPage> {
             number: 1,
             seconds: 0.5,
             memory: 0,
+            first: None,
         },
         ToPage::Marks {
             token: 7,
@@ -183,6 +190,27 @@ fn every_to_page() -> Vec<ToPage> {
                 error: None,
                 seconds: 0.01,
             },
+        },
+        ToPage::Summary {
+            json: "{\"merges\":[]}".into(),
+            number: 3,
+            seconds: 0.25,
+            memory: 1 << 20,
+            first: Some(Box::new(crate::worker::steps::FirstDrawn {
+                ask: crate::worker::steps::DrawAsk {
+                    summary: 3,
+                    node: 40,
+                    level: 8,
+                    display: crate::app::command::Display::default(),
+                },
+                info: crate::worker::steps::DrawnInfo {
+                    summary: 3,
+                    node: 40,
+                    faces: 10,
+                    seconds: 0.2,
+                    ..Default::default()
+                },
+            })),
         },
         ToPage::Error {
             message: "a.zip › 1.obj, line 7: bad index".into(),
@@ -248,6 +276,15 @@ fn a_malformed_message_is_an_error_never_a_default() {
     )
     .expect_err("a piece missing");
     assert!(e.contains("1 buffers instead of 2"), "{e}");
+    // A summary with its first step travels with the step's five buffers.
+    let with_first = every_to_page()
+        .into_iter()
+        .find(|m| matches!(m, ToPage::Summary { first: Some(_), .. }))
+        .expect("a summary with its first step");
+    assert_eq!(with_first.buffers(), crate::worker::steps::BUFFERS);
+    let e = decode::<ToPage>(&encode(&with_first), 0, "the worker")
+        .expect_err("a first step without its buffers");
+    assert!(e.contains("0 buffers instead of 5"), "{e}");
     let e = decode::<ToPage>(
         r#"{"kind":"session","info":{"snapshots":1,"skipped":[],"seconds":0,"pieces":1}}"#,
         1,

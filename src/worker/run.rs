@@ -9,7 +9,7 @@ use super::helpers::{self, Steps as _};
 use super::marks;
 use super::protocol::{SessionInfo, ToPage, ToWorker};
 use super::quality;
-use super::steps::{Drawer, DrawnInfo, SessionFacts, BUFFERS};
+use super::steps::{Drawer, DrawnInfo, FirstStep, SessionFacts, BUFFERS};
 use super::wire::{self, memory_bytes};
 use crate::flow::{Control, CostKind, Session, Summary, Weights};
 use crate::io::gif::GifWriter;
@@ -33,17 +33,32 @@ thread_local! {
     static SUMMARIES: Cell<u64> = const { Cell::new(0) };
 }
 
-/// Posts a summary, numbered, and keeps it for the steps the page asks for.
-fn post_summary(json: String, seconds: f64) {
+/// Posts a summary, numbered, and keeps it for the steps the page asks for; with the
+/// step the page said it would show first (of `session`), drawn.
+fn post_summary(json: String, seconds: f64, first: Option<(&Session, &FirstStep)>) {
     let number = SUMMARIES.with(|n| n.get()) + 1;
     keep_summary(number, json.clone());
+    let t0 = js_sys::Date::now();
+    let drawn = first.and_then(|(session, first)| {
+        DRAWER.with(|d| d.borrow_mut().as_mut()?.draw_first(session, first))
+    });
+    let (first, buffers) = match drawn {
+        Some(Ok((mut first, buffers))) => {
+            first.info.seconds = (js_sys::Date::now() - t0) / 1000.0;
+            (Some(Box::new(first)), buffers.to_vec())
+        }
+        // The page asks for it, and hears why then.
+        Some(Err(_)) | None => (None, Vec::new()),
+    };
     let msg = ToPage::Summary {
         json,
         number,
         seconds,
         memory: memory_bytes(),
+        first,
     };
-    post(&msg, &[]);
+    let refs: Vec<&[u8]> = buffers.iter().map(|b| &b[..]).collect();
+    post(&msg, &refs);
 }
 
 /// Summary `number` is the page's to draw the steps of (the next posted is numbered
@@ -164,7 +179,20 @@ fn job_error(file: &str, e: impl std::fmt::Display, budget: &Budget) -> String {
     }
 }
 
-fn summarize_and_post(session: &Session, weights: Weights, cost: CostKind, file: &str) {
+/// What a job summarizes with, and the step its page will show first (where it said).
+#[derive(Clone, Copy)]
+struct Job {
+    weights: Weights,
+    cost: CostKind,
+    first: Option<FirstStep>,
+}
+
+fn summarize_and_post(session: &Session, job: Job, file: &str) {
+    let Job {
+        weights,
+        cost,
+        first,
+    } = job;
     let budget = Budget::default();
     let t0 = js_sys::Date::now();
     let mut ctl = control(&budget);
@@ -173,7 +201,8 @@ fn summarize_and_post(session: &Session, weights: Weights, cost: CostKind, file:
     match result {
         Ok(sum) => {
             let json = summary_json::to_json(session, &sum);
-            post_summary(json, (js_sys::Date::now() - t0) / 1000.0);
+            let first = first.as_ref().map(|f| (session, f));
+            post_summary(json, (js_sys::Date::now() - t0) / 1000.0, first);
         }
         Err(e) => post_error(job_error(file, e, &budget)),
     }
@@ -182,7 +211,7 @@ fn summarize_and_post(session: &Session, weights: Weights, cost: CostKind, file:
 /// Reads `source`, posts the session and then its summary, and keeps the session. A zip
 /// given as a blob is inflated and parsed on helper workers where they can be started
 /// (`helpers`), else here.
-fn read_and_summarize(mut source: Source, blob: Option<Blob>, weights: Weights, cost: CostKind) {
+fn read_and_summarize(mut source: Source, blob: Option<Blob>, job: Job) {
     helpers::abandon();
     if let Err(e) = check_entries(&mut source, MEMORY_BUDGET) {
         return post_error(e);
@@ -204,11 +233,11 @@ fn read_and_summarize(mut source: Source, blob: Option<Blob>, weights: Weights, 
         let (name, again) = (file.clone(), blob.clone());
         let on_end: helpers::OnEnd = Box::new(move |ended| match ended {
             helpers::Ended::Read(read, readers, warm) => {
-                after_read(&name, t0, *read, (readers, warm), weights, cost)
+                after_read(&name, t0, *read, (readers, warm), job)
             }
             // A helper that did not start: the blob is opened again, here.
             helpers::Ended::Alone => match zip_source(&name, again) {
-                Ok(source) => read_alone(source, t0, weights, cost),
+                Ok(source) => read_alone(source, t0, job),
                 Err(e) => post_error(e),
             },
         });
@@ -219,11 +248,11 @@ fn read_and_summarize(mut source: Source, blob: Option<Blob>, weights: Weights, 
             ))),
         }
     }
-    read_alone(source, t0, weights, cost);
+    read_alone(source, t0, job);
 }
 
 /// Reads `source` in this worker alone.
-fn read_alone(mut source: Source, t0: f64, weights: Weights, cost: CostKind) {
+fn read_alone(mut source: Source, t0: f64, job: Job) {
     let file = source.name().to_string();
     let steps = ReadSteps {
         budget: Budget::default(),
@@ -234,7 +263,7 @@ fn read_alone(mut source: Source, t0: f64, weights: Weights, cost: CostKind) {
     drop(ctl);
     drop(source);
     let read = read.map_err(|e| steps.message(e.to_string()));
-    after_read(&file, t0, read, (1, 0), weights, cost);
+    after_read(&file, t0, read, (1, 0), job);
 }
 
 /// The read's control and messages: progress at most every 50 ms, stopped past the
@@ -259,8 +288,7 @@ fn after_read(
     t0: f64,
     read: Result<(Session, ImportSummary), String>,
     (readers, warm_readers): (usize, usize),
-    weights: Weights,
-    cost: CostKind,
+    job: Job,
 ) {
     let (session, import) = match read {
         Ok(r) => r,
@@ -277,7 +305,7 @@ fn after_read(
         facts: SessionFacts::default(),
     };
     post_session(info, &session);
-    summarize_and_post(&session, weights, cost, file);
+    summarize_and_post(&session, job, file);
     SESSION.with(|s| *s.borrow_mut() = Some((file.to_string(), session)));
     start_spares_soon();
 }
@@ -324,7 +352,7 @@ fn open_bundle(name: &str, bytes: &[u8]) {
         facts: SessionFacts::default(),
     };
     post_session(info, &b.session);
-    post_summary(b.summary_json, 0.0);
+    post_summary(b.summary_json, 0.0, None);
     SESSION.with(|s| *s.borrow_mut() = Some((name.to_string(), b.session)));
     start_spares_soon();
 }
@@ -382,10 +410,15 @@ fn handle(data: JsValue) {
         Ok(c) => c,
         Err(e) => return post_error(e),
     };
+    let job = Job {
+        weights,
+        cost,
+        first: msg.first(),
+    };
     match msg {
         ToWorker::Open { name, .. } => match archive_source(&name, &mut buffers, &mut blobs) {
             Ok(ArchiveInput::Bundle(bytes)) => open_bundle(&name, &bytes),
-            Ok(ArchiveInput::Zip(source, blob)) => read_and_summarize(source, blob, weights, cost),
+            Ok(ArchiveInput::Zip(source, blob)) => read_and_summarize(source, blob, job),
             Err(e) => post_error(e),
         },
         ToWorker::Files { name, names, .. } => {
@@ -398,7 +431,7 @@ fn handle(data: JsValue) {
                 }
             }
             let files = names.into_iter().zip(contents).collect();
-            read_and_summarize(Source::files(&name, files), None, weights, cost);
+            read_and_summarize(Source::files(&name, files), None, job);
         }
         // A fresh worker (after a cancel) takes over the page's session and summary.
         ToWorker::Adopt { summary, .. } => match session_bin::decode(&buffers.concat()) {
@@ -479,7 +512,7 @@ fn handle(data: JsValue) {
         },
         ToWorker::GifCancel => GIF.with(|s| *s.borrow_mut() = None),
         ToWorker::Summarize { .. } => SESSION.with(|s| match &*s.borrow() {
-            Some((file, session)) => summarize_and_post(session, weights, cost, file),
+            Some((file, session)) => summarize_and_post(session, job, file),
             None => post_error("no session is loaded; open one first".into()),
         }),
         // A step's highlight, made here so that the page's thread stays free.

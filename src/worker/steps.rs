@@ -9,6 +9,7 @@
 
 use super::protocol::{read_items, InBuffer};
 use crate::app::command::Display;
+use crate::app::state::ViewState;
 use crate::app::step_cache::{DrawnStep, StepCache};
 use crate::flow::levels::Levels;
 use crate::flow::view::ReplayIndex;
@@ -134,13 +135,43 @@ pub struct DrawnInfo {
 /// The buffers a drawn step travels in.
 pub const BUFFERS: usize = 5;
 
+/// A drawn step's geometry, as the buffers it travels in.
+pub type Geometry = [Vec<u8>; BUFFERS];
+
+/// What a new session's page will show first, sent with the request to read it: the
+/// worker draws that step as soon as it has summarized and posts it with the summary, so
+/// that the summary and its first step arrive in one message and show in one frame
+/// (no request in between). The page sends it where no address names a step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FirstStep {
+    /// The display options the page will show the step with.
+    pub display: Display,
+    /// The timeline offers only the default levels (`ViewState::simplify`).
+    pub simplify: bool,
+    /// From this many face instances the page leaves the session to the worker (a
+    /// smaller session's steps the page draws itself: none is drawn here).
+    pub from_instances: usize,
+}
+
+/// The first step drawn with its summary: what it was drawn as, and the figures beside
+/// its buffers.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FirstDrawn {
+    /// The step as the page would have asked for it.
+    pub ask: DrawAsk,
+    /// Its figures.
+    pub info: DrawnInfo,
+}
+
 fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> Vec<u8> {
     bytemuck::cast_slice(v).to_vec()
 }
 
 /// A drawn step's geometry as bytes: triangles, edges, warp starts, fading triangles,
 /// strokes.
-pub fn to_buffers(d: &DrawnStep) -> [Vec<u8>; BUFFERS] {
+pub fn to_buffers(d: &DrawnStep) -> Geometry {
     [
         bytes_of(&d.mesh.vertices),
         bytes_of(&d.mesh.edges),
@@ -232,18 +263,39 @@ impl Drawer {
         self.number
     }
 
-    /// Draws what `ask` asks for in `session`: the figures and the buffers, or why not.
-    pub fn draw(
+    /// The step a page shows first of this summary, as `first` says it will show it
+    /// (the row and step a new `ViewState` selects), drawn; `None` where `session` is
+    /// one the page draws itself.
+    pub fn draw_first(
         &mut self,
         session: &Session,
-        ask: &DrawAsk,
-    ) -> Result<(DrawnInfo, [Vec<u8>; BUFFERS]), String> {
-        if ask.summary != self.number {
-            return Err(format!(
-                "the step asked for is of summary {}, the worker holds summary {}",
-                ask.summary, self.number
-            ));
+        first: &FirstStep,
+    ) -> Option<Result<(FirstDrawn, Geometry), String>> {
+        if session.num_instances() < first.from_instances {
+            return None;
         }
+        let (node, level) = match self.build(session) {
+            Ok(b) => {
+                let mut view = ViewState::new(&b.levels, first.simplify);
+                let node = view.selected(&b.levels);
+                (node, view.rows.get(view.row).copied().unwrap_or(1))
+            }
+            Err(e) => return Some(Err(e)),
+        };
+        let ask = DrawAsk {
+            summary: self.number,
+            node,
+            level,
+            display: first.display,
+        };
+        Some(
+            self.draw(session, &ask)
+                .map(|(info, buffers)| (FirstDrawn { ask, info }, buffers)),
+        )
+    }
+
+    /// The summary's levels and replay index, made on first use.
+    fn build(&mut self, session: &Session) -> Result<&mut Built, String> {
         if self.built.is_none() {
             let levels = SummaryFile::parse(&self.json)?.levels(session.num_deltas())?;
             let index = ReplayIndex::new(session, &levels);
@@ -253,9 +305,24 @@ impl Drawer {
                 cache: StepCache::new(),
             });
         }
-        let Some(b) = self.built.as_mut() else {
-            return Err("the summary's levels were not built".into());
-        };
+        self.built
+            .as_mut()
+            .ok_or_else(|| "the summary's levels were not built".into())
+    }
+
+    /// Draws what `ask` asks for in `session`: the figures and the buffers, or why not.
+    pub fn draw(
+        &mut self,
+        session: &Session,
+        ask: &DrawAsk,
+    ) -> Result<(DrawnInfo, Geometry), String> {
+        if ask.summary != self.number {
+            return Err(format!(
+                "the step asked for is of summary {}, the worker holds summary {}",
+                ask.summary, self.number
+            ));
+        }
+        let b = self.build(session)?;
         if ask.node as usize >= b.levels.num_nodes()
             || ask.level == 0
             || ask.level > b.levels.num_levels()

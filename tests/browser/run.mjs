@@ -56,7 +56,10 @@ await new Promise((r) => server.listen(0, "127.0.0.1", r));
 const origin = `http://127.0.0.1:${server.address().port}`;
 
 const common = ["--no-sandbox", "--disable-quic", "--no-first-run", "--disable-background-networking",
-  "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"];
+  "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage",
+  // CHROMIUM_FLAGS="…": more flags, for a bench (e.g. `--js-flags=--perf-basic-prof`,
+  // which lets `perf` name the page's and the workers' JIT-compiled functions).
+  ...(process.env.CHROMIUM_FLAGS || "").split(" ").filter(Boolean)];
 const WEBGPU = [...common, "--enable-unsafe-webgpu", "--enable-features=Vulkan", "--use-vulkan=swiftshader",
   "--use-angle=swiftshader", "--enable-unsafe-swiftshader"];
 const WEBGL = [...common, "--use-angle=swiftshader", "--enable-unsafe-swiftshader"];
@@ -600,6 +603,10 @@ await test("a session the page does not hold: the worker draws its steps alike t
       radius[mode] = s.camera.modelRadius;
       assert(s.sessionOnPage === (mode === "page"), `${mode}: the session on the page: ${s.sessionOnPage}`);
       assert(mode === "page" || s.decodeSlices === null, `${mode}: nothing decoded: ${s.decodeSlices}`);
+      // The worker drew the first step as soon as it had summarized, and it came with the
+      // summary: no request in between.
+      assert(s.stepsWithSummary === (mode === "worker" ? 1 : 0) && s.stepsFromWorker === (mode === "worker" ? 1 : 0),
+        `${mode}: the first step came with the summary: ${s.stepsWithSummary} of ${s.stepsFromWorker}`);
       shots[mode] = [];
       for (const [lv, st, set] of steps) {
         s = await afterDraw(page, () => page.evaluate(([l, k, o]) => {
@@ -1960,10 +1967,14 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
           window.__stop = false;
           new PerformanceObserver((l) => { for (const e of l.getEntries()) window.__long.push([e.startTime, e.duration]); }).observe({ type: "longtask" });
           let last = null, frames = null;
+          const mesh0 = window.threedflow.status().meshVersion;
+          window.__drawnAt = null;
           const tick = () => {
             const s = window.threedflow.status();
             if (s.state !== last) { window.__states.push([performance.now(), s.state]); last = s.state; }
             if (s.frames !== frames) { window.__frames.push(performance.now()); frames = s.frames; }
+            // The first animation frame that finds the new session's first step drawn.
+            if (window.__drawnAt === null && s.meshVersion > mesh0 && s.drawnVersion === s.meshVersion) window.__drawnAt = performance.now();
             if (!window.__stop) requestAnimationFrame(tick);
           };
           requestAnimationFrame(tick);
@@ -2025,7 +2036,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const threads1 = Object.assign(threadsSeen, rendererThreads());
         sampling = false;
         await sampler;
-        const [long, states, frameTimes] = await page.evaluate(() => { window.__stop = true; return [window.__long, window.__states, window.__frames]; });
+        const [long, states, frameTimes, drawnAt] = await page.evaluate(() => { window.__stop = true; return [window.__long, window.__states, window.__frames, window.__drawnAt]; });
         // Until the summary arrived (the page's state leaves "loading"), and after.
         const summaryAt = (states.find(([, st]) => st === "summarizing") || [Infinity])[0];
         const during = long.filter(([t]) => t < summaryAt).map(([, d]) => d);
@@ -2053,6 +2064,9 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         if (process.env.PERF_LONG) {
           console.log(`       each long task (start s: ms): ${long.map(([t, d]) => `${(t / 1000).toFixed(2)}: ${d.toFixed(0)}`).join(", ")}`);
           console.log(`       each frame seen drawn (s): ${frameTimes.slice(1).map((t) => (t / 1000).toFixed(2)).join(", ")}`);
+          // After the read: from the session's arrival (the state turns "summarizing")
+          // to the first step seen drawn, both on the page's clock.
+          if (drawnAt !== null && summaryAt !== Infinity) console.log(`       from the session's arrival to its first step drawn: ${((drawnAt - summaryAt) / 1000).toFixed(2)} s`);
         }
         if (arrival) {
           await profiling;

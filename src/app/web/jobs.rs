@@ -52,9 +52,18 @@ impl ThreeFlowApp {
         // A session still being decoded from an earlier open is not wanted any more.
         self.forget_decoding();
         self.opening.0 = name.clone();
-        let Some(link) = &mut self.link else { return };
         let weights = self.weights.values.0;
         let cost = Some(self.cost.name().to_string());
+        // The step the page will show first, unless the address names another: the
+        // display a link in the address will set, else the one on screen.
+        let first = match &self.link_pending {
+            Some(l) if l.select.is_some() => None,
+            l => {
+                let display = l.as_ref().map_or(self.display, |l| l.display);
+                (self.worker_steps).first_step(display, self.simplify_kept())
+            }
+        };
+        let Some(link) = &mut self.link else { return };
         // One file that is not a snapshot: a zip, or a bundle (the worker tells them
         // apart by their first bytes). Either way the worker reads the file where it
         // lies, a slice at a time.
@@ -72,6 +81,7 @@ impl ThreeFlowApp {
                     name,
                     weights,
                     cost,
+                    first,
                 },
                 &blobs,
             );
@@ -82,6 +92,7 @@ impl ThreeFlowApp {
                     names,
                     weights,
                     cost,
+                    first,
                 },
                 &blobs,
             );
@@ -229,9 +240,13 @@ impl ThreeFlowApp {
                     number,
                     seconds,
                     memory,
+                    first,
                 },
-                _,
+                buffers,
             ) => {
+                if let Some(first) = first {
+                    self.worker_steps.came_with_summary(*first, &buffers);
+                }
                 self.worker_memory = memory;
                 self.arrived = Some((json, seconds, number));
                 self.state = State::Summarizing;
@@ -325,12 +340,7 @@ impl ThreeFlowApp {
         } = prepared;
         self.worker_seconds = Some(seconds);
         let fresh = self.incoming.is_some();
-        let keep_simplify = self
-            .loaded
-            .as_ref()
-            .and_then(|l| l.summary.as_ref())
-            .map(|s| s.view.simplify)
-            .unwrap_or(true);
+        let keep_simplify = self.simplify_kept();
         let Some(loaded) = self.incoming.as_mut().or(self.loaded.as_mut()) else {
             return;
         };
@@ -375,6 +385,16 @@ impl ThreeFlowApp {
                 self.apply_link(&link, ctx);
             }
         }
+    }
+}
+
+impl ThreeFlowApp {
+    /// Whether a new summary's timeline offers only the default levels: as the one on
+    /// screen does (at first, yes).
+    fn simplify_kept(&self) -> bool {
+        (self.loaded.as_ref())
+            .and_then(|l| l.summary.as_ref())
+            .is_none_or(|s| s.view.simplify)
     }
 }
 

@@ -285,6 +285,7 @@ impl ThreeFlowApp {
             session_on_page: self.loaded.as_ref().is_some_and(|l| l.session.is_some()),
             steps_from_worker: self.worker_steps.from_worker,
             steps_ahead: self.worker_steps.ahead,
+            steps_with_summary: self.worker_steps.with_summary,
             steps_kept: self.worker_steps.kept(),
         }
     }

@@ -12,7 +12,7 @@
 
 use super::*;
 use crate::app::step_cache::{DrawnStep, Key};
-use crate::worker::steps::{DrawAsk, DrawnInfo, SessionFacts};
+use crate::worker::steps::{DrawAsk, DrawnInfo, FirstDrawn, FirstStep, SessionFacts};
 
 /// From this many face instances the session stays in the worker (the demo has 18,430;
 /// the page's copy of a session is about 100 bytes an instance, BENCHMARKS.md).
@@ -48,6 +48,8 @@ struct Arrived {
     seconds: f64,
     /// When it was asked for; `None` where it was asked for ahead.
     at: Option<f64>,
+    /// It came with its summary, unasked.
+    with_summary: bool,
 }
 
 /// Steps kept drawn and not shown: the selected one's and the next one's.
@@ -71,8 +73,12 @@ pub(super) struct WorkerSteps {
     pub(super) from_worker: u64,
     /// Of them, shown having been drawn ahead (`status().stepsAhead`).
     pub(super) ahead: u64,
+    /// Of them, shown having come with their summary (`status().stepsWithSummary`).
+    pub(super) with_summary: u64,
     /// The selected step waits for the worker (what is drawn is the step before).
     pub(super) waiting: bool,
+    /// The step that came with a summary not yet shown.
+    first: Option<Arrived>,
     /// Commands waiting for the session to be on the page.
     after: Vec<AppCommand>,
     /// The fetch of the session under way (0: none), shared with it.
@@ -96,7 +102,9 @@ impl WorkerSteps {
             shown: None,
             from_worker: 0,
             ahead: 0,
+            with_summary: 0,
             waiting: false,
+            first: None,
             after: Vec::new(),
             fetching: Default::default(),
             fetches: 0,
@@ -130,6 +138,49 @@ impl WorkerSteps {
             Place::Page => true,
             Place::Worker => false,
             Place::BySize => facts.instances < MIN_INSTANCES,
+        }
+    }
+
+    /// What the page will show first of a session it opens, for the worker to draw
+    /// with the summary (the display it will show it with, and whether the timeline
+    /// offers only the default levels); `None` where the page draws every session's
+    /// steps itself.
+    pub(super) fn first_step(&self, display: Display, simplify: bool) -> Option<FirstStep> {
+        let from_instances = match self.place {
+            Place::Page => return None,
+            Place::Worker => 0,
+            Place::BySize => MIN_INSTANCES,
+        };
+        Some(FirstStep {
+            display,
+            simplify,
+            from_instances,
+        })
+    }
+
+    /// The step that came with a summary: shown once the summary is, if it is the step
+    /// selected then (as the page would have asked for it); else the page asks.
+    pub(super) fn came_with_summary(&mut self, first: FirstDrawn, buffers: &[js_sys::Uint8Array]) {
+        let FirstDrawn { ask, info } = first;
+        match crate::worker::steps::from_buffers(&info, buffers) {
+            Ok(step) => {
+                self.from_worker += 1;
+                self.first = Some(Arrived {
+                    wanted: Wanted {
+                        summary: ask.summary,
+                        key: Key::of(ask.node, ask.level, &ask.display, None),
+                        artist: ask.display.artist_view,
+                    },
+                    step,
+                    artist: (info.artist).map(|(e, f)| (glam::Vec3::from(e), glam::Vec3::from(f))),
+                    seconds: info.seconds,
+                    at: Some(now_ms()),
+                    with_summary: true,
+                });
+            }
+            Err(e) => warn(&format!(
+                "the first step that came with the summary is unusable ({e}); it is asked for"
+            )),
         }
     }
 
@@ -177,6 +228,12 @@ impl ThreeFlowApp {
         };
         let wanted = wanted_of(node);
         let ws = &mut self.worker_steps;
+        // The step that came with this summary (one of a summary before it is dropped).
+        if let Some(first) = ws.first.take_if(|f| f.wanted.summary <= number) {
+            if first.wanted.summary == number {
+                ws.arrived.push(first);
+            }
+        }
         // Only the selected step and the next are kept (the visitor went elsewhere).
         ws.arrived
             .retain(|a| a.wanted == wanted || next.is_some_and(|n| a.wanted == wanted_of(n)));
@@ -188,6 +245,7 @@ impl ThreeFlowApp {
                 ws.shown = Some(wanted);
                 ws.waiting = false;
                 ws.ahead += a.at.is_none() as u64;
+                ws.with_summary += a.with_summary as u64;
                 // From the request (or, drawn ahead, from now) to the frame that draws it.
                 self.select_started
                     .get_or_insert(a.at.unwrap_or_else(now_ms));
@@ -247,6 +305,7 @@ impl ThreeFlowApp {
                     artist,
                     seconds: info.seconds,
                     at: (!ahead).then_some(at),
+                    with_summary: false,
                 });
             }
             Err(e) => {
