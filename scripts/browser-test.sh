@@ -10,4 +10,8 @@ if [ ! -f tests/browser/out/big.zip ]; then
   cargo run --release --quiet --bin threedflow -- synth -o tests/browser/out/big.zip \
     --grid 40 --edits 300 --sculpt --seed 3
 fi
+# The demo summarized natively: the page's summary of it (read by its helper workers)
+# must be the same file.
+cargo run --release --quiet --bin threedflow -- summarize static/demo.zip \
+  -o tests/browser/out/demo-summary.json
 node tests/browser/run.mjs dist

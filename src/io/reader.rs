@@ -133,9 +133,27 @@ impl SessionReader {
 
     /// Diffs the next snapshot in (or stops on its error), reporting progress first.
     pub fn push(&mut self, parsed: Parsed, control: &mut Control<'_>) -> Result<(), ImportError> {
+        self.report(control)?;
+        self.diff(&parsed?)
+    }
+
+    /// [`SessionReader::push`] for a snapshot the caller keeps (the worker rebuilds the
+    /// next snapshot from it).
+    pub fn push_kept(
+        &mut self,
+        p: &ParsedSnapshot,
+        control: &mut Control<'_>,
+    ) -> Result<(), ImportError> {
+        self.report(control)?;
+        self.diff(p)
+    }
+
+    fn report(&self, control: &mut Control<'_>) -> Result<(), ImportError> {
         let total = self.snapshots.len() as u64;
-        control.report(Phase::Reading, self.next as u64, total)?;
-        let p = parsed?;
+        Ok(control.report(Phase::Reading, self.next as u64, total)?)
+    }
+
+    fn diff(&mut self, p: &ParsedSnapshot) -> Result<(), ImportError> {
         let (annotation, warning) = match &p.sidecar {
             Some((side, bytes)) => match sidecar::read_sidecar(side, bytes) {
                 Ok(a) => (Some(a), None),

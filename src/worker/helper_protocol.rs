@@ -155,20 +155,20 @@ pub fn changed_runs(before: &[[f32; 3]], now: &[[f32; 3]]) -> (Vec<u32>, Vec<[f3
     (runs, values)
 }
 
-/// The positions `changed_runs(before, now)` was made from: `before`'s, cut or grown to
-/// `vertices`, with the runs' in place. Runs out of order, past the end, or leaving a
-/// vertex past `before`'s end unset are refused.
+/// Makes `positions` (as `before` of `changed_runs(before, now)`) the positions it was
+/// made from: cut or grown to `vertices`, with the runs' in place. Runs out of order,
+/// past the end, or leaving a vertex past `before`'s end unset are refused.
 pub fn apply_runs(
-    before: &[[f32; 3]],
+    out: &mut Vec<[f32; 3]>,
     vertices: usize,
     runs: &[u32],
     values: &[[f32; 3]],
-) -> Result<Vec<[f32; 3]>, &'static str> {
+) -> Result<(), &'static str> {
     if !runs.len().is_multiple_of(2) {
         return Err("runs of changed vertices without their counts");
     }
-    let mut out = Vec::with_capacity(vertices);
-    out.extend_from_slice(&before[..before.len().min(vertices)]);
+    let before = out.len();
+    out.truncate(vertices);
     out.resize(vertices, [0.0; 3]);
     let (mut at, mut end, mut past) = (0usize, 0usize, 0usize);
     for r in runs.chunks_exact(2) {
@@ -177,13 +177,13 @@ pub fn apply_runs(
             return Err("runs of changed vertices out of order or past the mesh");
         }
         out[first..first + n].copy_from_slice(&values[at..at + n]);
-        past += (first + n).saturating_sub(first.max(before.len()));
+        past += (first + n).saturating_sub(first.max(before));
         (at, end) = (at + n, first + n);
     }
-    if at != values.len() || past != vertices.saturating_sub(before.len()) {
+    if at != values.len() || past != vertices.saturating_sub(before) {
         return Err("changed vertices that do not match their runs");
     }
-    Ok(out)
+    Ok(())
 }
 
 /// A parsed snapshot as a message and its buffers: as its changes from `before` (the mesh
@@ -245,7 +245,7 @@ pub fn parsed_message<'a>(
 pub fn parsed_snapshot(
     msg: FromHelper,
     mut buffers: Vec<impl InBuffer>,
-    before: Option<&PolyMesh>,
+    before: Option<Cow<'_, PolyMesh>>,
 ) -> Option<Result<(usize, ParsedSnapshot), String>> {
     let FromHelper::Parsed {
         index,
@@ -275,18 +275,31 @@ pub fn parsed_snapshot(
         (None, _) => read_items::<[f32; 3]>(&buffers[0], "positions").map_err(|_| SIZE.into()),
         (Some(_), None) => return Some(bad("changes from a mesh it did not send")),
         (Some(c), Some(b)) => {
-            if c.same_faces {
-                if !(indices.is_empty() && face_sizes.is_empty()) {
-                    return Some(bad("faces besides the same faces"));
-                }
-                (indices, face_sizes) = (b.indices.clone(), b.face_sizes.clone());
+            if c.same_faces && !(indices.is_empty() && face_sizes.is_empty()) {
+                return Some(bad("faces besides the same faces"));
             }
+            // A mesh given (no longer wanted as it was) is made the new one in place;
+            // one lent is copied.
+            let mut positions = match b {
+                Cow::Owned(m) => {
+                    if c.same_faces {
+                        (indices, face_sizes) = (m.indices, m.face_sizes);
+                    }
+                    m.positions
+                }
+                Cow::Borrowed(m) => {
+                    if c.same_faces {
+                        (indices, face_sizes) = (m.indices.clone(), m.face_sizes.clone());
+                    }
+                    m.positions.clone()
+                }
+            };
             let runs = read_items::<u32>(&buffers[0], "runs");
             let values = read_items::<[f32; 3]>(&buffers[1], "positions");
             match (runs, values) {
-                (Ok(runs), Ok(values)) => {
-                    apply_runs(&b.positions, c.vertices, &runs, &values).map_err(|e| e.to_string())
-                }
+                (Ok(runs), Ok(values)) => apply_runs(&mut positions, c.vertices, &runs, &values)
+                    .map(|()| positions)
+                    .map_err(|e| e.to_string()),
                 _ => Err(SIZE.to_string()),
             }
         }
@@ -462,7 +475,8 @@ mod tests {
                 .collect();
             assert_eq!(listed, changed_by_scan(&before, &now), "case {case}");
             assert_eq!(values.len(), listed.len());
-            let back = apply_runs(&before, now.len(), &runs, &values).expect("applies");
+            let mut back = before.clone();
+            apply_runs(&mut back, now.len(), &runs, &values).expect("applies");
             assert!(same_words(words(&back), words(&now)), "case {case}");
             assert_eq!(back.len(), now.len());
         }
@@ -503,10 +517,15 @@ mod tests {
             let owned: Vec<Vec<u8>> = buffers.iter().map(|b| b.to_vec()).collect();
             let back: FromHelper =
                 decode(&encode(&msg), owned.len(), "a helper").expect("well-formed");
-            let got = parsed_snapshot(back, owned, Some(&before))
+            // The mesh before lent (copied) or given (made the new one in place).
+            let lent = parsed_snapshot(back.clone(), owned.clone(), Some(Cow::Borrowed(&before)))
                 .expect("a Parsed")
                 .expect("valid");
-            assert_eq!(got, (3, p));
+            let given = parsed_snapshot(back, owned, Some(Cow::Owned(before.clone())))
+                .expect("a Parsed")
+                .expect("valid");
+            assert_eq!(lent, (3, p.clone()));
+            assert_eq!(given, (3, p));
         }
         // Both sides keep a mesh of up to KEPT_BYTES, and only those.
         assert!(kept(&before));
@@ -543,10 +562,14 @@ mod tests {
             (with_runs(&[0, 1, 4]), Some(&before), "without their counts"),
             (faces, Some(&before), "besides the same faces"),
         ] {
-            let e = parsed_snapshot(msg.clone(), bufs, base)
-                .expect("a Parsed")
-                .expect_err("refused");
-            assert!(e.contains("s/0002.obj") && e.contains(what), "{what}: {e}");
+            let lent = base.map(Cow::Borrowed);
+            let given = base.map(|b| Cow::Owned(b.clone()));
+            for b in [lent, given] {
+                let e = parsed_snapshot(msg.clone(), bufs.clone(), b)
+                    .expect("a Parsed")
+                    .expect_err("refused");
+                assert!(e.contains("s/0002.obj") && e.contains(what), "{what}: {e}");
+            }
         }
     }
 }

@@ -13,6 +13,7 @@ use super::wire;
 use crate::flow::{Control, PolyMesh, Session};
 use crate::io::{classify, parse_snapshot, EntryKind, ImportSummary, ParsedSnapshot};
 use crate::io::{Limits, SessionReader};
+use std::borrow::Cow;
 use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 use std::rc::Rc;
@@ -175,8 +176,10 @@ struct Helper {
     next: usize,
     /// How many it has been asked for and not yet answered.
     asked: usize,
-    /// The mesh it sent last, where kept: its next one comes as the changes from it.
-    sent: Option<PolyMesh>,
+    /// The snapshot it sent last, where kept: its next one comes as the changes from it.
+    /// Its index, and its mesh once diffed (till then, the mesh is the snapshot's in
+    /// `pending`).
+    sent: Option<(usize, Option<PolyMesh>)>,
     _on_message: Closure<dyn FnMut(MessageEvent)>,
     _on_error: Closure<dyn FnMut(ErrorEvent)>,
 }
@@ -448,9 +451,19 @@ impl Parallel {
             msg @ FromHelper::Parsed { .. } => {
                 self.helpers[i].asked = self.helpers[i].asked.saturating_sub(1);
                 let h = &mut self.helpers[i];
-                match parsed_snapshot(msg, buffers, h.sent.as_ref()) {
+                // The mesh before: given back once diffed (made the new one in place),
+                // else lent by the snapshot that waits to be diffed.
+                let before = match h.sent.take() {
+                    Some((_, Some(mesh))) => Some(Cow::Owned(mesh)),
+                    Some((k, None)) => match self.pending.get(&k) {
+                        Some(Ok(p)) => Some(Cow::Borrowed(&p.mesh)),
+                        _ => None,
+                    },
+                    None => None,
+                };
+                match parsed_snapshot(msg, buffers, before) {
                     Some(Ok((index, p))) => {
-                        h.sent = kept(&p.mesh).then(|| p.mesh.clone());
+                        h.sent = kept(&p.mesh).then_some((index, None));
                         self.pending.insert(index, Ok(p));
                     }
                     Some(Err(e)) => return self.end(Err(e)),
@@ -473,11 +486,18 @@ impl Parallel {
                 Ok(p) => p,
                 Err(message) => return self.end(Err(message)),
             };
+            let k = self.reader.next();
             let mut ctl = self.steps.control();
-            let pushed = self.reader.push(Ok(p), &mut ctl);
+            let pushed = self.reader.push_kept(&p, &mut ctl);
             drop(ctl);
             if let Err(e) = pushed {
                 return self.end(Err(self.steps.message(e.to_string())));
+            }
+            // The helper that sent it sends its next snapshot as the changes from it.
+            let sender = (self.helpers.iter_mut())
+                .find(|h| h.sent.as_ref().is_some_and(|(j, m)| *j == k && m.is_none()));
+            if let Some(h) = sender {
+                h.sent = Some((k, Some(p.mesh)));
             }
         }
         if !self.reader.done() {

@@ -251,6 +251,17 @@ await test("demo loads, summarizes and renders (WebGPU flags)", async () => {
     assert(foreign.length === 0, `requests left the origin: ${foreign.join(", ")}`);
     const errors = logs.filter((l) => l.startsWith("pageerror") || l.includes("panicked"));
     assert(errors.length === 0, `errors in the console: ${errors.join(" | ")}`);
+    // Read by two helper workers (each snapshot after a helper's first sent as its changes
+    // from the one before, rebuilt by the reading worker), the session summarizes to the
+    // very file the CLI writes for it (scripts/browser-test.sh makes it).
+    const native = path.join(out, "demo-summary.json");
+    if (fs.existsSync(native)) {
+      assert(s.workerReaders === 2, `the demo read by two helpers: ${s.workerReaders}`);
+      const exp = (await layoutOf(page)).exportButton;
+      const dl = await download(page, () => page.mouse.click(...center(exp)));
+      assert(dl.bytes.toString() === fs.readFileSync(native, "utf8"),
+        `the page's summary.json of the demo is the CLI's (${dl.bytes.length} bytes against ${fs.statSync(native).size})`);
+    } else console.log("     (no native summary of the demo to compare with: run scripts/browser-test.sh)");
 
     // Clicking a timeline step changes what is drawn.
     const layout = await layoutOf(page);
