@@ -2,6 +2,7 @@
 //! the disk behind a `File`) read a slice at a time with `FileReaderSync`, so that a zip
 //! of any size is never copied whole into the worker's memory (wasm32, worker only).
 
+use crate::io::{bundle, Source};
 use js_sys::Uint8Array;
 use std::cell::Cell;
 use std::io::{Error, Read, Seek, SeekFrom};
@@ -184,4 +185,43 @@ pub fn zip_source_expecting(name: &str, blob: Blob) -> Result<Hinted, String> {
     let (expected, preloaded) = (r.expected(), r.preloaded());
     let source = crate::io::Source::zip(name, Box::new(r)).map_err(|e| e.to_string())?;
     Ok((source, expected, preloaded))
+}
+
+/// The one file of a message: its blob (read where it lies) or its buffer.
+pub(super) fn archive_source(
+    name: &str,
+    buffers: &mut Vec<Vec<u8>>,
+    blobs: &mut Vec<web_sys::Blob>,
+) -> Result<ArchiveInput, String> {
+    if let Some(blob) = blobs.pop() {
+        let mut r = BlobReader::new(blob.clone())?;
+        let mut head = [0u8; 8];
+        let n = r.read(&mut head).map_err(|e| format!("{name}: {e}"))?;
+        r.seek(SeekFrom::Start(0))
+            .map_err(|e| format!("{name}: {e}"))?;
+        if bundle::is_bundle(&head[..n]) {
+            // A bundle is small: read whole.
+            return r
+                .read_all()
+                .map(ArchiveInput::Bundle)
+                .map_err(|e| format!("{name}: {e}"));
+        }
+        return Source::zip(name, Box::new(r))
+            .map(|s| ArchiveInput::Zip(s, Some(blob.clone())))
+            .map_err(|e| e.to_string());
+    }
+    let bytes = buffers.pop().unwrap_or_default();
+    if bundle::is_bundle(&bytes) {
+        return Ok(ArchiveInput::Bundle(bytes));
+    }
+    Source::zip_bytes(name, bytes)
+        .map(|s| ArchiveInput::Zip(s, None))
+        .map_err(|e| e.to_string())
+}
+
+/// What one opened file turned out to be.
+pub(super) enum ArchiveInput {
+    /// A zip, and the blob it is read from (when it is one).
+    Zip(Source, Option<Blob>),
+    Bundle(Vec<u8>),
 }

@@ -3,7 +3,7 @@
 //! (`blob::BlobReader`): the zip is never whole in the worker's memory. Past a memory
 //! budget the worker stops and says what to do instead.
 
-use super::blob::{zip_source, BlobReader};
+use super::blob::{archive_source, zip_source, ArchiveInput, BlobReader};
 use super::budget::{check_entries, over_budget, MEMORY_BUDGET};
 use super::helpers::{self, Steps as _};
 use super::marks;
@@ -36,6 +36,16 @@ thread_local! {
 /// Posts a summary, numbered, and keeps it for the steps the page asks for; with the
 /// step the page said it would show first (of `session`), drawn.
 fn post_summary(json: String, seconds: f64, first: Option<(&Session, &FirstStep)>) {
+    let (msg, buffers) = summary_message(json, seconds, first);
+    post_owned(&msg, &buffers);
+}
+
+/// [`post_summary`]'s message and buffers, the summary kept.
+fn summary_message(
+    json: String,
+    seconds: f64,
+    first: Option<(&Session, &FirstStep)>,
+) -> (ToPage, Vec<Vec<u8>>) {
     let number = SUMMARIES.with(|n| n.get()) + 1;
     keep_summary(number, json.clone());
     let t0 = js_sys::Date::now();
@@ -57,8 +67,7 @@ fn post_summary(json: String, seconds: f64, first: Option<(&Session, &FirstStep)
         memory: memory_bytes(),
         first,
     };
-    let refs: Vec<&[u8]> = buffers.iter().map(|b| &b[..]).collect();
-    post(&msg, &refs);
+    (msg, buffers)
 }
 
 /// Summary `number` is the page's to draw the steps of (the next posted is numbered
@@ -81,8 +90,7 @@ fn draw_and_post(ask: &super::steps::DrawAsk) {
     match drawn {
         Ok((mut info, buffers)) => {
             info.seconds = seconds;
-            let refs: Vec<&[u8]> = buffers.iter().map(|b| &b[..]).collect();
-            post(&ToPage::Drawn { info }, &refs);
+            post_owned(&ToPage::Drawn { info }, &buffers);
         }
         Err(e) => {
             let info = DrawnInfo {
@@ -104,6 +112,11 @@ fn scope() -> DedicatedWorkerGlobalScope {
 fn post(msg: &ToPage, buffers: &[&[u8]]) {
     let (v, transfer) = wire::envelope(msg, buffers);
     send(&v, &transfer);
+}
+
+fn post_owned(msg: &ToPage, buffers: &[Vec<u8>]) {
+    let refs: Vec<&[u8]> = buffers.iter().map(|b| &b[..]).collect();
+    post(msg, &refs);
 }
 
 /// Posts an envelope, its buffers transferred.
@@ -188,24 +201,24 @@ struct Job {
 }
 
 fn summarize_and_post(session: &Session, job: Job, file: &str) {
-    let Job {
-        weights,
-        cost,
-        first,
-    } = job;
+    match summarize(session, job, file) {
+        Ok((json, seconds)) => {
+            post_summary(json, seconds, job.first.as_ref().map(|f| (session, f)))
+        }
+        Err(e) => post_error(e),
+    }
+}
+
+/// summary.json of `session`, and the seconds it took; or what stopped it.
+fn summarize(session: &Session, job: Job, file: &str) -> Result<(String, f64), String> {
     let budget = Budget::default();
     let t0 = js_sys::Date::now();
     let mut ctl = control(&budget);
-    let result = Summary::compute_with(session, weights, cost, &mut ctl);
+    let result = Summary::compute_with(session, job.weights, job.cost, &mut ctl);
     drop(ctl);
-    match result {
-        Ok(sum) => {
-            let json = summary_json::to_json(session, &sum);
-            let first = first.as_ref().map(|f| (session, f));
-            post_summary(json, (js_sys::Date::now() - t0) / 1000.0, first);
-        }
-        Err(e) => post_error(job_error(file, e, &budget)),
-    }
+    let sum = result.map_err(|e| job_error(file, e, &budget))?;
+    let json = summary_json::to_json(session, &sum);
+    Ok((json, (js_sys::Date::now() - t0) / 1000.0))
 }
 
 /// Reads `source`, posts the session and then its summary, and keeps the session. A zip
@@ -304,8 +317,24 @@ fn after_read(
         pieces: 0,
         facts: SessionFacts::default(),
     };
+    // The page leaves the session here and shows the step the worker draws first: it
+    // is summarized and that step drawn before the session is posted, so that the
+    // session and the summary with its step go out together and show in one frame (no
+    // frame for the session's arrival alone, which on a CPU renderer takes a core from
+    // summarizing).
+    let drawn_here = job
+        .first
+        .filter(|f| session.num_instances() >= f.from_instances);
+    let summary = drawn_here.map(|f| {
+        summarize(&session, job, file)
+            .map(|(json, seconds)| summary_message(json, seconds, Some((&session, &f))))
+    });
     post_session(info, &session);
-    summarize_and_post(&session, job, file);
+    match summary {
+        Some(Ok((msg, buffers))) => post_owned(&msg, &buffers),
+        Some(Err(e)) => post_error(e),
+        None => summarize_and_post(&session, job, file),
+    }
     SESSION.with(|s| *s.borrow_mut() = Some((file.to_string(), session)));
     start_spares_soon();
 }
@@ -355,45 +384,6 @@ fn open_bundle(name: &str, bytes: &[u8]) {
     post_summary(b.summary_json, 0.0, None);
     SESSION.with(|s| *s.borrow_mut() = Some((name.to_string(), b.session)));
     start_spares_soon();
-}
-
-/// The one file of a message: its blob (read where it lies) or its buffer.
-fn archive_source(
-    name: &str,
-    buffers: &mut Vec<Vec<u8>>,
-    blobs: &mut Vec<web_sys::Blob>,
-) -> Result<ArchiveInput, String> {
-    if let Some(blob) = blobs.pop() {
-        let mut r = BlobReader::new(blob.clone())?;
-        let mut head = [0u8; 8];
-        let n = std::io::Read::read(&mut r, &mut head).map_err(|e| format!("{name}: {e}"))?;
-        std::io::Seek::seek(&mut r, std::io::SeekFrom::Start(0))
-            .map_err(|e| format!("{name}: {e}"))?;
-        if bundle::is_bundle(&head[..n]) {
-            // A bundle is small: read whole.
-            return r
-                .read_all()
-                .map(ArchiveInput::Bundle)
-                .map_err(|e| format!("{name}: {e}"));
-        }
-        return Source::zip(name, Box::new(r))
-            .map(|s| ArchiveInput::Zip(s, Some(blob.clone())))
-            .map_err(|e| e.to_string());
-    }
-    let bytes = buffers.pop().unwrap_or_default();
-    if bundle::is_bundle(&bytes) {
-        return Ok(ArchiveInput::Bundle(bytes));
-    }
-    Source::zip_bytes(name, bytes)
-        .map(|s| ArchiveInput::Zip(s, None))
-        .map_err(|e| e.to_string())
-}
-
-/// What one opened file turned out to be.
-enum ArchiveInput {
-    /// A zip, and the blob it is read from (when it is one).
-    Zip(Source, Option<Blob>),
-    Bundle(Vec<u8>),
 }
 
 fn handle(data: JsValue) {

@@ -2053,7 +2053,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const during = long.filter(([t]) => t < summaryAt).map(([, d]) => d);
         const after = long.filter(([t]) => t >= summaryAt).map(([, d]) => d);
         if (s.state === "error") console.log(`     ${how}: error after ${t.toFixed(1)} s: ${s.error}`);
-        else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(1)} s with ${s.workerReaders} reading, ${s.workerWarmReaders} started ahead, summarize ${s.workerSummarizeSeconds.toFixed(1)} s; ${s.sessionOnPage !== false ? `the page decoded the session in ${s.decodeSlices} slices, ${s.decodeSeconds.toFixed(2)} s` : "the session stays in the worker, which draws the steps"}); ${s.snapshots} snapshots`);
+        else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(2)} s with ${s.workerReaders} reading, ${s.workerWarmReaders} started ahead, summarize ${s.workerSummarizeSeconds.toFixed(2)} s; ${s.sessionOnPage !== false ? `the page decoded the session in ${s.decodeSlices} slices, ${s.decodeSeconds.toFixed(2)} s` : "the session stays in the worker, which draws the steps"}); ${s.snapshots} snapshots`);
         const wasm = s.memory ? `page ${mib(s.memory.page)}, worker ${mib(s.memory.worker)}` : "not reported";
         const chromium = sampleMemory ? `${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)}` : "not sampled (PERF_SAMPLE=0)";
         console.log(`       wasm memory: ${wasm}; Chromium at peak: ${chromium} (before opening: RSS ${mib(idle.rss)}, PSS ${mib(idle.pss)})`);
