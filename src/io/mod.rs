@@ -12,6 +12,7 @@ pub mod glb;
 pub mod gltf;
 pub mod natural;
 pub mod obj;
+pub mod obj_lines;
 pub mod ply;
 pub mod reader;
 pub mod session_bin;
@@ -22,7 +23,9 @@ pub mod webm;
 
 pub use archive::{classify, EntryKind, Limits, MeshFormat, Source};
 pub use error::ImportError;
-pub use reader::{parse_snapshot, Parsed, ParsedSnapshot, SessionReader};
+pub use reader::{
+    parse_snapshot, parse_snapshot_after, LastObj, Parsed, ParsedSnapshot, SessionReader,
+};
 
 use crate::flow::{Control, PolyMesh, Session};
 
@@ -54,8 +57,12 @@ pub fn read_mesh(
     }
 }
 
+/// The longest OBJ text a parsing thread keeps to read the next one against.
+pub const KEPT_TEXT: usize = 64 << 20;
+
 /// Reads every snapshot of `source` in natural order and diffs them into a session,
-/// holding at most one parsed snapshot (plus the previous one's face list) at a time.
+/// holding at most one parsed snapshot (plus the previous one's face list) at a time,
+/// and on each parsing thread the last OBJ it read (up to [`KEPT_TEXT`]).
 pub fn read_session(
     source: &mut Source,
     control: &mut Control<'_>,
@@ -81,8 +88,17 @@ pub fn read_session(
                 let (tx, rx) = std::sync::mpsc::sync_channel::<Parsed>(2);
                 rxs.push(rx);
                 scope.spawn(move || {
+                    // The last OBJ this thread read, its text and mesh: the next is parsed
+                    // only where its text differs (`obj_lines`).
+                    let mut last: Option<(obj_lines::ObjLines, PolyMesh)> = None;
                     for (entry, format) in meshes.iter().skip(t).step_by(n) {
-                        let r = parse_snapshot(src, entry, *format);
+                        let before = last.as_ref().map(|(l, m)| (l, m));
+                        let r = parse_snapshot_after(src, entry, *format, before).map(|(p, l)| {
+                            last = l
+                                .filter(|l| l.len() <= KEPT_TEXT)
+                                .map(|l| (l, p.mesh.clone()));
+                            p
+                        });
                         let stop = r.is_err();
                         if tx.send(r).is_err() || stop {
                             return;

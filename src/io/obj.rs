@@ -123,19 +123,57 @@ fn parse_index(t: &[u8]) -> Option<i64> {
 
 /// The fast path: `None` when the file needs the full reader (or has an error).
 pub fn read_obj_fast(bytes: &[u8]) -> Option<PolyMesh> {
-    let mut mesh = PolyMesh::default();
+    let mut p = Parsing::default();
+    parse_range::<false>(bytes, 0, bytes.len(), &mut p)?;
+    p.finish()
+}
+
+/// What the fast path has read so far: the mesh, the largest index its faces hold, and
+/// (where asked, `obj_lines`) the offset of the line each position and each face came
+/// from.
+#[derive(Default)]
+pub(super) struct Parsing {
+    pub(super) mesh: PolyMesh,
+    pub(super) max_index: u32,
+    pub(super) v_at: Vec<u32>,
+    pub(super) f_at: Vec<u32>,
+}
+
+impl Parsing {
+    /// The mesh, once every line is in: `None` where a face refers past the positions.
+    pub(super) fn finish(self) -> Option<PolyMesh> {
+        let faces = !self.mesh.face_sizes.is_empty();
+        if faces && self.max_index as usize >= self.mesh.positions.len() {
+            return None;
+        }
+        Some(self.mesh)
+    }
+}
+
+/// Reads the lines of `bytes[from..to]` (`from` the start of a line) into `p`, with
+/// where each line starts where `LINES`; `None` where the file needs the full reader.
+/// Positive indices may refer forward: they are checked once all vertices are known
+/// ([`Parsing::finish`]).
+pub(super) fn parse_range<const LINES: bool>(
+    bytes: &[u8],
+    from: usize,
+    to: usize,
+    p: &mut Parsing,
+) -> Option<()> {
     let mut corner: Vec<u32> = Vec::with_capacity(16);
-    // Positive indices may refer forward; they are checked once all vertices are known.
-    let mut max_index = 0u32;
-    let mut rest = bytes;
-    while !rest.is_empty() {
+    let mut at = from;
+    while at < to {
+        let rest = &bytes[at..to];
+        let start = at;
         let raw = match memchr::memchr(b'\n', rest) {
             Some(k) => {
-                let line = &rest[..k];
-                rest = &rest[k + 1..];
-                line
+                at += k + 1;
+                &rest[..k]
             }
-            None => std::mem::take(&mut rest),
+            None => {
+                at = to;
+                rest
+            }
         };
         let line = match raw.iter().position(|&c| c != b' ' && c != b'\t') {
             Some(k) => &raw[k..],
@@ -150,11 +188,14 @@ pub fn read_obj_fast(bytes: &[u8]) -> Option<PolyMesh> {
                 let x = parse_f32(it.next()?)?;
                 let y = parse_f32(it.next()?)?;
                 let z = parse_f32(it.next()?)?;
-                mesh.positions.push([x, y, z]);
+                p.mesh.positions.push([x, y, z]);
+                if LINES {
+                    p.v_at.push(start as u32);
+                }
             }
             [b'f', b' ' | b'\t', rest @ ..] => {
                 corner.clear();
-                let n = mesh.positions.len() as i64;
+                let n = p.mesh.positions.len() as i64;
                 for t in split_ws(rest) {
                     let i = parse_index(t)?;
                     let r = match i {
@@ -165,13 +206,16 @@ pub fn read_obj_fast(bytes: &[u8]) -> Option<PolyMesh> {
                     if !(0..=u32::MAX as i64 - 1).contains(&r) {
                         return None;
                     }
-                    max_index = max_index.max(r as u32);
+                    p.max_index = p.max_index.max(r as u32);
                     corner.push(r as u32);
                 }
                 if corner.len() < 3 {
                     return None;
                 }
-                mesh.push_face(&corner);
+                p.mesh.push_face(&corner);
+                if LINES {
+                    p.f_at.push(start as u32);
+                }
             }
             [b'#', ..] | [b'\r'] => {}
             _ => {
@@ -187,10 +231,7 @@ pub fn read_obj_fast(bytes: &[u8]) -> Option<PolyMesh> {
             }
         }
     }
-    if !mesh.face_sizes.is_empty() && max_index as usize >= mesh.positions.len() {
-        return None;
-    }
-    Some(mesh)
+    Some(())
 }
 
 /// The reference path through tobj.

@@ -4,7 +4,8 @@
 
 use super::archive::{self, classify, EntryKind, MeshFormat, Source};
 use super::error::ImportError;
-use super::{read_mesh, sidecar, ImportSummary};
+use super::obj_lines::{self, ObjLines};
+use super::{obj, read_mesh, sidecar, ImportSummary};
 use crate::flow::{Control, Phase, PolyMesh, Session, SessionBuilder};
 
 /// One snapshot entry as read: its mesh parsed, its sidecar's bytes if it has one (parsed
@@ -35,6 +36,45 @@ fn parse_inner(source: &mut Source, entry: &str, format: MeshFormat) -> Parsed {
     let n = bytes.len() as u64;
     let mesh = read_mesh(source, entry, format, &bytes)?;
     drop(bytes);
+    parsed_with_sidecar(source, entry, mesh, n)
+}
+
+/// The OBJ a thread that parses a session's snapshots in turn read last: its text's lines
+/// and the mesh read from it.
+pub type LastObj<'a> = (&'a ObjLines, &'a PolyMesh);
+
+/// [`parse_snapshot`] for a thread that parses a session's snapshots in turn and keeps
+/// the last OBJ it read (`before`): an OBJ is parsed only where its text differs from
+/// that one's (`obj_lines`), and comes with its text's lines, to keep for the next.
+pub fn parse_snapshot_after(
+    source: &mut Source,
+    entry: &str,
+    format: MeshFormat,
+    before: Option<LastObj<'_>>,
+) -> Result<(ParsedSnapshot, Option<ObjLines>), ImportError> {
+    let inner = |source: &mut Source| {
+        let bytes = source.read(entry)?;
+        let n = bytes.len() as u64;
+        if format != MeshFormat::Obj {
+            let mesh = read_mesh(source, entry, format, &bytes)?;
+            return Ok((parsed_with_sidecar(source, entry, mesh, n)?, None));
+        }
+        let read = match before {
+            Some((lines, mesh)) => obj_lines::read_obj_after(bytes, lines, mesh),
+            None => Err(bytes),
+        };
+        // Else the whole text, with its lines where the fast path reads it.
+        let (mesh, lines) = match read.or_else(obj_lines::read_obj_lines) {
+            Ok((mesh, lines)) => (mesh, Some(lines)),
+            Err(bytes) => (obj::read_obj_tobj(entry, &bytes)?, None),
+        };
+        Ok((parsed_with_sidecar(source, entry, mesh, n)?, lines))
+    };
+    inner(source).map_err(|e: ImportError| e.qualified(|n| source.describe(n)))
+}
+
+/// The snapshot `entry` read as `mesh` from `n` bytes, with its sidecar's bytes.
+fn parsed_with_sidecar(source: &mut Source, entry: &str, mesh: PolyMesh, n: u64) -> Parsed {
     let side = archive::sidecar_path(entry);
     let sidecar = if source.contains(&side) {
         let b = source.read(&side)?;

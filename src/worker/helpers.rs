@@ -6,12 +6,12 @@
 //! reading worker read alone, as before; one that fails later stops the read with its
 //! reason. A cancel terminates the reading worker, and its helpers with it.
 
-use super::blob::{read_js, zip_source_expecting, Hinted};
-use super::helper_protocol::{kept, parsed_message, parsed_snapshot, FromHelper, ToHelper};
+use super::blob::read_js;
+use super::helper_protocol::{kept, parsed_snapshot, FromHelper, ToHelper};
 use super::prefetch::{self, Parts};
 use super::wire;
 use crate::flow::{Control, PolyMesh, Session};
-use crate::io::{classify, parse_snapshot, EntryKind, ImportSummary, ParsedSnapshot};
+use crate::io::{ImportSummary, ParsedSnapshot};
 use crate::io::{Limits, SessionReader};
 use std::borrow::Cow;
 use std::cell::{Cell, RefCell};
@@ -44,106 +44,14 @@ pub fn is_helper() -> bool {
     scope().name() == HELPER_NAME
 }
 
-// The helper's side.
+// The reading worker's side (the helper's own is `helper`).
 
 thread_local! {
-    /// The zip a helper reads from, or why it could not be opened.
-    static OPENED: RefCell<Option<Result<Hinted, String>>> =
-        const { RefCell::new(None) };
-    /// The mesh a helper sent last, where kept (`helper_protocol::kept`): its next one is
-    /// sent as the changes from it.
-    static SENT: RefCell<Option<PolyMesh>> = const { RefCell::new(None) };
     /// The read in progress in the reading worker.
     static READ: RefCell<Option<Parallel>> = const { RefCell::new(None) };
     /// Helpers started ahead, for the next read.
     static SPARES: RefCell<Vec<Spare>> = const { RefCell::new(Vec::new()) };
 }
-
-fn post_to_reader(msg: &FromHelper, buffers: &[&[u8]]) {
-    let (v, transfer) = wire::envelope(msg, buffers);
-    if let Err(e) = scope().post_message_with_transfer(&v, &transfer) {
-        web_sys::console::error_2(&JsValue::from_str("helper: postMessage failed"), &e);
-    }
-}
-
-/// Parses snapshot `index`, the entry `entry`, from the parts of the file handed over
-/// with the request (`parts`) and, for what lies outside them, the file.
-fn parse_one(
-    index: usize,
-    entry: &str,
-    parts: Vec<(u64, Vec<u8>)>,
-) -> Result<ParsedSnapshot, String> {
-    let EntryKind::Mesh(format) = classify(entry) else {
-        return Err(format!("{entry}: not a snapshot; reload the page"));
-    };
-    OPENED.with(|o| match &mut *o.borrow_mut() {
-        Some(Ok((source, expected, preloaded))) => {
-            // Only this entry is read from the file: the entries between are the other
-            // helpers'.
-            expected.set(source.entry_extent(entry));
-            *preloaded.borrow_mut() = parts;
-            let parsed = parse_snapshot(source, entry, format).map_err(|e| e.to_string());
-            preloaded.borrow_mut().clear();
-            parsed
-        }
-        Some(Err(e)) => Err(e.clone()),
-        None => Err(format!(
-            "snapshot {index}: the helper was given no file; reload the page"
-        )),
-    })
-}
-
-fn serve_message(data: JsValue) {
-    match wire::open::<ToHelper>(&data, "the reading worker") {
-        Ok((ToHelper::Open { name }, _, mut blobs)) => {
-            let opened = match blobs.pop() {
-                Some(blob) => zip_source_expecting(&name, blob),
-                None => Err(format!(
-                    "{name}: the helper was given no file; reload the page"
-                )),
-            };
-            OPENED.with(|o| *o.borrow_mut() = Some(opened));
-            SENT.with(|s| s.borrow_mut().take());
-        }
-        Ok((
-            ToHelper::Parse {
-                index,
-                entry,
-                parts,
-            },
-            buffers,
-            _,
-        )) => match parse_one(index, &entry, parts.into_iter().zip(buffers).collect()) {
-            Ok(p) => {
-                let before = SENT.with(|s| s.borrow_mut().take());
-                let (msg, buffers) = parsed_message(index, &p, before.as_ref());
-                let refs: Vec<&[u8]> = buffers.iter().map(|b| &b[..]).collect();
-                post_to_reader(&msg, &refs);
-                drop(buffers);
-                SENT.with(|s| *s.borrow_mut() = kept(&p.mesh).then_some(p.mesh));
-            }
-            Err(message) => post_to_reader(&FromHelper::Failed { index, message }, &[]),
-        },
-        Err(message) => post_to_reader(
-            &FromHelper::Failed {
-                index: usize::MAX,
-                message,
-            },
-            &[],
-        ),
-    }
-}
-
-/// A helper's message loop: it says it is ready, then answers each request.
-pub fn serve() {
-    let on_message =
-        Closure::<dyn FnMut(MessageEvent)>::new(move |ev: MessageEvent| serve_message(ev.data()));
-    scope().set_onmessage(Some(on_message.as_ref().unchecked_ref()));
-    on_message.forget();
-    post_to_reader(&FromHelper::Ready, &[]);
-}
-
-// The reading worker's side.
 
 /// How a parallel read ended.
 pub enum Ended {

@@ -559,7 +559,7 @@ fn handle(data: JsValue) {
 pub fn start() {
     console_error_panic_hook::set_once();
     if helpers::is_helper() {
-        return helpers::serve();
+        return super::helper::serve();
     }
     let on_message =
         Closure::<dyn FnMut(MessageEvent)>::new(move |ev: MessageEvent| handle(ev.data()));
