@@ -6,6 +6,7 @@
 //! reading worker read alone, as before; one that fails later stops the read with its
 //! reason. A cancel terminates the reading worker, and its helpers with it.
 
+use super::blob::read_js;
 use super::helper_protocol::{kept, parsed_snapshot, FromHelper, ToHelper};
 use super::prefetch::{self, Parts};
 use super::wire;
@@ -18,7 +19,7 @@ use std::collections::BTreeMap;
 use std::rc::Rc;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
-use web_sys::{Blob, DedicatedWorkerGlobalScope, ErrorEvent, MessageEvent, Worker};
+use web_sys::{Blob, DedicatedWorkerGlobalScope, ErrorEvent, FileReaderSync, MessageEvent, Worker};
 
 /// The name a helper worker is started under: how it knows it is one.
 pub const HELPER_NAME: &str = "threedflow-helper";
@@ -50,8 +51,6 @@ thread_local! {
     static READ: RefCell<Option<Parallel>> = const { RefCell::new(None) };
     /// Helpers started ahead, for the next read.
     static SPARES: RefCell<Vec<Spare>> = const { RefCell::new(Vec::new()) };
-    /// The reads started, counted (`Parallel::id`).
-    static READS: Cell<u64> = const { Cell::new(0) };
 }
 
 /// How a parallel read ended.
@@ -103,13 +102,7 @@ struct Parallel {
     windows: Vec<(u64, js_sys::ArrayBuffer)>,
     /// The first snapshot that no window read in turn has held.
     tiled: usize,
-    /// The window being read (`Blob.arrayBuffer()`: the reading worker goes on diffing
-    /// meanwhile), where one is.
-    reading: Option<(u64, u64)>,
-    /// The file could not be read in windows: each helper reads its own parts.
-    unread: bool,
-    /// This read's number: a window read for a read before it is dropped.
-    id: u64,
+    file_reader: Option<FileReaderSync>,
     helpers: Vec<Helper>,
     /// Snapshots back from the helpers, not yet diffed (what comes next in order waits
     /// for the one before it).
@@ -264,12 +257,7 @@ pub fn start(
         parts,
         windows: Vec::new(),
         tiled: 0,
-        reading: None,
-        unread: false,
-        id: READS.with(|n| {
-            n.set(n.get() + 1);
-            n.get()
-        }),
+        file_reader: FileReaderSync::new().ok(),
         helpers,
         pending: BTreeMap::new(),
         steps,
@@ -447,10 +435,7 @@ impl Parallel {
                 if k >= total {
                     break;
                 }
-                // A snapshot whose window is being read waits for it.
-                let Some((parts, buffers)) = self.parts_of(k) else {
-                    break;
-                };
+                let (parts, buffers) = self.parts_of(k);
                 let msg = ToHelper::Parse {
                     index: k,
                     entry: self.reader.snapshots()[k].0.clone(),
@@ -467,99 +452,52 @@ impl Parallel {
         }
     }
 
-    /// Snapshot `k`'s parts of the file, sliced from a window read before; `None` while
-    /// the window that holds it is read (one at a time, from `k` on where none is: it is
-    /// asked for once that is in). Nothing where the file cannot be read here: the
-    /// helper reads it, and says why not. The windows read last are kept
-    /// ([`KEPT_WINDOWS`]): each helper keeps to its own pace, the slower a window or so
-    /// behind the faster, and finds its snapshots in the window the faster one's asked
-    /// for.
-    fn parts_of(&mut self, k: usize) -> Option<(Vec<u64>, Vec<js_sys::ArrayBuffer>)> {
+    /// Snapshot `k`'s parts of the file, sliced from a window read before, or from a new
+    /// window read from `k` on. Nothing where the file cannot be read here: the helper
+    /// reads it, and says why not. The windows read last are kept ([`KEPT_WINDOWS`]):
+    /// each helper keeps to its own pace, the slower a window or so behind the faster,
+    /// and finds its snapshots in the window the faster one's asked for.
+    fn parts_of(&mut self, k: usize) -> (Vec<u64>, Vec<js_sys::ArrayBuffer>) {
         let size = self.blob.size() as u64;
         let parts = &self.parts[k];
         let inside = |(at, buf): &(u64, js_sys::ArrayBuffer)| {
             prefetch::slices(parts, *at, buf.byte_length() as u64, size)
         };
-        if let Some(i) = self.windows.iter().position(|w| inside(w).is_some()) {
-            let w = self.windows.remove(i);
-            let got = inside(&w).unwrap_or_default();
-            let out = (got.into_iter())
-                .map(|(at, r)| (at, w.1.slice_with_end(r.start as u32, r.end as u32)))
-                .unzip();
-            self.windows.push(w); // the most recently used last
-            return Some(out);
-        }
-        if self.unread {
-            return Some((Vec::new(), Vec::new()));
-        }
-        if self.reading.is_some() {
-            return None;
-        }
-        match self.plan(k) {
-            Some((at, end)) => {
-                self.read_window(at, end);
-                None
-            }
-            None => Some((Vec::new(), Vec::new())),
-        }
-    }
-
-    /// The window to read for snapshot `k`. Windows follow one another: the next starts
-    /// at the first snapshot the one before did not hold, where it holds this one too.
-    fn plan(&mut self, k: usize) -> Option<(u64, u64)> {
-        let size = self.blob.size() as u64;
-        let parts = &self.parts[k];
-        let planned = [self.tiled.min(k), k]
-            .into_iter()
-            .filter_map(|from| Some((from, prefetch::window(&self.parts, from, size)?)))
-            .find(|&(_, (at, end))| prefetch::slices(parts, at, end - at, size).is_some());
-        let (from, (at, end)) = planned?;
-        let held = (self.parts[from..].iter())
-            .take_while(|p| prefetch::slices(p, at, end - at, size).is_some())
-            .count();
-        self.tiled = self.tiled.max(from + held);
-        Some((at, end))
-    }
-
-    /// Reads the window `at..end` while this worker goes on; its snapshots are asked for
-    /// once it is in.
-    fn read_window(&mut self, at: u64, end: u64) {
-        let Ok(part) = self.blob.slice_with_f64_and_f64(at as f64, end as f64) else {
-            self.unread = true;
-            return;
-        };
-        self.reading = Some((at, end));
-        let (id, read) = (self.id, part.array_buffer());
-        wasm_bindgen_futures::spawn_local(async move {
-            let got = wasm_bindgen_futures::JsFuture::from(read).await;
-            step(|p| {
-                if p.id == id {
-                    p.window_read(at, got.ok().and_then(|b| b.dyn_into().ok()));
+        let hit = self.windows.iter().position(|w| inside(w).is_some());
+        let w = match hit {
+            Some(i) => self.windows.remove(i),
+            None => {
+                // Windows follow one another: the next starts at the first snapshot the
+                // one before did not hold, where it holds this one too.
+                let planned = [self.tiled.min(k), k]
+                    .into_iter()
+                    .filter_map(|from| Some((from, prefetch::window(&self.parts, from, size)?)))
+                    .find(|&(_, (at, end))| prefetch::slices(parts, at, end - at, size).is_some());
+                if let Some((from, (at, end))) = planned {
+                    let held = (self.parts[from..].iter())
+                        .take_while(|p| prefetch::slices(p, at, end - at, size).is_some())
+                        .count();
+                    self.tiled = self.tiled.max(from + held);
                 }
-                None
-            });
-        });
-    }
-
-    /// The window read from `at` is in (or could not be read): the snapshots waiting for
-    /// it are asked for, and the next window is read meanwhile where there is room for it.
-    fn window_read(&mut self, at: u64, got: Option<js_sys::ArrayBuffer>) {
-        self.reading = None;
-        match got {
-            Some(buf) => {
+                let planned = planned.map(|(_, w)| w);
+                let read = planned.and_then(|(at, end)| {
+                    let reader = self.file_reader.as_ref()?;
+                    read_js(&self.blob, reader, at, end).ok().map(|b| (at, b))
+                });
+                let Some(w) = read else {
+                    return (Vec::new(), Vec::new());
+                };
                 if self.windows.len() >= KEPT_WINDOWS {
                     self.windows.remove(0);
                 }
-                self.windows.push((at, buf));
+                w
             }
-            None => self.unread = true,
-        }
-        self.ask();
-        let ahead = self.tiled < self.parts.len() && self.windows.len() < KEPT_WINDOWS;
-        if self.reading.is_none() && !self.unread && ahead {
-            if let Some((at, end)) = self.plan(self.tiled) {
-                self.read_window(at, end);
-            }
-        }
+        };
+        let got = inside(&w).unwrap_or_default();
+        let out = (got.into_iter())
+            .map(|(at, r)| (at, w.1.slice_with_end(r.start as u32, r.end as u32)))
+            .unzip();
+        self.windows.push(w); // the most recently used last
+        out
     }
 }
