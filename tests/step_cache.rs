@@ -16,25 +16,32 @@ use threedflow::app::command::{Display, Highlight, Rescale, Show};
 use threedflow::app::filter::{hit_triangles, SpatialFilter};
 use threedflow::app::state::{Command, ViewState};
 use threedflow::app::step_cache::{draw_step, drawn_faces, StepCache};
+use threedflow::flow::levels::Levels;
 use threedflow::flow::view::{shown_span, span_delta, ReplayIndex};
-use threedflow::flow::PolyMesh;
+use threedflow::flow::{PolyMesh, Session};
 use threedflow::io::summary_json;
 use threedflow::synth::{Generator, Rng, SynthConfig};
 use threedflow::worker::marks;
 use threedflow::worker::steps::{self, DrawAsk, Drawer, DrawnInfo};
 
+/// A seeded mixed session of `snapshots` snapshots, summarized: the session, its levels,
+/// their replay index and summary.json's text.
+fn summarized(seed: u64, snapshots: usize) -> (Session, Levels, ReplayIndex, String) {
+    let snaps: Vec<PolyMesh> = Generator::new(SynthConfig::mixed(seed, 5, snapshots))
+        .map(|(_, m, _)| m)
+        .collect();
+    let session = session_of(&snaps);
+    let sum = summarize(&session);
+    let levels = sum.levels.clone();
+    let index = ReplayIndex::new(&session, &levels);
+    let json = summary_json::to_json(&session, &sum);
+    (session, levels, index, json)
+}
+
 #[test]
 fn the_cache_draws_what_a_rebuild_draws() {
     for seed in 1..=6u64 {
-        let snaps: Vec<PolyMesh> =
-            Generator::new(SynthConfig::mixed(seed, 5, 60 + 7 * seed as usize))
-                .map(|(_, m, _)| m)
-                .collect();
-        let session = session_of(&snaps);
-        let sum = summarize(&session);
-        let levels = sum.levels.clone();
-        let index = ReplayIndex::new(&session, &levels);
-        let json = summary_json::to_json(&session, &sum);
+        let (session, levels, index, json) = summarized(seed, 60 + 7 * seed as usize);
         let mut drawer = Drawer::new(seed, json);
         let mut drawn_by_worker = 0;
         let mut view = ViewState::new(&levels, seed % 2 == 0);
@@ -216,15 +223,7 @@ fn the_cache_draws_what_a_rebuild_draws() {
 #[test]
 fn the_first_step_drawn_with_the_summary_is_the_one_the_page_shows_first() {
     for seed in 1..=4u64 {
-        let snaps: Vec<PolyMesh> =
-            Generator::new(SynthConfig::mixed(seed, 5, 30 + 11 * seed as usize))
-                .map(|(_, m, _)| m)
-                .collect();
-        let session = session_of(&snaps);
-        let sum = summarize(&session);
-        let levels = sum.levels.clone();
-        let index = ReplayIndex::new(&session, &levels);
-        let json = summary_json::to_json(&session, &sum);
+        let (session, levels, index, json) = summarized(seed, 30 + 11 * seed as usize);
         for (k, simplify) in [(0, true), (1, false), (2, true)] {
             let mut display = Display::default();
             if k == 1 {
