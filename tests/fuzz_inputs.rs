@@ -5,6 +5,11 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use std::path::Path;
+
+// What the fuzz targets share (this file runs the obj target's check against the text
+// before from it).
+#[path = "../fuzz/fuzz_targets/common.rs"]
+mod fuzz_common;
 use threedflow::flow::{Control, PolyMesh, SessionBuilder, Summary, Weights};
 use threedflow::io::{bundle, read_session, session_bin, Limits, Source};
 
@@ -44,6 +49,7 @@ fn run(target: &str, data: &[u8]) {
             if let Ok(m) = threedflow::io::obj::read_obj("fuzz.obj", data) {
                 diff(&m);
             }
+            fuzz_common::obj_after(data);
         }
         "ply" => {
             if let Ok(m) = threedflow::io::ply::read_ply("fuzz.ply", data) {

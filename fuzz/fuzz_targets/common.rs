@@ -33,3 +33,21 @@ pub fn diff(mesh: &threedflow::flow::PolyMesh) {
         }
     }
 }
+
+/// The bytes up to a first NUL (else all of them) as an OBJ text read before, and the
+/// rest read against it (`obj_lines`): what the fast path reads from it whole, or given
+/// back unread.
+pub fn obj_after(data: &[u8]) {
+    use threedflow::io::obj_lines::{read_obj_after, read_obj_lines};
+    let (before, after) = match data.iter().position(|&b| b == 0) {
+        Some(k) => (&data[..k], &data[k + 1..]),
+        None => (data, data),
+    };
+    if let Ok((mesh, lines)) = read_obj_lines(before.to_vec()) {
+        let whole = read_obj_lines(after.to_vec());
+        match read_obj_after(after.to_vec(), &lines, &mesh) {
+            Ok(read) => assert_eq!(Ok(read), whole, "read against the text before"),
+            Err(back) => assert_eq!(back, after, "the text given back"),
+        }
+    }
+}
