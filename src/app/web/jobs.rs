@@ -386,9 +386,7 @@ impl ThreeFlowApp {
             }
         }
     }
-}
 
-impl ThreeFlowApp {
     /// Whether a new summary's timeline offers only the default levels: as the one on
     /// screen does (at first, yes).
     fn simplify_kept(&self) -> bool {
