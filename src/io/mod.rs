@@ -24,7 +24,8 @@ pub mod webm;
 pub use archive::{classify, EntryKind, Limits, MeshFormat, Source};
 pub use error::ImportError;
 pub use reader::{
-    parse_snapshot, parse_snapshot_after, LastObj, Parsed, ParsedSnapshot, SessionReader,
+    parse_snapshot, parse_snapshot_after, InTurn, LastObj, Parsed, ParsedSnapshot, SessionReader,
+    KEPT_TEXT,
 };
 
 use crate::flow::{Control, PolyMesh, Session};
@@ -57,9 +58,6 @@ pub fn read_mesh(
     }
 }
 
-/// The longest OBJ text a parsing thread keeps to read the next one against.
-pub const KEPT_TEXT: usize = 64 << 20;
-
 /// Reads every snapshot of `source` in natural order and diffs them into a session,
 /// holding at most one parsed snapshot (plus the previous one's face list) at a time,
 /// and on each parsing thread the last OBJ it read (up to [`KEPT_TEXT`]).
@@ -88,17 +86,9 @@ pub fn read_session(
                 let (tx, rx) = std::sync::mpsc::sync_channel::<Parsed>(2);
                 rxs.push(rx);
                 scope.spawn(move || {
-                    // The last OBJ this thread read, its text and mesh: the next is parsed
-                    // only where its text differs (`obj_lines`).
-                    let mut last: Option<(obj_lines::ObjLines, PolyMesh)> = None;
+                    let mut turn = InTurn::default();
                     for (entry, format) in meshes.iter().skip(t).step_by(n) {
-                        let before = last.as_ref().map(|(l, m)| (l, m));
-                        let r = parse_snapshot_after(src, entry, *format, before).map(|(p, l)| {
-                            last = l
-                                .filter(|l| l.len() <= KEPT_TEXT)
-                                .map(|l| (l, p.mesh.clone()));
-                            p
-                        });
+                        let r = turn.parse(src, entry, *format);
                         let stop = r.is_err();
                         if tx.send(r).is_err() || stop {
                             return;
@@ -117,10 +107,13 @@ pub fn read_session(
         })?;
     }
     #[cfg(target_arch = "wasm32")]
-    while !reader.done() {
-        let (entry, format) = reader.snapshots()[reader.next()].clone();
-        let parsed = parse_snapshot(source, &entry, format);
-        reader.push(parsed, control)?;
+    {
+        let mut turn = InTurn::default();
+        while !reader.done() {
+            let (entry, format) = reader.snapshots()[reader.next()].clone();
+            let parsed = turn.parse(source, &entry, format);
+            reader.push(parsed, control)?;
+        }
     }
     reader.finish(control)
 }

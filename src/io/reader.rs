@@ -52,13 +52,12 @@ pub fn parse_snapshot_after(
     format: MeshFormat,
     before: Option<LastObj<'_>>,
 ) -> Result<(ParsedSnapshot, Option<ObjLines>), ImportError> {
+    if format != MeshFormat::Obj {
+        return parse_snapshot(source, entry, format).map(|p| (p, None));
+    }
     let inner = |source: &mut Source| {
         let bytes = source.read(entry)?;
         let n = bytes.len() as u64;
-        if format != MeshFormat::Obj {
-            let mesh = read_mesh(source, entry, format, &bytes)?;
-            return Ok((parsed_with_sidecar(source, entry, mesh, n)?, None));
-        }
         let read = match before {
             Some((lines, mesh)) => obj_lines::read_obj_after(bytes, lines, mesh),
             None => Err(bytes),
@@ -71,6 +70,28 @@ pub fn parse_snapshot_after(
         Ok((parsed_with_sidecar(source, entry, mesh, n)?, lines))
     };
     inner(source).map_err(|e: ImportError| e.qualified(|n| source.describe(n)))
+}
+
+/// The longest OBJ text a parsing thread keeps to read the next one against.
+pub const KEPT_TEXT: usize = 64 << 20;
+
+/// A thread parsing a session's snapshots in turn: it keeps the last OBJ it read (its
+/// text's lines, up to [`KEPT_TEXT`], and its mesh), so that the next is parsed only
+/// where its text differs ([`parse_snapshot_after`]).
+#[derive(Default)]
+pub struct InTurn {
+    last: Option<(ObjLines, PolyMesh)>,
+}
+
+impl InTurn {
+    /// [`parse_snapshot`] for the next snapshot of this thread's turn.
+    pub fn parse(&mut self, source: &mut Source, entry: &str, format: MeshFormat) -> Parsed {
+        let last = self.last.take();
+        let before = last.as_ref().map(|(lines, mesh)| (lines, mesh));
+        let (p, lines) = parse_snapshot_after(source, entry, format, before)?;
+        self.last = (lines.filter(|l| l.len() <= KEPT_TEXT)).map(|l| (l, p.mesh.clone()));
+        Ok(p)
+    }
 }
 
 /// The snapshot `entry` read as `mesh` from `n` bytes, with its sidecar's bytes.

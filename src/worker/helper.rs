@@ -5,11 +5,11 @@
 //! where its text differs from the last one's (`io::obj_lines`).
 
 use super::blob::{zip_source_expecting, Hinted};
-use super::helper_protocol::{kept, parsed_message, FromHelper, ToHelper, KEPT_BYTES};
+use super::helper_protocol::{kept, parsed_message, FromHelper, ToHelper};
 use super::wire;
 use crate::flow::PolyMesh;
 use crate::io::obj_lines::ObjLines;
-use crate::io::{classify, parse_snapshot_after, EntryKind, ParsedSnapshot};
+use crate::io::{classify, parse_snapshot_after, EntryKind, ParsedSnapshot, KEPT_TEXT};
 use std::cell::RefCell;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
@@ -24,11 +24,10 @@ thread_local! {
     static OPENED: RefCell<Option<Result<Hinted, String>>> =
         const { RefCell::new(None) };
     /// The mesh a helper sent last, where kept (`helper_protocol::kept`): its next one is
-    /// sent as the changes from it.
-    static SENT: RefCell<Option<PolyMesh>> = const { RefCell::new(None) };
-    /// The text that mesh was read from, where an OBJ the fast path read (its next one
-    /// is parsed only where its text differs, `io::obj_lines`).
-    static LINES: RefCell<Option<ObjLines>> = const { RefCell::new(None) };
+    /// sent as the changes from it. With the text it was read from, where an OBJ the
+    /// fast path read (up to `io::KEPT_TEXT`): the next is parsed only where its text
+    /// differs (`io::obj_lines`).
+    static SENT: RefCell<Option<(PolyMesh, Option<ObjLines>)>> = const { RefCell::new(None) };
 }
 
 fn post_to_reader(msg: &FromHelper, buffers: &[&[u8]]) {
@@ -54,12 +53,10 @@ fn parse_one(
             // helpers'.
             expected.set(source.entry_extent(entry));
             *preloaded.borrow_mut() = parts;
-            let parsed = SENT.with(|m| {
-                LINES.with(|l| {
-                    let (m, l) = (m.borrow(), l.borrow());
-                    let before = l.as_ref().zip(m.as_ref());
-                    parse_snapshot_after(source, entry, format, before).map_err(|e| e.to_string())
-                })
+            let parsed = SENT.with(|sent| {
+                let sent = sent.borrow();
+                let before = sent.as_ref().and_then(|(m, l)| Some((l.as_ref()?, m)));
+                parse_snapshot_after(source, entry, format, before).map_err(|e| e.to_string())
             });
             preloaded.borrow_mut().clear();
             parsed
@@ -82,7 +79,6 @@ fn serve_message(data: JsValue) {
             };
             OPENED.with(|o| *o.borrow_mut() = Some(opened));
             SENT.with(|s| s.borrow_mut().take());
-            LINES.with(|l| l.borrow_mut().take());
         }
         Ok((
             ToHelper::Parse {
@@ -94,15 +90,14 @@ fn serve_message(data: JsValue) {
             _,
         )) => match parse_one(index, &entry, parts.into_iter().zip(buffers).collect()) {
             Ok((p, lines)) => {
-                let before = SENT.with(|s| s.borrow_mut().take());
+                let before = SENT.with(|s| s.borrow_mut().take()).map(|(m, _)| m);
                 let (msg, buffers) = parsed_message(index, &p, before.as_ref());
                 let refs: Vec<&[u8]> = buffers.iter().map(|b| &b[..]).collect();
                 post_to_reader(&msg, &refs);
                 drop(buffers);
-                let keep = kept(&p.mesh);
-                let lines = lines.filter(|l| keep && l.len() <= KEPT_BYTES);
-                SENT.with(|s| *s.borrow_mut() = keep.then_some(p.mesh));
-                LINES.with(|l| *l.borrow_mut() = lines);
+                let lines = lines.filter(|l| l.len() <= KEPT_TEXT);
+                let sent = kept(&p.mesh).then_some((p.mesh, lines));
+                SENT.with(|s| *s.borrow_mut() = sent);
             }
             Err(message) => post_to_reader(&FromHelper::Failed { index, message }, &[]),
         },

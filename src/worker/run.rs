@@ -322,9 +322,7 @@ fn after_read(
     // session and the summary with its step go out together and show in one frame (no
     // frame for the session's arrival alone, which on a CPU renderer takes a core from
     // summarizing).
-    let drawn_here = job
-        .first
-        .filter(|f| session.num_instances() >= f.from_instances);
+    let drawn_here = job.first.filter(|f| f.worker_draws(&session));
     let summary = drawn_here.map(|f| {
         summarize(&session, job, file)
             .map(|(json, seconds)| summary_message(json, seconds, Some((&session, &f))))

@@ -154,6 +154,13 @@ pub struct FirstStep {
     pub from_instances: usize,
 }
 
+impl FirstStep {
+    /// The page leaves `session` to the worker, which draws its steps.
+    pub fn worker_draws(&self, session: &Session) -> bool {
+        session.num_instances() >= self.from_instances
+    }
+}
+
 /// The first step drawn with its summary: what it was drawn as, and the figures beside
 /// its buffers.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -271,7 +278,7 @@ impl Drawer {
         session: &Session,
         first: &FirstStep,
     ) -> Option<Result<(FirstDrawn, Geometry), String>> {
-        if session.num_instances() < first.from_instances {
+        if !first.worker_draws(session) {
             return None;
         }
         let (node, level) = match self.build(session) {

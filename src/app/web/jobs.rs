@@ -60,7 +60,7 @@ impl ThreeFlowApp {
             Some(l) if l.select.is_some() => None,
             l => {
                 let display = l.as_ref().map_or(self.display, |l| l.display);
-                (self.worker_steps).first_step(display, self.simplify_kept())
+                self.worker_steps.first_step(display, self.simplify_kept())
             }
         };
         let Some(link) = &mut self.link else { return };

@@ -36,8 +36,24 @@ struct Wanted {
     artist: bool,
 }
 
+impl Wanted {
+    /// What `ask` asks for.
+    fn of(ask: &DrawAsk) -> Wanted {
+        Wanted {
+            summary: ask.summary,
+            key: Key::of(ask.node, ask.level, &ask.display, None),
+            artist: ask.display.artist_view,
+        }
+    }
+}
+
 /// The artist's eye and forward direction for a step.
 type ArtistView = Option<(glam::Vec3, glam::Vec3)>;
+
+/// The artist's view the worker sent with a step.
+fn artist_of(info: &DrawnInfo) -> ArtistView {
+    (info.artist).map(|(e, f)| (glam::Vec3::from(e), glam::Vec3::from(f)))
+}
 
 /// A step back from the worker.
 struct Arrived {
@@ -166,13 +182,9 @@ impl WorkerSteps {
             Ok(step) => {
                 self.from_worker += 1;
                 self.first = Some(Arrived {
-                    wanted: Wanted {
-                        summary: ask.summary,
-                        key: Key::of(ask.node, ask.level, &ask.display, None),
-                        artist: ask.display.artist_view,
-                    },
+                    wanted: Wanted::of(&ask),
                     step,
-                    artist: (info.artist).map(|(e, f)| (glam::Vec3::from(e), glam::Vec3::from(f))),
+                    artist: artist_of(&info),
                     seconds: info.seconds,
                     at: Some(now_ms()),
                     with_summary: true,
@@ -221,11 +233,13 @@ impl ThreeFlowApp {
         let (row, at) = (s.view.row, s.view.step);
         let next = s.view.row_nodes(&s.levels, row).get(at + 1).copied();
         let (number, display) = (s.number, self.display);
-        let wanted_of = |node: u32| Wanted {
+        let ask_of = |node: u32| DrawAsk {
             summary: number,
-            key: Key::of(node, level, &display, None),
-            artist: display.artist_view,
+            node,
+            level,
+            display,
         };
+        let wanted_of = |node: u32| Wanted::of(&ask_of(node));
         let wanted = wanted_of(node);
         let ws = &mut self.worker_steps;
         // The step that came with this summary (one of a summary before it is dropped).
@@ -265,13 +279,7 @@ impl ThreeFlowApp {
             _ => return None,
         };
         let link = self.link.as_mut()?;
-        let ask = DrawAsk {
-            summary: number,
-            node,
-            level,
-            display,
-        };
-        link.send(&ToWorker::Draw { ask }, &[]);
+        link.send(&ToWorker::Draw { ask: ask_of(node) }, &[]);
         ws.asked = Some((wanted_of(node), now_ms(), ahead));
         None
     }
@@ -292,9 +300,7 @@ impl ThreeFlowApp {
         };
         match step {
             Ok(step) => {
-                let artist = info
-                    .artist
-                    .map(|(e, f)| (glam::Vec3::from(e), glam::Vec3::from(f)));
+                let artist = artist_of(&info);
                 ws.from_worker += 1;
                 if ws.arrived.len() == KEPT {
                     ws.arrived.remove(0);
