@@ -25,11 +25,14 @@ use web_sys::{Blob, DedicatedWorkerGlobalScope, ErrorEvent, FileReaderSync, Mess
 pub const HELPER_NAME: &str = "threedflow-helper";
 
 /// How many snapshots each helper is asked for and has not answered yet: enough to keep
-/// it busy, few enough that parsed snapshots do not pile up.
-const AHEAD: usize = 2;
+/// it busy while this worker diffs a run of snapshots that came in, or blocks reading a
+/// window of the file (with 2, the helpers of a 165 MB session sat idle a tenth of the
+/// read).
+const AHEAD: usize = 4;
 
-/// How many snapshots each helper may be asked for ahead of the one being diffed.
-const LEAD: usize = 2 * AHEAD;
+/// How many snapshots each helper may be asked for ahead of the one being diffed: as
+/// many as it may have asked, so that no more snapshots wait parsed than before.
+const LEAD: usize = AHEAD;
 
 /// How many windows of the file the reading worker keeps for its helpers (`prefetch`):
 /// the slower helper is a window or two behind the faster one.
@@ -379,6 +382,8 @@ impl Parallel {
                 }
             }
         }
+        // The helpers asked for more before the diffing, which may take a while.
+        self.ask();
         if let Some(end) = self.diff_what_is_in() {
             return Some(end);
         }

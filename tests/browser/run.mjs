@@ -1985,7 +1985,11 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
             if (s.state !== last) { window.__states.push([performance.now(), s.state]); last = s.state; }
             if (s.frames !== frames) { window.__frames.push(performance.now()); frames = s.frames; }
             // The first animation frame that finds the new session's first step drawn.
-            if (window.__drawnAt === null && s.meshVersion > mesh0 && s.drawnVersion === s.meshVersion) window.__drawnAt = performance.now();
+            if (window.__drawnAt === null && s.meshVersion > mesh0 && s.drawnVersion === s.meshVersion) {
+              window.__drawnAt = performance.now();
+              // The same moment on the clock the bench started its own on (the system's).
+              window.__drawnEpoch = Date.now();
+            }
             if (!window.__stop) requestAnimationFrame(tick);
           };
           requestAnimationFrame(tick);
@@ -2035,7 +2039,15 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
             for (let i = 0; ; i++) {
               const chooser = page.waitForEvent("filechooser", { timeout: 10000 });
               await page.mouse.click(...center(button));
-              try { await (await chooser).setFiles(file); t0 = Date.now(); break; } catch (e) { if (i === 3) throw e; }
+              // PERF_CHOOSER_MS=1500: that long in the file chooser before the pick, as a
+              // visitor takes (the click's frames drawn before the clock starts).
+              try {
+                const c = await chooser;
+                if (process.env.PERF_CHOOSER_MS) await page.waitForTimeout(Number(process.env.PERF_CHOOSER_MS));
+                await c.setFiles(file);
+                t0 = Date.now();
+                break;
+              } catch (e) { if (i === 3) throw e; }
             }
           }, ["ready", "error"], 900000);
         } else {
@@ -2047,13 +2059,17 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const threads1 = Object.assign(threadsSeen, rendererThreads());
         sampling = false;
         await sampler;
-        const [long, states, frameTimes, drawnAt] = await page.evaluate(() => { window.__stop = true; return [window.__long, window.__states, window.__frames, window.__drawnAt]; });
+        const [long, states, frameTimes, drawnAt, drawnEpoch] = await page.evaluate(() => { window.__stop = true; return [window.__long, window.__states, window.__frames, window.__drawnAt, window.__drawnEpoch]; });
+        // Ready ends at the first animation frame that finds the step drawn (the page's
+        // own moment), not at the bench's next poll of the status (every 100 ms, each a
+        // round trip to a busy page): the poll's moment is printed beside it.
+        const ready = drawnEpoch ? (drawnEpoch - t0) / 1000 : t;
         // Until the summary arrived (the page's state leaves "loading"), and after.
         const summaryAt = (states.find(([, st]) => st === "summarizing") || [Infinity])[0];
         const during = long.filter(([t]) => t < summaryAt).map(([, d]) => d);
         const after = long.filter(([t]) => t >= summaryAt).map(([, d]) => d);
         if (s.state === "error") console.log(`     ${how}: error after ${t.toFixed(1)} s: ${s.error}`);
-        else console.log(`     ${how}: ready in ${t.toFixed(1)} s (worker read ${s.workerReadSeconds.toFixed(2)} s with ${s.workerReaders} reading, ${s.workerWarmReaders} started ahead, summarize ${s.workerSummarizeSeconds.toFixed(2)} s; ${s.sessionOnPage !== false ? `the page decoded the session in ${s.decodeSlices} slices, ${s.decodeSeconds.toFixed(2)} s` : "the session stays in the worker, which draws the steps"}); ${s.snapshots} snapshots`);
+        else console.log(`     ${how}: ready in ${ready.toFixed(2)} s (the bench's poll saw it at ${t.toFixed(2)} s; worker read ${s.workerReadSeconds.toFixed(2)} s with ${s.workerReaders} reading, ${s.workerWarmReaders} started ahead, summarize ${s.workerSummarizeSeconds.toFixed(2)} s; ${s.sessionOnPage !== false ? `the page decoded the session in ${s.decodeSlices} slices, ${s.decodeSeconds.toFixed(2)} s` : "the session stays in the worker, which draws the steps"}); ${s.snapshots} snapshots`);
         const wasm = s.memory ? `page ${mib(s.memory.page)}, worker ${mib(s.memory.worker)}` : "not reported";
         const chromium = sampleMemory ? `${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)}` : "not sampled (PERF_SAMPLE=0)";
         console.log(`       wasm memory: ${wasm}; Chromium at peak: ${chromium} (before opening: RSS ${mib(idle.rss)}, PSS ${mib(idle.pss)})`);

@@ -11,7 +11,7 @@ impl ThreeFlowApp {
             return;
         };
         match cmd {
-            AppCommand::Open => pick_files(self.inbox.clone(), ctx.clone()),
+            AppCommand::Open => pick_files(self.inbox.clone(), ctx.clone(), self.open_now()),
             AppCommand::LoadUrl(url) => self.load_url(url, ctx),
             AppCommand::LoadDemo => self.load_url(DEMO.into(), ctx),
             AppCommand::Cancel => {

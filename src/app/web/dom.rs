@@ -197,7 +197,9 @@ pub(super) fn save_blob(name: &str, blob: &web_sys::Blob) -> Result<String, Stri
     Ok(name.to_string())
 }
 
-pub(super) fn pick_files(inbox: Inbox, ctx: egui::Context) {
+/// Opens the browser's file chooser; the files picked are opened by `now` at once, or
+/// else by the next frame.
+pub(super) fn pick_files(inbox: Inbox, ctx: egui::Context, now: Option<jobs::OpenNow>) {
     let Some(doc) = window().document() else {
         return;
     };
@@ -221,7 +223,11 @@ pub(super) fn pick_files(inbox: Inbox, ctx: egui::Context) {
             } else {
                 format!("{} files", out.len())
             };
-            inbox.borrow_mut().push_back(Msg::Open(name, out));
+            let msg = match &now {
+                Some(now) if now.post(&name, &out) => Msg::Opened(name),
+                _ => Msg::Open(name, out),
+            };
+            inbox.borrow_mut().push_back(msg);
             ctx.repaint_once();
         }
     });

@@ -80,7 +80,7 @@ impl eframe::App for ThreeFlowApp {
         // Dropped files.
         let dropped: Vec<egui::DroppedFileHandle> = ui.input(|i| i.raw.dropped_files.clone());
         if !dropped.is_empty() {
-            let (inbox, c) = (self.inbox.clone(), ctx.clone());
+            let (inbox, c, now) = (self.inbox.clone(), ctx.clone(), self.open_now());
             wasm_bindgen_futures::spawn_local(async move {
                 let mut out = Vec::new();
                 for f in dropped {
@@ -106,7 +106,11 @@ impl eframe::App for ThreeFlowApp {
                 } else {
                     count(out.len(), "file")
                 };
-                inbox.borrow_mut().push_back(Msg::Open(name, out));
+                let msg = match &now {
+                    Some(now) if now.post(&name, &out) => Msg::Opened(name),
+                    _ => Msg::Open(name, out),
+                };
+                inbox.borrow_mut().push_back(msg);
                 c.repaint_once();
             });
         }

@@ -44,16 +44,31 @@ impl ThreeFlowApp {
         });
     }
 
+    /// Opens files the frame was handed (a picker or a drop whose open was not posted
+    /// at once: [`OpenNow`]).
     pub(super) fn open(&mut self, name: String, files: Vec<(String, web_sys::Blob)>) {
         if self.link.is_none() {
             return self.set_error("the summarizing worker is not running; reload the page".into());
         }
+        let (msg, blobs) = self.open_ask().message(&name, &files);
+        if let Some(link) = &mut self.link {
+            link.send_blobs(&msg, &blobs);
+        }
+        self.opened(name);
+    }
+
+    /// The page's side of an open whose message has gone to the worker: its job. The
+    /// previous session stays on screen (and comes back on cancel) until the new one's
+    /// summary arrives.
+    pub(super) fn opened(&mut self, name: String) {
         self.start_job(State::Loading, format!("reading {name}"));
         // A session still being decoded from an earlier open is not wanted any more.
         self.forget_decoding();
-        self.opening.0 = name.clone();
-        let weights = self.weights.values.0;
-        let cost = Some(self.cost.name().to_string());
+        self.opening.0 = name;
+    }
+
+    /// What an open asks of the worker, as the page stands now.
+    fn open_ask(&self) -> OpenAsk {
         // The step the page will show first, unless the address names another: the
         // display a link in the address will set, else the one on screen.
         let first = match &self.link_pending {
@@ -63,42 +78,23 @@ impl ThreeFlowApp {
                 self.worker_steps.first_step(display, self.simplify_kept())
             }
         };
-        let Some(link) = &mut self.link else { return };
-        // One file that is not a snapshot: a zip, or a bundle (the worker tells them
-        // apart by their first bytes). Either way the worker reads the file where it
-        // lies, a slice at a time.
-        use crate::io::archive::{classify, EntryKind};
-        let is_archive = files.len() == 1
-            && !matches!(
-                classify(&files[0].0),
-                EntryKind::Mesh(_) | EntryKind::Sidecar
-            );
-        let names: Vec<String> = files.iter().map(|f| f.0.clone()).collect();
-        let blobs: Vec<web_sys::Blob> = files.into_iter().map(|f| f.1).collect();
-        if is_archive {
-            link.send_blobs(
-                &ToWorker::Open {
-                    name,
-                    weights,
-                    cost,
-                    first,
-                },
-                &blobs,
-            );
-        } else {
-            link.send_blobs(
-                &ToWorker::Files {
-                    name,
-                    names,
-                    weights,
-                    cost,
-                    first,
-                },
-                &blobs,
-            );
+        OpenAsk {
+            weights: self.weights.values.0,
+            cost: Some(self.cost.name().to_string()),
+            first,
         }
-        // The previous session stays on screen (and comes back on cancel) until the new
-        // one's summary arrives.
+    }
+
+    /// The open that the file picker, or a drop, posts itself once its files are
+    /// there; `None` while the worker is not ready (the next frame opens them).
+    pub(super) fn open_now(&self) -> Option<OpenNow> {
+        let link = self.link.as_ref().filter(|l| l.ready)?;
+        Some(OpenNow {
+            ask: self.open_ask(),
+            worker: link.worker.clone(),
+            mine: link.epoch.get(),
+            epoch: link.epoch.clone(),
+        })
     }
 
     pub(super) fn resummarize(&mut self) {
@@ -312,6 +308,10 @@ impl ThreeFlowApp {
                 self.opening.1 = None;
                 self.open(name, files)
             }
+            Msg::Opened(name) => {
+                self.opening.1 = None;
+                self.opened(name)
+            }
             // Handled by the frame loop (it needs the context).
             Msg::Address(_) => {}
             // A cancelled (or superseded) download's end, or failure, is not news.
@@ -410,4 +410,82 @@ pub(super) fn parse_summary(
             Ok((f.levels(n)?, crate::flow::Weights(f.weights), cost))
         })
         .map_err(|e| format!("the summary from the worker is unusable: {e}; reload the page"))
+}
+
+/// What an open asks of the worker besides its files: the summary's settings and the
+/// step the page will show first.
+struct OpenAsk {
+    weights: [f64; 4],
+    cost: Option<String>,
+    first: Option<crate::worker::steps::FirstStep>,
+}
+
+impl OpenAsk {
+    /// The message that opens `files`, and the files it carries. One file that is not a
+    /// snapshot is a zip or a bundle (the worker tells them apart by their first bytes);
+    /// either way the worker reads each file where it lies, a slice at a time.
+    fn message(
+        &self,
+        name: &str,
+        files: &[(String, web_sys::Blob)],
+    ) -> (ToWorker, Vec<web_sys::Blob>) {
+        use crate::io::archive::{classify, EntryKind};
+        let is_archive = files.len() == 1
+            && !matches!(
+                classify(&files[0].0),
+                EntryKind::Mesh(_) | EntryKind::Sidecar
+            );
+        let (name, weights, cost, first) = (
+            name.to_string(),
+            self.weights,
+            self.cost.clone(),
+            self.first,
+        );
+        let blobs = files.iter().map(|f| f.1.clone()).collect();
+        let msg = if is_archive {
+            ToWorker::Open {
+                name,
+                weights,
+                cost,
+                first,
+            }
+        } else {
+            ToWorker::Files {
+                name,
+                names: files.iter().map(|f| f.0.clone()).collect(),
+                weights,
+                cost,
+                first,
+            }
+        };
+        (msg, blobs)
+    }
+}
+
+/// An open posted to the worker by the file picker's or a drop's own callback, the
+/// moment the files are there, rather than by the next frame: where the page is drawn
+/// on the CPU, that frame comes only once the one before is on screen, about 80 ms
+/// later. Made by the frame that opened the picker or took the drop, for the worker it
+/// had then.
+pub(super) struct OpenNow {
+    ask: OpenAsk,
+    worker: web_sys::Worker,
+    /// The worker's number then, and the page's now (a cancel starts another).
+    mine: u64,
+    epoch: Rc<std::cell::Cell<u64>>,
+}
+
+impl OpenNow {
+    /// Posts the open of `files` to the worker, if it is still the one the page had;
+    /// false where not (or the post failed): the frame opens them.
+    pub(super) fn post(&self, name: &str, files: &[(String, web_sys::Blob)]) -> bool {
+        if self.epoch.get() != self.mine {
+            return false;
+        }
+        let (msg, blobs) = self.ask.message(name, files);
+        let (v, transfer) = wire::envelope_with_blobs(&msg, &[], &blobs);
+        self.worker
+            .post_message_with_transfer(&v, &transfer)
+            .is_ok()
+    }
 }

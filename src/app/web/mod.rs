@@ -88,6 +88,9 @@ enum Msg {
     /// Files to open, as the browser holds them: (name, files); one file that is not a
     /// snapshot is opened as an archive (a zip, or a `.3dflow` bundle).
     Open(String, Vec<(String, web_sys::Blob)>),
+    /// Files the picker or a drop has posted to the worker itself (`jobs::OpenNow`): the
+    /// name of what is opened.
+    Opened(String),
     /// Download progress (bytes so far, total if known).
     Download(f64, Option<f64>),
     /// A finished download for load number `token` (ignored if cancelled since): the
