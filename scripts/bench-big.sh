@@ -5,7 +5,10 @@
 # headless Chromium (SwiftShader WebGL2) picked from disk and by ?url= (PERF_HOW picks
 # one), in turn, three times (RUNS): time to ready, and the median of ready over the
 # CLI's (the mean of its runs just before and just after). Then once more: wasm memory
-# of page and worker, Chromium's memory at peak, the page's long tasks.
+# of page and worker, Chromium's memory at peak, the page's long tasks. Ready ends at
+# the page's first animation frame that finds the new session's first step drawn.
+# PERF_CHOOSER_MS=1500: that long in the file chooser before the pick, as a visitor
+# takes (else the pick comes at once, while the page still draws the click's frames).
 #   scripts/bench-big.sh [OUT_DIR] [SYNTH ARGS…]
 #   (default /tmp/bench-big, --grid 200 --edits 300 --sculpt --seed 3)
 set -euo pipefail

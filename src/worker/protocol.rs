@@ -199,9 +199,18 @@ pub enum ToPage {
         memory: u64,
     },
     /// The session was read (`session_bin`, in `info.pieces` buffers); its summary follows.
+    /// Where the worker keeps the session and draws its first step, the pieces come after
+    /// the summary instead ([`ToPage::Pieces`]), and `info.pieces` is 0.
     Session {
         /// What was read.
         info: SessionInfo,
+    },
+    /// The encoding of the session the worker keeps (`session_bin`, in `pieces` buffers),
+    /// posted after its summary and first step, off the way to them: the page keeps it
+    /// for a tool that needs the session, and for a fresh worker after a cancel.
+    Pieces {
+        /// How many buffers.
+        pieces: usize,
     },
     /// The summary, as summary.json.
     Summary {
@@ -344,6 +353,7 @@ impl Buffers for ToPage {
     fn buffers(&self) -> usize {
         match self {
             ToPage::Session { info } => info.pieces,
+            ToPage::Pieces { pieces } => *pieces,
             ToPage::Bundle { .. } | ToPage::Gif { .. } | ToPage::Marks { .. } => 1,
             ToPage::Drawn { .. } => super::steps::BUFFERS,
             ToPage::Summary { first, .. } => first.as_ref().map_or(0, |_| super::steps::BUFFERS),

@@ -119,6 +119,7 @@ fn every_to_page() -> Vec<ToPage> {
                 facts: Default::default(),
             },
         },
+        ToPage::Pieces { pieces: 3 },
         ToPage::Bundle {
             name: "demo.3dflow".into(),
         },

@@ -133,15 +133,37 @@ const PIECE: usize = 16 << 20;
 
 /// Posts a read session to the page, encoded a piece at a time, each copied out of this
 /// worker's memory as soon as it is written.
-fn post_session(mut info: SessionInfo, session: &Session) {
+/// Posts what was read: the session's facts and, unless they come later
+/// ([`post_pieces`]), its encoding.
+fn post_session(mut info: SessionInfo, session: &Session, pieces_later: bool) {
     info.facts = SessionFacts::of(session);
+    let pieces = if pieces_later {
+        Vec::new()
+    } else {
+        encoded(session)
+    };
+    info.pieces = pieces.len();
+    let (v, transfer) = wire::envelope_js(&ToPage::Session { info }, &pieces, &[]);
+    send(&v, &transfer);
+}
+
+/// Posts the session's encoding on its own, after its summary.
+fn post_pieces(session: &Session) {
+    let pieces = encoded(session);
+    let msg = ToPage::Pieces {
+        pieces: pieces.len(),
+    };
+    let (v, transfer) = wire::envelope_js(&msg, &pieces, &[]);
+    send(&v, &transfer);
+}
+
+/// The session's encoding, in pieces of JavaScript's memory.
+fn encoded(session: &Session) -> Vec<js_sys::ArrayBuffer> {
     let mut pieces = Vec::new();
     session_bin::encode_in_pieces(session, PIECE, |p| {
         pieces.push(js_sys::Uint8Array::from(&p[..]).buffer())
     });
-    info.pieces = pieces.len();
-    let (v, transfer) = wire::envelope_js(&ToPage::Session { info }, &pieces, &[]);
-    send(&v, &transfer);
+    pieces
 }
 
 fn post_error(message: String) {
@@ -327,11 +349,22 @@ fn after_read(
         summarize(&session, job, file)
             .map(|(json, seconds)| summary_message(json, seconds, Some((&session, &f))))
     });
-    post_session(info, &session);
     match summary {
-        Some(Ok((msg, buffers))) => post_owned(&msg, &buffers),
-        Some(Err(e)) => post_error(e),
-        None => summarize_and_post(&session, job, file),
+        // The session's encoding (30 ms at 165 MB) after its summary and first step:
+        // the page keeps it for later.
+        Some(Ok((msg, buffers))) => {
+            post_session(info, &session, true);
+            post_owned(&msg, &buffers);
+            post_pieces(&session);
+        }
+        Some(Err(e)) => {
+            post_session(info, &session, false);
+            post_error(e)
+        }
+        None => {
+            post_session(info, &session, false);
+            summarize_and_post(&session, job, file)
+        }
     }
     SESSION.with(|s| *s.borrow_mut() = Some((file.to_string(), session)));
     start_spares_soon();
@@ -378,7 +411,7 @@ fn open_bundle(name: &str, bytes: &[u8]) {
         pieces: 0,
         facts: SessionFacts::default(),
     };
-    post_session(info, &b.session);
+    post_session(info, &b.session, false);
     post_summary(b.summary_json, 0.0, None);
     SESSION.with(|s| *s.borrow_mut() = Some((name.to_string(), b.session)));
     start_spares_soon();

@@ -1978,10 +1978,14 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
           window.__stop = false;
           new PerformanceObserver((l) => { for (const e of l.getEntries()) window.__long.push([e.startTime, e.duration]); }).observe({ type: "longtask" });
           let last = null, frames = null;
-          const mesh0 = window.threedflow.status().meshVersion;
+          const { meshVersion: mesh0, job: job0 } = window.threedflow.status();
           window.__drawnAt = null;
+          // Settled by the animation frame that sees the load end: the bench waits on it
+          // in one call, rather than asking the busy page for its status every 100 ms.
+          window.__done = new Promise((r) => { window.__settle = r; });
           const tick = () => {
             const s = window.threedflow.status();
+            if (s.job > job0 && s.state === "error") window.__settle("error");
             if (s.state !== last) { window.__states.push([performance.now(), s.state]); last = s.state; }
             if (s.frames !== frames) { window.__frames.push(performance.now()); frames = s.frames; }
             // The first animation frame that finds the new session's first step drawn.
@@ -1989,6 +1993,7 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
               window.__drawnAt = performance.now();
               // The same moment on the clock the bench started its own on (the system's).
               window.__drawnEpoch = Date.now();
+              window.__settle("drawn");
             }
             if (!window.__stop) requestAnimationFrame(tick);
           };
@@ -2029,47 +2034,53 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         }
         // "ready" is the new session's first step drawn: a mesh after the one on screen
         // (the job ends before a step the worker draws is back).
-        const mesh0 = (await status(page)).meshVersion;
         let t0 = Date.now();
+        const done = async () => {
+          let timer;
+          try {
+            return await Promise.race([page.evaluate(() => window.__done),
+              new Promise((_, no) => { timer = setTimeout(() => no(new Error("no load's end in 900 s")), 900000); })]);
+          } finally { clearTimeout(timer); }
+        };
         if (how === "picked") {
           const button = (await layoutOf(page)).openButton;
-          await afterJob(page, async () => {
-            // A click in a frame that is slow to come may be dropped: click until the
-            // picker opens.
-            for (let i = 0; ; i++) {
-              const chooser = page.waitForEvent("filechooser", { timeout: 10000 });
-              await page.mouse.click(...center(button));
-              // PERF_CHOOSER_MS=1500: that long in the file chooser before the pick, as a
-              // visitor takes (the click's frames drawn before the clock starts).
-              try {
-                const c = await chooser;
-                if (process.env.PERF_CHOOSER_MS) await page.waitForTimeout(Number(process.env.PERF_CHOOSER_MS));
-                await c.setFiles(file);
-                t0 = Date.now();
-                break;
-              } catch (e) { if (i === 3) throw e; }
-            }
-          }, ["ready", "error"], 900000);
+          // A click in a frame that is slow to come may be dropped: click until the
+          // picker opens.
+          for (let i = 0; ; i++) {
+            const chooser = page.waitForEvent("filechooser", { timeout: 10000 });
+            await page.mouse.click(...center(button));
+            // PERF_CHOOSER_MS=1500: that long in the file chooser before the pick, as a
+            // visitor takes (the click's frames drawn before the clock starts).
+            try {
+              const c = await chooser;
+              if (process.env.PERF_CHOOSER_MS) await page.waitForTimeout(Number(process.env.PERF_CHOOSER_MS));
+              await c.setFiles(file);
+              t0 = Date.now();
+              break;
+            } catch (e) { if (i === 3) throw e; }
+          }
+          await done();
         } else {
-          await afterJob(page, () => page.evaluate((u) => window.threedflow.load(u), `/perf/${process.env.PERF_FILE}`), ["ready", "error"], 900000);
+          await page.evaluate((u) => window.threedflow.load(u), `/perf/${process.env.PERF_FILE}`);
+          await done();
         }
-        const s = await waitFor(page, (s) => s.state === "error" || (s.drawnVersion === s.meshVersion && s.meshVersion > mesh0), "drawn", 300000);
         const t = (Date.now() - t0) / 1000;
+        const s = await status(page);
         const cpu1 = chromiumCpu();
         const threads1 = Object.assign(threadsSeen, rendererThreads());
         sampling = false;
         await sampler;
         const [long, states, frameTimes, drawnAt, drawnEpoch] = await page.evaluate(() => { window.__stop = true; return [window.__long, window.__states, window.__frames, window.__drawnAt, window.__drawnEpoch]; });
         // Ready ends at the first animation frame that finds the step drawn (the page's
-        // own moment), not at the bench's next poll of the status (every 100 ms, each a
-        // round trip to a busy page): the poll's moment is printed beside it.
+        // own moment), not when the bench hears of it (a round trip to a busy page): that
+        // moment is printed beside it.
         const ready = drawnEpoch ? (drawnEpoch - t0) / 1000 : t;
         // Until the summary arrived (the page's state leaves "loading"), and after.
         const summaryAt = (states.find(([, st]) => st === "summarizing") || [Infinity])[0];
         const during = long.filter(([t]) => t < summaryAt).map(([, d]) => d);
         const after = long.filter(([t]) => t >= summaryAt).map(([, d]) => d);
         if (s.state === "error") console.log(`     ${how}: error after ${t.toFixed(1)} s: ${s.error}`);
-        else console.log(`     ${how}: ready in ${ready.toFixed(2)} s (the bench's poll saw it at ${t.toFixed(2)} s; worker read ${s.workerReadSeconds.toFixed(2)} s with ${s.workerReaders} reading, ${s.workerWarmReaders} started ahead, summarize ${s.workerSummarizeSeconds.toFixed(2)} s; ${s.sessionOnPage !== false ? `the page decoded the session in ${s.decodeSlices} slices, ${s.decodeSeconds.toFixed(2)} s` : "the session stays in the worker, which draws the steps"}); ${s.snapshots} snapshots`);
+        else console.log(`     ${how}: ready in ${ready.toFixed(2)} s (the bench heard of it at ${t.toFixed(2)} s; worker read ${s.workerReadSeconds.toFixed(2)} s with ${s.workerReaders} reading, ${s.workerWarmReaders} started ahead, summarize ${s.workerSummarizeSeconds.toFixed(2)} s; ${s.sessionOnPage !== false ? `the page decoded the session in ${s.decodeSlices} slices, ${s.decodeSeconds.toFixed(2)} s` : "the session stays in the worker, which draws the steps"}); ${s.snapshots} snapshots`);
         const wasm = s.memory ? `page ${mib(s.memory.page)}, worker ${mib(s.memory.worker)}` : "not reported";
         const chromium = sampleMemory ? `${peak.n} processes, RSS ${mib(peak.rss)}, PSS ${mib(peak.pss)}` : "not sampled (PERF_SAMPLE=0)";
         console.log(`       wasm memory: ${wasm}; Chromium at peak: ${chromium} (before opening: RSS ${mib(idle.rss)}, PSS ${mib(idle.pss)})`);

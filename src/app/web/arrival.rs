@@ -111,6 +111,31 @@ impl ThreeFlowApp {
         });
     }
 
+    /// The encoding of the session the worker keeps, posted after its summary: kept with
+    /// that session (the incoming one, or the one on screen since).
+    pub(super) fn on_pieces(&mut self, pieces: Vec<js_sys::Uint8Array>) {
+        if let Some(l) = self.incoming.as_mut().or(self.loaded.as_mut()) {
+            if l.session.is_none() {
+                l.pieces = pieces;
+            }
+        }
+    }
+
+    /// Reads the session's encoding now if its message waits in the inbox.
+    pub(super) fn keep_waiting_pieces(&mut self) {
+        let mut waiting = Vec::new();
+        self.inbox.borrow_mut().retain(|m| match m {
+            Msg::Worker(ToPage::Pieces { .. }, pieces) => {
+                waiting.push(pieces.clone());
+                false
+            }
+            _ => true,
+        });
+        for pieces in waiting {
+            self.on_pieces(pieces);
+        }
+    }
+
     /// No session is being decoded and no replay index built: a summary that arrived can
     /// be read now (it waits for its session, and for the summary before it).
     pub(super) fn summary_can_start(&self) -> bool {

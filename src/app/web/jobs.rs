@@ -123,6 +123,9 @@ impl ThreeFlowApp {
     }
 
     pub(super) fn cancel(&mut self) {
+        // The encoding of the session on screen, if it came and was not read yet, before
+        // the worker that sent it goes (the fresh one is handed it).
+        self.keep_waiting_pieces();
         self.load_token += 1; // a download still running is dropped when it ends
         if let Some(a) = self.abort.take() {
             a.abort();
@@ -226,6 +229,7 @@ impl ThreeFlowApp {
                 }
             }
             Msg::Worker(ToPage::Session { info }, pieces) => self.on_session(info, pieces, ctx),
+            Msg::Worker(ToPage::Pieces { .. }, pieces) => self.on_pieces(pieces),
             Msg::Decoded(token, loaded) => self.on_decoded(token, loaded),
             Msg::Indexed(token, index) => self.on_indexed(token, *index, ctx),
             Msg::Fetched(token, fetched) => self.on_fetched(token, fetched),

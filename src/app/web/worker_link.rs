@@ -53,6 +53,11 @@ impl WorkerLink {
                 let deferred = match &msg {
                     Msg::Worker(ToPage::Progress { .. } | ToPage::Spares { .. }, _) => true,
                     Msg::Worker(ToPage::Summary { .. }, _) => !arrival.summary_came(),
+                    // Nothing to show: read by the next frame, whenever it comes.
+                    Msg::Worker(ToPage::Pieces { .. }, _) => {
+                        ib.borrow_mut().push_back(msg);
+                        return;
+                    }
                     _ => false,
                 };
                 ib.borrow_mut().push_back(msg);
