@@ -26,8 +26,8 @@ pub const HELPER_NAME: &str = "threedflow-helper";
 
 /// How many snapshots each helper is asked for and has not answered yet: enough to keep
 /// it busy while this worker diffs a run of snapshots that came in, or blocks reading a
-/// window of the file (with 2, the helpers of a 165 MB session sat idle a tenth of the
-/// read).
+/// window of the file (with 2, the 165 MB session's read took about 0.15 s longer:
+/// BENCHMARKS.md).
 const AHEAD: usize = 4;
 
 /// How many snapshots each helper may be asked for ahead of the one being diffed: as

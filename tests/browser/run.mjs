@@ -2070,14 +2070,21 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const threads1 = Object.assign(threadsSeen, rendererThreads());
         sampling = false;
         await sampler;
-        const [long, states, frameTimes, drawnAt, drawnEpoch] = await page.evaluate(() => { window.__stop = true; return [window.__long, window.__states, window.__frames, window.__drawnAt, window.__drawnEpoch]; });
+        const [long, states, frameTimes, drawnAt, drawnEpoch, origin] = await page.evaluate(() => { window.__stop = true; return [window.__long, window.__states, window.__frames, window.__drawnAt, window.__drawnEpoch, performance.timeOrigin]; });
         // Ready ends at the first animation frame that finds the step drawn (the page's
         // own moment), not when the bench hears of it (a round trip to a busy page): that
         // moment is printed beside it.
         const ready = drawnEpoch ? (drawnEpoch - t0) / 1000 : t;
-        // Until the summary arrived (the page's state leaves "loading"), and after.
-        const summaryAt = (states.find(([, st]) => st === "summarizing") || [Infinity])[0];
-        const during = long.filter(([t]) => t < summaryAt).map(([, d]) => d);
+        // Until the summary arrived (the page's state leaves "loading" for "summarizing"),
+        // and after. Where the worker keeps the session, the session and its summary
+        // arrive together and the state goes from "loading" to "ready": the worker's
+        // summary is then taken as done its read and summarizing after the pick (on the
+        // page's clock), which is when the worker starts.
+        // A task before the pick (the click's frame, which opens the chooser) is neither.
+        const pickAt = t0 - origin;
+        const arrivedAt = (states.find(([, st]) => st === "summarizing") || [Infinity])[0];
+        const summaryAt = Math.min(arrivedAt, pickAt + 1000 * (s.workerReadSeconds + s.workerSummarizeSeconds));
+        const during = long.filter(([t]) => t >= pickAt && t < summaryAt).map(([, d]) => d);
         const after = long.filter(([t]) => t >= summaryAt).map(([, d]) => d);
         if (s.state === "error") console.log(`     ${how}: error after ${t.toFixed(1)} s: ${s.error}`);
         else console.log(`     ${how}: ready in ${ready.toFixed(2)} s (the bench heard of it at ${t.toFixed(2)} s; worker read ${s.workerReadSeconds.toFixed(2)} s with ${s.workerReaders} reading, ${s.workerWarmReaders} started ahead, summarize ${s.workerSummarizeSeconds.toFixed(2)} s; ${s.sessionOnPage !== false ? `the page decoded the session in ${s.decodeSlices} slices, ${s.decodeSeconds.toFixed(2)} s` : "the session stays in the worker, which draws the steps"}); ${s.snapshots} snapshots`);
@@ -2098,13 +2105,14 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
           .map(([k, each]) => `${k} ${sum(each).toFixed(1)} s${each.length > 1 ? ` (${each.length} threads: ${each.map((x) => x.toFixed(1)).join(", ")})` : ""}`);
         console.log(`       the renderer's threads from opening to drawn${sampleMemory ? "" : " (those that ended meanwhile, such as the helpers, are counted only when sampled)"}: ${named.join(", ")}`);
         const say = (l) => `${l.length}${l.length ? `, longest ${Math.max(...l).toFixed(0)} ms` : ""}`;
-        console.log(`       main-thread long tasks (> 50 ms) while the worker read and summarized: ${say(during)}; after, building the levels and the first step: ${say(after)} (${states.map(([t, st]) => `${st}@${(t / 1000).toFixed(1)}s`).join(" ")})`);
+        const before = long.filter(([t]) => t < pickAt).map(([, d]) => d);
+        console.log(`       main-thread long tasks (> 50 ms) while the worker read and summarized: ${say(during)}; after, building the levels and the first step: ${say(after)}${before.length ? `; before the pick: ${say(before)}` : ""} (pick@${(pickAt / 1000).toFixed(1)}s ${states.map(([t, st]) => `${st}@${(t / 1000).toFixed(1)}s`).join(" ")})`);
         if (process.env.PERF_LONG) {
           console.log(`       each long task (start s: ms): ${long.map(([t, d]) => `${(t / 1000).toFixed(2)}: ${d.toFixed(0)}`).join(", ")}`);
           console.log(`       each frame seen drawn (s): ${frameTimes.slice(1).map((t) => (t / 1000).toFixed(2)).join(", ")}`);
           // After the read: from the session's arrival (the state turns "summarizing")
           // to the first step seen drawn, both on the page's clock.
-          if (drawnAt !== null && summaryAt !== Infinity) console.log(`       from the session's arrival to its first step drawn: ${((drawnAt - summaryAt) / 1000).toFixed(2)} s`);
+          if (drawnAt !== null && arrivedAt !== Infinity) console.log(`       from the session's arrival to its first step drawn: ${((drawnAt - arrivedAt) / 1000).toFixed(2)} s`);
         }
         if (arrival) {
           await profiling;
