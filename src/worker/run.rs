@@ -131,8 +131,6 @@ fn send(v: &JsValue, transfer: &js_sys::Array) {
 /// paper's scale the whole is 300 MB beside the session).
 const PIECE: usize = 16 << 20;
 
-/// Posts a read session to the page, encoded a piece at a time, each copied out of this
-/// worker's memory as soon as it is written.
 /// Posts what was read: the session's facts and, unless they come later
 /// ([`post_pieces`]), its encoding.
 fn post_session(mut info: SessionInfo, session: &Session, pieces_later: bool) {
@@ -157,7 +155,8 @@ fn post_pieces(session: &Session) {
     send(&v, &transfer);
 }
 
-/// The session's encoding, in pieces of JavaScript's memory.
+/// The session's encoding, a piece at a time, each copied out of this worker's memory
+/// into JavaScript's as soon as it is written.
 fn encoded(session: &Session) -> Vec<js_sys::ArrayBuffer> {
     let mut pieces = Vec::new();
     session_bin::encode_in_pieces(session, PIECE, |p| {
@@ -349,22 +348,16 @@ fn after_read(
         summarize(&session, job, file)
             .map(|(json, seconds)| summary_message(json, seconds, Some((&session, &f))))
     });
+    // The session's encoding (30 ms at 165 MB) goes after that summary and step: the
+    // page keeps it for later.
+    post_session(info, &session, matches!(summary, Some(Ok(_))));
     match summary {
-        // The session's encoding (30 ms at 165 MB) after its summary and first step:
-        // the page keeps it for later.
         Some(Ok((msg, buffers))) => {
-            post_session(info, &session, true);
             post_owned(&msg, &buffers);
             post_pieces(&session);
         }
-        Some(Err(e)) => {
-            post_session(info, &session, false);
-            post_error(e)
-        }
-        None => {
-            post_session(info, &session, false);
-            summarize_and_post(&session, job, file)
-        }
+        Some(Err(e)) => post_error(e),
+        None => summarize_and_post(&session, job, file),
     }
     SESSION.with(|s| *s.borrow_mut() = Some((file.to_string(), session)));
     start_spares_soon();

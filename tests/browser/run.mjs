@@ -1991,8 +1991,6 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
             // The first animation frame that finds the new session's first step drawn.
             if (window.__drawnAt === null && s.meshVersion > mesh0 && s.drawnVersion === s.meshVersion) {
               window.__drawnAt = performance.now();
-              // The same moment on the clock the bench started its own on (the system's).
-              window.__drawnEpoch = Date.now();
               window.__settle("drawn");
             }
             if (!window.__stop) requestAnimationFrame(tick);
@@ -2070,18 +2068,20 @@ if (process.env.PERF_BIG && process.env.PERF_FILE) {
         const threads1 = Object.assign(threadsSeen, rendererThreads());
         sampling = false;
         await sampler;
-        const [long, states, frameTimes, drawnAt, drawnEpoch, origin] = await page.evaluate(() => { window.__stop = true; return [window.__long, window.__states, window.__frames, window.__drawnAt, window.__drawnEpoch, performance.timeOrigin]; });
+        const [long, states, frameTimes, drawnAt, origin] = await page.evaluate(() => { window.__stop = true; return [window.__long, window.__states, window.__frames, window.__drawnAt, performance.timeOrigin]; });
+        // The page's clock counts from `origin`, on the system's clock the bench's `t0` is
+        // read from: the pick on the page's clock.
+        const pickAt = t0 - origin;
         // Ready ends at the first animation frame that finds the step drawn (the page's
         // own moment), not when the bench hears of it (a round trip to a busy page): that
         // moment is printed beside it.
-        const ready = drawnEpoch ? (drawnEpoch - t0) / 1000 : t;
+        const ready = drawnAt !== null ? (drawnAt - pickAt) / 1000 : t;
         // Until the summary arrived (the page's state leaves "loading" for "summarizing"),
         // and after. Where the worker keeps the session, the session and its summary
         // arrive together and the state goes from "loading" to "ready": the worker's
         // summary is then taken as done its read and summarizing after the pick (on the
         // page's clock), which is when the worker starts.
         // A task before the pick (the click's frame, which opens the chooser) is neither.
-        const pickAt = t0 - origin;
         const arrivedAt = (states.find(([, st]) => st === "summarizing") || [Infinity])[0];
         const summaryAt = Math.min(arrivedAt, pickAt + 1000 * (s.workerReadSeconds + s.workerSummarizeSeconds));
         const during = long.filter(([t]) => t >= pickAt && t < summaryAt).map(([, d]) => d);

@@ -7,6 +7,16 @@ use super::*;
 /// and the page does the work itself (a step's highlight, a level's measure).
 pub(super) const WORKER_GIVE_UP_MS: f64 = 60_000.0;
 
+/// The frame a message from the worker asks for.
+enum Repaint {
+    /// The next.
+    Now,
+    /// One within `progress_every`.
+    Later,
+    /// None of its own.
+    No,
+}
+
 /// The worker and its message queue. Cancel terminates it and starts a fresh one; a
 /// message the old one posted before it was stopped is dropped (each worker has its own
 /// number, `epoch`).
@@ -50,21 +60,23 @@ impl WorkerLink {
                 // `progress_every`: where the page renders on the CPU, every repaint
                 // competes with the worker. So does a summary whose session is still
                 // being decoded: the decoding's end asks for the frame.
-                let deferred = match &msg {
-                    Msg::Worker(ToPage::Progress { .. } | ToPage::Spares { .. }, _) => true,
-                    Msg::Worker(ToPage::Summary { .. }, _) => !arrival.summary_came(),
-                    // Nothing to show: read by the next frame, whenever it comes.
-                    Msg::Worker(ToPage::Pieces { .. }, _) => {
-                        ib.borrow_mut().push_back(msg);
-                        return;
+                // A session's encoding shows nothing: read by the next frame, whenever
+                // it comes.
+                let repaint = match &msg {
+                    Msg::Worker(ToPage::Progress { .. } | ToPage::Spares { .. }, _) => {
+                        Repaint::Later
                     }
-                    _ => false,
+                    Msg::Worker(ToPage::Summary { .. }, _) if !arrival.summary_came() => {
+                        Repaint::Later
+                    }
+                    Msg::Worker(ToPage::Pieces { .. }, _) => Repaint::No,
+                    _ => Repaint::Now,
                 };
                 ib.borrow_mut().push_back(msg);
-                if deferred {
-                    c.request_repaint_after(every.get());
-                } else {
-                    c.repaint_once();
+                match repaint {
+                    Repaint::Now => c.repaint_once(),
+                    Repaint::Later => c.request_repaint_after(every.get()),
+                    Repaint::No => {}
                 }
             });
         let (ib, c, current) = (inbox.clone(), ctx.clone(), epoch.clone());
